@@ -144,6 +144,7 @@ class Scenario:
     """Everything that defines a run, apart from the seed."""
 
     name: str = "scenario"
+    description: str = ""
     policy: str = "self-guided"
     run: RunParams = field(default_factory=RunParams)
     swarm: SwarmParams = field(default_factory=SwarmParams)

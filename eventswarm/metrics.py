@@ -1,0 +1,560 @@
+"""Performance metrics of Section V ("Performance Metrics") of Adams, Jarne Ornia & Mazo.
+
+Two families of metrics are computed offline from simulation output:
+
+* **Hierarchic social entropy** (Balch 2000) of a set of 2-D positions, which measures how
+  much the foragers accumulate around a few trajectories.  :func:`social_entropy` evaluates
+  it exactly from a single-linkage table; :func:`entropy_normaliser` gives the paper's
+  practical "maximum" (mean entropy of uniformly random layouts) used to normalise it.
+* **Navigation delay** (Ducatelle et al. 2011), the average time an agent needs to travel
+  back and forth between the nest 𝒮 and the target 𝒯, over the horizon [t_conv, T].
+  :func:`t_conv`, :func:`round_trips` and :func:`forager_time` extract the ingredients from
+  a *trip log*; :func:`navigation_delay` combines them into the two ratio-of-sums delays
+  used by default, and :func:`paper_navigation_delay` evaluates the paper's per-agent
+  formula literally.
+
+A trip log is four equal-length 1-D arrays describing state switches, in time order:
+``times`` (s), ``robots`` (integer robot ids), ``from_states`` and ``to_states`` (codes of
+:mod:`eventswarm.states`).  A *forager switch* is F₁ → F₂ (the forager reached 𝒯) or
+F₂ → F₁ (it reached 𝒮); a round trip 𝒮 → 𝒯 → 𝒮 consists of two forager switches.
+
+This module is pure numpy/scipy and knows nothing of the simulator.
+
+References
+----------
+.. [1] D. Adams, D. Jarne Ornia, M. Mazo Jr., "A self-guided approach for navigation in a
+   minimalistic foraging robotic swarm", Section V, "Performance Metrics".
+.. [2] T. Balch, "Hierarchic social entropy: An information theoretic measure of robot group
+   diversity", Autonomous Robots 8(3), 209-238, 2000.
+.. [3] F. Ducatelle, G. A. Di Caro, C. Pinciroli, F. Mondada, L. M. Gambardella,
+   "Communication assisted navigation in robotic swarms: self-organization and cooperation",
+   IEEE/RSJ IROS 2011.
+
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.cluster.hierarchy import linkage
+from scipy.spatial.distance import pdist
+
+from eventswarm.states import F1, F2
+
+__all__ = [
+    "entropy_normaliser",
+    "forager_time",
+    "navigation_delay",
+    "paper_navigation_delay",
+    "round_trips",
+    "social_entropy",
+    "t_conv",
+]
+
+
+# ---------------------------------------------------------------------------------------------
+# Hierarchic social entropy
+# ---------------------------------------------------------------------------------------------
+
+
+def _xlog2x(c: np.ndarray) -> np.ndarray:
+    """Return ``c * log2(c)`` elementwise for cluster sizes ``c >= 1``."""
+    return c * np.log2(c)
+
+
+def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
+    r"""Hierarchic social entropy of a set of points (Balch 2000), computed exactly.
+
+    Points closer than (or exactly at) distance ``h`` are linked, and the clusters
+    :math:`\mathcal{C}(h)` at level ``h`` are the connected components of that graph, i.e.
+    the single-linkage clusters at linkage distance ``h``.  With :math:`p_i = |c_i| / N`,
+
+    .. math::
+
+        H(h) = -\sum_{c_i \in \mathcal{C}(h)} p_i \log_2 p_i,
+        \qquad
+        S = \int_{h_\min}^{\infty} H(h)\, \mathrm{d}h,
+
+    as in the "Performance Metrics" subsection of Section V of the paper [1]_, after
+    Balch [2]_.  The paper takes :math:`h_\min = \delta_0 = 4` cm, the robot diameter, so
+    that robots packed as closely as possible have zero entropy.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        Positions (m).  Any number of columns is accepted; the metric is Euclidean.
+    h_min : float, default 0.04
+        Lower limit of the integral (m), ``>= 0``.
+
+    Returns
+    -------
+    float
+        ``S`` in metre·bit; ``0.0`` when ``n <= 1``.  The raw value depends on the arena
+        scale and on ``n``; see :func:`entropy_normaliser`.
+
+    Raises
+    ------
+    ValueError
+        If ``points`` is not a finite 2-D array or ``h_min`` is negative or not finite.
+
+    Notes
+    -----
+    ``H`` is piecewise constant between consecutive single-linkage merge heights
+    :math:`d_0 \le d_1 \le \dots \le d_{n-2}`, so the integral is a finite sum and no
+    numerical quadrature is needed.  Writing
+    :math:`H = \log_2 N - \frac{1}{N}\sum_i |c_i| \log_2 |c_i|`, a merge of clusters of
+    sizes ``a`` and ``b`` raises :math:`\sum_i |c_i| \log_2 |c_i|` by
+    :math:`(a+b)\log_2(a+b) - a\log_2 a - b\log_2 b`; a cumulative sum over the linkage
+    table gives ``H`` on every interval, and
+
+    .. math::
+
+        S = \sum_{k=0}^{n-2} H_{k-1}\,\bigl(e_k - e_{k-1}\bigr),
+        \quad e_k = \max(d_k, h_\min),\ e_{-1} = h_\min,
+
+    with :math:`H_{-1} = \log_2 N` (all singletons) and :math:`H = 0` after the last merge.
+
+    Complexity: :math:`O(n^2)` time and memory (scipy's single linkage builds the condensed
+    distance matrix and a minimum spanning tree); the entropy sum itself is :math:`O(n)`.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Performance Metrics".
+    .. [2] T. Balch, "Hierarchic social entropy", Autonomous Robots 8(3), 2000.
+
+    Examples
+    --------
+    >>> social_entropy([[0.0, 0.0], [1.0, 0.0]], h_min=0.0)  # 1 bit on [0, 1)
+    1.0
+
+    """
+    h_min = float(h_min)
+    if not math.isfinite(h_min) or h_min < 0.0:
+        raise ValueError(f"h_min must be finite and >= 0, got {h_min}")
+    x = np.asarray(points, dtype=float)
+    if x.size == 0:
+        return 0.0
+    if x.ndim != 2:
+        raise ValueError(f"points must have shape (n, 2), got {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("points must be finite")
+    n = x.shape[0]
+    if n <= 1:
+        return 0.0
+
+    # Condensed distances make the input unambiguous (a square observation matrix would
+    # otherwise look like a distance matrix to scipy).
+    z = linkage(pdist(x), method="single")  # rows (i, j, height, size), heights non-decreasing
+    heights = z[:, 2]
+    sizes = np.concatenate([np.ones(n), z[:, 3]])  # size of every cluster id 0 .. 2n-2
+    a = sizes[z[:, 0].astype(np.intp)]
+    b = sizes[z[:, 1].astype(np.intp)]
+    gain = _xlog2x(a + b) - _xlog2x(a) - _xlog2x(b)  # increase of Σ c log2 c per merge
+    log2n = math.log2(n)
+    # H_{k-1}: entropy just before merge k (k = 0 .. n-2), i.e. on [d_{k-1}, d_k).
+    h_before = log2n - np.concatenate([[0.0], np.cumsum(gain[:-1])]) / n
+    np.maximum(h_before, 0.0, out=h_before)  # guard against -0.0 / rounding
+    edges = np.maximum(heights, h_min)
+    widths = np.diff(edges, prepend=h_min)
+    return float(np.dot(h_before, widths))
+
+
+def entropy_normaliser(
+    sampler: Callable[[int], np.ndarray],
+    n: int,
+    samples: int = 8,
+    h_min: float = 0.04,
+) -> float:
+    r"""Practical "maximum" social entropy of ``n`` points, used to normalise it.
+
+    The paper normalises the foragers' entropy "against a practical 'maximum' entropy
+    computed by randomizing agents over the entire space" (Section V of [1]_).  This returns
+    the mean of :func:`social_entropy` over ``samples`` independent layouts ``sampler(n)``.
+
+    Parameters
+    ----------
+    sampler : callable
+        ``sampler(n)`` returns an ``(n, 2)`` array of positions, typically uniform in the
+        free space of the arena.  It owns its random state; pass a seeded generator for
+        reproducibility.
+    n : int
+        Number of points per layout (the number of foragers being normalised).
+    samples : int, default 8
+        Number of layouts to average, ``>= 1``.
+    h_min : float, default 0.04
+        Lower integration limit passed to :func:`social_entropy` (m).
+
+    Returns
+    -------
+    float
+        Mean social entropy of the random layouts (metre·bit).
+
+    Raises
+    ------
+    ValueError
+        If ``samples < 1``, ``n < 0`` or the sampler returns the wrong number of points.
+
+    Notes
+    -----
+    Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n^2)`.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Results" (entropy figures).
+
+    """
+    if samples < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    total = 0.0
+    for _ in range(samples):
+        pts = np.asarray(sampler(n), dtype=float)
+        if n > 0 and (pts.ndim != 2 or pts.shape[0] != n):
+            raise ValueError(f"sampler({n}) returned shape {pts.shape}, expected ({n}, 2)")
+        total += social_entropy(pts, h_min=h_min)
+    return total / samples
+
+
+# ---------------------------------------------------------------------------------------------
+# Trip-log metrics
+# ---------------------------------------------------------------------------------------------
+
+
+def _log_arrays(*arrays: ArrayLike) -> list[np.ndarray]:
+    """Convert trip-log columns to 1-D arrays and check that their lengths agree."""
+    out = [np.asarray(a).reshape(-1) for a in arrays]
+    lengths = {len(a) for a in out}
+    if len(lengths) > 1:
+        raise ValueError(f"trip-log arrays must have equal lengths, got {sorted(lengths)}")
+    return out
+
+
+def _forager_switch(from_states: np.ndarray, to_states: np.ndarray) -> np.ndarray:
+    """Boolean mask of forager switches F₁ → F₂ or F₂ → F₁."""
+    return ((from_states == F1) & (to_states == F2)) | ((from_states == F2) & (to_states == F1))
+
+
+def t_conv(
+    times: ArrayLike,
+    robots: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+) -> float | None:
+    r"""Convergence time: the first time any agent completes a full round trip 𝒮 → 𝒯 → 𝒮.
+
+    The paper defines t_conv, "to get a conservative value", as "the first time step when
+    an agent completes the first full foraging trip back and forth" (Section V of [1]_).  An
+    agent completes it at its first F₂ → F₁ switch (reaching 𝒮) that comes after an F₁ → F₂
+    switch (reaching 𝒯) of the same agent; t_conv is the minimum of these times over agents.
+    An F₂ → F₁ switch with no earlier F₁ → F₂ of the same agent does not count.
+
+    Parameters
+    ----------
+    times : array_like of float, shape (m,)
+        Switch times, non-decreasing.
+    robots : array_like of int, shape (m,)
+        Robot id of each switch.
+    from_states, to_states : array_like of int, shape (m,)
+        Old and new state codes (:mod:`eventswarm.states`).
+
+    Returns
+    -------
+    float or None
+        t_conv, or ``None`` if no agent has completed a round trip.
+
+    Raises
+    ------
+    ValueError
+        If the arrays differ in length or ``times`` is not non-decreasing.
+
+    Notes
+    -----
+    "Comes after" is taken in log order, so a same-time pair is ordered as logged.  Since
+    the log is time-ordered, the minimum over agents equals the earliest F₂ → F₁ switch of
+    any agent that follows that agent's first F₁ → F₂ switch.
+
+    Complexity: :math:`O(m \log m)` time (one ``np.unique`` and one ``searchsorted``),
+    :math:`O(m)` memory, vectorised.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Results".
+
+    """
+    t, r, fs, ts = _log_arrays(times, robots, from_states, to_states)
+    if t.size == 0:
+        return None
+    t = t.astype(float)
+    if np.any(np.diff(t) < 0):
+        raise ValueError("times must be non-decreasing")
+    up = np.flatnonzero((fs == F1) & (ts == F2))  # reached 𝒯
+    down = np.flatnonzero((fs == F2) & (ts == F1))  # reached 𝒮
+    if up.size == 0 or down.size == 0:
+        return None
+    ids_up, first = np.unique(r[up], return_index=True)  # first occurrence per robot
+    first_up = up[first]
+    r_down = r[down]
+    pos = np.searchsorted(ids_up, r_down)
+    pos_c = np.minimum(pos, ids_up.size - 1)
+    valid = (ids_up[pos_c] == r_down) & (down > first_up[pos_c])
+    if not np.any(valid):
+        return None
+    return float(t[down[valid]].min())
+
+
+def round_trips(
+    times: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+    t0: float,
+    t1: float,
+) -> float:
+    """Count the round trips of the whole swarm completed in the window ``[t0, t1]``.
+
+    Counts the forager switches (F₁ → F₂ or F₂ → F₁) with ``t0 <= time <= t1`` and halves
+    the count, since a round trip 𝒮 → 𝒯 → 𝒮 is two switches (Section V of [1]_, after
+    Ducatelle et al. [2]_).  The result may be a half-integer.
+
+    Parameters
+    ----------
+    times : array_like of float, shape (m,)
+        Switch times.
+    from_states, to_states : array_like of int, shape (m,)
+        Old and new state codes.
+    t0, t1 : float
+        Window, both ends inclusive.
+
+    Returns
+    -------
+    float
+        Number of switches in the window divided by 2.
+
+    Notes
+    -----
+    Complexity: :math:`O(m)` time and memory.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Performance Metrics".
+    .. [2] Ducatelle et al., IROS 2011.
+
+    """
+    t, fs, ts = _log_arrays(times, from_states, to_states)
+    t = t.astype(float)
+    mask = _forager_switch(fs, ts) & (t >= t0) & (t <= t1)
+    return float(np.count_nonzero(mask)) / 2.0
+
+
+def forager_time(
+    release_times: ArrayLike,
+    beacon_times: ArrayLike,
+    t0: float,
+    t1: float,
+) -> float:
+    r"""Total time spent as a forager inside ``[t0, t1]``, summed over robots.
+
+    Robot ``i`` is a forager (F₁ or F₂) on ``[release_times[i], beacon_times[i])``: from its
+    release until it becomes a beacon.  This is the denominator-side time of the paper's
+    "foragers only" navigation delay (blue curve, Section V of [1]_).
+
+    Parameters
+    ----------
+    release_times : array_like of float, shape (n,)
+        Release time per robot; ``inf`` if never released.
+    beacon_times : array_like of float, shape (n,)
+        Time the robot became a beacon; ``inf`` if never.  Robots that start as beacons have
+        ``beacon_time == release_time`` and contribute nothing.  A robot that stops foraging
+        for another reason (e.g. failure) can pass that time instead.
+    t0, t1 : float
+        Finite window, ``t0 <= t1``.
+
+    Returns
+    -------
+    float
+        :math:`\sum_i |[r_i, b_i) \cap [t_0, t_1]|` in seconds (robot·s).
+
+    Raises
+    ------
+    ValueError
+        If lengths differ, the window is not finite and ordered, or some
+        ``beacon_time < release_time``.
+
+    Notes
+    -----
+    Complexity: :math:`O(n)` time and memory, vectorised.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Results".
+
+    """
+    rel, bea = (a.astype(float) for a in _log_arrays(release_times, beacon_times))
+    t0, t1 = float(t0), float(t1)
+    if not (math.isfinite(t0) and math.isfinite(t1)) or t1 < t0:
+        raise ValueError(f"window must be finite with t0 <= t1, got [{t0}, {t1}]")
+    if np.any(np.isnan(rel)) or np.any(np.isnan(bea)):
+        raise ValueError("release and beacon times must not be NaN")
+    if np.any(bea < rel):
+        raise ValueError("beacon_times must be >= release_times")
+    start = np.maximum(rel, t0)  # may be inf (never released)
+    end = np.minimum(bea, t1)  # finite
+    return float(np.clip(end - start, 0.0, None).sum())
+
+
+def navigation_delay(
+    n: int,
+    t_conv: float | None,
+    horizon: float,
+    trips: float,
+    forager_time: float,
+) -> dict[str, float | None]:
+    r"""Navigation delay of the swarm over ``[t_conv, T]``, as ratios of sums.
+
+    The paper (Section V of [1]_, after Ducatelle et al. [2]_) defines
+
+    .. math::
+
+        d(t_0, T) = \frac{1}{|\mathcal{A}|}\sum_{i\in\mathcal{A}}
+        \frac{T - t_0}{\#\mathrm{trips}_i},
+
+    the mean over agents of each agent's time per round trip.  Taken literally this is
+    infinite as soon as one agent never completes a trip, which always happens for the
+    beacons (see :func:`paper_navigation_delay`).  The default versions here therefore
+    replace the mean of per-agent ratios by a ratio of sums (a harmonic-style mean):
+
+    * ``"all"`` = :math:`N (T - t_\mathrm{conv}) / \sum_i \#\mathrm{trips}_i`: every one of
+      the ``N`` agents is counted for the whole horizon, beacons being agents that make no
+      trips (the paper's yellow curve, "all agents 𝒜").
+    * ``"foragers"`` = (time spent foraging in the horizon) / :math:`\sum_i
+      \#\mathrm{trips}_i`: only forager time counts (the paper's blue curve, "only forager
+      agents 𝒜^s").
+
+    Both equal the paper's formula when all agents make the same number of trips.
+
+    Parameters
+    ----------
+    n : int
+        Swarm size N = |𝒜|.
+    t_conv : float or None
+        Start of the horizon, normally :func:`t_conv` of the run.
+    horizon : float
+        End of the horizon T (s), ``>= t_conv``.
+    trips : float
+        Round trips of the swarm in ``[t_conv, T]``, from :func:`round_trips`.
+    forager_time : float
+        Forager time in ``[t_conv, T]``, from :func:`forager_time` (robot·s).
+
+    Returns
+    -------
+    dict
+        ``{"all": float | None, "foragers": float | None}`` in seconds per round trip; both
+        ``None`` when ``t_conv`` is ``None`` or ``trips == 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``horizon < t_conv`` or ``trips < 0``.
+
+    Notes
+    -----
+    Typical use::
+
+        tc = t_conv(times, robots, from_states, to_states)
+        if tc is not None:
+            k = round_trips(times, from_states, to_states, tc, T)
+            ft = forager_time(release, beacon, tc, T)
+        d = navigation_delay(N, tc, T, k, ft)
+
+    Complexity: :math:`O(1)`.
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Performance Metrics" and "Results".
+    .. [2] Ducatelle et al., IROS 2011.
+
+    """
+    if t_conv is None or trips == 0:
+        return {"all": None, "foragers": None}
+    if trips < 0:
+        raise ValueError(f"trips must be >= 0, got {trips}")
+    if horizon < t_conv:
+        raise ValueError(f"horizon {horizon} is before t_conv {t_conv}")
+    return {
+        "all": n * (horizon - t_conv) / trips,
+        "foragers": forager_time / trips,
+    }
+
+
+def paper_navigation_delay(
+    robots: ArrayLike,
+    times: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+    n: int,
+    t0: float,
+    horizon: float,
+) -> float | None:
+    r"""Navigation delay by the paper's per-agent formula, evaluated literally.
+
+    .. math::
+
+        d(t_0, T) = \frac{1}{|\mathcal{A}|}\sum_{i\in\mathcal{A}}
+        \frac{T - t_0}{\#\mathrm{trips}_i},
+
+    (Section V of [1]_), with :math:`\#\mathrm{trips}_i` the forager switches of agent
+    ``i`` in ``[t0, T]`` (inclusive) divided by 2.  An agent with no trips makes the sum
+    infinite; this is always the case for beacons, which is why :func:`navigation_delay`'s
+    ratio-of-sums versions are the default.
+
+    Parameters
+    ----------
+    robots : array_like of int, shape (m,)
+        Robot id of each switch, in ``0 .. n-1``.
+    times : array_like of float, shape (m,)
+        Switch times.
+    from_states, to_states : array_like of int, shape (m,)
+        Old and new state codes.
+    n : int
+        Swarm size |𝒜|; agents ``0 .. n-1`` are averaged, including those absent from the
+        log.
+    t0, horizon : float
+        Horizon ``[t0, T]``, ``t0 <= T``; ``t0`` may be a :func:`t_conv` result.
+
+    Returns
+    -------
+    float or None
+        ``d`` in seconds; ``math.inf`` if any of the ``n`` agents has no forager switch in
+        the horizon; ``None`` if ``n == 0``.
+
+    Raises
+    ------
+    ValueError
+        If lengths differ, ``horizon < t0`` or a robot id is outside ``0 .. n-1``.
+
+    Notes
+    -----
+    Complexity: :math:`O(m + n)` time and memory (one ``bincount``).
+
+    References
+    ----------
+    .. [1] Adams, Jarne Ornia & Mazo, Section V, "Performance Metrics".
+
+    """
+    r, t, fs, ts = _log_arrays(robots, times, from_states, to_states)
+    if horizon < t0:
+        raise ValueError(f"horizon {horizon} is before t0 {t0}")
+    if n <= 0:
+        return None
+    t = t.astype(float)
+    r = r.astype(np.intp)
+    if r.size and (r.min() < 0 or r.max() >= n):
+        raise ValueError(f"robot ids must lie in 0 .. {n - 1}")
+    mask = _forager_switch(fs, ts) & (t >= t0) & (t <= horizon)
+    trips = np.bincount(r[mask], minlength=n) / 2.0
+    if np.any(trips == 0):
+        return math.inf
+    return float(np.mean((horizon - t0) / trips))

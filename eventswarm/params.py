@@ -63,7 +63,7 @@ class AlgorithmParams:
     cap_policy: str = "random"  # which signals survive the cap: "random" | "first"
     turn_std: float = 0.25  # std of the exploration turn α_u ~ N(0, turn_std²) [rad]
     w_min: float = 1e-6  # guidance below this total weight is undefined → random move
-    velocity_signal: str = "heading"  # v_f sent by foragers: "heading" | "displacement"
+    velocity_signal: str = "displacement"  # v_f sent by foragers: "displacement" | "heading"
 
 
 @dataclass(frozen=True)

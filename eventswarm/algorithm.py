@@ -1,0 +1,220 @@
+r"""The equations of the self-guided swarm, as pure functions.
+
+Each function implements one equation of Section III of Adams, Jarne Ornia &
+Mazo, "A Self-Guided Approach for Navigation in a Minimalistic Foraging
+Robotic Swarm", and is named after it; the LaTeX label of the equation is
+given in its docstring. Nothing here knows about SimPy, the radio or
+geometry: arguments are plain numbers and sequences, so every equation can
+be checked against the paper's formula in isolation (``tests/test_algorithm.py``).
+
+Each function handles one state s at a time; state codes come from
+:mod:`eventswarm.states`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+from .states import BEACON, F1, F2
+
+__all__ = [
+    "exploration_heading",
+    "guidance",
+    "guide_update",
+    "noisy_velocity",
+    "noisy_weight",
+    "reward",
+    "reward_gamma",
+    "transition",
+    "turnaround",
+    "weight_update",
+    "wrap_angle",
+]
+
+#: A 2-D vector as a pair of floats; the hot path of a robot's cycle works on
+#: a handful of values, where plain floats are several times faster than numpy.
+Vec = tuple[float, float]
+
+
+def transition(state: int, heard_beacon: bool, in_nest: bool, in_target: bool) -> int:
+    r"""Next state s_a(k+1) of a robot (``eq:statetrans``).
+
+    .. math::
+        s_a(k+1) = B        \text{ if no beacon } b \text{ has } x_b(k) \in \mathcal{D}_a(k),
+        F_1 \text{ if } s_a(k)=F_2 \wedge x_a(k)\in\mathcal{S},
+        F_2 \text{ if } s_a(k)=F_1 \wedge x_a(k)\in\mathcal{T},
+        s_a(k) \text{ else.}
+
+    The cases are tried in the paper's order. A beacon stays a beacon (the
+    paper does not consider B → F transitions in its main algorithm).
+
+    Parameters
+    ----------
+    state : int
+        s_a(k), one of ``BEACON``, ``F1``, ``F2``.
+    heard_beacon : bool
+        Whether the robot knows of a beacon in its region 𝒟_a(k). In eventswarm
+        this is "received at least one beacon packet in the last window", so
+        an imperfect channel can make it false although a beacon is in range.
+    in_nest, in_target : bool
+        x_a(k) ∈ 𝒮 and x_a(k) ∈ 𝒯.
+
+    Returns
+    -------
+    int
+        s_a(k+1).
+    """
+    if state == BEACON:
+        return BEACON
+    if not heard_beacon:
+        return BEACON
+    if state == F2 and in_nest:
+        return F1
+    if state == F1 and in_target:
+        return F2
+    return state
+
+
+def reward_gamma(state: int, in_nest: bool, in_target: bool, r: float) -> float:
+    r"""Immediate reward γ^s_f(k) (the equation after ``eq:rew``).
+
+    γ = r if (s = F₁ ∧ x ∈ 𝒮) or (s = F₂ ∧ x ∈ 𝒯), else 0: a forager rewards
+    the weights of its own state in the region it has just left.
+    """
+    if (state == F1 and in_nest) or (state == F2 and in_target):
+        return r
+    return 0.0
+
+
+def reward(
+    state: int, in_nest: bool, in_target: bool, heard_weights: Iterable[float], lam: float, r: float
+) -> float:
+    r"""Reward Δ^s_f(k) a forager broadcasts (``eq:rew``).
+
+    .. math:: \Delta^s_f(k) = \gamma^s_f(k) + \lambda \max_{b\in\mathcal{B}_f(k)} \tilde\omega^s_b(k,\sigma)
+
+    Parameters
+    ----------
+    state : int
+        s = s_f(k), ``F1`` or ``F2``.
+    in_nest, in_target : bool
+        Whether the forager is in 𝒮 / 𝒯.
+    heard_weights : iterable of float
+        The noisy weights ω̃^s_b of the state s received from the beacons heard.
+    lam : float
+        λ, the discount factor.
+    r : float
+        r, the reward of γ.
+
+    Returns
+    -------
+    float
+        Δ^s_f(k). With no beacon heard the max term is taken as 0.
+    """
+    return reward_gamma(state, in_nest, in_target, r) + lam * max(heard_weights, default=0.0)
+
+
+def weight_update(w: float, deltas: Sequence[float], rho: float) -> float:
+    r"""Beacon weight update ω^s_b(k+1) (``eq:wupdate``).
+
+    .. math:: \omega^s_b(k+1) = (1-\rho)\,\omega^s_b(k) + \rho\,\frac{1}{|\mathcal{F}^s_b|}\sum_{f} \Delta^s_f(k)
+
+    With no forager of state s heard (``deltas`` empty) the weight is kept.
+    """
+    if not deltas:
+        return w
+    return (1.0 - rho) * w + rho * (sum(deltas) / len(deltas))
+
+
+def guide_update(u: Vec, velocities: Sequence[Vec], rho: float) -> Vec:
+    r"""Beacon guide-vector update u^s_b(k+1) (``eq:nupdate``).
+
+    .. math:: \mathbf u^s_b(k+1) = (1-\rho)\,\mathbf u^s_b(k) - \rho\,\frac{1}{|\mathcal{F}^s_b|}\sum_f \tilde{\mathbf v}_f(k,\sigma)
+
+    The minus sign makes u^{F₁} point back towards 𝒮 (the way F₁ foragers came
+    from) and u^{F₂} towards 𝒯. With no forager heard, u is kept.
+
+    Parameters
+    ----------
+    u : (float, float)
+        u^s_b(k).
+    velocities : sequence of (float, float)
+        Noisy velocities ṽ_f of the foragers of state s heard.
+    rho : float
+        ρ, the learning rate.
+    """
+    m = len(velocities)
+    if m == 0:
+        return u
+    sx = sum(v[0] for v in velocities) / m
+    sy = sum(v[1] for v in velocities) / m
+    return ((1.0 - rho) * u[0] - rho * sx, (1.0 - rho) * u[1] - rho * sy)
+
+
+def noisy_weight(w: float, mu: float) -> float:
+    r"""Disturbed weight ω̃^s_b(k, σ) = |μ_k| ω^s_b(k), μ_k ~ N(1, σ²).
+
+    The equation after ``eq:dynbeac``; eventswarm draws one μ per reception.
+    """
+    return abs(mu) * w
+
+
+def noisy_velocity(v: Vec, mu: float) -> Vec:
+    r"""Disturbed velocity ṽ_f(k, σ) = D(μ_k, μ_k) v_f(k), μ_k ~ N(1, σ²).
+
+    The equation after ``eq:dynbeac``; one μ per reception scales both components.
+    """
+    return (mu * v[0], mu * v[1])
+
+
+def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float) -> Vec | None:
+    r"""Guidance vector v̂^s_f(k) (the equation before ``eq:prv``).
+
+    .. math:: \hat{\mathbf v}^s_f(k) = v_0 \left\langle \sum_{b\in\mathcal B_f(k)} \tilde\omega^{\bar s}_b(k,\sigma)\, \mathbf u^{\bar s}_b(k) \right\rangle
+
+    Parameters
+    ----------
+    weights : sequence of float
+        ω̃^{s̄}_b of the beacons heard, for the opposite state s̄.
+    guides : sequence of (float, float)
+        u^{s̄}_b of the same beacons.
+    v0 : float
+        v₀, the speed.
+    w_min : float
+        If Σ ω̃ < w_min, or the weighted sum is the zero vector, the
+        guidance is undefined and ``None`` is returned; the caller then takes
+        a random move, as the authors' code does.
+
+    Returns
+    -------
+    (float, float) or None
+    """
+    if not weights or sum(weights) < w_min:
+        return None
+    tx = sum(w * g[0] for w, g in zip(weights, guides, strict=True))
+    ty = sum(w * g[1] for w, g in zip(weights, guides, strict=True))
+    norm = math.hypot(tx, ty)
+    if norm == 0.0:
+        return None
+    return (v0 * tx / norm, v0 * ty / norm)
+
+
+def wrap_angle(alpha: float) -> float:
+    """Wrap an angle to [−π, π)."""
+    return (alpha + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def exploration_heading(alpha: float, alpha_u: float) -> float:
+    r"""Heading of an exploration move, α̃ = α + α_u (``eq:prv``).
+
+    With probability ε a forager moves with v₀(cos α̃, sin α̃); eventswarm
+    draws α_u ~ N(0, ``algorithm.turn_std``²), wrapped (the authors' choice;
+    its density is positive on all of (−π, π], as Proposition 1 requires).
+    """
+    return wrap_angle(alpha + alpha_u)
+
+
+def turnaround(alpha: float) -> float:
+    r"""Heading after a change of foraging state, v(k+1) = −v(k) (``eq:v2``)."""
+    return wrap_angle(alpha + math.pi)

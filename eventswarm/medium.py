@@ -1,0 +1,417 @@
+"""The radio medium: one-hop broadcast within range δ, and what can go wrong.
+
+A broadcast from robot ``s`` at time ``t0`` is heard by the active robots
+within range δ of ``s`` at ``t0`` (positions as of the last motion step).
+Each such *reception* occupies the receiver from ``t0`` to ``t0 + airtime``
+and ends in exactly one outcome, counted in :attr:`Medium.counts`:
+
+``delivered``
+    received, and handed to the robot at its next cycle;
+``half_duplex``
+    the receiver was transmitting at some point of the reception
+    (``radio.half_duplex``);
+``not_listening``
+    the reception did not fall wholly inside the receiver's listen window
+    (``clock.listen`` < 1);
+``collided``
+    it overlapped in time with another reception at the same receiver
+    (``radio.collisions``); both are lost unless one is stronger by the
+    capture margin ``radio.capture`` [dB], received power ∝ d^−n;
+``lost``
+    dropped by the loss model (``radio.loss_model``);
+``capped``
+    received, but beyond the number of signals the robot processes per
+    window (``algorithm.max_signals``, applied by the control law).
+
+When several causes apply, the first in that order is counted. Receptions
+are settled when their receiver drains its buffer, and the rest at the end of
+the run (:meth:`Medium.flush`), so that afterwards
+``in_range = delivered + half_duplex + not_listening + collided + lost + capped``.
+
+The multiplicative noise of the paper, μ ~ N(1, σ²), is drawn once per
+reception here and applied by the receiver to what it reads.
+
+Radio state (transmitting-until, busy-until) lives in numpy arrays and the
+receivers of a packet are handled vectorised; only the bookkeeping of each
+reception in its receiver's buffer is per receiver.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .params import RadioParams
+
+if TYPE_CHECKING:
+    from .motion import Motion
+
+__all__ = ["CAUSES", "KIND_BEACON", "KIND_FORAGER", "Medium", "Packet", "Reception"]
+
+#: Outcomes of a reception, in the order used to pick one cause.
+CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capped")
+_HD, _NL, _COLL, _LOST, _CAP = 1, 2, 4, 8, 16
+_FLAG_CAUSE = {0: 0}
+for _flags in range(1, 32):
+    _FLAG_CAUSE[_flags] = next(c for c, bit in enumerate((_HD, _NL, _COLL, _LOST, _CAP), 1) if _flags & bit)
+_CAUSE_OF = np.array([_FLAG_CAUSE[f] for f in range(32)], dtype=np.intp)
+
+#: Packet kinds: a beacon sends (ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}), six scalars;
+#: a forager sends (s, Δ^s, ṽ), four scalars.
+KIND_BEACON = 0
+KIND_FORAGER = 1
+_SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
+
+#: A drain takes the receptions that ended at least this long before it:
+#: in ``sync`` mode a packet sent at the very instant of a cycle belongs to
+#: the next cycle (the paper's lock-step), whatever the rounding of clocks.
+_EPS = 1e-9
+
+
+class Packet:
+    """One broadcast: who sent what, when, for how long."""
+
+    __slots__ = ("sender", "t0", "end", "kind", "payload")
+
+    def __init__(self, sender: int, t0: float, end: float, kind: int, payload: tuple[float, ...]):
+        self.sender = sender
+        self.t0 = t0
+        self.end = end
+        self.kind = kind
+        self.payload = payload
+
+
+class Reception:
+    """One packet at one receiver; ``flags`` collects what went wrong."""
+
+    __slots__ = ("packet", "receiver", "mu", "dist", "flags")
+
+    def __init__(self, packet: Packet, receiver: int, mu: float, dist: float, flags: int):
+        self.packet = packet
+        self.receiver = receiver
+        self.mu = mu
+        self.dist = dist
+        self.flags = flags
+
+
+class Medium:
+    """The shared channel of one run.
+
+    Parameters
+    ----------
+    params : RadioParams
+        Range, airtime, reception rules and loss model.
+    motion : Motion
+        Where the bodies are (range queries).
+    n : int
+        Number of robots.
+    rng : numpy.random.Generator
+        The ``radio`` stream (loss draws, cap subsets).
+    noise_rng : numpy.random.Generator
+        The ``noise`` stream (μ per reception).
+    sigma2 : float
+        σ², the variance of μ.
+    log_links : bool
+        Keep one row per ended reception in :attr:`links`.
+    """
+
+    def __init__(
+        self,
+        params: RadioParams,
+        motion: Motion,
+        n: int,
+        rng: np.random.Generator,
+        noise_rng: np.random.Generator,
+        sigma2: float,
+        log_links: bool = False,
+    ) -> None:
+        self.params = params
+        self.motion = motion
+        self.n = n
+        self.rng = rng
+        self.noise_rng = noise_rng
+        self.sigma = math.sqrt(sigma2)
+        self.tx_until = np.full(n, -math.inf)
+        self.rx_busy_until = np.full(n, -math.inf)
+        self.listen_until = np.full(n, math.inf)
+        self.rx_current: list[Reception | None] = [None] * n
+        self.buffers: list[list[Reception]] = [[] for _ in range(n)]
+        self.sent = 0
+        self.in_range = 0
+        self.backoffs = 0
+        self.csma_dropped = 0
+        self.counts = np.zeros(len(CAUSES), dtype=np.int64)
+        self.sent_by = np.zeros(n, dtype=np.int64)
+        self.heard_by = np.zeros((n, len(CAUSES)), dtype=np.int64)
+        self.log_links = log_links
+        self.links: list[tuple[float, int, int, int]] = []
+        self._link_chunks: list[NDArray[np.float64]] = []
+        #: The packet kind each robot reads (−1: none); kept up to date by the
+        #: world as robots change role.
+        self.wants = np.full(n, -1, dtype=np.int64)
+        self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
+        self._capture_ratio = (
+            math.inf if math.isinf(params.capture) else 10.0 ** (params.capture / (10.0 * params.path_loss_exponent))
+        )
+        self._ge_bad: dict[tuple[int, int], bool] = {}
+        self._no_flags = np.zeros(n, dtype=np.int64)
+        self._any_airtime = any(air > 0.0 for air in self._airtime.values())
+        self._duty_cycled = False
+        self._lossy = params.loss_model != "bernoulli" or params.loss > 0.0
+        self._sealed = {
+            kind: air == 0.0 or not (params.collisions or params.half_duplex) for kind, air in self._airtime.items()
+        }
+
+    # -- physics ----------------------------------------------------------------
+
+    def airtime(self, kind: int) -> float:
+        """Time a packet of ``kind`` occupies the air [s].
+
+        ``radio.preamble + bits / radio.bitrate`` when a bitrate is given, with
+        ``bits = radio.header_bits + scalars · radio.scalar_bits``; otherwise
+        ``radio.airtime``.
+        """
+        p = self.params
+        if p.bitrate > 0.0:
+            bits = p.header_bits + _SCALARS[kind] * p.scalar_bits
+            return p.preamble + bits / p.bitrate
+        return p.airtime
+
+    def channel_busy(self, i: int, t: float) -> bool:
+        """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
+        return bool(self.rx_busy_until[i] > t)
+
+    def _loss(self, sender: int, receivers: NDArray[np.intp], dist: NDArray[np.float64]) -> NDArray[np.bool_]:
+        p = self.params
+        m = receivers.size
+        if p.loss_model == "bernoulli":
+            if p.loss <= 0.0:
+                return np.zeros(m, dtype=bool)
+            return self.rng.random(m) < p.loss
+        if p.loss_model == "distance":
+            # Loss rises linearly from 0 at onset·δ to 1 at δ.
+            onset = p.distance_loss_onset * p.range
+            span = max(p.range - onset, 1e-12)
+            prob = np.clip((dist - onset) / span, 0.0, 1.0)
+            return self.rng.random(m) < prob
+        # Gilbert–Elliott: each directed link steps its two-state chain once
+        # per packet on it, then loses the packet with its state's probability.
+        u = self.rng.random((m, 2))
+        lost = np.zeros(m, dtype=bool)
+        for k, j in enumerate(receivers.tolist()):
+            key = (sender, j)
+            bad = self._ge_bad.get(key, False)
+            bad = (u[k, 0] >= p.ge_p_bad_good) if bad else (u[k, 0] < p.ge_p_good_bad)
+            self._ge_bad[key] = bool(bad)
+            lost[k] = u[k, 1] < (p.ge_loss_bad if bad else p.ge_loss_good)
+        return lost
+
+    # -- sending ------------------------------------------------------------------
+
+    def broadcast(self, sender: int, t0: float, kind: int, payload: tuple[float, ...]) -> Packet:
+        """Put a packet of ``sender`` on the air at ``t0``.
+
+        Works out every in-range reception: which start already doomed
+        (receiver transmitting, not listening, busy with another reception,
+        lost), and what this transmission does to receptions in progress (at
+        the sender, half-duplex; at the receivers, collisions).
+        """
+        p = self.params
+        end = t0 + self._airtime[kind]
+        packet = Packet(sender, t0, end, kind, payload)
+        self.sent += 1
+        self.sent_by[sender] += 1
+
+        if p.half_duplex and end > t0:
+            # The sender cannot go on receiving what is on the air now.
+            for rec in self.buffers[sender]:
+                if rec.packet.end > t0:
+                    rec.flags |= _HD
+        self.tx_until[sender] = max(self.tx_until[sender], end)
+
+        receivers, dist = self.motion.neighbours(sender, p.range)
+        m = receivers.size
+        if m == 0:
+            return packet
+        self.in_range += m
+        # Each rule costs a few numpy calls per packet: skip those that
+        # cannot fire under this configuration (the ideal channel pays none).
+        flags = self._no_flags[:m] if m <= self.n else np.zeros(m, dtype=np.int64)
+        airborne = end > t0
+        flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy
+        if flagged:
+            flags = np.zeros(m, dtype=np.int64)
+        if p.half_duplex and self._any_airtime:
+            flags[self.tx_until[receivers] > t0] |= _HD
+        if self._duty_cycled:
+            flags[end > self.listen_until[receivers]] |= _NL
+        if self._lossy:
+            flags[self._loss(sender, receivers, dist)] |= _LOST
+        mu = 1.0 + self.sigma * self.noise_rng.standard_normal(m) if self.sigma > 0.0 else np.ones(m)
+        if airborne:
+            busy = self.rx_busy_until[receivers] > t0
+            # Receivers are distinct, so plain fancy indexing is a safe scatter.
+            self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
+        else:
+            busy = np.zeros(m, dtype=bool)
+
+        if self._sealed[kind]:
+            # Nothing that happens later can change these receptions (no
+            # airtime, or neither collisions nor half-duplex): settle now
+            # all but the successful ones the receiver will read.
+            read = self.wants[receivers] == kind
+            if flagged:
+                read &= flags == 0
+            settle = ~read
+            if settle.any():
+                self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]] if flagged else None)
+            buffers = self.buffers
+            for j, mu_k, d_k in zip(
+                receivers[read].tolist(), mu[read].tolist(), dist[read].tolist(), strict=True
+            ):
+                buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
+            return packet
+
+        collisions = p.collisions
+        buffers, rx_current = self.buffers, self.rx_current
+        for j, f, b, mu_k, d_k in zip(
+            receivers.tolist(), flags.tolist(), busy.tolist(), mu.tolist(), dist.tolist(), strict=True
+        ):
+            rec = Reception(packet, j, mu_k, d_k, f)
+            buffers[j].append(rec)
+            current = rx_current[j]
+            if not b or current is None:
+                rx_current[j] = rec
+            elif collisions:
+                self._collide(current, rec)
+                # Later overlaps are judged against the survivor, if any.
+                if not rec.flags & _COLL or (current.flags & _COLL and current.packet.end < end):
+                    rx_current[j] = rec
+            elif current.packet.end < end:
+                rx_current[j] = rec
+        return packet
+
+    def _settle(
+        self, t0: float, sender: int, receivers: NDArray[np.intp], causes: NDArray[np.intp] | None
+    ) -> None:
+        """Count receptions of one packet with their causes (None: all delivered), vectorised."""
+        if causes is None:
+            self.counts[0] += receivers.size
+            self.heard_by[receivers, 0] += 1
+            causes = np.zeros(receivers.size, dtype=np.intp)
+        else:
+            self.counts += np.bincount(causes, minlength=len(CAUSES))
+            self.heard_by[receivers, causes] += 1
+        if self.log_links:
+            self._link_chunks.append(
+                np.column_stack((np.full(receivers.size, t0), np.full(receivers.size, sender), receivers, causes))
+            )
+
+    def _collide(self, current: Reception, new: Reception) -> None:
+        """Two receptions overlap at one receiver: decide who survives."""
+        ratio = self._capture_ratio
+        # Power ∝ d^−n: the nearer sender is the stronger one.
+        if math.isfinite(ratio) and new.dist * ratio <= current.dist:
+            current.flags |= _COLL
+        elif math.isfinite(ratio) and current.dist * ratio <= new.dist:
+            new.flags |= _COLL
+        else:
+            current.flags |= _COLL
+            new.flags |= _COLL
+
+    # -- receiving ----------------------------------------------------------------
+
+    def drain(self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random") -> list[Reception]:
+        """Hand robot ``i`` the packets of ``kind`` it received in the window ending at ``t``.
+
+        Every reception that ended before ``t`` is settled and counted:
+        failures under their cause, successful ones of another kind (a beacon
+        hearing a beacon) as delivered, and successful ones of ``kind`` as
+        delivered up to ``max_signals`` (0 = no cap) and capped beyond. The cap
+        keeps a uniform random subset when ``policy`` is ``"random"`` (as the
+        authors' code did) and the earliest receptions when it is ``"first"``.
+        Receptions still on the air stay in the buffer for the next window.
+        """
+        buf = self.buffers[i]
+        if not buf:
+            return []
+        limit = t - _EPS
+        wanted: list[Reception] = []
+        keep: list[Reception] = []
+        settled: list[Reception] = []
+        for rec in buf:
+            if rec.packet.end > limit:
+                keep.append(rec)
+            elif rec.flags == 0 and rec.packet.kind == kind:
+                wanted.append(rec)
+            else:
+                settled.append(rec)
+        self.buffers[i] = keep
+        if 0 < max_signals < len(wanted):
+            if policy == "random":
+                pick = np.sort(self.rng.choice(len(wanted), size=max_signals, replace=False)).tolist()
+            else:
+                pick = list(range(max_signals))
+            chosen = set(pick)
+            for k, rec in enumerate(wanted):
+                if k not in chosen:
+                    rec.flags = _CAP
+                    settled.append(rec)
+            wanted = [wanted[k] for k in pick]
+        if settled:
+            for rec in settled:
+                self._count(rec, _FLAG_CAUSE[rec.flags])
+        if wanted:
+            self.counts[0] += len(wanted)
+            self.heard_by[i, 0] += len(wanted)
+            if self.log_links:
+                for rec in wanted:
+                    self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
+        return wanted
+
+    def _count(self, rec: Reception, cause: int) -> None:
+        self.counts[cause] += 1
+        self.heard_by[rec.receiver, cause] += 1
+        if self.log_links:
+            self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
+
+    def set_listen_window(self, i: int, until: float) -> None:
+        """Robot ``i`` listens until ``until`` (its window for this cycle)."""
+        self.listen_until[i] = until
+        if until != math.inf:
+            self._duty_cycled = True
+
+    def retire(self, i: int) -> None:
+        """Robot ``i`` leaves: what it was receiving is counted as not received."""
+        for rec in self.buffers[i]:
+            self._count(rec, _FLAG_CAUSE[rec.flags | _NL])
+        self.buffers[i] = []
+        self.rx_current[i] = None
+
+    def flush(self) -> None:
+        """At the end of a run, count what is left in buffers by its state then."""
+        for i in range(self.n):
+            for rec in self.buffers[i]:
+                self._count(rec, _FLAG_CAUSE[rec.flags])
+            self.buffers[i] = []
+
+    # -- results ------------------------------------------------------------------
+
+    def link_table(self) -> NDArray[np.float64]:
+        """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""
+        rows = [np.asarray(self.links, dtype=float).reshape(-1, 4), *self._link_chunks]
+        table = np.concatenate(rows)
+        order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
+        return table[order]
+
+    def counters(self) -> dict[str, int]:
+        """Return the channel counters of ``metrics.json`` (``radio.*``)."""
+        out = {"radio.sent": self.sent, "radio.in_range": self.in_range}
+        for name, value in zip(CAUSES, self.counts.tolist(), strict=True):
+            out[f"radio.{name}"] = int(value)
+        out["radio.backoffs"] = self.backoffs
+        out["radio.csma_dropped"] = self.csma_dropped
+        return out

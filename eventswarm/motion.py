@@ -1,0 +1,274 @@
+"""Kinematics of every body: one vectorised SimPy process at a fixed step.
+
+Robots only choose a heading and a speed (their control law runs in their
+own processes, at their own clocks); this module moves all bodies together
+every ``motion.dt`` seconds and enforces the physics the control law does not
+see (Assumption 1.3 of the paper: collision avoidance acts independently of
+the design dynamics):
+
+* bodies never leave the arena or enter an obstacle;
+* ``disc`` bodies (Elisa-3-like, diameter 4 cm) never overlap, and turn away
+  from a wall, an obstacle or another robot closer than ``motion.sense``
+  (2 cm, the Elisa-3 infrared threshold);
+* ``particle`` bodies are points: they turn away from walls and obstacles but
+  pass through each other, as in the paper's particle simulator.
+
+The avoidance turn is a specular reflection of the heading about the tangent
+of the contact (the mean of the contact normals when there are several), taken
+only when the body moves towards the contact. A move that would still break a
+constraint is not made: the body stays where it is for that step, so the
+constraints hold exactly, at every step, for every body.
+
+The module also answers range queries (who is within δ of a robot) for the
+radio.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import TYPE_CHECKING
+
+import numpy as np
+import simpy
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from .params import MotionParams
+
+if TYPE_CHECKING:
+    from .arena import Arena
+
+__all__ = ["Motion"]
+
+#: Above this many bodies a k-d tree answers range queries; below, a
+#: vectorised scan of all positions is faster.
+_TREE_THRESHOLD = 400
+
+
+class Motion:
+    """Positions, headings and speeds of all bodies, and the process moving them.
+
+    Parameters
+    ----------
+    env : simpy.Environment
+        The environment the motion process runs in.
+    params : MotionParams
+        Body model, speed and step.
+    arena : Arena
+        The geometry bodies must respect.
+    n : int
+        Number of bodies (robots), inactive until :meth:`place` is called.
+
+    Attributes
+    ----------
+    pos : ndarray, shape (n, 2)
+        Positions [m].
+    heading : ndarray, shape (n,)
+        Headings α [rad].
+    speed : ndarray, shape (n,)
+        Speeds [m/s]; 0 for beacons.
+    active : ndarray of bool, shape (n,)
+        Bodies present in the arena.
+    radius : float
+        Body radius (0 for particles).
+    """
+
+    def __init__(self, env: simpy.Environment, params: MotionParams, arena: Arena, n: int) -> None:
+        self.env = env
+        self.params = params
+        self.arena = arena
+        self.n = n
+        self.disc = params.body == "disc"
+        self.radius = params.diameter / 2.0 if self.disc else 0.0
+        self.pos = np.zeros((n, 2))
+        self.heading = np.zeros(n)
+        self.speed = np.zeros(n)
+        self.active = np.zeros(n, dtype=bool)
+        self.steps = 0
+        self._tree: cKDTree | None = None
+        self._tree_ids: NDArray[np.intp] | None = None
+        self._tree_step = -1
+        self._pairs: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]] | None = None
+        self._pairs_step = -1
+        self._scratch = np.empty((n, 2))
+        self._scratch_d2 = np.empty(n)
+        self._scratch_mask = np.empty(n, dtype=bool)
+        env.process(self._run())
+
+    # -- bodies ---------------------------------------------------------------
+
+    def place(self, i: int, xy: NDArray[np.float64], heading: float, speed: float) -> None:
+        """Put body ``i`` into the arena at ``xy``."""
+        self.pos[i] = xy
+        self.heading[i] = heading
+        self.speed[i] = speed
+        self.active[i] = True
+        self._tree_step = -1
+        self._pairs = None
+
+    def remove(self, i: int) -> None:
+        """Take body ``i`` out of the arena (a failed robot)."""
+        self.active[i] = False
+        self.speed[i] = 0.0
+        self._tree_step = -1
+        self._pairs = None
+
+    def fits(self, xy: NDArray[np.float64]) -> bool:
+        """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
+        if not bool(self.arena.contains(xy[None, :], self.radius)[0]):
+            return False
+        if not self.disc:
+            return True
+        d = self.pos[self.active] - xy
+        return bool(np.all(np.einsum("ij,ij->i", d, d) >= self.params.diameter**2))
+
+    # -- range queries ----------------------------------------------------------
+
+    def neighbours(self, i: int, r: float) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        """Active bodies other than ``i`` within distance ``r`` of body ``i``.
+
+        Returns the ids in increasing order, and their distances. The distance
+        test is inclusive (``d ≤ r``), as the paper's region 𝒟_a is a closed disc.
+        """
+        p = self.pos[i]
+        if self.n <= _TREE_THRESHOLD:
+            d = np.subtract(self.pos, p, out=self._scratch)
+            d2 = np.einsum("ij,ij->i", d, d, out=self._scratch_d2)
+            mask = np.less_equal(d2, r * r, out=self._scratch_mask)
+            mask &= self.active
+            mask[i] = False
+            ids = mask.nonzero()[0]
+            return ids, np.sqrt(d2[ids])
+        tree, tree_ids = self._index()
+        hits = tree_ids[tree.query_ball_point(p, r, return_sorted=True)]
+        hits = hits[hits != i]
+        d = self.pos[hits] - p
+        return hits, np.sqrt(np.einsum("ij,ij->i", d, d))
+
+    def _index(self) -> tuple[cKDTree, NDArray[np.intp]]:
+        # Positions change only at motion steps: one tree serves every query
+        # made between two steps.
+        if self._tree is None or self._tree_step != self.steps or self._tree_ids is None:
+            self._tree_ids = np.flatnonzero(self.active)
+            self._tree = cKDTree(self.pos[self._tree_ids])
+            self._tree_step = self.steps
+        return self._tree, self._tree_ids
+
+    # -- the process ------------------------------------------------------------
+
+    def _run(self) -> Generator[simpy.Event, None, None]:
+        dt = self.params.dt
+        k = 0
+        while True:
+            k += 1
+            # The k-th step happens at k·dt exactly, not at an accumulated sum.
+            yield self.env.timeout(k * dt - self.env.now)
+            self.step(dt)
+
+    def step(self, dt: float) -> None:
+        """Advance every moving body by one step of ``dt`` seconds."""
+        self.steps += 1
+        movers = np.flatnonzero(self.active & (self.speed > 0.0))
+        if movers.size == 0:
+            return
+        self._avoid(movers)
+        old = self.pos[movers]
+        step = (self.speed[movers] * dt)[:, None]
+        new = old + step * np.column_stack((np.cos(self.heading[movers]), np.sin(self.heading[movers])))
+        inside = self.arena.contains(new, self.radius)
+        new[~inside] = old[~inside]
+        self.pos[movers] = new
+        if self.disc:
+            self._resolve_overlaps(movers, old)
+
+    def _contacts(self) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+        """Pairs of disc bodies closer than a diameter plus the sensing gap, and their distances.
+
+        One k-d tree per step serves both the overlap check of this step and
+        the avoidance of the next one, and the range queries of the radio.
+        """
+        ids = np.flatnonzero(self.active)
+        tree = cKDTree(self.pos[ids])
+        self._tree, self._tree_ids, self._tree_step = tree, ids, self.steps
+        pairs = tree.query_pairs(self.params.diameter + self.params.sense, output_type="ndarray")
+        a, b = ids[pairs[:, 0]], ids[pairs[:, 1]]
+        d = self.pos[a] - self.pos[b]
+        return a, b, np.hypot(d[:, 0], d[:, 1])
+
+    def _avoid(self, movers: NDArray[np.intp]) -> None:
+        """Turn bodies away from contacts closer than the sensing gap."""
+        p = self.pos[movers]
+        sense = self.params.sense
+        normals = np.zeros((self.n, 2))
+        touching = np.zeros(self.n, dtype=bool)
+
+        near_wall = ~self.arena.contains(p, self.radius + sense)
+        if near_wall.any():
+            idx = movers[near_wall]
+            nrm = p[near_wall] - self.arena.nearest_boundary(p[near_wall])
+            length = np.hypot(nrm[:, 0], nrm[:, 1])
+            ok = length > 0.0
+            normals[idx[ok]] += nrm[ok] / length[ok, None]
+            touching[idx[ok]] = True
+
+        if self.disc:
+            if self._pairs is None or self._pairs_step != self.steps - 1:
+                self._pairs = self._contacts()
+            a, b, length = self._pairs
+            ok = length > 0.0
+            if ok.any():
+                a, b, length = a[ok], b[ok], length[ok]
+                d = (self.pos[a] - self.pos[b]) / length[:, None]
+                # Sum the unit normals of every contact of each body.
+                for axis in (0, 1):
+                    normals[:, axis] += np.bincount(a, d[:, axis], self.n) - np.bincount(b, d[:, axis], self.n)
+                touching[a] = True
+                touching[b] = True
+
+        touching[~self._moving_mask(movers)] = False
+        if not touching.any():
+            return
+        idx = np.flatnonzero(touching)
+        nrm = normals[idx]
+        length = np.hypot(nrm[:, 0], nrm[:, 1])
+        ok = length > 0.0
+        idx, nrm = idx[ok], nrm[ok] / length[ok, None]
+        h = self.heading[idx]
+        v = np.column_stack((np.cos(h), np.sin(h)))
+        dot = np.einsum("ij,ij->i", v, nrm)
+        towards = dot < 0.0
+        if not towards.any():
+            return
+        v = v[towards] - 2.0 * dot[towards, None] * nrm[towards]
+        self.heading[idx[towards]] = np.arctan2(v[:, 1], v[:, 0])
+
+    def _moving_mask(self, movers: NDArray[np.intp]) -> NDArray[np.bool_]:
+        mask = np.zeros(self.n, dtype=bool)
+        mask[movers] = True
+        return mask
+
+    def _resolve_overlaps(self, movers: NDArray[np.intp], old: NDArray[np.float64]) -> None:
+        """Undo the moves that made two disc bodies overlap, until none do.
+
+        Every undone body goes back to where it was before the step, where it
+        overlapped nobody's old position; each round undoes at least one move,
+        so this ends, with no two bodies closer than a diameter.
+        """
+        moved = self._moving_mask(movers)
+        start = np.zeros((self.n, 2))
+        start[movers] = old
+        # A hair under the diameter: bodies exactly touching do not overlap,
+        # and this keeps rounding from undoing a touching move forever.
+        limit = self.params.diameter * (1.0 - 1e-9)
+        while True:
+            a, b, dist = self._contacts()
+            self._pairs, self._pairs_step = (a, b, dist), self.steps
+            close = dist < limit
+            if not close.any():
+                return
+            ends = np.concatenate((a[close], b[close]))
+            undo = np.unique(ends[moved[ends]])
+            if undo.size == 0:
+                return
+            self.pos[undo] = start[undo]
+            moved[undo] = False

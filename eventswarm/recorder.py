@@ -1,0 +1,133 @@
+"""What a run records: the trip log, a time series and snapshots.
+
+The recorder holds facts, not formulas: state switches as they happen,
+periodic samples of counts and of the foragers' social entropy, and periodic
+copies of the swarm state. Metrics are computed from these by
+:mod:`eventswarm.metrics` after the run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import simpy
+
+from . import metrics
+from .states import BEACON, F1, F2
+
+if TYPE_CHECKING:
+    from .world import SwarmEnv
+
+__all__ = ["Recorder"]
+
+
+class Recorder:
+    """Collects the trip log, samples and snapshots of one run.
+
+    Parameters
+    ----------
+    world : SwarmEnv
+        The run to record; the recorder starts its sampling process in it.
+    """
+
+    def __init__(self, world: SwarmEnv) -> None:
+        self.world = world
+        self.trip_t: list[float] = []
+        self.trip_robot: list[int] = []
+        self.trip_from: list[int] = []
+        self.trip_to: list[int] = []
+        self.forager_switches = 0
+        self.rows: list[dict[str, Any]] = []
+        self.snapshots: list[dict[str, np.ndarray]] = []
+        self.snapshot_t: list[float] = []
+        self._norm: dict[int, float] = {}
+        self._entropy_rng = world.streams.generator("entropy")
+        self.h_min = world.scenario.motion.diameter
+        world.process(self._run())
+
+    def switch(self, t: float, i: int, old: int, new: int) -> None:
+        """Log a change of state of robot ``i`` (releases included, from ``INACTIVE``)."""
+        self.trip_t.append(t)
+        self.trip_robot.append(i)
+        self.trip_from.append(old)
+        self.trip_to.append(new)
+        if (old, new) in ((F1, F2), (F2, F1)):
+            self.forager_switches += 1
+
+    def trips(self) -> dict[str, np.ndarray]:
+        """Return the trip log as arrays ``t``, ``robot``, ``from``, ``to``."""
+        return {
+            "t": np.asarray(self.trip_t, dtype=float),
+            "robot": np.asarray(self.trip_robot, dtype=np.int64),
+            "from": np.asarray(self.trip_from, dtype=np.int64),
+            "to": np.asarray(self.trip_to, dtype=np.int64),
+        }
+
+    def _run(self) -> Generator[simpy.Event, None, None]:
+        run = self.world.scenario.run
+        k_sample = k_snap = 0
+        while True:
+            t_sample, t_snap = k_sample * run.sample_every, k_snap * run.snapshot_every
+            t = min(t_sample, t_snap)
+            yield self.world.timeout(t - self.world.now)
+            if t == t_sample:
+                self.sample()
+                k_sample += 1
+            if t == t_snap:
+                self.snapshot()
+                k_snap += 1
+
+    def normaliser(self, n: int) -> float:
+        """Mean social entropy of ``n`` uniformly random points in free space (cached per n)."""
+        if n not in self._norm:
+            arena, rng = self.world.arena, self._entropy_rng
+            self._norm[n] = metrics.entropy_normaliser(
+                lambda m: arena.sample_free(rng, m), n, self.world.scenario.run.entropy_samples, self.h_min
+            )
+        return self._norm[n]
+
+    def sample(self) -> None:
+        """Append one row of the time series at the current time."""
+        w = self.world
+        states = w.states()
+        foragers = (states == F1) | (states == F2)
+        pts = w.motion.pos[foragers]
+        entropy = metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
+        norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
+        row: dict[str, Any] = {
+            "t": float(w.now),
+            "released": int(np.count_nonzero(states >= 0)),
+            "beacons": int(np.count_nonzero(states == BEACON)),
+            "foragers_f1": int(np.count_nonzero(states == F1)),
+            "foragers_f2": int(np.count_nonzero(states == F2)),
+            "round_trips": self.forager_switches / 2.0,
+            "entropy": entropy,
+            "entropy_normalised": entropy / norm if norm > 0.0 else float("nan"),
+            "beacons_spurious": w.spurious,
+        }
+        row.update(w.medium.counters())
+        self.rows.append(row)
+
+    def snapshot(self) -> None:
+        """Keep a copy of positions, states, weights and guide vectors."""
+        w = self.world
+        self.snapshot_t.append(float(w.now))
+        self.snapshots.append(
+            {
+                "pos": w.motion.pos.copy(),
+                "heading": w.motion.heading.copy(),
+                "state": w.states(),
+                "weights": np.array([r.w for r in w.robots], dtype=float),
+                "guides": np.array([r.u for r in w.robots], dtype=float),
+            }
+        )
+
+    def stacked_snapshots(self) -> dict[str, np.ndarray]:
+        """Snapshots stacked along a leading time axis, plus their times ``t``."""
+        out = {"t": np.asarray(self.snapshot_t, dtype=float)}
+        if self.snapshots:
+            for key in self.snapshots[0]:
+                out[key] = np.stack([s[key] for s in self.snapshots])
+        return out

@@ -1,0 +1,106 @@
+"""The robot: one SimPy process with its own clock.
+
+Every robot runs the same cycle at its own times ``t_k``:
+
+1. drain what it heard during the window that just ended;
+2. apply the control law of its role (:mod:`eventswarm.policies`);
+3. broadcast its values (beacon: ω and u of both states; forager: Δ and ṽ);
+4. listen until the next cycle.
+
+Its clock has a period ``τ_i = τ(1 + d_i)`` with a drift ``d_i`` drawn once
+and, in ``async`` mode, a phase drawn uniformly in [0, τ) at release. Cycle
+``k`` happens at ``t_0 + k τ_i + j_k`` with an optional jitter ``j_k`` that does
+not accumulate. In ``sync`` mode every clock is the same grid ``k τ``, as in
+the paper's lock-step simulator.
+
+The hot path is one ``timeout`` per robot per cycle; receptions are pushed into
+the robot's buffer by the medium, so the robot never waits on another event.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from typing import TYPE_CHECKING
+
+import simpy
+
+from .states import INACTIVE
+
+if TYPE_CHECKING:
+    from .world import SwarmEnv
+
+__all__ = ["Robot"]
+
+
+class Robot:
+    """State and process of one robot.
+
+    Parameters
+    ----------
+    world : SwarmEnv
+        The simulation the robot lives in.
+    i : int
+        Robot id (its index in every array of the run).
+
+    Attributes
+    ----------
+    state : int
+        s_i, a code of :mod:`eventswarm.states`.
+    w : list of float
+        (ω^{F₁}, ω^{F₂}), the weights stored as a beacon (zero otherwise).
+    u : list of (float, float)
+        (u^{F₁}, u^{F₂}), the guide vectors stored as a beacon.
+    period : float
+        τ_i [s].
+    """
+
+    __slots__ = ("world", "i", "state", "w", "u", "period", "t0", "last_xy", "alive")
+
+    def __init__(self, world: SwarmEnv, i: int) -> None:
+        self.world = world
+        self.i = i
+        self.state = INACTIVE
+        self.w = [0.0, 0.0]
+        self.u: list[tuple[float, float]] = [(0.0, 0.0), (0.0, 0.0)]
+        self.period = world.scenario.clock.tau
+        self.t0 = 0.0
+        self.last_xy = (0.0, 0.0)
+        self.alive = False
+
+    def start(self, first: float) -> None:
+        """Start the robot's process; its first cycle is at time ``first``."""
+        self.alive = True
+        self.t0 = first
+        x, y = self.world.motion.pos[self.i]
+        self.last_xy = (float(x), float(y))
+        self.world.process(self._run())
+
+    def _run(self) -> Generator[simpy.Event, None, None]:
+        world = self.world
+        clock = world.scenario.clock
+        jitter_rng = world.jitter_stream if clock.jitter > 0.0 else None
+        cycle = world.cycle
+        csma = world.scenario.radio.csma
+        yield world.timeout(self.t0 - world.now)
+        k = 0
+        while self.alive:
+            packet = cycle(world, self, world.now)
+            world.cycles += 1
+            if packet is not None and csma:
+                yield from world.send_csma(self, packet)
+            elif packet is not None:
+                world.medium.broadcast(self.i, world.now, packet[0], packet[1])
+            k += 1
+            # Cycle times are computed from the start, never accumulated, so
+            # that equal clocks stay equal to the last bit.
+            nxt = self.t0 + k * self.period
+            if jitter_rng is not None:
+                bound = 0.45 * self.period
+                nxt += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
+            yield world.timeout(max(nxt - world.now, 0.0))
+
+    def listen_until(self, t: float) -> float:
+        """End of the listen window that opens at ``t`` (``clock.listen`` of the period)."""
+        listen = self.world.scenario.clock.listen
+        return math.inf if listen >= 1.0 else t + listen * self.period

@@ -1,0 +1,286 @@
+"""Running one simulation, its result, and the run directory on disk.
+
+:func:`simulate` runs a scenario with a seed and returns a :class:`RunResult`;
+:func:`write_run` stores it as a run directory and :func:`read_run` reads one
+back. The files of a run directory, and the keys of ``metrics.json``, are a
+stable contract documented in ``docs/outputs.md``:
+
+``config.toml``
+    the resolved scenario, every key explicit;
+``metrics.json``
+    flat, dotted keys (see :data:`METRIC_KEYS`);
+``timeseries.parquet``
+    one row per ``run.sample_every`` seconds;
+``trips.parquet``
+    every change of state (releases included);
+``snapshots.npz``
+    positions, headings, states, weights and guide vectors every
+    ``run.snapshot_every`` seconds;
+``links.parquet``
+    with ``run.log_links``: one row per reception (time, sender, receiver, cause);
+``final.png``
+    the swarm at the end of the run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import metrics
+from .medium import CAUSES
+from .params import Scenario
+from .scenario import dump_scenario, load_scenario
+from .states import BEACON, F1, F2
+from .world import SwarmEnv
+
+__all__ = ["METRIC_KEYS", "RunResult", "read_run", "simulate", "write_run"]
+
+#: Keys always present in ``metrics.json``.
+METRIC_KEYS = (
+    "seed",
+    "seed_entropy",
+    "scenario",
+    "policy",
+    "n",
+    "duration",
+    "t_conv",
+    "round_trips",
+    "navigation_delay.all",
+    "navigation_delay.foragers",
+    "navigation_delay.paper",
+    "lower_bound.path_length",
+    "lower_bound.round_trip",
+    "beacons.final",
+    "beacons.spurious",
+    "foragers.final",
+    "entropy.final",
+    "entropy.final_normalised",
+    "radio.sent",
+    "radio.in_range",
+    *(f"radio.{c}" for c in CAUSES),
+    "radio.delivery_ratio",
+    "radio.backoffs",
+    "radio.csma_dropped",
+    "sim.cycles",
+    "sim.wall_s",
+)
+
+#: Progress callback: called with the simulated time reached.
+Progress = Callable[[float], None]
+
+
+@dataclass
+class RunResult:
+    """Everything one run produced.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario run.
+    seed : int
+        Its seed.
+    metrics : dict
+        The content of ``metrics.json``.
+    timeseries : pandas.DataFrame
+        One row per sample.
+    trips : pandas.DataFrame
+        The trip log: columns ``t``, ``robot``, ``from``, ``to``.
+    snapshots : dict of ndarray
+        Stacked snapshots and their times ``t``.
+    robots : pandas.DataFrame
+        Per-robot counters (packets sent, receptions by outcome, final state).
+    links : pandas.DataFrame or None
+        Per-reception table when ``run.log_links`` is on.
+    warnings : list of str
+        Warnings about the scenario.
+    """
+
+    scenario: Scenario
+    seed: int
+    metrics: dict[str, Any]
+    timeseries: pd.DataFrame
+    trips: pd.DataFrame
+    snapshots: dict[str, np.ndarray]
+    robots: pd.DataFrame
+    links: pd.DataFrame | None = None
+    warnings: list[str] = field(default_factory=list)
+
+
+def simulate(
+    scenario: Scenario, seed: int = 0, progress: Progress | None = None, chunk: float = 10.0
+) -> RunResult:
+    """Run ``scenario`` with ``seed`` and return its result.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario (see :func:`eventswarm.scenario.load_scenario`).
+    seed : int
+        Seed of every random stream; the same scenario and seed give the same
+        result, apart from ``sim.wall_s``.
+    progress : callable, optional
+        Called with the simulated time every ``chunk`` simulated seconds.
+    chunk : float
+        Simulated seconds between two progress calls.
+
+    Returns
+    -------
+    RunResult
+    """
+    wall = time.perf_counter()
+    world = SwarmEnv(scenario, seed)
+    horizon = scenario.run.duration
+    t = 0.0
+    while t < horizon:
+        t = min(horizon, t + chunk)
+        world.run(until=t)
+        if progress is not None:
+            progress(t)
+    # SimPy stops before the events at the horizon: take the final sample and
+    # snapshot explicitly, at T.
+    rec = world.recorder
+    if not rec.rows or rec.rows[-1]["t"] < horizon:
+        rec.sample()
+    if not rec.snapshot_t or rec.snapshot_t[-1] < horizon:
+        rec.snapshot()
+    world.finish()
+    result = _result(world, seed)
+    result.metrics["sim.wall_s"] = time.perf_counter() - wall
+    return result
+
+
+def _result(world: SwarmEnv, seed: int) -> RunResult:
+    sc = world.scenario
+    horizon = sc.run.duration
+    trips = world.recorder.trips()
+    tc = metrics.t_conv(trips["t"], trips["robot"], trips["from"], trips["to"])
+    states = world.states()
+    n = sc.swarm.n
+
+    release = np.full(n, math.inf)
+    beacon_at = np.full(n, math.inf)
+    for t, i, old, new in zip(trips["t"], trips["robot"], trips["from"], trips["to"], strict=True):
+        if old < 0:
+            release[i] = t
+        if new == BEACON and beacon_at[i] == math.inf:
+            beacon_at[i] = t
+    if tc is not None:
+        trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
+        f_time = metrics.forager_time(release, beacon_at, tc, horizon)
+        delay = metrics.navigation_delay(n, tc, horizon, trips_n, f_time)
+        paper = metrics.paper_navigation_delay(
+            trips["robot"], trips["t"], trips["from"], trips["to"], n, tc, horizon
+        )
+    else:
+        trips_n, delay, paper = 0.0, {"all": None, "foragers": None}, None
+
+    length, _ = world.arena.shortest_path()
+    final = world.recorder.rows[-1]
+    counters = world.medium.counters()
+    m: dict[str, Any] = {
+        "seed": int(seed),
+        "seed_entropy": world.streams.entropy,
+        "scenario": sc.name,
+        "policy": sc.policy,
+        "n": n,
+        "duration": horizon,
+        "t_conv": tc,
+        "round_trips": trips_n,
+        "navigation_delay.all": delay["all"],
+        "navigation_delay.foragers": delay["foragers"],
+        "navigation_delay.paper": _finite_or_none(paper),
+        "lower_bound.path_length": length,
+        "lower_bound.round_trip": world.arena.lower_bound_round_trip(sc.motion.v0),
+        "beacons.final": int(np.count_nonzero(states == BEACON)),
+        "beacons.spurious": world.spurious,
+        "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
+        "entropy.final": final["entropy"],
+        "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
+        **counters,
+        "radio.delivery_ratio": (
+            counters["radio.delivered"] / counters["radio.in_range"] if counters["radio.in_range"] else None
+        ),
+        "sim.cycles": world.cycles,
+        "sim.wall_s": 0.0,
+    }
+    medium = world.medium
+    robots = pd.DataFrame({"robot": np.arange(n), "state": states, "sent": medium.sent_by})
+    for k, cause in enumerate(CAUSES):
+        robots[f"rx_{cause}"] = medium.heard_by[:, k]
+    links = None
+    if sc.run.log_links:
+        table = medium.link_table()
+        links = pd.DataFrame(
+            {
+                "t": table[:, 0],
+                "sender": table[:, 1].astype(np.int64),
+                "receiver": table[:, 2].astype(np.int64),
+                "cause": pd.Categorical.from_codes(table[:, 3].astype(np.int64), categories=list(CAUSES)),
+            }
+        )
+    return RunResult(
+        scenario=sc,
+        seed=int(seed),
+        metrics=m,
+        timeseries=pd.DataFrame(world.recorder.rows),
+        trips=pd.DataFrame(trips),
+        snapshots=world.recorder.stacked_snapshots(),
+        robots=robots,
+        links=links,
+    )
+
+
+def _finite_or_none(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
+    """Write ``result`` as a run directory ``out`` (created if needed) and return its path."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    dump_scenario(result.scenario, out / "config.toml")
+    with open(out / "metrics.json", "w", encoding="utf-8") as fh:
+        json.dump(result.metrics, fh, indent=2, sort_keys=True)
+        fh.write("\n")
+    result.timeseries.to_parquet(out / "timeseries.parquet", index=False)
+    result.trips.to_parquet(out / "trips.parquet", index=False)
+    result.robots.to_parquet(out / "robots.parquet", index=False)
+    if result.links is not None:
+        result.links.to_parquet(out / "links.parquet", index=False)
+    np.savez_compressed(out / "snapshots.npz", **result.snapshots)
+    if picture:
+        from .plots import plot_state
+
+        plot_state(result.scenario, result.snapshots, -1, out / "final.png")
+    return out
+
+
+def read_run(path: str | Path) -> RunResult:
+    """Read a run directory written by :func:`write_run`."""
+    path = Path(path)
+    scenario, warnings = load_scenario(path / "config.toml")
+    with open(path / "metrics.json", encoding="utf-8") as fh:
+        m = json.load(fh)
+    with np.load(path / "snapshots.npz") as npz:
+        snaps = {k: npz[k] for k in npz.files}
+    links_path = path / "links.parquet"
+    return RunResult(
+        scenario=scenario,
+        seed=int(m["seed"]),
+        metrics=m,
+        timeseries=pd.read_parquet(path / "timeseries.parquet"),
+        trips=pd.read_parquet(path / "trips.parquet"),
+        snapshots=snaps,
+        robots=pd.read_parquet(path / "robots.parquet"),
+        links=pd.read_parquet(links_path) if links_path.exists() else None,
+        warnings=warnings,
+    )

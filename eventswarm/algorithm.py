@@ -202,7 +202,9 @@ def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: 
 
 def wrap_angle(alpha: float) -> float:
     """Wrap an angle to [−π, π)."""
-    return (alpha + math.pi) % (2.0 * math.pi) - math.pi
+    wrapped = (alpha + math.pi) % (2.0 * math.pi) - math.pi
+    # Just below −π the modulo rounds up to 2π, which would give +π.
+    return -math.pi if wrapped >= math.pi else wrapped
 
 
 def exploration_heading(alpha: float, alpha_u: float) -> float:

@@ -150,6 +150,9 @@ class Arena:
                 raise ValueError(f"obstacle {i} is not a simple polygon: {reason}")
             self.obstacles.append(poly)
 
+        self._obstacle_bounds = (
+            tuple(shapely.union_all(self.obstacles).bounds) if self.obstacles else (0.0, 0.0, 0.0, 0.0)
+        )
         self._box = box(0.0, 0.0, self.width, self.height)
         free: BaseGeometry = self._box
         if self.obstacles:
@@ -233,9 +236,21 @@ class Arena:
         """
         pts = _as_points(xy)
         geom = self._free_eroded(clearance)
-        # intersects (not contains) so that boundary points count, matching
-        # "distance >= clearance".
-        return np.asarray(shapely.intersects_xy(geom, pts[:, 0], pts[:, 1]), dtype=bool)
+        c = float(clearance)
+        x, y = pts[:, 0], pts[:, 1]
+        # The walls are an axis-aligned rectangle: test them in numpy, and ask
+        # GEOS only about points near an obstacle. This is the motion step's
+        # hot path; away from obstacles the eroded free space is exactly the
+        # rectangle shrunk by the clearance.
+        inside = (x >= c) & (x <= self.width - c) & (y >= c) & (y <= self.height - c)
+        if self.obstacles:
+            x0, y0, x1, y1 = self._obstacle_bounds
+            near = inside & (x >= x0 - c) & (x <= x1 + c) & (y >= y0 - c) & (y <= y1 + c)
+            if near.any():
+                # intersects (not contains) so that boundary points count,
+                # matching "distance >= clearance".
+                inside[near] = shapely.intersects_xy(geom, x[near], y[near])
+        return inside
 
     def clearance(self, xy: np.ndarray) -> np.ndarray:
         """Return the distance from each point to the nearest wall or obstacle.

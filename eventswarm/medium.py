@@ -158,6 +158,8 @@ class Medium:
         )
         self._ge_bad: dict[tuple[int, int], bool] = {}
         self._no_flags = np.zeros(n, dtype=np.int64)
+        self._pool = np.empty(0)
+        self._pool_at = 0
         self._any_airtime = any(air > 0.0 for air in self._airtime.values())
         self._duty_cycled = False
         self._lossy = params.loss_model != "bernoulli" or params.loss > 0.0
@@ -166,6 +168,15 @@ class Medium:
         }
 
     # -- physics ----------------------------------------------------------------
+
+    def _normals(self, m: int) -> NDArray[np.float64]:
+        """Return ``m`` standard normal draws of the noise stream, taken from a pre-drawn pool."""
+        if self._pool_at + m > self._pool.size:
+            self._pool = self.noise_rng.standard_normal(max(8192, m))
+            self._pool_at = 0
+        out = self._pool[self._pool_at : self._pool_at + m]
+        self._pool_at += m
+        return out
 
     def airtime(self, kind: int) -> float:
         """Time a packet of ``kind`` occupies the air [s].
@@ -250,7 +261,7 @@ class Medium:
             flags[end > self.listen_until[receivers]] |= _NL
         if self._lossy:
             flags[self._loss(sender, receivers, dist)] |= _LOST
-        mu = 1.0 + self.sigma * self.noise_rng.standard_normal(m) if self.sigma > 0.0 else np.ones(m)
+        mu = 1.0 + self.sigma * self._normals(m) if self.sigma > 0.0 else np.ones(m)
         if airborne:
             busy = self.rx_busy_until[receivers] > t0
             # Receivers are distinct, so plain fancy indexing is a safe scatter.
@@ -301,11 +312,12 @@ class Medium:
         if causes is None:
             self.counts[0] += receivers.size
             self.heard_by[receivers, 0] += 1
-            causes = np.zeros(receivers.size, dtype=np.intp)
         else:
             self.counts += np.bincount(causes, minlength=len(CAUSES))
             self.heard_by[receivers, causes] += 1
         if self.log_links:
+            if causes is None:
+                causes = np.zeros(receivers.size, dtype=np.intp)
             self._link_chunks.append(
                 np.column_stack((np.full(receivers.size, t0), np.full(receivers.size, sender), receivers, causes))
             )
@@ -352,7 +364,10 @@ class Medium:
         self.buffers[i] = keep
         if 0 < max_signals < len(wanted):
             if policy == "random":
-                pick = np.sort(self.rng.choice(len(wanted), size=max_signals, replace=False)).tolist()
+                # The max_signals smallest of uniform keys: a uniform random
+                # subset, an order of magnitude cheaper than Generator.choice.
+                keys = self.rng.random(len(wanted))
+                pick = np.sort(np.argpartition(keys, max_signals)[:max_signals]).tolist()
             else:
                 pick = list(range(max_signals))
             chosen = set(pick)

@@ -90,8 +90,8 @@ class Motion:
         self._tree_step = -1
         self._pairs: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]] | None = None
         self._pairs_step = -1
-        self._scratch = np.empty((n, 2))
-        self._scratch_d2 = np.empty(n)
+        self._scratch = np.empty(n, dtype=np.complex128)
+        self._scratch_d = np.empty(n)
         self._scratch_mask = np.empty(n, dtype=bool)
         env.process(self._run())
 
@@ -132,13 +132,14 @@ class Motion:
         """
         p = self.pos[i]
         if self.n <= _TREE_THRESHOLD:
-            d = np.subtract(self.pos, p, out=self._scratch)
-            d2 = np.einsum("ij,ij->i", d, d, out=self._scratch_d2)
-            mask = np.less_equal(d2, r * r, out=self._scratch_mask)
+            # Positions seen as complex numbers: |z − z_i| is one ufunc call.
+            z = self.pos.view(np.complex128).ravel()
+            dist = np.abs(np.subtract(z, z[i], out=self._scratch), out=self._scratch_d)
+            mask = np.less_equal(dist, r, out=self._scratch_mask)
             mask &= self.active
             mask[i] = False
             ids = mask.nonzero()[0]
-            return ids, np.sqrt(d2[ids])
+            return ids, dist[ids]
         tree, tree_ids = self._index()
         hits = tree_ids[tree.query_ball_point(p, r, return_sorted=True)]
         hits = hits[hits != i]
@@ -181,16 +182,16 @@ class Motion:
         if self.disc:
             self._resolve_overlaps(movers, old)
 
-    def _contacts(self) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
-        """Pairs of disc bodies closer than a diameter plus the sensing gap, and their distances.
+    def _contacts(self, margin: float = 0.0) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+        """Pairs of disc bodies closer than a diameter plus the sensing gap (plus ``margin``).
 
-        One k-d tree per step serves both the overlap check of this step and
-        the avoidance of the next one, and the range queries of the radio.
+        Returns the two ids of each pair and their distance.
         """
         ids = np.flatnonzero(self.active)
-        tree = cKDTree(self.pos[ids])
-        self._tree, self._tree_ids, self._tree_step = tree, ids, self.steps
-        pairs = tree.query_pairs(self.params.diameter + self.params.sense, output_type="ndarray")
+        # An unbalanced, non-compact tree builds several times faster, and
+        # is rebuilt every step anyway.
+        tree = cKDTree(self.pos[ids], balanced_tree=False, compact_nodes=False)
+        pairs = tree.query_pairs(self.params.diameter + self.params.sense + margin, output_type="ndarray")
         a, b = ids[pairs[:, 0]], ids[pairs[:, 1]]
         d = self.pos[a] - self.pos[b]
         return a, b, np.hypot(d[:, 0], d[:, 1])
@@ -253,22 +254,34 @@ class Motion:
         Every undone body goes back to where it was before the step, where it
         overlapped nobody's old position; each round undoes at least one move,
         so this ends, with no two bodies closer than a diameter.
+
+        One k-d tree per step serves this check and the avoidance of the next
+        step: its pairs are searched with a margin of two step lengths, so that
+        they still hold every contact after some moves are undone.
         """
-        moved = self._moving_mask(movers)
-        start = np.zeros((self.n, 2))
-        start[movers] = old
+        margin = 2.0 * self.params.dt * float(self.speed[movers].max())
+        a, b, dist = self._contacts(margin)
         # A hair under the diameter: bodies exactly touching do not overlap,
         # and this keeps rounding from undoing a touching move forever.
         limit = self.params.diameter * (1.0 - 1e-9)
+        moved: NDArray[np.bool_] | None = None
         while True:
-            a, b, dist = self._contacts()
-            self._pairs, self._pairs_step = (a, b, dist), self.steps
             close = dist < limit
             if not close.any():
-                return
+                break
+            if moved is None:
+                moved = self._moving_mask(movers)
+                start = np.zeros((self.n, 2))
+                start[movers] = old
             ends = np.concatenate((a[close], b[close]))
             undo = np.unique(ends[moved[ends]])
             if undo.size == 0:
-                return
+                break
             self.pos[undo] = start[undo]
             moved[undo] = False
+            # A body put back moved less than the margin: whoever it may
+            # overlap now is already among the pairs.
+            d = self.pos[a] - self.pos[b]
+            dist = np.hypot(d[:, 0], d[:, 1])
+        keep = dist <= self.params.diameter + self.params.sense
+        self._pairs, self._pairs_step = (a[keep], b[keep], dist[keep]), self.steps

@@ -519,14 +519,6 @@ class TestWrapAngle:
     def test_identity_inside_range(self, alpha):
         assert wrap_angle(alpha) == pytest.approx(alpha, abs=1e-12)
 
-    @pytest.mark.xfail(
-        strict=True,
-        reason=(
-            "wrap_angle(nextafter(-π, -inf)) returns +π: (α+π) is a tiny negative number, "
-            "and Python's float % rounds (-4.4e-16) % 2π up to exactly 2π, so the result "
-            "leaves the documented range [−π, π). Reachable from exploration_heading."
-        ),
-    )
     def test_just_below_minus_pi_stays_in_range(self):
         alpha = math.nextafter(-math.pi, -math.inf)
         assert -math.pi <= wrap_angle(alpha) < math.pi

@@ -1,0 +1,123 @@
+"""The ``eventswarm`` command.
+
+Thin by design: it parses arguments, calls the public API
+(:mod:`eventswarm.scenario`, :mod:`eventswarm.run`) and prints. Bad input ends
+with one line ``eventswarm: error: …`` on standard error and exit status 2,
+never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import click
+
+from .run import simulate, write_run
+from .scenario import ScenarioError, load_scenario
+
+__all__ = ["main"]
+
+_SET_HELP = "Override a scenario key, e.g. --set radio.loss=0.1 (repeatable)."
+
+
+def _load(path: str, overrides: Sequence[str]) -> Any:
+    scenario, warnings = load_scenario(path, overrides)
+    for w in warnings:
+        click.echo(f"eventswarm: warning: {w}", err=True)
+    return scenario
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="eventswarm")
+def cli() -> None:
+    """Discrete-event simulator of a minimalistic self-guided foraging swarm."""
+
+
+@cli.command()
+@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of every random stream.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+@click.option("--out", type=click.Path(file_okay=False), default=None, help="Run directory [runs/NAME-seedN].")
+@click.option("--picture/--no-picture", default=True, show_default=True, help="Draw final.png.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal].")
+def run(
+    scenario: str,
+    seed: int,
+    overrides: tuple[str, ...],
+    out: str | None,
+    picture: bool,
+    progress: bool | None,
+) -> None:
+    """Run SCENARIO (a TOML file) once and write its run directory."""
+    sc = _load(scenario, overrides)
+    out_dir = Path(out) if out else Path("runs") / f"{sc.name}-seed{seed}"
+    from tqdm import tqdm
+
+    show = sys.stderr.isatty() if progress is None else progress
+    with tqdm(
+        total=sc.run.duration, unit="sim s", disable=not show, leave=False, desc=sc.name,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]",
+    ) as bar:
+        result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
+    write_run(result, out_dir, picture=picture)
+    click.echo(_summary(result.metrics, out_dir))
+
+
+def _fmt(x: Any, unit: str = "", digits: int = 1) -> str:
+    if x is None:
+        return "n/a"
+    return f"{x:.{digits}f}{unit}"
+
+
+def _summary(m: dict[str, Any], out_dir: Path) -> str:
+    ratio = m["radio.delivery_ratio"]
+    lines = [
+        f"{m['scenario']} (seed {m['seed']}, {m['policy']}): {m['n']} robots, "
+        f"{m['duration']:.0f} s simulated in {m['sim.wall_s']:.1f} s",
+        f"  t_conv {_fmt(m['t_conv'], ' s')} | round trips {m['round_trips']:.1f} | navigation delay "
+        f"{_fmt(m['navigation_delay.all'], ' s')} (all), {_fmt(m['navigation_delay.foragers'], ' s')} (foragers)"
+        f" | lower bound {_fmt(m['lower_bound.round_trip'], ' s')}",
+        f"  beacons {m['beacons.final']} ({m['beacons.spurious']} spurious) | foragers {m['foragers.final']}"
+        f" | social entropy {_fmt(m['entropy.final_normalised'], '', 2)} of random",
+        f"  radio: {m['radio.sent']} sent, {m['radio.in_range']} in range, "
+        f"{_fmt(None if ratio is None else 100 * ratio, ' %')} delivered, {m['radio.collided']} collided, "
+        f"{m['radio.lost']} lost, {m['radio.capped']} capped",
+        f"  wrote {out_dir}/",
+    ]
+    return "\n".join(lines)
+
+
+@cli.command()
+@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
+def validate(scenario: str, overrides: tuple[str, ...]) -> None:
+    """Check SCENARIO without running it."""
+    sc = _load(scenario, overrides)
+    click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of the ``eventswarm`` console script."""
+    try:
+        cli.main(args=list(argv) if argv is not None else None, prog_name="eventswarm", standalone_mode=False)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    except click.exceptions.Abort:
+        _fail("interrupted", status=130)
+    except click.ClickException as exc:
+        _fail(exc.format_message())
+    except OSError as exc:
+        _fail(f"{exc.filename or ''}: {exc.strerror or exc}".lstrip(": "), status=1)
+    sys.exit(0)
+
+
+def _fail(message: str, status: int = 2) -> None:
+    click.echo(f"eventswarm: error: {' '.join(message.split())}", err=True)
+    sys.exit(status)
+
+
+if __name__ == "__main__":
+    main()

@@ -160,6 +160,9 @@ class Arena:
         self.free: Polygon | MultiPolygon = free
         self.free_area = float(self.free.area)
         self._boundary = self.free.boundary
+        # Obstacle edges inside the arena (the parts of the free boundary that
+        # are not on the walls).
+        self._obstacle_boundary = self._boundary.difference(self._box.boundary) if self.obstacles else None
         shapely.prepare(self.free)
 
         # Spacing of floats at the arena's scale: erosions below it are no-ops.
@@ -283,10 +286,31 @@ class Arena:
             Nearest points on a wall or an obstacle boundary, shape ``(n, 2)``.
         """
         pts = _as_points(xy)
-        lines = shapely.shortest_line(self._boundary, shapely.points(pts))
-        # Each shortest line runs from the boundary (first vertex) to the point.
-        coords = shapely.get_coordinates(lines).reshape(len(pts), 2, 2)
-        return coords[:, 0, :].copy()
+        x, y = pts[:, 0], pts[:, 1]
+        # The nearest wall point is a projection on the nearest side of the
+        # rectangle (numpy, no GEOS call); GEOS is asked only about points
+        # that may be nearer to an obstacle than to every wall.
+        sides = np.column_stack((x, self.width - x, y, self.height - y))
+        side = np.argmin(sides, axis=1)
+        wall_dist = sides[np.arange(len(pts)), side]
+        out = pts.copy()
+        out[side == 0, 0] = 0.0
+        out[side == 1, 0] = self.width
+        out[side == 2, 1] = 0.0
+        out[side == 3, 1] = self.height
+        if self.obstacles:
+            x0, y0, x1, y1 = self._obstacle_bounds
+            gap = np.maximum(np.maximum(x0 - x, x - x1), np.maximum(y0 - y, y - y1))
+            cand = np.flatnonzero(gap < wall_dist)
+            if cand.size:
+                lines = shapely.shortest_line(self._obstacle_boundary, shapely.points(pts[cand]))
+                # Each shortest line runs from the boundary (first vertex) to the point.
+                coords = shapely.get_coordinates(lines).reshape(cand.size, 2, 2)
+                q = coords[:, 0, :]
+                dq = np.hypot(q[:, 0] - x[cand], q[:, 1] - y[cand])
+                nearer = dq < wall_dist[cand]
+                out[cand[nearer]] = q[nearer]
+        return out
 
     def in_nest(self, xy: np.ndarray) -> np.ndarray:
         """Test whether points lie in the nest, ``|x - c_S| <= r_S``.

@@ -88,8 +88,12 @@ class Motion:
         self._tree: cKDTree | None = None
         self._tree_ids: NDArray[np.intp] | None = None
         self._tree_step = -1
-        self._pairs: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]] | None = None
-        self._pairs_step = -1
+        self._verlet: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None
+        self._verlet_step = 0
+        # Skin of the Verlet list: eight steps of travel. Each body may use up
+        # half of it, so the list holds for four steps.
+        self._skin = 8.0 * params.v0 * params.dt
+        self._verlet_steps = 3
         self._scratch = np.empty(n, dtype=np.complex128)
         self._scratch_d = np.empty(n)
         self._scratch_mask = np.empty(n, dtype=bool)
@@ -104,14 +108,14 @@ class Motion:
         self.speed[i] = speed
         self.active[i] = True
         self._tree_step = -1
-        self._pairs = None
+        self._verlet = None
 
     def remove(self, i: int) -> None:
         """Take body ``i`` out of the arena (a failed robot)."""
         self.active[i] = False
         self.speed[i] = 0.0
         self._tree_step = -1
-        self._pairs = None
+        self._verlet = None
 
     def fits(self, xy: NDArray[np.float64]) -> bool:
         """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
@@ -182,17 +186,29 @@ class Motion:
         if self.disc:
             self._resolve_overlaps(movers, old)
 
-    def _contacts(self, margin: float = 0.0) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
-        """Pairs of disc bodies closer than a diameter plus the sensing gap (plus ``margin``).
+    def _contacts(self) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+        """Pairs of disc bodies that may be in contact, and their current distances.
 
-        Returns the two ids of each pair and their distance.
+        A Verlet list: the pairs closer than a diameter plus the sensing gap
+        plus a skin, found with a k-d tree, hold every pair closer than a
+        diameter plus the gap for as long as no body has moved more than half
+        the skin since; only then is the tree rebuilt. Between rebuilds only
+        the distances of the listed pairs are computed.
         """
-        ids = np.flatnonzero(self.active)
-        # An unbalanced, non-compact tree builds several times faster, and
-        # is rebuilt every step anyway.
-        tree = cKDTree(self.pos[ids], balanced_tree=False, compact_nodes=False)
-        pairs = tree.query_pairs(self.params.diameter + self.params.sense + margin, output_type="ndarray")
-        a, b = ids[pairs[:, 0]], ids[pairs[:, 1]]
+        skin = self._skin
+        # No body moves more than v₀·dt a step (an undone move goes back to
+        # where the body was a step before), so the list is good for a known
+        # number of steps after it is built.
+        if self._verlet is not None and self.steps - self._verlet_step > self._verlet_steps:
+            self._verlet = None
+        if self._verlet is None:
+            ids = np.flatnonzero(self.active)
+            # An unbalanced, non-compact tree builds several times faster.
+            tree = cKDTree(self.pos[ids], balanced_tree=False, compact_nodes=False)
+            pairs = tree.query_pairs(self.params.diameter + self.params.sense + skin, output_type="ndarray")
+            self._verlet = (ids[pairs[:, 0]], ids[pairs[:, 1]])
+            self._verlet_step = self.steps
+        a, b = self._verlet
         d = self.pos[a] - self.pos[b]
         return a, b, np.hypot(d[:, 0], d[:, 1])
 
@@ -213,10 +229,8 @@ class Motion:
             touching[idx[ok]] = True
 
         if self.disc:
-            if self._pairs is None or self._pairs_step != self.steps - 1:
-                self._pairs = self._contacts()
-            a, b, length = self._pairs
-            ok = length > 0.0
+            a, b, length = self._contacts()
+            ok = (length > 0.0) & (length <= self.params.diameter + sense)
             if ok.any():
                 a, b, length = a[ok], b[ok], length[ok]
                 d = (self.pos[a] - self.pos[b]) / length[:, None]
@@ -254,13 +268,8 @@ class Motion:
         Every undone body goes back to where it was before the step, where it
         overlapped nobody's old position; each round undoes at least one move,
         so this ends, with no two bodies closer than a diameter.
-
-        One k-d tree per step serves this check and the avoidance of the next
-        step: its pairs are searched with a margin of two step lengths, so that
-        they still hold every contact after some moves are undone.
         """
-        margin = 2.0 * self.params.dt * float(self.speed[movers].max())
-        a, b, dist = self._contacts(margin)
+        a, b, dist = self._contacts()
         # A hair under the diameter: bodies exactly touching do not overlap,
         # and this keeps rounding from undoing a touching move forever.
         limit = self.params.diameter * (1.0 - 1e-9)
@@ -268,20 +277,17 @@ class Motion:
         while True:
             close = dist < limit
             if not close.any():
-                break
+                return
             if moved is None:
                 moved = self._moving_mask(movers)
                 start = np.zeros((self.n, 2))
                 start[movers] = old
-            ends = np.concatenate((a[close], b[close]))
-            undo = np.unique(ends[moved[ends]])
+            mark = np.zeros(self.n, dtype=bool)
+            mark[a[close]] = True
+            mark[b[close]] = True
+            undo = np.flatnonzero(mark & moved)
             if undo.size == 0:
-                break
+                return
             self.pos[undo] = start[undo]
             moved[undo] = False
-            # A body put back moved less than the margin: whoever it may
-            # overlap now is already among the pairs.
-            d = self.pos[a] - self.pos[b]
-            dist = np.hypot(d[:, 0], d[:, 1])
-        keep = dist <= self.params.diameter + self.params.sense
-        self._pairs, self._pairs_step = (a[keep], b[keep], dist[keep]), self.steps
+            a, b, dist = self._contacts()

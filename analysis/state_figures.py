@@ -1,0 +1,38 @@
+"""Regenerate the swarm-state pictures of the docs (like the paper's Figs. 1b and 2b).
+
+Usage::
+
+    python analysis/state_figures.py
+
+Runs ``paper-obstacle`` and ``paper-open`` (seed 0) and writes
+``docs/img/<scenario>-t<time>.png`` at t = 50 s and t = 400 s.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from eventswarm.plots import plot_state
+from eventswarm.run import simulate
+from eventswarm.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "docs" / "img"
+
+
+def main() -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    for name in ("paper-obstacle", "paper-open"):
+        sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+        result = simulate(sc, 0)
+        times = result.snapshots["t"]
+        for t in (50.0, 400.0):
+            k = int(np.argmin(np.abs(times - t)))
+            path = plot_state(sc, result.snapshots, k, OUT / f"{name}-t{int(times[k])}.png")
+            print(f"wrote {path.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

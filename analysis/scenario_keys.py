@@ -1,0 +1,89 @@
+"""Regenerate the key table of docs/scenarios.md from eventswarm/params.py.
+
+Usage::
+
+    python analysis/scenario_keys.py
+
+Every scenario key is a field of a dataclass in ``params.py`` whose trailing
+comment gives its meaning, paper symbol and unit; this script writes them
+between the ``<!-- keys -->`` markers of ``docs/scenarios.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from pathlib import Path
+
+from eventswarm import params
+
+ROOT = Path(__file__).resolve().parent.parent
+DOC = ROOT / "docs" / "scenarios.md"
+FIELD = re.compile(r"^    (\w+): [^=]+= (.+?)\s+# (.+)$")
+
+
+def comments() -> dict[str, dict[str, tuple[str, str]]]:
+    """Map class name → field → (default as written, comment)."""
+    out: dict[str, dict[str, tuple[str, str]]] = {}
+    current = None
+    for line in Path(params.__file__).read_text(encoding="utf-8").splitlines():
+        if line.startswith("class "):
+            current = line.split()[1].split("(")[0].rstrip(":")
+            out[current] = {}
+        elif current and (m := FIELD.match(line)):
+            out[current][m.group(1)] = (m.group(2), m.group(3))
+    return out
+
+
+def table() -> str:
+    notes = comments()
+    rows = ["| key | default | meaning |", "| --- | --- | --- |"]
+    for f in dataclasses.fields(params.Scenario):
+        if f.name in ("name", "description", "policy"):
+            default = repr(f.default).replace("'", '"')
+            meaning = {
+                "name": "name of the scenario (default: the file name)",
+                "description": "free text",
+                "policy": '"self-guided" (the paper) \\| "random-walk" (baseline) \\| "static" (channel studies)',
+            }[f.name]
+            rows.append(f"| `{f.name}` | `{default}` | {meaning} |")
+    for f in dataclasses.fields(params.Scenario):
+        cls = getattr(params, str(f.type), None)
+        if cls is None or not dataclasses.is_dataclass(cls):
+            continue
+        section = notes[cls.__name__]
+        instance = getattr(params.Scenario(), f.name)
+        for g in dataclasses.fields(cls):
+            value = getattr(instance, g.name)
+            if g.name == "obstacles":
+                rows.append(f"| `[[{f.name}.obstacles]] polygon` | none | list of `[x, y]` vertices of a simple polygon [m], one table per obstacle |")
+                continue
+            default = _toml(value)
+            meaning = section.get(g.name, ("", ""))[1].replace("|", "\\|")
+            rows.append(f"| `{f.name}.{g.name}` | `{default}` | {meaning} |")
+    return "\n".join(rows)
+
+
+def _toml(value: object) -> str:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    if isinstance(value, float) and value == float("inf"):
+        return "inf"
+    return str(value)
+
+
+def main() -> None:
+    text = DOC.read_text(encoding="utf-8")
+    start, end = "<!-- keys -->", "<!-- /keys -->"
+    head, rest = text.split(start)
+    _, tail = rest.split(end)
+    DOC.write_text(f"{head}{start}\n{table()}\n{end}{tail}", encoding="utf-8")
+    print(f"wrote {DOC.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -137,7 +137,8 @@ class Medium:
         self.tx_until = np.full(n, -math.inf)
         self.rx_busy_until = np.full(n, -math.inf)
         self.listen_until = np.full(n, math.inf)
-        self.rx_current: list[Reception | None] = [None] * n
+        #: Receptions that may still be on the air at each robot (collisions only).
+        self.on_air: list[list[Reception]] = [[] for _ in range(n)]
         self.buffers: list[list[Reception]] = [[] for _ in range(n)]
         self.sent = 0
         self.in_range = 0
@@ -287,22 +288,23 @@ class Medium:
             return packet
 
         collisions = p.collisions
-        buffers, rx_current = self.buffers, self.rx_current
+        buffers, on_air = self.buffers, self.on_air
         for j, f, b, mu_k, d_k in zip(
             receivers.tolist(), flags.tolist(), busy.tolist(), mu.tolist(), dist.tolist(), strict=True
         ):
             rec = Reception(packet, j, mu_k, d_k, f)
             buffers[j].append(rec)
-            current = rx_current[j]
-            if not b or current is None:
-                rx_current[j] = rec
-            elif collisions:
-                self._collide(current, rec)
-                # Later overlaps are judged against the survivor, if any.
-                if not rec.flags & _COLL or (current.flags & _COLL and current.packet.end < end):
-                    rx_current[j] = rec
-            elif current.packet.end < end:
-                rx_current[j] = rec
+            if not collisions:
+                continue
+            if b:
+                # Every reception still on the air at j overlaps this one.
+                live = [o for o in on_air[j] if o.packet.end > t0]
+                for o in live:
+                    self._collide(o, rec)
+                live.append(rec)
+                on_air[j] = live
+            else:
+                on_air[j] = [rec]
         return packet
 
     def _settle(
@@ -323,7 +325,12 @@ class Medium:
             )
 
     def _collide(self, current: Reception, new: Reception) -> None:
-        """Two receptions overlap at one receiver: decide who survives."""
+        """Two receptions overlap at one receiver: decide who survives.
+
+        Both are lost, unless one is stronger than the other by the capture
+        margin; capture is judged pair by pair against every overlapping
+        reception.
+        """
         ratio = self._capture_ratio
         # Power ∝ d^−n: the nearer sender is the stronger one.
         if math.isfinite(ratio) and new.dist * ratio <= current.dist:
@@ -404,7 +411,7 @@ class Medium:
         for rec in self.buffers[i]:
             self._count(rec, _FLAG_CAUSE[rec.flags | _NL])
         self.buffers[i] = []
-        self.rx_current[i] = None
+        self.on_air[i] = []
 
     def flush(self) -> None:
         """At the end of a run, count what is left in buffers by its state then."""

@@ -178,11 +178,10 @@ class Motion:
             return
         self._avoid(movers)
         old = self.pos[movers]
-        step = (self.speed[movers] * dt)[:, None]
-        new = old + step * np.column_stack((np.cos(self.heading[movers]), np.sin(self.heading[movers])))
-        inside = self.arena.contains(new, self.radius)
-        new[~inside] = old[~inside]
-        self.pos[movers] = new
+        z = old.view(np.complex128).ravel()
+        new = z + (self.speed[movers] * dt) * np.exp(1j * self.heading[movers])
+        inside = self.arena.contains(new.view(np.float64).reshape(-1, 2), self.radius)
+        self.pos.view(np.complex128).ravel()[movers] = np.where(inside, new, z)
         if self.disc:
             self._resolve_overlaps(movers, old)
 
@@ -213,49 +212,46 @@ class Motion:
         return a, b, np.hypot(d[:, 0], d[:, 1])
 
     def _avoid(self, movers: NDArray[np.intp]) -> None:
-        """Turn bodies away from contacts closer than the sensing gap."""
-        p = self.pos[movers]
-        sense = self.params.sense
-        normals = np.zeros((self.n, 2))
-        touching = np.zeros(self.n, dtype=bool)
+        """Turn bodies away from contacts closer than the sensing gap.
 
-        near_wall = ~self.arena.contains(p, self.radius + sense)
+        Vectors are complex numbers here (x + iy): the step is a few dozen
+        array operations on small arrays, so fewer, fused operations matter.
+        """
+        z = self.pos.view(np.complex128).ravel()
+        sense = self.params.sense
+        normal = np.zeros(self.n, dtype=np.complex128)
+
+        near_wall = ~self.arena.contains(self.pos[movers], self.radius + sense)
         if near_wall.any():
             idx = movers[near_wall]
-            nrm = p[near_wall] - self.arena.nearest_boundary(p[near_wall])
-            length = np.hypot(nrm[:, 0], nrm[:, 1])
+            q = self.arena.nearest_boundary(self.pos[idx])
+            nz = z[idx] - q.view(np.complex128).ravel()
+            length = np.abs(nz)
             ok = length > 0.0
-            normals[idx[ok]] += nrm[ok] / length[ok, None]
-            touching[idx[ok]] = True
+            normal[idx[ok]] += nz[ok] / length[ok]
 
         if self.disc:
             a, b, length = self._contacts()
             ok = (length > 0.0) & (length <= self.params.diameter + sense)
             if ok.any():
                 a, b, length = a[ok], b[ok], length[ok]
-                d = (self.pos[a] - self.pos[b]) / length[:, None]
+                u = (z[a] - z[b]) / length
                 # Sum the unit normals of every contact of each body.
-                for axis in (0, 1):
-                    normals[:, axis] += np.bincount(a, d[:, axis], self.n) - np.bincount(b, d[:, axis], self.n)
-                touching[a] = True
-                touching[b] = True
+                normal += np.bincount(a, u.real, self.n) - np.bincount(b, u.real, self.n)
+                normal += 1j * (np.bincount(a, u.imag, self.n) - np.bincount(b, u.imag, self.n))
 
-        touching[~self._moving_mask(movers)] = False
-        if not touching.any():
+        nz = normal[movers]
+        length = np.abs(nz)
+        touch = length > 0.0
+        if not touch.any():
             return
-        idx = np.flatnonzero(touching)
-        nrm = normals[idx]
-        length = np.hypot(nrm[:, 0], nrm[:, 1])
-        ok = length > 0.0
-        idx, nrm = idx[ok], nrm[ok] / length[ok, None]
-        h = self.heading[idx]
-        v = np.column_stack((np.cos(h), np.sin(h)))
-        dot = np.einsum("ij,ij->i", v, nrm)
+        idx, nz = movers[touch], nz[touch] / length[touch]
+        e = np.exp(1j * self.heading[idx])
+        dot = (e * nz.conj()).real
         towards = dot < 0.0
-        if not towards.any():
-            return
-        v = v[towards] - 2.0 * dot[towards, None] * nrm[towards]
-        self.heading[idx[towards]] = np.arctan2(v[:, 1], v[:, 0])
+        if towards.any():
+            e = e[towards] - 2.0 * dot[towards] * nz[towards]
+            self.heading[idx[towards]] = np.angle(e)
 
     def _moving_mask(self, movers: NDArray[np.intp]) -> NDArray[np.bool_]:
         mask = np.zeros(self.n, dtype=bool)

@@ -19,7 +19,6 @@ the robot's buffer by the medium, so the robot never waits on another event.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Generator
 from typing import TYPE_CHECKING
 
@@ -82,9 +81,13 @@ class Robot:
         jitter_rng = world.jitter_stream if clock.jitter > 0.0 else None
         cycle = world.cycle
         csma = world.scenario.radio.csma
+        listen = clock.listen
         yield world.timeout(self.t0 - world.now)
         k = 0
         while self.alive:
+            if listen < 1.0:
+                # Duty cycling: this cycle's window closes after listen·τ_i.
+                world.medium.set_listen_window(self.i, world.now + listen * self.period)
             packet = cycle(world, self, world.now)
             world.cycles += 1
             if packet is not None and csma:
@@ -100,7 +103,3 @@ class Robot:
                 nxt += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
             yield world.timeout(max(nxt - world.now, 0.0))
 
-    def listen_until(self, t: float) -> float:
-        """End of the listen window that opens at ``t`` (``clock.listen`` of the period)."""
-        listen = self.world.scenario.clock.listen
-        return math.inf if listen >= 1.0 else t + listen * self.period

@@ -182,15 +182,16 @@ def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: 
     v0 : float
         v₀, the speed.
     w_min : float
-        If Σ ω̃ < w_min, or the weighted sum is the zero vector, the
-        guidance is undefined and ``None`` is returned; the caller then takes
-        a random move, as the authors' code does.
+        If every ω̃ < w_min (the largest weight heard is below it), or the
+        weighted sum is the zero vector, the guidance is undefined and
+        ``None`` is returned; the caller then takes a random move, as the
+        authors' code does.
 
     Returns
     -------
     (float, float) or None
     """
-    if not weights or sum(weights) < w_min:
+    if not weights or max(weights) < w_min:
         return None
     tx = sum(w * g[0] for w, g in zip(weights, guides, strict=True))
     ty = sum(w * g[1] for w, g in zip(weights, guides, strict=True))

@@ -62,7 +62,7 @@ class AlgorithmParams:
     max_signals: int = 5  # signals a beacon processes per window (0 = no cap)
     cap_policy: str = "random"  # which signals survive the cap: "random" | "first"
     turn_std: float = 0.25  # std of the exploration turn α_u ~ N(0, turn_std²) [rad]
-    w_min: float = 1e-6  # guidance below this total weight is undefined → random move
+    w_min: float = 1e-6  # guidance is undefined (→ random move) if no weight heard reaches this
     velocity_signal: str = "displacement"  # v_f sent by foragers: "displacement" | "heading"
 
 

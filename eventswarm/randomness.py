@@ -1,8 +1,9 @@
 """Named, independent random streams for one run.
 
 Every run has one root :class:`numpy.random.SeedSequence`. Each feature draws
-from its own child stream, identified by name (``"motion"``, ``"radio"``,
-``"policy"`` …) rather than by the order in which streams are created, so
+from its own child stream, identified by name (``"radio"``, ``"noise"``,
+``"policy"``, ``"clock"``, ``"placement"`` …) rather than by the order in which
+streams are created, so
 switching one feature on never shifts the draws of another. The global
 ``numpy.random`` and ``random`` states are never used.
 """

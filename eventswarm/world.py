@@ -104,15 +104,20 @@ class SwarmEnv(simpy.Environment):
     def _first_cycle(self, i: int, t: float) -> float:
         """Time of the first cycle of a robot released at ``t``.
 
-        A released robot listens for at least one full period before its
+        A released forager listens for at least one full period before its
         first cycle, so that its first decision (is a beacon in range?) rests
-        on a complete window, as every later one does.
+        on a complete window, as every later one does. A robot released as a
+        beacon starts at once (plus its phase in ``async`` mode).
         """
         tau = self.scenario.clock.tau
+        # A robot released as a beacon has nothing to decide: it starts
+        # broadcasting at once, so that the first foragers hear the initial
+        # beacon in their first window.
+        wait = 0.0 if self.robots[i].state == BEACON else tau
         if self.scenario.clock.mode == "sync":
             # Sync clocks tick on the common grid k·τ.
-            return math.ceil((t + tau) / tau - 1e-9) * tau
-        return t + self.robots[i].period + float(self._phase[i])
+            return math.ceil((t + wait) / tau - 1e-9) * tau
+        return t + (self.robots[i].period if wait else 0.0) + float(self._phase[i])
 
     def _release(self) -> Generator[simpy.Event, None, None]:
         sc = self.scenario

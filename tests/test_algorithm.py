@@ -401,12 +401,13 @@ class TestGuidance:
     def test_below_w_min_is_none(self):
         assert guidance([0.2, 0.3], [(1.0, 0.0), (0.0, 1.0)], 1.0, 0.6) is None
 
-    def test_total_weight_not_max(self):
-        # Σ ω = 0.8 ≥ 0.5 although each ω < 0.5.
-        assert guidance([0.4, 0.4], [(1.0, 0.0), (1.0, 0.0)], 1.0, 0.5) is not None
+    def test_largest_weight_not_total(self):
+        # The authors' test: the largest weight, not the sum (Σ ω = 0.8 ≥ 0.5, each ω < 0.5).
+        assert guidance([0.4, 0.4], [(1.0, 0.0), (1.0, 0.0)], 1.0, 0.5) is None
+        assert guidance([0.1, 0.6], [(1.0, 0.0), (1.0, 0.0)], 1.0, 0.5) is not None
 
-    def test_total_equal_w_min_is_defined(self):
-        g = guidance([0.25, 0.25], [(1.0, 0.0), (1.0, 0.0)], 1.0, 0.5)
+    def test_largest_equal_w_min_is_defined(self):
+        g = guidance([0.5, 0.25], [(1.0, 0.0), (1.0, 0.0)], 1.0, 0.5)
         assert g == pytest.approx((1.0, 0.0))
 
     def test_zero_weighted_sum_is_none(self):
@@ -457,7 +458,7 @@ class TestGuidance:
         weights = [w for w, _ in data]
         guides = [g for _, g in data]
         g = guidance(weights, guides, 1.0, w_min)
-        if sum(weights) < w_min:
+        if max(weights) < w_min:
             assert g is None
         elif g is not None:
             assert math.hypot(*g) == pytest.approx(1.0, rel=1e-12)

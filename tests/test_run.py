@@ -151,10 +151,10 @@ def test_static_robots_stay_and_broadcast():
     result = simulate(sc, 0)
     pos = result.snapshots["pos"]
     np.testing.assert_array_equal(pos[0], pos[-1])
-    # First cycle after one full listening period plus a phase in [0, τ):
-    # 8 or 9 cycles each in 10 s, one broadcast a cycle.
+    # Static robots start at once, at a phase in [0, τ): 9 or 10 cycles each
+    # in 10 s, one broadcast a cycle.
     sent = result.robots["sent"].to_numpy()
-    assert set(sent.tolist()) <= {8, 9}
+    assert set(sent.tolist()) <= {9, 10}
     assert result.metrics["radio.sent"] == sent.sum() == result.metrics["sim.cycles"]
 
 

@@ -1,0 +1,115 @@
+"""The medium against theory: the figures and table of docs/communication.md.
+
+Usage::
+
+    python analysis/channel_validation.py
+
+1. Periodic senders with random phases, all in mutual range (the ``static``
+   policy, async clocks with 5 % drift, collisions and half-duplex on):
+   delivered / in_range against (1 − 2a/τ)^(n−1).
+2. Poisson senders around a receive-only radio: throughput S against pure
+   ALOHA, S = G·e^(−2G).
+
+Writes docs/img/channel-periodic.png and docs/img/channel-aloha.png and prints
+the numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from eventswarm.run import simulate  # noqa: E402
+from eventswarm.scenario import scenario_from_dict  # noqa: E402
+from eventswarm.traffic import poisson_throughput  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+IMG = ROOT / "docs" / "img"
+SEEDS = range(6)
+
+
+def periodic_ratio(args: tuple[int, float, int]) -> float:
+    n, a, seed = args
+    data = {
+        "policy": "static",
+        "run": {"duration": 600.0, "sample_every": 600.0, "snapshot_every": 600.0},
+        "swarm": {"n": n},
+        "algorithm": {"max_signals": 0},
+        "clock": {"mode": "async", "drift": 0.05, "tau": 1.0},
+        "radio": {"range": 1.0, "airtime": a, "collisions": True, "half_duplex": True},
+        "motion": {"body": "particle"},
+        "arena": {"width": 0.6, "height": 0.6},
+        "nest": {"center": [0.15, 0.3], "radius": 0.1},
+        "target": {"center": [0.45, 0.3], "radius": 0.1},
+    }
+    sc, _ = scenario_from_dict(data)
+    m = simulate(sc, seed).metrics
+    return m["radio.delivered"] / m["radio.in_range"]
+
+
+def aloha(args: tuple[float, int]) -> float:
+    load, seed = args
+    return poisson_throughput(load, airtime=0.01, senders=20, horizon=40.0, seed=seed)
+
+
+def main() -> None:
+    IMG.mkdir(parents=True, exist_ok=True)
+    ns = [2, 3, 5, 8, 12, 20, 30]
+    ratios = [0.01, 0.05, 0.1]
+    loads = [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
+    with ProcessPoolExecutor() as pool:
+        periodic = {
+            (n, a): list(pool.map(periodic_ratio, [(n, a, s) for s in SEEDS])) for a in ratios for n in ns
+        }
+        thr = {g: list(pool.map(aloha, [(g, s) for s in range(3)])) for g in loads}
+
+    print("periodic senders, all in range: delivered / in_range (mean ± s.e. over 6 seeds of 600 s)")
+    print(f"{'n':>4} {'a/tau':>6} {'theory':>8} {'simulated':>18}")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for a, colour in zip(ratios, ("tab:blue", "tab:orange", "tab:green"), strict=True):
+        means, errs = [], []
+        for n in ns:
+            r = periodic[(n, a)]
+            mean, se = float(np.mean(r)), float(np.std(r, ddof=1) / math.sqrt(len(r)))
+            means.append(mean)
+            errs.append(se)
+            print(f"{n:>4} {a:>6.2f} {(1 - 2 * a) ** (n - 1):>8.4f} {mean:>10.4f} ± {se:.4f}")
+        grid = np.linspace(2, 30, 200)
+        ax.plot(grid, (1 - 2 * a) ** (grid - 1), color=colour, lw=1)
+        ax.errorbar(ns, means, yerr=errs, fmt="o", color=colour, ms=4, label=f"a/τ = {a:g}")
+    ax.set_xlabel("robots in mutual range n")
+    ax.set_ylabel("delivered / in range")
+    ax.set_title("Periodic senders, random phases: simulated (dots) vs $(1-2a/\\tau)^{n-1}$")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(IMG / "channel-periodic.png", dpi=110)
+    plt.close(fig)
+
+    print("\nPoisson senders (pure ALOHA): throughput S per airtime (mean of 3 seeds of 4000 airtimes)")
+    print(f"{'G':>6} {'theory':>8} {'simulated':>10}")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    grid = np.linspace(0, 2.2, 200)
+    ax.plot(grid, grid * np.exp(-2 * grid), color="k", lw=1, label="$G e^{-2G}$")
+    sim = [float(np.mean(thr[g])) for g in loads]
+    for g, s in zip(loads, sim, strict=True):
+        print(f"{g:>6.2f} {g * math.exp(-2 * g):>8.4f} {s:>10.4f}")
+    ax.plot(loads, sim, "o", color="tab:red", label="simulated")
+    ax.set_xlabel("offered load G [packets per airtime]")
+    ax.set_ylabel("throughput S")
+    ax.set_title("Poisson senders around one listener")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(IMG / "channel-aloha.png", dpi=110)
+    plt.close(fig)
+    print(f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png")
+
+
+if __name__ == "__main__":
+    main()

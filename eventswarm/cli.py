@@ -17,6 +17,7 @@ import click
 
 from .run import simulate, write_run
 from .scenario import ScenarioError, load_scenario
+from .world import PlacementError
 
 __all__ = ["main"]
 
@@ -103,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``eventswarm`` console script."""
     try:
         cli.main(args=list(argv) if argv is not None else None, prog_name="eventswarm", standalone_mode=False)
-    except ScenarioError as exc:
+    except (ScenarioError, PlacementError) as exc:
         _fail(str(exc))
     except click.exceptions.Abort:
         _fail("interrupted", status=130)

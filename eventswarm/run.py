@@ -256,7 +256,7 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
     result.robots.to_parquet(out / "robots.parquet", index=False)
     if result.links is not None:
         result.links.to_parquet(out / "links.parquet", index=False)
-    np.savez_compressed(out / "snapshots.npz", **result.snapshots)
+    np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
         from .plots import plot_state
 

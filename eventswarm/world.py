@@ -25,7 +25,11 @@ from .recorder import Recorder
 from .robot import Robot
 from .states import BEACON, F1
 
-__all__ = ["SwarmEnv"]
+__all__ = ["PlacementError", "SwarmEnv"]
+
+
+class PlacementError(ValueError):
+    """The robots of a scenario do not fit where they must be placed."""
 
 #: Attempts to find a free spot in the nest for one robot before the release
 #: of the rest of its batch is put off to the next release time.
@@ -163,7 +167,9 @@ class SwarmEnv(simpy.Environment):
                 if not self.motion.disc or np.all(np.hypot(*(pts[:i] - xy).T) >= self.scenario.motion.diameter):
                     break
             else:
-                raise RuntimeError(f"no room for robot {i} of {n} in the arena")
+                raise PlacementError(
+                    f"no room for robot {i} of {n}: the arena is too crowded for swarm.n = {n} bodies"
+                )
             pts[i] = xy
         return pts
 

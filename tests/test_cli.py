@@ -85,3 +85,12 @@ def test_unknown_key_in_file(capsys, tmp_path):
     bad.write_text("[radio]\nrange = 0.4\nairtme = 0.01\n")
     code, _, err = _call(capsys, "validate", str(bad))
     assert code == 2 and "radio.airtme" in err and "radio.airtime" in err
+
+
+def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
+    code, _, err = _call(
+        capsys, "run", str(SCENARIOS / "real-robots.toml"), "--set", 'policy="static"',
+        "--set", "swarm.n=1400", "--set", "run.duration=1", "--out", str(tmp_path / "x"),
+    )
+    assert code == 2
+    assert "error: no room for robot" in err and "Traceback" not in err

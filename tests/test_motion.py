@@ -44,14 +44,27 @@ def _rect(x0: float, y0: float, x1: float, y1: float) -> Obstacle:
 # A U opening upwards (non-convex, notch 0.25 m wide), a plain box, and a
 # block hanging from the top wall (its boundary partly on the wall).
 U_SHAPE = Obstacle(
-    ((0.55, 0.3), (1.0, 0.3), (1.0, 0.8), (0.9, 0.8), (0.9, 0.45), (0.65, 0.45), (0.65, 0.8), (0.55, 0.8))
+    (
+        (0.55, 0.3),
+        (1.0, 0.3),
+        (1.0, 0.8),
+        (0.9, 0.8),
+        (0.9, 0.45),
+        (0.65, 0.45),
+        (0.65, 0.8),
+        (0.55, 0.8),
+    )
 )
 # An L in a small arena, its notch opening up and to the right.
-L_SMALL = Obstacle(((0.15, 0.15), (0.35, 0.15), (0.35, 0.22), (0.22, 0.22), (0.22, 0.35), (0.15, 0.35)))
+L_SMALL = Obstacle(
+    ((0.15, 0.15), (0.35, 0.15), (0.35, 0.22), (0.22, 0.22), (0.22, 0.35), (0.15, 0.35))
+)
 
 ARENAS = {
     "u+box+hanging": ArenaParams(
-        width=1.2, height=1.0, obstacles=(U_SHAPE, _rect(0.15, 0.15, 0.35, 0.4), _rect(0.3, 0.85, 0.42, 1.0))
+        width=1.2,
+        height=1.0,
+        obstacles=(U_SHAPE, _rect(0.15, 0.15, 0.35, 0.4), _rect(0.3, 0.85, 0.42, 1.0)),
     ),
     "dense-empty": ArenaParams(width=0.5, height=0.5),
     "dense-L": ArenaParams(width=0.5, height=0.5, obstacles=(L_SMALL,)),
@@ -62,7 +75,9 @@ def make_arena(name: str) -> Arena:
     return Arena(ARENAS[name], NEST, TARGET)
 
 
-def make_motion(arena: Arena, n: int, body: str = "disc", **kw: float) -> tuple[simpy.Environment, Motion]:
+def make_motion(
+    arena: Arena, n: int, body: str = "disc", **kw: float
+) -> tuple[simpy.Environment, Motion]:
     env = simpy.Environment()
     params = MotionParams(body=body, **kw)
     return env, Motion(env, params, arena, n)
@@ -102,7 +117,9 @@ def check_constraints(motion: Motion, where: str = "") -> None:
         assert not np.any(shapely.contains(poly, pts)), f"{where}: a body is inside obstacle {k}"
         d = shapely.distance(poly, pts)
         worst = float(d.min()) if d.size else math.inf
-        assert worst >= r * (1.0 - CHORD) - TOL, f"{where}: clearance {worst} < radius {r} to obstacle {k}"
+        assert worst >= r * (1.0 - CHORD) - TOL, (
+            f"{where}: clearance {worst} < radius {r} to obstacle {k}"
+        )
     # The model's own test, exactly: a move is made only if it passes it.
     assert np.all(a.contains(p, r)), where
     if motion.disc and len(p) > 1:
@@ -122,7 +139,11 @@ def check_verlet(motion: Motion, where: str = "") -> None:
     need = d <= motion.params.diameter + motion.params.sense
     listed = {(int(u), int(v)) for u, v in zip(*motion._verlet, strict=True)}
     listed |= {(v, u) for u, v in listed}
-    missing = [(int(ids[u]), int(ids[v])) for u, v in zip(i[need], j[need], strict=True) if (ids[u], ids[v]) not in listed]
+    missing = [
+        (int(ids[u]), int(ids[v]))
+        for u, v in zip(i[need], j[need], strict=True)
+        if (ids[u], ids[v]) not in listed
+    ]
     assert not missing, f"{where}: close pairs missing from the contact list: {missing[:5]}"
 
 
@@ -196,7 +217,9 @@ def run_crowd(
         moved = np.hypot(*(motion.pos - before).T)
         # A step moves a body by v0·dt or not at all.
         assert np.all(moved[~movers] == 0.0), where
-        assert np.all((moved[movers] == 0.0) | np.isclose(moved[movers], v0 * dt, rtol=1e-9, atol=0.0)), where
+        assert np.all(
+            (moved[movers] == 0.0) | np.isclose(moved[movers], v0 * dt, rtol=1e-9, atol=0.0)
+        ), where
         travelled += float(moved.sum())
         held += int(np.count_nonzero(moved[movers] == 0.0))
     return {"travelled": travelled, "held": held, "placed": placed}
@@ -205,7 +228,7 @@ def run_crowd(
 # -- constraints -------------------------------------------------------------------
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
     case=st.sampled_from(
@@ -456,7 +479,12 @@ def test_neighbours_stay_right_as_bodies_move_arrive_and_leave(n: int) -> None:
                 m.remove(j)
             else:
                 # ... must see a body placed right next to i without a step.
-                m.place(j, m.pos[i] + rng.uniform(-0.3, 0.3, 2).clip(-m.pos[i], (3.0, 2.5) - m.pos[i]), 0.0, 0.1)
+                m.place(
+                    j,
+                    m.pos[i] + rng.uniform(-0.3, 0.3, 2).clip(-m.pos[i], (3.0, 2.5) - m.pos[i]),
+                    0.0,
+                    0.1,
+                )
             assert_neighbours(m, i, 0.4)
             assert_neighbours(m, j, 0.4)
         m.step(m.params.dt)

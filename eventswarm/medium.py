@@ -146,7 +146,9 @@ class Medium:
         self.csma_dropped = 0
         self.counts = np.zeros(len(CAUSES), dtype=np.int64)
         self.sent_by = np.zeros(n, dtype=np.int64)
-        self.heard_by = np.zeros((n, len(CAUSES)), dtype=np.int64)
+        self._heard_by = np.zeros((n, len(CAUSES)), dtype=np.int64)
+        # Deliveries settled at once, kept apart: a 1-D scatter is cheaper.
+        self._unread = np.zeros(n, dtype=np.int64)
         self.log_links = log_links
         self.links: list[tuple[float, int, int, int]] = []
         self._link_chunks: list[NDArray[np.float64]] = []
@@ -158,7 +160,6 @@ class Medium:
             math.inf if math.isinf(params.capture) else 10.0 ** (params.capture / (10.0 * params.path_loss_exponent))
         )
         self._ge_bad: dict[tuple[int, int], bool] = {}
-        self._no_flags = np.zeros(n, dtype=np.int64)
         self._pool = np.empty(0)
         self._pool_at = 0
         self._any_airtime = any(air > 0.0 for air in self._airtime.values())
@@ -170,10 +171,12 @@ class Medium:
 
     # -- physics ----------------------------------------------------------------
 
-    def _normals(self, m: int) -> NDArray[np.float64]:
-        """Return ``m`` standard normal draws of the noise stream, taken from a pre-drawn pool."""
+    def _mu(self, m: int) -> NDArray[np.float64]:
+        """Return ``m`` draws of the noise μ ~ N(1, σ²), taken from a pre-drawn pool."""
+        if self.sigma == 0.0:
+            return np.ones(m)
         if self._pool_at + m > self._pool.size:
-            self._pool = self.noise_rng.standard_normal(max(8192, m))
+            self._pool = 1.0 + self.sigma * self.noise_rng.standard_normal(max(8192, m))
             self._pool_at = 0
         out = self._pool[self._pool_at : self._pool_at + m]
         self._pool_at += m
@@ -249,37 +252,49 @@ class Medium:
         if m == 0:
             return packet
         self.in_range += m
+        airborne = end > t0
+        if airborne:
+            busy = self.rx_busy_until[receivers] > t0
+            # Receivers are distinct, so plain fancy indexing is a safe scatter.
+            self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
         # Each rule costs a few numpy calls per packet: skip those that
         # cannot fire under this configuration (the ideal channel pays none).
-        flags = self._no_flags[:m] if m <= self.n else np.zeros(m, dtype=np.int64)
-        airborne = end > t0
         flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy
-        if flagged:
-            flags = np.zeros(m, dtype=np.int64)
+        if self._sealed[kind] and not flagged:
+            # Every reception succeeds and nothing later can change that:
+            # settle at once those nobody will read (a beacon hearing a
+            # beacon), buffer the others.
+            read = self.wants[receivers] == kind
+            n_read = int(np.count_nonzero(read))
+            if n_read < m:
+                self._settle(t0, sender, receivers[~read], None)
+            if n_read:
+                buffers = self.buffers
+                for j, mu_k, d_k in zip(
+                    receivers[read].tolist(), self._mu(n_read).tolist(), dist[read].tolist(), strict=True
+                ):
+                    buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
+            return packet
+
+        flags = np.zeros(m, dtype=np.int64)
         if p.half_duplex and self._any_airtime:
             flags[self.tx_until[receivers] > t0] |= _HD
         if self._duty_cycled:
             flags[end > self.listen_until[receivers]] |= _NL
         if self._lossy:
             flags[self._loss(sender, receivers, dist)] |= _LOST
-        mu = 1.0 + self.sigma * self._normals(m) if self.sigma > 0.0 else np.ones(m)
-        if airborne:
-            busy = self.rx_busy_until[receivers] > t0
-            # Receivers are distinct, so plain fancy indexing is a safe scatter.
-            self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
-        else:
+        mu = self._mu(m)
+        if not airborne:
             busy = np.zeros(m, dtype=bool)
 
         if self._sealed[kind]:
             # Nothing that happens later can change these receptions (no
             # airtime, or neither collisions nor half-duplex): settle now
             # all but the successful ones the receiver will read.
-            read = self.wants[receivers] == kind
-            if flagged:
-                read &= flags == 0
+            read = (self.wants[receivers] == kind) & (flags == 0)
             settle = ~read
             if settle.any():
-                self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]] if flagged else None)
+                self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]])
             buffers = self.buffers
             for j, mu_k, d_k in zip(
                 receivers[read].tolist(), mu[read].tolist(), dist[read].tolist(), strict=True
@@ -313,10 +328,10 @@ class Medium:
         """Count receptions of one packet with their causes (None: all delivered), vectorised."""
         if causes is None:
             self.counts[0] += receivers.size
-            self.heard_by[receivers, 0] += 1
+            self._unread[receivers] += 1
         else:
             self.counts += np.bincount(causes, minlength=len(CAUSES))
-            self.heard_by[receivers, causes] += 1
+            self._heard_by[receivers, causes] += 1
         if self.log_links:
             if causes is None:
                 causes = np.zeros(receivers.size, dtype=np.intp)
@@ -388,7 +403,7 @@ class Medium:
                 self._count(rec, _FLAG_CAUSE[rec.flags])
         if wanted:
             self.counts[0] += len(wanted)
-            self.heard_by[i, 0] += len(wanted)
+            self._heard_by[i, 0] += len(wanted)
             if self.log_links:
                 for rec in wanted:
                     self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
@@ -396,7 +411,7 @@ class Medium:
 
     def _count(self, rec: Reception, cause: int) -> None:
         self.counts[cause] += 1
-        self.heard_by[rec.receiver, cause] += 1
+        self._heard_by[rec.receiver, cause] += 1
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
@@ -421,6 +436,13 @@ class Medium:
             self.buffers[i] = []
 
     # -- results ------------------------------------------------------------------
+
+    @property
+    def heard_by(self) -> NDArray[np.int64]:
+        """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
+        out = self._heard_by.copy()
+        out[:, 0] += self._unread
+        return out
 
     def link_table(self) -> NDArray[np.float64]:
         """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""

@@ -89,11 +89,11 @@ class Motion:
         self._tree_ids: NDArray[np.intp] | None = None
         self._tree_step = -1
         self._verlet: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None
-        self._verlet_step = 0
-        # Skin of the Verlet list: eight steps of travel. Each body may use up
-        # half of it, so the list holds for four steps.
+        self._travel = 0.0
+        self._pending = 0.0
+        # Skin of the Verlet list: eight steps of travel at v₀. Each body may
+        # use up half of it, so at v₀ the list holds for four steps.
         self._skin = 8.0 * params.v0 * params.dt
-        self._verlet_steps = 3
         self._scratch = np.empty(n, dtype=np.complex128)
         self._scratch_d = np.empty(n)
         self._scratch_mask = np.empty(n, dtype=bool)
@@ -176,12 +176,15 @@ class Motion:
         movers = np.flatnonzero(self.active & (self.speed > 0.0))
         if movers.size == 0:
             return
+        self._pending = float(self.speed[movers].max()) * dt
+        self._travel += self._pending
         self._avoid(movers)
         old = self.pos[movers]
         z = old.view(np.complex128).ravel()
         new = z + (self.speed[movers] * dt) * np.exp(1j * self.heading[movers])
         inside = self.arena.contains(new.view(np.float64).reshape(-1, 2), self.radius)
         self.pos.view(np.complex128).ravel()[movers] = np.where(inside, new, z)
+        self._pending = 0.0
         if self.disc:
             self._resolve_overlaps(movers, old)
 
@@ -195,10 +198,10 @@ class Motion:
         the distances of the listed pairs are computed.
         """
         skin = self._skin
-        # No body moves more than v₀·dt a step (an undone move goes back to
-        # where the body was a step before), so the list is good for a known
-        # number of steps after it is built.
-        if self._verlet is not None and self.steps - self._verlet_step > self._verlet_steps:
+        # The list holds until some body may have moved half the skin: the
+        # step adds up the largest distance any body could travel (an undone
+        # move only goes back to where the body was).
+        if self._verlet is not None and self._travel > 0.5 * skin:
             self._verlet = None
         if self._verlet is None:
             ids = np.flatnonzero(self.active)
@@ -206,7 +209,8 @@ class Motion:
             tree = cKDTree(self.pos[ids], balanced_tree=False, compact_nodes=False)
             pairs = tree.query_pairs(self.params.diameter + self.params.sense + skin, output_type="ndarray")
             self._verlet = (ids[pairs[:, 0]], ids[pairs[:, 1]])
-            self._verlet_step = self.steps
+            # Built before this step's move: that move still counts.
+            self._travel = self._pending
         a, b = self._verlet
         d = self.pos[a] - self.pos[b]
         return a, b, np.hypot(d[:, 0], d[:, 1])

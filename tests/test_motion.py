@@ -129,7 +129,9 @@ def check_constraints(motion: Motion, where: str = "") -> None:
 
 def check_verlet(motion: Motion, where: str = "") -> None:
     """Internal invariant: a Verlet list that will be used at the next step holds every close pair."""
-    if motion._verlet is None or motion.steps + 1 - motion._verlet_step > motion._verlet_steps:
+    movers = motion.active & (motion.speed > 0.0)
+    next_travel = float(motion.speed[movers].max()) * motion.params.dt if movers.any() else 0.0
+    if motion._verlet is None or motion._travel + next_travel > 0.5 * motion._skin:
         return
     ids = np.flatnonzero(motion.active)
     if ids.size < 2:
@@ -384,15 +386,6 @@ def test_discs_on_a_slant_turn_apart() -> None:
         assert np.hypot(*(m.pos[1] - m.pos[0])) >= m.params.diameter * (1 - 1e-9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "The Verlet contact list assumes no body moves more than v0*dt per step "
-        "(skin = 8*v0*dt, kept 4 steps), but Motion.place accepts any speed: two "
-        "discs at speed 3*v0 that start just outside the list's cut-off are never "
-        "listed and pass through each other."
-    ),
-)
 def test_discs_faster_than_v0_do_not_overlap() -> None:
     arena = Arena(ArenaParams(width=3.0, height=3.0), NEST, TARGET)
     _, m = make_motion(arena, 2)

@@ -33,9 +33,9 @@ CHANNELS = {
 def time_runs(overrides: list[str], repeats: int, seed: int = 0) -> list[float]:
     sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", overrides)
     walls = []
-    for k in range(repeats):
+    for _ in range(repeats):
         t0 = time.perf_counter()
-        simulate(sc, seed + k)
+        simulate(sc, seed)
         walls.append(time.perf_counter() - t0)
     return walls
 

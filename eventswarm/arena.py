@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import networkx as nx
 import numpy as np
 import shapely
+from scipy.ndimage import distance_transform_edt
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
@@ -153,6 +154,7 @@ class Arena:
         self._obstacle_bounds = (
             tuple(shapely.union_all(self.obstacles).bounds) if self.obstacles else (0.0, 0.0, 0.0, 0.0)
         )
+        self._grid: tuple[np.ndarray, float, float, float, float] | None = None
         self._box = box(0.0, 0.0, self.width, self.height)
         free: BaseGeometry = self._box
         if self.obstacles:
@@ -247,13 +249,50 @@ class Arena:
         # rectangle shrunk by the clearance.
         inside = (x >= c) & (x <= self.width - c) & (y >= c) & (y <= self.height - c)
         if self.obstacles:
-            x0, y0, x1, y1 = self._obstacle_bounds
-            near = inside & (x >= x0 - c) & (x <= x1 + c) & (y >= y0 - c) & (y <= y1 + c)
+            near = inside & (self._obstacle_distance_bound(x, y) <= c)
             if near.any():
                 # intersects (not contains) so that boundary points count,
                 # matching "distance >= clearance".
                 inside[near] = shapely.intersects_xy(geom, x[near], y[near])
         return inside
+
+    def _obstacle_distance_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return a lower bound on the distance from each point to the nearest obstacle.
+
+        Read off a distance transform of the obstacles on a grid of spacing h
+        around them, built once: cells whose centre lies within h/√2 of an
+        obstacle are marked, so every obstacle point is within h/√2 of a
+        marked centre and the true distance is at least the grid distance
+        minus √2·h. Points off the grid are at least its padding away. The
+        motion step asks GEOS only about points whose bound is too small to
+        decide.
+        """
+        if self._grid is None:
+            self._grid = self._build_obstacle_grid()
+        dist, gx0, gy0, h, pad = self._grid
+        ix = np.floor((x - gx0) / h).astype(np.intp)
+        iy = np.floor((y - gy0) / h).astype(np.intp)
+        on = (ix >= 0) & (ix < dist.shape[1]) & (iy >= 0) & (iy < dist.shape[0])
+        bound = np.full(x.shape, pad)
+        bound[on] = dist[iy[on], ix[on]]
+        return bound
+
+    def _build_obstacle_grid(self) -> tuple[np.ndarray, float, float, float, float]:
+        x0, y0, x1, y1 = self._obstacle_bounds
+        pad = 0.1
+        h = max(0.004, max(x1 - x0 + 2 * pad, y1 - y0 + 2 * pad) / 1000.0)
+        gx0, gy0 = x0 - pad, y0 - pad
+        nx = int(math.ceil((x1 - x0 + 2 * pad) / h))
+        ny = int(math.ceil((y1 - y0 + 2 * pad) / h))
+        cx = gx0 + (np.arange(nx) + 0.5) * h
+        cy = gy0 + (np.arange(ny) + 0.5) * h
+        gx, gy = np.meshgrid(cx, cy)
+        grown = shapely.union_all(self.obstacles).buffer(h / math.sqrt(2.0))
+        shapely.prepare(grown)
+        marked = shapely.intersects_xy(grown, gx.ravel(), gy.ravel()).reshape(ny, nx)
+        cells = distance_transform_edt(~marked) * h
+        bound = np.clip(cells - math.sqrt(2.0) * h, 0.0, pad)
+        return bound, gx0, gy0, h, pad
 
     def clearance(self, xy: np.ndarray) -> np.ndarray:
         """Return the distance from each point to the nearest wall or obstacle.
@@ -299,9 +338,7 @@ class Arena:
         out[side == 2, 1] = 0.0
         out[side == 3, 1] = self.height
         if self.obstacles:
-            x0, y0, x1, y1 = self._obstacle_bounds
-            gap = np.maximum(np.maximum(x0 - x, x - x1), np.maximum(y0 - y, y - y1))
-            cand = np.flatnonzero(gap < wall_dist)
+            cand = np.flatnonzero(self._obstacle_distance_bound(x, y) < wall_dist)
             if cand.size:
                 lines = shapely.shortest_line(self._obstacle_boundary, shapely.points(pts[cand]))
                 # Each shortest line runs from the boundary (first vertex) to the point.

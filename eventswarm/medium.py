@@ -45,6 +45,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .params import RadioParams
+from .randomness import BufferedStream
 
 if TYPE_CHECKING:
     from .motion import Motion
@@ -144,8 +145,14 @@ class Medium:
         self.in_range = 0
         self.backoffs = 0
         self.csma_dropped = 0
-        self.counts = np.zeros(len(CAUSES), dtype=np.int64)
-        self.sent_by = np.zeros(n, dtype=np.int64)
+        # Counters are kept where they are cheapest to bump from the hot
+        # paths (Python ints and lists, arrays of received ids); the public
+        # ``counts``, ``heard_by`` and ``sent_by`` add them up.
+        self._counts = np.zeros(len(CAUSES), dtype=np.int64)
+        self._delivered = 0
+        self._sent_by = [0] * n
+        self._delivered_by = [0] * n
+        self._unread_chunks: list[NDArray[np.intp]] = []
         self._heard_by = np.zeros((n, len(CAUSES)), dtype=np.int64)
         # Deliveries settled at once, kept apart: a 1-D scatter is cheaper.
         self._unread = np.zeros(n, dtype=np.int64)
@@ -161,6 +168,7 @@ class Medium:
         )
         self._ge_bad: dict[tuple[int, int], bool] = {}
         self._pool = np.empty(0)
+        self._cap_stream = BufferedStream(np.random.default_rng(rng.integers(2**63)))
         self._pool_at = 0
         self._any_airtime = any(air > 0.0 for air in self._airtime.values())
         self._duty_cycled = False
@@ -238,14 +246,15 @@ class Medium:
         end = t0 + self._airtime[kind]
         packet = Packet(sender, t0, end, kind, payload)
         self.sent += 1
-        self.sent_by[sender] += 1
+        self._sent_by[sender] += 1
 
-        if p.half_duplex and end > t0:
-            # The sender cannot go on receiving what is on the air now.
-            for rec in self.buffers[sender]:
-                if rec.packet.end > t0:
-                    rec.flags |= _HD
-        self.tx_until[sender] = max(self.tx_until[sender], end)
+        if end > t0:
+            if p.half_duplex:
+                # The sender cannot go on receiving what is on the air now.
+                for rec in self.buffers[sender]:
+                    if rec.packet.end > t0:
+                        rec.flags |= _HD
+            self.tx_until[sender] = max(self.tx_until[sender], end)
 
         receivers, dist = self.motion.neighbours(sender, p.range)
         m = receivers.size
@@ -327,10 +336,12 @@ class Medium:
     ) -> None:
         """Count receptions of one packet with their causes (None: all delivered), vectorised."""
         if causes is None:
-            self.counts[0] += receivers.size
-            self._unread[receivers] += 1
+            self._delivered += receivers.size
+            self._unread_chunks.append(receivers)
+            if len(self._unread_chunks) > 4096:
+                self._fold_unread()
         else:
-            self.counts += np.bincount(causes, minlength=len(CAUSES))
+            self._counts += np.bincount(causes, minlength=len(CAUSES))
             self._heard_by[receivers, causes] += 1
         if self.log_links:
             if causes is None:
@@ -386,10 +397,14 @@ class Medium:
         self.buffers[i] = keep
         if 0 < max_signals < len(wanted):
             if policy == "random":
-                # The max_signals smallest of uniform keys: a uniform random
-                # subset, an order of magnitude cheaper than Generator.choice.
-                keys = self.rng.random(len(wanted))
-                pick = np.sort(np.argpartition(keys, max_signals)[:max_signals]).tolist()
+                # A partial Fisher–Yates shuffle on pre-drawn uniforms: a
+                # uniform random subset, far cheaper than Generator.choice
+                # for the handful of signals of one window.
+                slots = list(range(len(wanted)))
+                for k in range(max_signals):
+                    r = k + int(self._cap_stream.uniform() * (len(slots) - k))
+                    slots[k], slots[r] = slots[r], slots[k]
+                pick = sorted(slots[:max_signals])
             else:
                 pick = list(range(max_signals))
             chosen = set(pick)
@@ -402,16 +417,20 @@ class Medium:
             for rec in settled:
                 self._count(rec, _FLAG_CAUSE[rec.flags])
         if wanted:
-            self.counts[0] += len(wanted)
-            self._heard_by[i, 0] += len(wanted)
+            self._delivered += len(wanted)
+            self._delivered_by[i] += len(wanted)
             if self.log_links:
                 for rec in wanted:
                     self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
         return wanted
 
     def _count(self, rec: Reception, cause: int) -> None:
-        self.counts[cause] += 1
-        self._heard_by[rec.receiver, cause] += 1
+        if cause:
+            self._counts[cause] += 1
+            self._heard_by[rec.receiver, cause] += 1
+        else:
+            self._delivered += 1
+            self._delivered_by[rec.receiver] += 1
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
@@ -437,11 +456,29 @@ class Medium:
 
     # -- results ------------------------------------------------------------------
 
+    def _fold_unread(self) -> None:
+        if self._unread_chunks:
+            self._unread += np.bincount(np.concatenate(self._unread_chunks), minlength=self.n)
+            self._unread_chunks = []
+
+    @property
+    def counts(self) -> NDArray[np.int64]:
+        """Receptions settled so far by outcome, in CAUSES order."""
+        out = self._counts.copy()
+        out[0] += self._delivered
+        return out
+
+    @property
+    def sent_by(self) -> NDArray[np.int64]:
+        """Packets sent by each robot."""
+        return np.asarray(self._sent_by, dtype=np.int64)
+
     @property
     def heard_by(self) -> NDArray[np.int64]:
         """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
+        self._fold_unread()
         out = self._heard_by.copy()
-        out[:, 0] += self._unread
+        out[:, 0] += self._unread + np.asarray(self._delivered_by, dtype=np.int64)
         return out
 
     def link_table(self) -> NDArray[np.float64]:

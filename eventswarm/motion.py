@@ -95,6 +95,8 @@ class Motion:
         # use up half of it, so at v₀ the list holds for four steps.
         self._skin = 8.0 * params.v0 * params.dt
         self._scratch = np.empty(n, dtype=np.complex128)
+        # pos seen as complex numbers x + iy (a view: pos is never rebound).
+        self._z = self.pos.view(np.complex128).ravel()
         self._scratch_d = np.empty(n)
         self._scratch_mask = np.empty(n, dtype=bool)
         env.process(self._run())
@@ -137,7 +139,7 @@ class Motion:
         p = self.pos[i]
         if self.n <= _TREE_THRESHOLD:
             # Positions seen as complex numbers: |z − z_i| is one ufunc call.
-            z = self.pos.view(np.complex128).ravel()
+            z = self._z
             dist = np.abs(np.subtract(z, z[i], out=self._scratch), out=self._scratch_d)
             mask = np.less_equal(dist, r, out=self._scratch_mask)
             mask &= self.active

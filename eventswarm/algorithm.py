@@ -198,7 +198,8 @@ def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: 
     norm = math.hypot(tx, ty)
     if norm == 0.0:
         return None
-    return (v0 * tx / norm, v0 * ty / norm)
+    # Normalise first: v0·t/|t| loses the unit length for subnormal sums.
+    return (v0 * (tx / norm), v0 * (ty / norm))
 
 
 def wrap_angle(alpha: float) -> float:

@@ -184,3 +184,26 @@ def test_log_links_table(small_obstacle):
     counts = links["cause"].value_counts()
     assert counts.get("delivered", 0) == result.metrics["radio.delivered"]
     assert counts.get("capped", 0) == result.metrics["radio.capped"]
+
+
+def test_clock_drift_and_phase_are_drawn_per_robot():
+    from eventswarm.world import SwarmEnv
+
+    sc = scenario("paper-open", "swarm.n=200", "clock.drift=0.02")
+    world = SwarmEnv(sc, 0)
+    periods = np.array([r.period for r in world.robots])
+    assert np.all(np.abs(periods - 1.0) <= 0.02)
+    assert periods.std() > 0.005  # U(−0.02, 0.02) has std 0.0115
+    sync = SwarmEnv(scenario("paper-open", "swarm.n=50", 'clock.mode="sync"', "clock.drift=0.02"), 0)
+    assert all(r.period == 1.0 for r in sync.robots)
+
+
+def test_jitter_moves_cycles_off_the_grid_but_not_far():
+    base = scenario("real-robots", "run.duration=60.0", "clock.jitter=0.05")
+    trips = simulate(base, 2).trips
+    t = trips[trips["from"] != INACTIVE]["t"].to_numpy()
+    offset = t - np.round(t)
+    assert np.abs(offset).max() <= 0.45 + 1e-9
+    assert np.abs(offset).mean() > 0.01
+    again = simulate(base, 2).trips
+    pd.testing.assert_frame_equal(trips, again)

@@ -155,6 +155,9 @@ class Arena:
             tuple(shapely.union_all(self.obstacles).bounds) if self.obstacles else (0.0, 0.0, 0.0, 0.0)
         )
         self._grid: tuple[np.ndarray, float, float, float, float] | None = None
+        self._obstacle_union = shapely.union_all(self.obstacles) if self.obstacles else None
+        if self._obstacle_union is not None:
+            shapely.prepare(self._obstacle_union)
         self._box = box(0.0, 0.0, self.width, self.height)
         free: BaseGeometry = self._box
         if self.obstacles:
@@ -255,6 +258,23 @@ class Arena:
                 # matching "distance >= clearance".
                 inside[near] = shapely.intersects_xy(geom, x[near], y[near])
         return inside
+
+    def blocked_moves(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Test whether straight moves from ``start`` to ``end`` (both (n, 2)) touch an obstacle.
+
+        Only moves that start closer to an obstacle than their length are
+        handed to GEOS. A move that merely touches an obstacle's boundary
+        counts as blocked.
+        """
+        blocked = np.zeros(len(start), dtype=bool)
+        if not self.obstacles:
+            return blocked
+        length = np.hypot(end[:, 0] - start[:, 0], end[:, 1] - start[:, 1])
+        near = np.flatnonzero(self._obstacle_distance_bound(start[:, 0], start[:, 1]) <= length)
+        if near.size:
+            lines = shapely.linestrings(np.stack((start[near], end[near]), axis=1))
+            blocked[near] = shapely.intersects(self._obstacle_union, lines)
+        return blocked
 
     def _obstacle_distance_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return a lower bound on the distance from each point to the nearest obstacle.

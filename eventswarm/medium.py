@@ -138,6 +138,8 @@ class Medium:
         self.tx_until = np.full(n, -math.inf)
         self.rx_busy_until = np.full(n, -math.inf)
         self.listen_until = np.full(n, math.inf)
+        self.listen_len = np.full(n, math.inf)
+        self.next_cycle = np.full(n, math.inf)
         #: Receptions that may still be on the air at each robot (collisions only).
         self.on_air: list[list[Reception]] = [[] for _ in range(n)]
         self.buffers: list[list[Reception]] = [[] for _ in range(n)]
@@ -162,10 +164,14 @@ class Medium:
         #: The packet kind each robot reads (−1: none); kept up to date by the
         #: world as robots change role.
         self.wants = np.full(n, -1, dtype=np.int64)
+        #: Robots whose role can still change keep every successful reception
+        #: until they drain, whatever its kind: they may read it in a new role.
+        self.keep_all = np.zeros(n, dtype=bool)
         self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
-        self._capture_ratio = (
-            math.inf if math.isinf(params.capture) else 10.0 ** (params.capture / (10.0 * params.path_loss_exponent))
-        )
+        # Capture needs d_far / d_near ≥ 10^(margin / (10 n)); a ratio beyond
+        # any float is no capture at all (inf never satisfies the test).
+        exponent = params.capture / (10.0 * params.path_loss_exponent)
+        self._capture_ratio = 10.0**exponent if exponent < 300.0 else math.inf
         self._ge_bad: dict[tuple[int, int], bool] = {}
         self._pool = np.empty(0)
         self._cap_stream = BufferedStream(np.random.default_rng(rng.integers(2**63)))
@@ -271,16 +277,19 @@ class Medium:
         flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy
         if self._sealed[kind] and not flagged:
             # Every reception succeeds and nothing later can change that:
-            # settle at once those nobody will read (a beacon hearing a
-            # beacon), buffer the others.
-            read = self.wants[receivers] == kind
+            # settle at once those that will never be read (a beacon hearing
+            # a beacon), buffer the others. μ is drawn for every reception,
+            # read or not, so that the noise stream does not depend on which
+            # path a packet takes.
+            mu = self._mu(m)
+            read = (self.wants[receivers] == kind) | self.keep_all[receivers]
             n_read = int(np.count_nonzero(read))
             if n_read < m:
                 self._settle(t0, sender, receivers[~read], None)
             if n_read:
                 buffers = self.buffers
                 for j, mu_k, d_k in zip(
-                    receivers[read].tolist(), self._mu(n_read).tolist(), dist[read].tolist(), strict=True
+                    receivers[read].tolist(), mu[read].tolist(), dist[read].tolist(), strict=True
                 ):
                     buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
             return packet
@@ -289,7 +298,15 @@ class Medium:
         if p.half_duplex and self._any_airtime:
             flags[self.tx_until[receivers] > t0] |= _HD
         if self._duty_cycled:
-            flags[end > self.listen_until[receivers]] |= _NL
+            # A receiver whose next cycle is due now has not opened its new
+            # window yet when SimPy runs this sender first: judge the
+            # reception against that window, so that the order of robots at
+            # one instant does not matter.
+            until = self.listen_until[receivers]
+            due = self.next_cycle[receivers] <= t0 + _EPS
+            if due.any():
+                until = np.where(due, self.next_cycle[receivers] + self.listen_len[receivers], until)
+            flags[end > until] |= _NL
         if self._lossy:
             flags[self._loss(sender, receivers, dist)] |= _LOST
         mu = self._mu(m)
@@ -300,7 +317,7 @@ class Medium:
             # Nothing that happens later can change these receptions (no
             # airtime, or neither collisions nor half-duplex): settle now
             # all but the successful ones the receiver will read.
-            read = (self.wants[receivers] == kind) & (flags == 0)
+            read = ((self.wants[receivers] == kind) | self.keep_all[receivers]) & (flags == 0)
             settle = ~read
             if settle.any():
                 self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]])
@@ -359,15 +376,13 @@ class Medium:
         """
         ratio = self._capture_ratio
         # Power ∝ d^−n: the nearer sender is the stronger one.
-        if math.isfinite(ratio) and new.dist * ratio <= current.dist:
+        if new.dist * ratio <= current.dist:
             current.flags |= _COLL
-        elif math.isfinite(ratio) and current.dist * ratio <= new.dist:
+        elif current.dist * ratio <= new.dist:
             new.flags |= _COLL
         else:
             current.flags |= _COLL
             new.flags |= _COLL
-
-    # -- receiving ----------------------------------------------------------------
 
     def drain(self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random") -> list[Reception]:
         """Hand robot ``i`` the packets of ``kind`` it received in the window ending at ``t``.
@@ -375,7 +390,9 @@ class Medium:
         Every reception that ended before ``t`` is settled and counted:
         failures under their cause, successful ones of another kind (a beacon
         hearing a beacon) as delivered, and successful ones of ``kind`` as
-        delivered up to ``max_signals`` (0 = no cap) and capped beyond. The cap
+        delivered up to ``max_signals`` (0 = no cap) and capped beyond. Of
+        several packets from one sender only the latest is handed over (the
+        others count as delivered); the cap then applies to senders. The cap
         keeps a uniform random subset when ``policy`` is ``"random"`` (as the
         authors' code did) and the earliest receptions when it is ``"first"``.
         Receptions still on the air stay in the buffer for the next window.
@@ -395,6 +412,18 @@ class Medium:
             else:
                 settled.append(rec)
         self.buffers[i] = keep
+        if len(wanted) > 1:
+            # 𝓑_f(k) and 𝓕_b(k) are sets of robots: a robot heard twice in
+            # one window (drifting clocks) counts once, with its latest values.
+            latest = {rec.packet.sender: rec for rec in wanted}
+            if len(latest) < len(wanted):
+                self._delivered += len(wanted) - len(latest)
+                self._delivered_by[i] += len(wanted) - len(latest)
+                if self.log_links:
+                    for rec in wanted:
+                        if latest[rec.packet.sender] is not rec:
+                            self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
+                wanted = [rec for rec in wanted if latest[rec.packet.sender] is rec]
         if 0 < max_signals < len(wanted):
             if policy == "random":
                 # A partial Fisher–Yates shuffle on pre-drawn uniforms: a
@@ -434,11 +463,12 @@ class Medium:
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
-    def set_listen_window(self, i: int, until: float) -> None:
-        """Robot ``i`` listens until ``until`` (its window for this cycle)."""
-        self.listen_until[i] = until
-        if until != math.inf:
-            self._duty_cycled = True
+    def set_listen_window(self, i: int, start: float, length: float, next_cycle: float) -> None:
+        """Robot ``i`` listens from ``start`` for ``length`` seconds; its next cycle is at ``next_cycle``."""
+        self.listen_until[i] = start + length
+        self.listen_len[i] = length
+        self.next_cycle[i] = next_cycle
+        self._duty_cycled = True
 
     def retire(self, i: int) -> None:
         """Robot ``i`` leaves: what it was receiving is counted as not received."""

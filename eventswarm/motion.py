@@ -85,6 +85,8 @@ class Motion:
         self.speed = np.zeros(n)
         self.active = np.zeros(n, dtype=bool)
         self.steps = 0
+        #: Time the positions are from: the last motion step.
+        self.t_pos = 0.0
         self._tree: cKDTree | None = None
         self._tree_ids: NDArray[np.intp] | None = None
         self._tree_step = -1
@@ -171,6 +173,7 @@ class Motion:
             # The k-th step happens at k·dt exactly, not at an accumulated sum.
             yield self.env.timeout(k * dt - self.env.now)
             self.step(dt)
+            self.t_pos = k * dt
 
     def step(self, dt: float) -> None:
         """Advance every moving body by one step of ``dt`` seconds."""
@@ -184,7 +187,12 @@ class Motion:
         old = self.pos[movers]
         z = old.view(np.complex128).ravel()
         new = z + (self.speed[movers] * dt) * np.exp(1j * self.heading[movers])
-        inside = self.arena.contains(new.view(np.float64).reshape(-1, 2), self.radius)
+        new_xy = new.view(np.float64).reshape(-1, 2)
+        inside = self.arena.contains(new_xy, self.radius)
+        if not self.disc:
+            # A point can step over an obstacle thinner than its step; a disc
+            # cannot (its step is shorter than its diameter).
+            inside &= ~self.arena.blocked_moves(old, new_xy)
         self.pos.view(np.complex128).ravel()[movers] = np.where(inside, new, z)
         self._pending = 0.0
         if self.disc:

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from .robot import Robot
     from .world import SwarmEnv
 
-__all__ = ["LAWS", "READS", "Packet", "random_walk", "self_guided", "static"]
+__all__ = ["LAWS", "MUTABLE", "READS", "Packet", "random_walk", "self_guided", "static"]
 
 #: What a law asks the robot to broadcast: (packet kind, payload), or None.
 Packet = tuple[int, tuple[float, ...]] | None
@@ -102,8 +102,15 @@ def _forager_cycle(world: SwarmEnv, robot: Robot, t: float) -> Packet:
         speed = float(motion.speed[i])
         vx, vy = speed * math.cos(alpha), speed * math.sin(alpha)
     else:
-        vx, vy = (x - robot.last_xy[0]) / robot.period, (y - robot.last_xy[1]) / robot.period
+        # The average velocity since the previous cycle (or the release),
+        # over the time between the motion steps the two positions come from.
+        elapsed = motion.t_pos - robot.last_t
+        if elapsed > 0.0:
+            vx, vy = (x - robot.last_xy[0]) / elapsed, (y - robot.last_xy[1]) / elapsed
+        else:
+            vx = vy = 0.0
     robot.last_xy = (x, y)
+    robot.last_t = motion.t_pos
 
     new = alg.transition(s, True, in_nest, in_target)
     if new != s:
@@ -151,4 +158,12 @@ READS: dict[str, dict[int, int]] = {
     "self-guided": {BEACON: KIND_FORAGER, F1: KIND_BEACON, F2: KIND_BEACON, INACTIVE: -1},
     "random-walk": {BEACON: -1, F1: -1, F2: -1, INACTIVE: -1},
     "static": {BEACON: KIND_BEACON, F1: KIND_BEACON, F2: KIND_BEACON, INACTIVE: -1},
+}
+
+#: States a robot can still leave for one that reads other packets, by policy:
+#: a self-guided forager may become a beacon before it drains what it heard.
+MUTABLE: dict[str, frozenset[int]] = {
+    "self-guided": frozenset({F1, F2}),
+    "random-walk": frozenset(),
+    "static": frozenset(),
 }

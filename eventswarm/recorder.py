@@ -43,7 +43,6 @@ class Recorder:
         self.snapshots: list[dict[str, np.ndarray]] = []
         self.snapshot_t: list[float] = []
         self._norm: dict[int, float] = {}
-        self._entropy_rng = world.streams.generator("entropy")
         self.h_min = world.scenario.motion.diameter
         world.process(self._run())
 
@@ -82,7 +81,9 @@ class Recorder:
     def normaliser(self, n: int) -> float:
         """Mean social entropy of ``n`` uniformly random points in free space (cached per n)."""
         if n not in self._norm:
-            arena, rng = self.world.arena, self._entropy_rng
+            # One stream per n: the value for n does not depend on which
+            # counts were sampled before it.
+            arena, rng = self.world.arena, self.world.streams.generator(f"entropy/{n}")
             self._norm[n] = metrics.entropy_normaliser(
                 lambda m: arena.sample_free(rng, m), n, self.world.scenario.run.entropy_samples, self.h_min
             )

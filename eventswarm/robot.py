@@ -54,7 +54,7 @@ class Robot:
         τ_i [s].
     """
 
-    __slots__ = ("world", "i", "state", "w", "u", "period", "t0", "last_xy", "alive")
+    __slots__ = ("world", "i", "state", "w", "u", "period", "t0", "last_xy", "last_t", "alive")
 
     def __init__(self, world: SwarmEnv, i: int) -> None:
         self.world = world
@@ -65,6 +65,7 @@ class Robot:
         self.period = world.scenario.clock.tau
         self.t0 = 0.0
         self.last_xy = (0.0, 0.0)
+        self.last_t = 0.0
         self.alive = False
 
     def start(self, first: float) -> None:
@@ -73,6 +74,7 @@ class Robot:
         self.t0 = first
         x, y = self.world.motion.pos[self.i]
         self.last_xy = (float(x), float(y))
+        self.last_t = self.world.motion.t_pos
         self.world.process(self._run())
 
     def _run(self) -> Generator[simpy.Event, None, None]:
@@ -82,24 +84,40 @@ class Robot:
         cycle = world.cycle
         csma = world.scenario.radio.csma
         listen = clock.listen
+        # Cycle times are computed from the start, never accumulated. On the
+        # sync grid they are whole multiples k·τ, so that equal clocks stay
+        # equal to the last bit.
+        if clock.mode == "sync":
+            origin, first = 0.0, round(self.t0 / self.period)
+        else:
+            origin, first = self.t0, 0
+
+        def instant(k: int) -> float:
+            t = origin + (first + k) * self.period
+            if jitter_rng is not None:
+                bound = 0.45 * self.period
+                t += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
+            return t
+
         yield world.timeout(self.t0 - world.now)
-        k = 0
+        k = 1
+        nxt = instant(k)
         while self.alive:
+            now = world.now
             if listen < 1.0:
                 # Duty cycling: this cycle's window closes after listen·τ_i.
-                world.medium.set_listen_window(self.i, world.now + listen * self.period)
-            packet = cycle(world, self, world.now)
+                world.medium.set_listen_window(self.i, now, listen * self.period, nxt)
+            packet = cycle(world, self, now)
             world.cycles += 1
             if packet is not None and csma:
                 yield from world.send_csma(self, packet)
             elif packet is not None:
-                world.medium.broadcast(self.i, world.now, packet[0], packet[1])
+                world.medium.broadcast(self.i, now, packet[0], packet[1])
+            # A backoff longer than the period misses the cycles it overran:
+            # the clock goes on at its next instant, it does not catch up.
+            while nxt < world.now:
+                k += 1
+                nxt = instant(k)
+            yield world.timeout(nxt - world.now)
             k += 1
-            # Cycle times are computed from the start, never accumulated, so
-            # that equal clocks stay equal to the last bit.
-            nxt = self.t0 + k * self.period
-            if jitter_rng is not None:
-                bound = 0.45 * self.period
-                nxt += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
-            yield world.timeout(max(nxt - world.now, 0.0))
-
+            nxt = instant(k)

@@ -38,6 +38,7 @@ from typing import Any
 
 import tomli_w
 from shapely.geometry import Point, Polygon, box
+from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
 from eventswarm.params import POLICIES, Scenario
@@ -365,7 +366,11 @@ _rule(
 )
 _rule(lambda v: 0 <= v < 1, "must be in [0, 1)", "clock.drift")
 _rule(lambda v: 0 < v <= 1, "must be in (0, 1]", "clock.listen")
-_rule(lambda v: v >= 2, "must be >= 2 (one initial beacon plus a forager)", "swarm.n")
+_rule(
+    lambda v: 2 <= v <= 10_000_000,
+    "must be between 2 (one initial beacon plus a forager) and 10000000",
+    "swarm.n",
+)
 _rule(lambda v: v >= 1, "must be >= 1", "run.entropy_samples")
 
 #: Float keys that may be infinite (all others must be finite).
@@ -480,6 +485,21 @@ def _check_geometry(scenario: Scenario) -> None:
             f"radii sum to {_fmt(nest.radius + target.radius)})",
             key="target.center",
         )
+    if obstacles:
+        free = arena.difference(unary_union(obstacles))
+        parts = list(getattr(free, "geoms", [free]))
+        home = next(p for p in parts if p.covers(Point(*nest.center)))
+        if not home.covers(Point(*target.center)):
+            raise ScenarioError(
+                "arena.obstacles: they cut the target off from the nest (no free path joins them)",
+                key="arena.obstacles",
+            )
+    if scenario.motion.body == "disc" and scenario.motion.diameter / 2 >= nest.radius:
+        raise ScenarioError(
+            f"motion.diameter: a body of diameter {_fmt(scenario.motion.diameter)} m does not fit "
+            f"in the nest of radius {_fmt(nest.radius)} m",
+            key="motion.diameter",
+        )
 
 
 # --------------------------------------------------------------------------- #
@@ -511,6 +531,11 @@ def _warnings(scenario: Scenario) -> list[str]:
             f"{_fmt(motion.sense)} m: a disc body can cross the avoidance band in one step"
         )
     radio = scenario.radio
+    if radio.csma and radio.max_retries * radio.backoff >= tau:
+        out.append(
+            f"radio.max_retries*radio.backoff = {_fmt(radio.max_retries * radio.backoff)} s >= "
+            f"clock.tau = {_fmt(tau)} s: carrier sense can make a robot miss whole cycles"
+        )
     if radio.bitrate > 0:
         airtime = radio.preamble + radio.header_bits / radio.bitrate
         what = "radio.preamble + radio.header_bits/radio.bitrate"

@@ -19,7 +19,7 @@ from .arena import Arena
 from .medium import Medium
 from .motion import Motion
 from .params import Scenario
-from .policies import LAWS, READS, Packet
+from .policies import LAWS, MUTABLE, READS, Packet
 from .randomness import Streams
 from .recorder import Recorder
 from .robot import Robot
@@ -79,6 +79,7 @@ class SwarmEnv(simpy.Environment):
         self.cycle = LAWS[scenario.policy]
         #: The packet kind a robot reads in each state, under this policy.
         self._reads = READS[scenario.policy]
+        self._mutable = MUTABLE[scenario.policy]
         self.robots = [Robot(self, i) for i in range(n)]
         self._draw_clocks()
         self.recorder = Recorder(self)
@@ -196,6 +197,7 @@ class SwarmEnv(simpy.Environment):
         self.recorder.switch(t, robot.i, robot.state, new)
         robot.state = new
         self.medium.wants[robot.i] = self._reads[new]
+        self.medium.keep_all[robot.i] = new in self._mutable
 
     def become_beacon(self, robot: Robot, t: float) -> None:
         """Turn a forager into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``)."""

@@ -295,7 +295,7 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
         else:
             i = int(rng.integers(0, n))
             if rng.random() < 0.1:
-                medium.set_listen_window(i, t + float(rng.uniform(0.0, 0.01)))
+                medium.set_listen_window(i, t, float(rng.uniform(0.0, 0.01)), t + 0.02)
             medium.drain(
                 i,
                 t,
@@ -343,13 +343,46 @@ def test_per_robot_counters_by_hand() -> None:
     medium.broadcast(1, 0.0, KIND_BEACON, ())  # heard by 0, 2
     medium.broadcast(2, 0.1, KIND_BEACON, ())  # heard by 0, 1, 3
     medium.broadcast(2, 0.2, KIND_BEACON, ())  # heard by 0, 1, 3
-    medium.drain(0, 1.0, KIND_BEACON, max_signals=2, policy="first")
+    # Robot 2 is heard twice in the window: it counts once, with its latest
+    # packet, so the cap of 2 keeps both senders and drops nothing.
+    heard = medium.drain(0, 1.0, KIND_BEACON, max_signals=2, policy="first")
+    assert [(r.packet.sender, r.packet.t0) for r in heard] == [(1, 0.0), (2, 0.2)]
     medium.flush()
     np.testing.assert_array_equal(medium.sent_by, [0, 1, 2, 0])
     assert medium.sent == 3 and medium.in_range == 8
-    np.testing.assert_array_equal(medium.heard_by[:, C["delivered"]], [2, 2, 1, 2])
-    np.testing.assert_array_equal(medium.heard_by[:, C["capped"]], [1, 0, 0, 0])
+    np.testing.assert_array_equal(medium.heard_by[:, C["delivered"]], [3, 2, 1, 2])
+    np.testing.assert_array_equal(medium.heard_by[:, C["capped"]], [0, 0, 0, 0])
     check_books(medium)
+
+
+def test_the_cap_counts_senders() -> None:
+    # Robot 0 hears 1, 2, 3 (and 3 twice); a cap of 2 keeps two senders.
+    pos = [[2.0, 2.0], [2.1, 2.0], [1.9, 2.0], [2.0, 2.1]]
+    motion, medium = make(pos, RadioParams(range=0.4))
+    medium.wants[1:] = -1
+    for s, t in ((1, 0.0), (2, 0.1), (3, 0.2), (3, 0.3)):
+        medium.broadcast(s, t, KIND_BEACON, ())
+    heard = medium.drain(0, 1.0, KIND_BEACON, max_signals=2, policy="first")
+    assert [(r.packet.sender, r.packet.t0) for r in heard] == [(1, 0.0), (2, 0.1)]
+    medium.flush()
+    assert medium.heard_by[0, C["capped"]] == 1
+    assert medium.heard_by[0, C["delivered"]] == 3
+    check_books(medium)
+
+
+def test_a_forager_that_becomes_a_beacon_reads_what_it_heard_as_a_forager() -> None:
+    """Roles can change before a drain: a forager keeps forager packets until it drains."""
+    from eventswarm.medium import KIND_FORAGER
+
+    pos = [[2.0, 2.0], [2.1, 2.0]]
+    motion, medium = make(pos, RadioParams(range=0.4), wants=None)
+    medium.wants[0] = KIND_BEACON  # a forager ...
+    medium.keep_all[0] = True  # ... whose role may still change
+    medium.broadcast(1, 5.0, KIND_FORAGER, (1.0, 0.5, 0.0, 0.0))
+    medium.wants[0] = KIND_FORAGER  # it becomes a beacon at the same instant
+    medium.keep_all[0] = False
+    heard = medium.drain(0, 6.0, KIND_FORAGER)
+    assert [r.packet.sender for r in heard] == [1]
 
 
 # -- loss and noise ----------------------------------------------------------------------------
@@ -391,12 +424,13 @@ def test_noise_has_mean_one_and_variance_sigma2(seed: int, sigma2: float) -> Non
     """N = 20000 draws: mean within 4.5 σ/√N; sample variance within 4.5·σ²·√(2/(N−1)); KS p > 1e-4."""
     k, packets = 20, 1000
     _, medium = make(ring(k, 0.2), sigma2=sigma2, seed=seed, wants=KIND_BEACON)
+    # One packet a window (a robot heard twice in a window counts once).
+    rows = []
     for p in range(packets):
         medium.broadcast(0, 0.001 * p, KIND_BEACON, ())
+        rows.append([r.mu for j in range(1, k + 1) for r in medium.drain(j, 0.001 * p + 0.0005, KIND_BEACON)])
     # grid[p, j]: the μ of packet p at receiver j + 1.
-    grid = np.column_stack(
-        [[r.mu for r in medium.drain(j, 10.0, KIND_BEACON)] for j in range(1, k + 1)]
-    )
+    grid = np.array(rows)
     assert grid.shape == (packets, k)
     mu = grid.ravel()
     n = mu.size

@@ -500,3 +500,23 @@ def test_neighbours_range_is_inclusive(n: int) -> None:
     m.remove(n // 2)
     np.testing.assert_array_equal(m.neighbours(0, 1.0)[0], [n - 1])
     np.testing.assert_array_equal(m.neighbours(n - 1, 1.0)[0], [0])
+
+
+def test_particles_do_not_step_over_a_thin_obstacle() -> None:
+    """A 5 mm wall across the way of fast point bodies: no move may cross it."""
+    thin = Obstacle(((1.5, 0.2), (1.505, 0.2), (1.505, 2.3), (1.5, 2.3)))
+    arena = Arena(ArenaParams(width=3.0, height=2.5, obstacles=(thin,)), NEST, TARGET)
+    env = simpy.Environment()
+    motion = Motion(env, MotionParams(body="particle", v0=1.0, dt=0.05), arena, 40)
+    rng = np.random.default_rng(3)
+    for i in range(40):
+        x = 1.3 if i % 2 else 1.7
+        motion.place(i, np.array([x, rng.uniform(0.4, 2.1)]), 0.0 if i % 2 else math.pi, 1.0)
+    side = motion.pos[:, 0] < 1.5
+    for _ in range(200):
+        motion.step(0.05)
+        crossed = (motion.pos[:, 0] < 1.5) != side
+        # Around the ends of the wall a body may legitimately go round.
+        around = (motion.pos[:, 1] < 0.2) | (motion.pos[:, 1] > 2.3)
+        assert not np.any(crossed & ~around)
+        side = np.where(around, motion.pos[:, 0] < 1.5, side)

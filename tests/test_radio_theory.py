@@ -223,3 +223,16 @@ def test_listen_window_duty_cycle():
         m = simulate(sc, seed).metrics
         ratios.append(m["radio.delivered"] / m["radio.in_range"])
     assert np.mean(ratios) == pytest.approx(ell - a, abs=0.03)
+
+
+def test_sync_listen_window_does_not_depend_on_event_order():
+    """Sync clocks, ideal channel, half the period listening: every packet sent at kτ is heard.
+
+    A packet sent at the instant a receiver's cycle is due falls in the window
+    that cycle opens, whichever of the two robots SimPy runs first.
+    """
+    sc = channel_scenario(6, 0.0, 60.0, collisions=False, half_duplex=False)
+    sc = replace(sc, clock=replace(sc.clock, mode="sync", listen=0.5))
+    m = simulate(sc, 0).metrics
+    assert m["radio.not_listening"] == 0
+    assert m["radio.delivered"] == m["radio.in_range"] > 0

@@ -207,3 +207,24 @@ def test_jitter_moves_cycles_off_the_grid_but_not_far():
     assert np.abs(offset).mean() > 0.01
     again = simulate(base, 2).trips
     pd.testing.assert_frame_equal(trips, again)
+
+
+def test_reported_velocity_is_a_velocity():
+    """Forager packets carry displacement / elapsed time: never faster than v0, jitter or not."""
+    from eventswarm.medium import KIND_FORAGER, Medium
+
+    speeds = []
+    original = Medium.broadcast
+
+    def spy(self, sender, t0, kind, payload):
+        if kind == KIND_FORAGER:
+            speeds.append(float(np.hypot(payload[2], payload[3])))
+        return original(self, sender, t0, kind, payload)
+
+    Medium.broadcast = spy
+    try:
+        simulate(scenario("paper-open", "swarm.n=30", "run.duration=60.0", "clock.jitter=0.2"), 0)
+    finally:
+        Medium.broadcast = original
+    assert len(speeds) > 100
+    assert 0.2 < max(speeds) <= 0.25 * (1 + 1e-9)

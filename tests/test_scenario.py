@@ -463,7 +463,7 @@ GOOD: list[dict[str, Any]] = [
     # regions touching the arena wall and each other are allowed
     {"nest": {"center": [0.3, 0.3]}, "target": {"center": [0.9, 0.3]}},
     # an obstacle against the wall, touching nothing
-    {"arena": {"obstacles": [{"polygon": [[1.4, 0.0], [1.6, 0.0], [1.6, 2.5], [1.4, 2.5]]}]}},
+    {"arena": {"obstacles": [{"polygon": [[1.4, 0.0], [1.6, 0.0], [1.6, 2.0], [1.4, 2.0]]}]}},
     # non-convex obstacle, closing point repeated
     {
         "arena": {
@@ -624,3 +624,27 @@ def test_airtime_warning() -> None:
     assert any("radio.airtime" in w and "clock.tau" in w for w in warnings)
     _, warnings = scenario_from_dict({**common, "radio": {"bitrate": 32.0, "header_bits": 64}})
     assert any("radio.bitrate" in w for w in warnings)
+
+
+def test_target_cut_off_from_the_nest() -> None:
+    wall = [[1.4, 0.0], [1.6, 0.0], [1.6, 2.5], [1.4, 2.5]]
+    with pytest.raises(ScenarioError) as exc:
+        scenario_from_dict({"arena": {"obstacles": [{"polygon": wall}]}})
+    assert_one_line_error(exc, "arena.obstacles", "cut the target off")
+
+
+def test_body_larger_than_the_nest() -> None:
+    with pytest.raises(ScenarioError) as exc:
+        scenario_from_dict({"motion": {"diameter": 0.8}})
+    assert_one_line_error(exc, "motion.diameter", "does not fit")
+
+
+def test_swarm_size_upper_bound() -> None:
+    with pytest.raises(ScenarioError) as exc:
+        scenario_from_dict({"swarm": {"n": 10**20}})
+    assert_one_line_error(exc, "swarm.n", "between 2")
+
+
+def test_long_carrier_sense_backoff_warns() -> None:
+    _, warnings = scenario_from_dict({"radio": {"csma": True, "backoff": 0.5, "max_retries": 3}})
+    assert any("radio.max_retries*radio.backoff" in w for w in warnings)

@@ -139,6 +139,7 @@ class Medium:
         self.rx_busy_until = np.full(n, -math.inf)
         self.listen_until = np.full(n, math.inf)
         self.listen_len = np.full(n, math.inf)
+        #: Time of each robot's next cycle, kept up to date by the robots.
         self.next_cycle = np.full(n, math.inf)
         #: Receptions that may still be on the air at each robot (collisions only).
         self.on_air: list[list[Reception]] = [[] for _ in range(n)]
@@ -164,8 +165,9 @@ class Medium:
         #: The packet kind each robot reads (−1: none); kept up to date by the
         #: world as robots change role.
         self.wants = np.full(n, -1, dtype=np.int64)
-        #: Robots whose role can still change keep every successful reception
-        #: until they drain, whatever its kind: they may read it in a new role.
+        #: Robots whose role can still change: a reception that ends after
+        #: their next cycle is kept, whatever its kind, as they may read it
+        #: in a new role.
         self.keep_all = np.zeros(n, dtype=bool)
         self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
         # Capture needs d_far / d_near ≥ 10^(margin / (10 n)); a ratio beyond
@@ -282,7 +284,7 @@ class Medium:
             # read or not, so that the noise stream does not depend on which
             # path a packet takes.
             mu = self._mu(m)
-            read = (self.wants[receivers] == kind) | self.keep_all[receivers]
+            read = (self.wants[receivers] == kind) | self._may_switch(receivers, end)
             n_read = int(np.count_nonzero(read))
             if n_read < m:
                 self._settle(t0, sender, receivers[~read], None)
@@ -317,7 +319,7 @@ class Medium:
             # Nothing that happens later can change these receptions (no
             # airtime, or neither collisions nor half-duplex): settle now
             # all but the successful ones the receiver will read.
-            read = ((self.wants[receivers] == kind) | self.keep_all[receivers]) & (flags == 0)
+            read = ((self.wants[receivers] == kind) | self._may_switch(receivers, end)) & (flags == 0)
             settle = ~read
             if settle.any():
                 self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]])
@@ -347,6 +349,17 @@ class Medium:
             else:
                 on_air[j] = [rec]
         return packet
+
+    def _may_switch(self, receivers: NDArray[np.intp], end: float) -> NDArray[np.bool_]:
+        """Receivers that may change role before this reception is theirs to read.
+
+        A robot whose role can change (``keep_all``) and whose next cycle
+        comes before the reception ends may read it in its new role: in sync
+        mode, a forager that becomes a beacon at the very instant a forager
+        packet is sent reads it in its first window as a beacon, whichever of
+        the two robots SimPy runs first.
+        """
+        return self.keep_all[receivers] & (self.next_cycle[receivers] <= end + _EPS)
 
     def _settle(
         self, t0: float, sender: int, receivers: NDArray[np.intp], causes: NDArray[np.intp] | None
@@ -463,11 +476,10 @@ class Medium:
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
-    def set_listen_window(self, i: int, start: float, length: float, next_cycle: float) -> None:
-        """Robot ``i`` listens from ``start`` for ``length`` seconds; its next cycle is at ``next_cycle``."""
+    def set_listen_window(self, i: int, start: float, length: float) -> None:
+        """Robot ``i`` listens from ``start`` for ``length`` seconds."""
         self.listen_until[i] = start + length
         self.listen_len[i] = length
-        self.next_cycle[i] = next_cycle
         self._duty_cycled = True
 
     def retire(self, i: int) -> None:

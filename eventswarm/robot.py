@@ -99,25 +99,29 @@ class Robot:
                 t += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
             return t
 
+        medium = world.medium
+        medium.next_cycle[self.i] = self.t0
         yield world.timeout(self.t0 - world.now)
         k = 1
         nxt = instant(k)
         while self.alive:
             now = world.now
+            medium.next_cycle[self.i] = nxt
             if listen < 1.0:
                 # Duty cycling: this cycle's window closes after listen·τ_i.
-                world.medium.set_listen_window(self.i, now, listen * self.period, nxt)
+                medium.set_listen_window(self.i, now, listen * self.period)
             packet = cycle(world, self, now)
             world.cycles += 1
             if packet is not None and csma:
                 yield from world.send_csma(self, packet)
             elif packet is not None:
-                world.medium.broadcast(self.i, now, packet[0], packet[1])
+                medium.broadcast(self.i, now, packet[0], packet[1])
             # A backoff longer than the period misses the cycles it overran:
             # the clock goes on at its next instant, it does not catch up.
             while nxt < world.now:
                 k += 1
                 nxt = instant(k)
+                medium.next_cycle[self.i] = nxt
             yield world.timeout(nxt - world.now)
             k += 1
             nxt = instant(k)

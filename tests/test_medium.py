@@ -295,7 +295,8 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
         else:
             i = int(rng.integers(0, n))
             if rng.random() < 0.1:
-                medium.set_listen_window(i, t, float(rng.uniform(0.0, 0.01)), t + 0.02)
+                medium.set_listen_window(i, t, float(rng.uniform(0.0, 0.01)))
+                medium.next_cycle[i] = t + 0.02
             medium.drain(
                 i,
                 t,
@@ -378,6 +379,7 @@ def test_a_forager_that_becomes_a_beacon_reads_what_it_heard_as_a_forager() -> N
     motion, medium = make(pos, RadioParams(range=0.4), wants=None)
     medium.wants[0] = KIND_BEACON  # a forager ...
     medium.keep_all[0] = True  # ... whose role may still change
+    medium.next_cycle[0] = 5.0  # ... at the very instant of the packet
     medium.broadcast(1, 5.0, KIND_FORAGER, (1.0, 0.5, 0.0, 0.0))
     medium.wants[0] = KIND_FORAGER  # it becomes a beacon at the same instant
     medium.keep_all[0] = False

@@ -228,3 +228,12 @@ def test_reported_velocity_is_a_velocity():
         Medium.broadcast = original
     assert len(speeds) > 100
     assert 0.2 < max(speeds) <= 0.25 * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("extra", ["radio.loss=1e-15", "clock.listen=0.999999999", "run.sample_every=7.0"])
+def test_an_inert_option_does_not_shift_the_run(extra):
+    """Turning on a feature that changes nothing leaves every draw of the others in place."""
+    base = simulate(scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0"), 0)
+    other = simulate(scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0", extra), 0)
+    pd.testing.assert_frame_equal(base.trips, other.trips)
+    assert base.metrics["entropy.final_normalised"] == other.metrics["entropy.final_normalised"]

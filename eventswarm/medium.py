@@ -284,7 +284,8 @@ class Medium:
             # read or not, so that the noise stream does not depend on which
             # path a packet takes.
             mu = self._mu(m)
-            read = (self.wants[receivers] == kind) | self._may_switch(receivers, end)
+            read = self.wants[receivers] == kind
+            self._may_switch(receivers, end, read)
             n_read = int(np.count_nonzero(read))
             if n_read < m:
                 self._settle(t0, sender, receivers[~read], None)
@@ -319,7 +320,9 @@ class Medium:
             # Nothing that happens later can change these receptions (no
             # airtime, or neither collisions nor half-duplex): settle now
             # all but the successful ones the receiver will read.
-            read = ((self.wants[receivers] == kind) | self._may_switch(receivers, end)) & (flags == 0)
+            read = self.wants[receivers] == kind
+            self._may_switch(receivers, end, read)
+            read &= flags == 0
             settle = ~read
             if settle.any():
                 self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]])
@@ -350,8 +353,8 @@ class Medium:
                 on_air[j] = [rec]
         return packet
 
-    def _may_switch(self, receivers: NDArray[np.intp], end: float) -> NDArray[np.bool_]:
-        """Receivers that may change role before this reception is theirs to read.
+    def _may_switch(self, receivers: NDArray[np.intp], end: float, read: NDArray[np.bool_]) -> None:
+        """Mark in ``read`` the receivers that may change role before this reception is theirs to read.
 
         A robot whose role can change (``keep_all``) and whose next cycle
         comes before the reception ends may read it in its new role: in sync
@@ -359,7 +362,9 @@ class Medium:
         packet is sent reads it in its first window as a beacon, whichever of
         the two robots SimPy runs first.
         """
-        return self.keep_all[receivers] & (self.next_cycle[receivers] <= end + _EPS)
+        due = self.next_cycle[receivers] <= end + _EPS
+        if due.any():
+            read |= due & self.keep_all[receivers]
 
     def _settle(
         self, t0: float, sender: int, receivers: NDArray[np.intp], causes: NDArray[np.intp] | None

@@ -191,14 +191,20 @@ def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: 
     -------
     (float, float) or None
     """
-    if not weights or max(weights) < w_min:
+    top = max(weights, default=0.0)
+    if not weights or top < w_min or top <= 0.0:
         return None
-    tx = sum(w * g[0] for w, g in zip(weights, guides, strict=True))
-    ty = sum(w * g[1] for w, g in zip(weights, guides, strict=True))
+    # Weights relative to the largest: the direction is the same, and the
+    # products stay out of the subnormal range whatever the scale.
+    tx = sum((w / top) * g[0] for w, g in zip(weights, guides, strict=True))
+    ty = sum((w / top) * g[1] for w, g in zip(weights, guides, strict=True))
+    # Divide by the larger component first: for tiny (subnormal) sums,
+    # hypot alone loses the precision the unit vector needs.
+    big = max(abs(tx), abs(ty))
+    if big == 0.0:
+        return None
+    tx, ty = tx / big, ty / big
     norm = math.hypot(tx, ty)
-    if norm == 0.0:
-        return None
-    # Normalise first: v0·t/|t| loses the unit length for subnormal sums.
     return (v0 * (tx / norm), v0 * (ty / norm))
 
 

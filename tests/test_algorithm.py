@@ -437,17 +437,25 @@ class TestGuidance:
         weights = [w for w, _ in data]
         guides = [g for _, g in data]
         g = guidance(weights, guides, v0, 0.0)
-        tx = sum(w * u[0] for w, u in data)
-        ty = sum(w * u[1] for w, u in data)
+        top = max(weights)
+        if top == 0.0:
+            assert g is None
+            return
+        # Σ w·u up to the positive factor 1/max(w), which keeps tiny weights exact.
+        tx = sum((w / top) * u[0] for w, u in data)
+        ty = sum((w / top) * u[1] for w, u in data)
         if g is None:
             assert math.hypot(tx, ty) == 0.0
             return
         assert math.hypot(*g) == pytest.approx(v0, rel=1e-12)
-        n = math.hypot(tx, ty)
-        assert g[0] == pytest.approx(v0 * tx / n, rel=1e-9, abs=1e-9)
-        assert g[1] == pytest.approx(v0 * ty / n, rel=1e-9, abs=1e-9)
+        # The expected direction, computed without losing precision on tiny sums.
+        big = max(abs(tx), abs(ty))
+        ux, uy = tx / big, ty / big
+        n = math.hypot(ux, uy)
+        assert g[0] == pytest.approx(v0 * ux / n, rel=1e-9, abs=1e-9)
+        assert g[1] == pytest.approx(v0 * uy / n, rel=1e-9, abs=1e-9)
         # Same direction (positive dot product), not the opposite one.
-        assert g[0] * tx + g[1] * ty > 0.0
+        assert g[0] * ux + g[1] * uy > 0.0
 
     @_fast
     @given(

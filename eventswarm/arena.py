@@ -43,6 +43,12 @@ _QUAD_SEGS = 32
 _MAX_ROUNDS = 10_000
 
 
+def _in_disc(xy: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+    """Test whether points lie in the closed disc of ``center`` and ``radius``."""
+    d = _as_points(xy) - center
+    return np.einsum("ij,ij->i", d, d) <= radius**2
+
+
 def _as_points(xy: np.ndarray) -> np.ndarray:
     """Return ``xy`` as a float array of shape ``(n, 2)``.
 
@@ -382,8 +388,7 @@ class Arena:
         numpy.ndarray
             Boolean array of shape ``(n,)``.
         """
-        d = _as_points(xy) - self.nest_center
-        return np.einsum("ij,ij->i", d, d) <= self.nest_radius**2
+        return _in_disc(xy, self.nest_center, self.nest_radius)
 
     def in_target(self, xy: np.ndarray) -> np.ndarray:
         """Test whether points lie in the target, ``|x - c_T| <= r_T``.
@@ -398,8 +403,7 @@ class Arena:
         numpy.ndarray
             Boolean array of shape ``(n,)``.
         """
-        d = _as_points(xy) - self.target_center
-        return np.einsum("ij,ij->i", d, d) <= self.target_radius**2
+        return _in_disc(xy, self.target_center, self.target_radius)
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Test whether a straight segment stays in free space.

@@ -2,7 +2,10 @@
 
 :func:`communication_graph` turns the per-link table of a run
 (``run.log_links = true``) into the directed communication graph of a time
-window.
+window. The beacon graph of a run at any time, and its history, are built by
+:func:`beacon_graph` and :func:`graph_history` (from
+:mod:`eventswarm.beacon_graph`); their analyses are in
+:mod:`eventswarm.graph_analysis`.
 """
 
 from __future__ import annotations
@@ -10,7 +13,9 @@ from __future__ import annotations
 import networkx as nx
 import pandas as pd
 
-__all__ = ["communication_graph"]
+from .beacon_graph import beacon_graph, graph_history
+
+__all__ = ["beacon_graph", "communication_graph", "graph_history"]
 
 
 def communication_graph(

@@ -1,8 +1,8 @@
-"""What a run records: the trip log, a time series and snapshots.
+"""What a run records: the trip log, the beacon record, a time series and snapshots.
 
-The recorder holds facts, not formulas: state switches as they happen,
-periodic samples of counts and of the foragers' social entropy, and periodic
-copies of the swarm state. Metrics are computed from these by
+The recorder holds facts, not formulas: state switches as they happen, every
+change of the beacon set with its position, periodic samples of counts and of
+the foragers' social entropy, and periodic copies of the swarm state. Metrics are computed from these by
 :mod:`eventswarm.metrics` after the run.
 """
 
@@ -12,6 +12,7 @@ from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pandas as pd
 import simpy
 
 from . import metrics
@@ -20,7 +21,12 @@ from .states import BEACON, F1, F2
 if TYPE_CHECKING:
     from .world import SwarmEnv
 
-__all__ = ["Recorder"]
+__all__ = ["BEACON_KINDS", "Recorder"]
+
+#: Kinds of change of the beacon set, in the order of their codes in the
+#: beacon record: a robot becomes a beacon, a beacon moves, a beacon goes
+#: back to foraging, a beacon fails.
+BEACON_KINDS = ("created", "moved", "retired", "killed")
 
 
 class Recorder:
@@ -39,6 +45,10 @@ class Recorder:
         self.trip_from: list[int] = []
         self.trip_to: list[int] = []
         self.forager_switches = 0
+        self.beacon_t: list[float] = []
+        self.beacon_robot: list[int] = []
+        self.beacon_kind: list[int] = []
+        self.beacon_xy: list[tuple[float, float]] = []
         self.rows: list[dict[str, Any]] = []
         self.snapshots: list[dict[str, np.ndarray]] = []
         self.snapshot_t: list[float] = []
@@ -54,6 +64,39 @@ class Recorder:
         self.trip_to.append(new)
         if (old, new) in ((F1, F2), (F2, F1)):
             self.forager_switches += 1
+        if new == BEACON:
+            self.beacon_change(t, i, "created")
+
+    def beacon_change(self, t: float, i: int, kind: str) -> None:
+        """Log a change of the beacon set: robot ``i`` at its current position.
+
+        Parameters
+        ----------
+        t : float
+            Time of the change [s].
+        i : int
+            Robot id.
+        kind : str
+            One of :data:`BEACON_KINDS`.
+        """
+        x, y = self.world.motion.pos[i].tolist()
+        self.beacon_t.append(t)
+        self.beacon_robot.append(i)
+        self.beacon_kind.append(BEACON_KINDS.index(kind))
+        self.beacon_xy.append((x, y))
+
+    def beacons(self) -> pd.DataFrame:
+        """Return the beacon record: columns ``t``, ``robot``, ``kind`` (categorical), ``x``, ``y``."""
+        xy = np.asarray(self.beacon_xy, dtype=float).reshape(-1, 2)
+        return pd.DataFrame(
+            {
+                "t": np.asarray(self.beacon_t, dtype=float),
+                "robot": np.asarray(self.beacon_robot, dtype=np.int64),
+                "kind": pd.Categorical.from_codes(self.beacon_kind, categories=list(BEACON_KINDS)),
+                "x": xy[:, 0],
+                "y": xy[:, 1],
+            }
+        )
 
     def trips(self) -> dict[str, np.ndarray]:
         """Return the trip log as arrays ``t``, ``robot``, ``from``, ``to``."""

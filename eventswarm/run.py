@@ -13,6 +13,8 @@ stable contract documented in ``docs/outputs.md``:
     one row per ``run.sample_every`` seconds;
 ``trips.parquet``
     every change of state (releases included);
+``beacons.parquet``
+    every change of the beacon set, with its time, robot, kind and position;
 ``snapshots.npz``
     positions, headings, states, weights and guide vectors every
     ``run.snapshot_every`` seconds;
@@ -100,6 +102,9 @@ class RunResult:
         Per-robot counters (packets sent, receptions by outcome, final state).
     links : pandas.DataFrame or None
         Per-reception table when ``run.log_links`` is on.
+    beacons : pandas.DataFrame or None
+        The beacon record: columns ``t``, ``robot``, ``kind``, ``x``, ``y``
+        (``None`` for run directories written before it existed).
     warnings : list of str
         Warnings about the scenario.
     """
@@ -112,6 +117,7 @@ class RunResult:
     snapshots: dict[str, np.ndarray]
     robots: pd.DataFrame
     links: pd.DataFrame | None = None
+    beacons: pd.DataFrame | None = None
     warnings: list[str] = field(default_factory=list)
 
 
@@ -236,6 +242,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         snapshots=world.recorder.stacked_snapshots(),
         robots=robots,
         links=links,
+        beacons=world.recorder.beacons(),
     )
 
 
@@ -256,6 +263,8 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
     result.robots.to_parquet(out / "robots.parquet", index=False)
     if result.links is not None:
         result.links.to_parquet(out / "links.parquet", index=False)
+    if result.beacons is not None:
+        result.beacons.to_parquet(out / "beacons.parquet", index=False)
     np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
         from .plots import plot_state
@@ -273,6 +282,7 @@ def read_run(path: str | Path) -> RunResult:
     with np.load(path / "snapshots.npz") as npz:
         snaps = {k: npz[k] for k in npz.files}
     links_path = path / "links.parquet"
+    beacons_path = path / "beacons.parquet"
     return RunResult(
         scenario=scenario,
         seed=int(m["seed"]),
@@ -282,5 +292,6 @@ def read_run(path: str | Path) -> RunResult:
         snapshots=snaps,
         robots=pd.read_parquet(path / "robots.parquet"),
         links=pd.read_parquet(links_path) if links_path.exists() else None,
+        beacons=pd.read_parquet(beacons_path) if beacons_path.exists() else None,
         warnings=warnings,
     )

@@ -1,0 +1,299 @@
+"""The beacon record, the beacon graph and its analyses, on hand-built graphs with known answers."""
+
+from __future__ import annotations
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+from conftest import scenario
+
+from eventswarm import graph_analysis as ga
+from eventswarm.arena import Arena
+from eventswarm.beacon_graph import (
+    GRAPH_KEYS,
+    beacon_graph,
+    beacons_at,
+    graph_history,
+    load_run,
+    summary,
+)
+from eventswarm.run import simulate, write_run
+from eventswarm.states import BEACON
+from eventswarm.world import SwarmEnv
+
+DELTA = 0.4
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0")
+    out = tmp_path_factory.mktemp("run") / "r"
+    write_run(simulate(sc, 2), out, picture=False)
+    return out
+
+
+def _open_arena(obstacle: bool = False) -> Arena:
+    return Arena.from_scenario(scenario("paper-obstacle" if obstacle else "paper-open"))
+
+
+def _graph(beacons, edges=(), **attrs) -> nx.Graph:
+    """Beacons as (id, x, y, w1, w2, u1, u2), with the regions of paper-open."""
+    g = nx.Graph(range=DELTA, v0=0.25, tau=1.0, w_min=1e-6, **attrs)
+    for i, x, y, w1, w2, u1, u2 in beacons:
+        dn, dt = math.hypot(x - 0.45, y - 1.25), math.hypot(x - 2.55, y - 1.25)
+        g.add_node(
+            i, x=x, y=y, w1=w1, w2=w2, u1x=u1[0], u1y=u1[1], u2x=u2[0], u2y=u2[1],
+            covers_nest=dn <= 0.3 + DELTA, covers_target=dt <= 0.3 + DELTA,
+        )
+    g.add_edges_from(edges)
+    return g
+
+
+# -- the record --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("seed", "stops"), [(0, (7.3, 14.9)), (5, (3.05, 21.7))])
+def test_beacon_set_rebuilt_between_snapshots_is_the_simulators(seed, stops):
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0")
+    world = SwarmEnv(sc, seed)
+    unseen = 0
+    for t in stops:
+        world.run(until=t)
+        assert t % sc.run.snapshot_every != 0.0
+        rebuilt = beacons_at(world.recorder.beacons(), t)
+        truth = np.flatnonzero(world.states() == BEACON)
+        assert rebuilt.index.tolist() == truth.tolist()
+        np.testing.assert_array_equal(rebuilt[["x", "y"]].to_numpy(), world.motion.pos[truth])
+        unseen += len(truth) - np.count_nonzero(world.recorder.snapshots[-1]["state"] == BEACON)
+    # Some beacons were created between the last snapshot and a stop: the
+    # snapshots alone would not know them.
+    assert unseen > 0
+
+
+def test_record_replays_moves_and_removals():
+    import pandas as pd
+
+    rec = pd.DataFrame(
+        {
+            "t": [0.0, 1.0, 2.0, 3.0, 4.0],
+            "robot": [0, 3, 0, 3, 5],
+            "kind": pd.Categorical(["created", "created", "moved", "retired", "created"]),
+            "x": [0.1, 0.2, 0.5, 0.2, 0.9],
+            "y": [0.1, 0.2, 0.6, 0.2, 0.9],
+        }
+    )
+    at = beacons_at(rec, 2.5)
+    assert at.index.tolist() == [0, 3]
+    assert (at.loc[0, "x"], at.loc[0, "y"], at.loc[0, "created"]) == (0.5, 0.6, 0.0)
+    assert beacons_at(rec, 4.0).index.tolist() == [0, 5]
+    assert beacons_at(rec, 0.5).index.tolist() == [0]
+
+
+def test_graph_of_a_run_has_the_snapshot_beacons_and_edges_within_reach(run_dir):
+    run = load_run(run_dir)
+    snaps = run.snapshots
+    for reach in (1.0, 2.0):
+        g = beacon_graph(run, 40.0, reach)
+        k = int(np.flatnonzero(snaps["t"] == 40.0)[0])
+        ids = np.flatnonzero(snaps["state"][k] == BEACON)
+        assert sorted(g.nodes) == ids.tolist()
+        pos = snaps["pos"][k]
+        for a in ids:
+            assert g.nodes[a]["w1"] == snaps["weights"][k, a, 0]
+            assert g.nodes[a]["u2y"] == snaps["guides"][k, a, 1, 1]
+            for b in ids:
+                if a < b:
+                    assert g.has_edge(a, b) == (np.hypot(*(pos[a] - pos[b])) <= reach * DELTA)
+    history = graph_history(run)
+    assert [h.graph["t"] for h in history] == snaps["t"].tolist()
+    assert [h.number_of_nodes() for h in history] == np.count_nonzero(snaps["state"] == BEACON, axis=1).tolist()
+
+
+# -- gradient ------------------------------------------------------------------------------
+
+
+def test_hop_distances_from_every_source_at_once():
+    g = _graph(
+        [(i, x, 1.25, 0, 0, (0, 0), (0, 0)) for i, x in enumerate([0.45, 1.2, 1.5, 1.8, 2.55])]
+        + [(9, 1.5, 2.4, 0, 0, (0, 0), (0, 0))],
+        edges=[(0, 1), (1, 2), (2, 3), (3, 4)],
+    )
+    assert ga.hop_distances(g, "nest") == {0: 0, 1: 1, 2: 2, 3: 3, 4: 4}
+    assert ga.hop_distances(g, "target") == {4: 0, 3: 1, 2: 2, 1: 3, 0: 4}
+    g.add_edge(1, 9)
+    g.nodes[9]["covers_nest"] = True
+    assert ga.hop_distances(g, "nest") == {0: 0, 9: 0, 1: 1, 2: 2, 3: 3, 4: 4}
+
+
+def test_spearman_and_falling_share_have_the_known_sign():
+    xs = [0.45, 1.2, 1.5, 1.8, 2.55]
+    falling = [4.0, 3.0, 2.0, 1.5, 1.0]
+    g = _graph(
+        [(i, x, 1.25, falling[i], falling[::-1][i], (0, 0), (0, 0)) for i, x in enumerate(xs)],
+        edges=[(0, 1), (1, 2), (2, 3), (3, 4)],
+    )
+    grad = ga.gradient(g)
+    assert grad["spearman_f1"] == pytest.approx(-1.0) and grad["spearman_f2"] == pytest.approx(-1.0)
+    assert grad["falling_share_f1"] == 1.0 and grad["falling_share_f2"] == 1.0
+    # ω^{F₁} rising away from 𝒮: a positive correlation; one edge of three falls.
+    for i, w in enumerate([1.0, 3.0, 2.0, 5.0, 6.0]):
+        g.nodes[i]["w1"] = w
+    assert ga.spearman_gradient(g, "nest") == pytest.approx(0.9)
+    assert ga.falling_share(g, "nest") == pytest.approx(1 / 4)
+    # Undefined without enough connected beacons.
+    assert math.isnan(ga.spearman_gradient(_graph([(0, 0.45, 1.25, 1, 1, (0, 0), (0, 0))]), "nest"))
+
+
+# -- the encoded path -------------------------------------------------------------------
+
+
+def _corridor(xs, u2=(1.0, 0.0), u1=(-1.0, 0.0), w=1.0):
+    return _graph([(i, x, 1.25, w, w, u1, u2) for i, x in enumerate(xs)])
+
+
+def test_straight_corridor_arrives_along_the_shortest_path():
+    arena = _open_arena()
+    g = _corridor(np.arange(0.45, 2.6, 0.35))
+    path = ga.encoded_path(g, arena, "nest")
+    assert path.reached and path.end == "reached"
+    # From the nest boundary x = 0.75 to the target boundary x = 2.25.
+    assert path.length == pytest.approx(1.5, abs=1e-9)
+    assert path.length_ratio == pytest.approx(1.0, abs=1e-9)
+    np.testing.assert_allclose(np.diff(path.points[:, 0]), 0.25)
+    back = ga.encoded_path(g, arena, "target")
+    assert back.reached and back.length == pytest.approx(1.5, abs=1e-9)
+
+
+def test_path_that_turns_is_longer_than_the_shortest():
+    arena = _open_arena()
+    # Guide vectors pointing 45° up, then 45° down: a detour.
+    xs = np.arange(0.45, 2.6, 0.3)
+    beacons = [
+        (i, x, 1.25 + min(x - 0.45, 2.55 - x), 1.0, 1.0, (0, 0), (1.0, 1.0) if x < 1.5 else (1.0, -1.0))
+        for i, x in enumerate(xs)
+    ]
+    path = ga.encoded_path(_graph(beacons), arena, "nest")
+    assert path.reached
+    # A clear detour, and never longer than the whole walk.
+    assert path.length_ratio > 1.2
+    assert path.length < 0.25 * (len(path.points) - 1)
+
+
+def test_dead_end_loop_undefined_step_limit_and_blocked():
+    arena = _open_arena()
+    dead = ga.encoded_path(_corridor(np.arange(0.45, 1.6, 0.35)), arena, "nest")
+    assert not dead.reached and dead.end == "no_beacon" and math.isnan(dead.length)
+    loop = _graph([(0, 0.45, 1.25, 1.0, 1.0, (0, 0), (1, 0)), (1, 1.3, 1.25, 1.0, 1.0, (0, 0), (-1, 0))])
+    looped = ga.encoded_path(loop, arena, "nest")
+    assert looped.end == "loop" and not looped.reached
+    np.testing.assert_allclose(looped.points[:, 0], [0.45, 0.7, 0.95, 0.7])
+    zero = ga.encoded_path(_corridor(np.arange(0.45, 2.6, 0.35), w=0.0), arena, "nest")
+    assert zero.end == "undefined"
+    short = ga.encoded_path(_corridor(np.arange(0.45, 2.6, 0.35)), arena, "nest", max_steps=3)
+    assert short.end == "step_limit" and len(short.points) == 4
+    # Head-on into the central obstacle (its face at x = 1.3): nothing to slide along.
+    blocked = ga.encoded_path(_corridor(np.arange(0.45, 2.6, 0.35)), _open_arena(obstacle=True), "nest")
+    assert blocked.end == "blocked"
+    assert blocked.points[-1, 0] <= 1.3
+
+
+def test_path_slides_along_an_obstacle_and_never_crosses_it():
+    arena = _open_arena(obstacle=True)
+    # Aim at the obstacle's lower half, slanting down: the walk slides down its face.
+    beacons = [(i, x, 1.25, 1.0, 1.0, (0, 0), (1.0, -0.35)) for i, x in enumerate([0.45, 0.8, 1.15])]
+    beacons += [(3 + i, 1.2, y, 1.0, 1.0, (0, 0), (0.2, -1.0)) for i, y in enumerate([1.0, 0.7])]
+    beacons += [(10, 1.5, 0.35, 1.0, 1.0, (0, 0), (1.0, 0.0)), (11, 1.85, 0.45, 1.0, 1.0, (0, 0), (1.0, 1.0))]
+    beacons += [(12, 2.2, 0.8, 1.0, 1.0, (0, 0), (1.0, 1.0)), (13, 2.4, 1.1, 1.0, 1.0, (0, 0), (1.0, 1.0))]
+    path = ga.encoded_path(_graph(beacons), arena, "nest")
+    assert path.reached, path.end
+    for a, b in zip(path.points[:-1], path.points[1:], strict=True):
+        assert arena.segment_free(a, b)
+    assert path.length_ratio >= 1.0
+
+
+# -- convergence ---------------------------------------------------------------------------
+
+
+def test_settle_time_of_synthetic_series():
+    t = np.arange(0.0, 110.0, 10.0)
+    settles = np.array([5, 4, 3, 2, 1, 0.5, 0.2, 0.1, 0.1, 0.1])
+    assert ga.settle_time(t, settles, 0.6) == 50.0
+    # A late spike moves the time after it.
+    spiked = settles.copy()
+    spiked[7] = 0.9
+    assert ga.settle_time(t, spiked, 0.6) == 80.0
+    assert ga.settle_time(t, np.array([0.1] * 9 + [0.7]), 0.6) is None
+    assert ga.settle_time(t, np.full(10, 0.1), 0.6) == 0.0
+    assert ga.settle_time(t[:1], np.empty(0), 0.6) is None
+
+
+def test_convergence_of_weights_that_settle_at_a_known_time():
+    t = np.arange(0.0, 110.0, 10.0)
+    s, n = len(t), 3
+    present = np.ones((s, n), dtype=bool)
+    weights = np.zeros((s, n, 2))
+    weights[:, 0, 0] = 2.0 * np.minimum(t, 40.0) / 40.0  # grows to 2 until t = 40
+    weights[:, 1, 1] = 1.0
+    guides = np.zeros((s, n, 2, 2))
+    guides[:, 1, 1] = (0.3, 0.4)  # |u| = 0.5, constant
+    # Robot 2 becomes a beacon at t = 70 with ω = 2: not a change.
+    present[:7, 2] = False
+    weights[7:, 2, 0] = 2.0
+    conv = ga.convergence(t, present, weights, guides, tol_w=0.01, tol_u=0.01)
+    np.testing.assert_allclose(conv.delta_w[:4], [0.5 / 10 / w for w in (1.0, 1.0, 1.5, 2.0)])
+    np.testing.assert_array_equal(conv.delta_w[4:], 0.0)
+    np.testing.assert_array_equal(conv.delta_u, 0.0)
+    assert conv.time == 40.0
+    # A guide vector that keeps turning never settles.
+    guides[:, 1, 1] = np.column_stack((0.5 * np.cos(t / 5), 0.5 * np.sin(t / 5)))
+    assert ga.convergence(t, present, weights, guides, tol_w=0.01, tol_u=0.01).time is None
+
+
+# -- coverage, export, summary -----------------------------------------------------------
+
+
+def test_coverage_of_discs():
+    arena = _open_arena()
+    one = _graph([(0, 1.5, 1.25, 0, 0, (0, 0), (0, 0))], t=0.0)
+    assert ga.coverage(one, arena) == pytest.approx(math.pi * DELTA**2 / 7.5, rel=2e-3)
+    # Two coincident discs cover as much as one; a disc at a corner covers a quarter.
+    two = _graph([(0, 1.5, 1.25, 0, 0, (0, 0), (0, 0)), (1, 1.5, 1.25, 0, 0, (0, 0), (0, 0))], t=1.0)
+    assert ga.coverage(two, arena) == pytest.approx(ga.coverage(one, arena))
+    corner = _graph([(0, 0.0, 0.0, 0, 0, (0, 0), (0, 0))])
+    assert ga.coverage(corner, arena) == pytest.approx(math.pi * DELTA**2 / 4 / 7.5, rel=2e-3)
+    evo = ga.evolution([one, two], arena)
+    assert evo["beacons"].tolist() == [1, 2] and evo["components"].tolist() == [1, 2]
+
+
+@pytest.mark.parametrize("suffix", [".graphml", ".json"])
+def test_export_round_trip(run_dir, tmp_path, suffix):
+    g = beacon_graph(run_dir, reach=2.0)
+    assert g.number_of_edges() > 0
+    path = ga.write_graph(g, tmp_path / f"g{suffix}")
+    if suffix == ".graphml":
+        back = nx.read_graphml(path, node_type=int)
+    else:
+        import json
+
+        back = nx.node_link_graph(json.loads(path.read_text()), edges="edges")
+    assert sorted(back.nodes(data=True)) == sorted(g.nodes(data=True))
+    assert sorted((min(a, b), max(a, b), d["length"]) for a, b, d in back.edges(data=True)) == sorted(
+        (min(a, b), max(a, b), d["length"]) for a, b, d in g.edges(data=True)
+    )
+    # GraphML adds empty default-attribute maps.
+    assert {k: v for k, v in back.graph.items() if not k.endswith("_default")} == g.graph
+    with pytest.raises(ValueError, match="suffix"):
+        ga.write_graph(g, tmp_path / "g.txt")
+
+
+def test_summary_keys_and_invariants(run_dir):
+    out = summary(run_dir, reach=2.0)
+    assert tuple(out) == GRAPH_KEYS
+    assert out["t"] == 60.0 and out["beacons"] == beacon_graph(run_dir).number_of_nodes()
+    assert 0.0 < out["coverage"] <= 1.0
+    for key in ("path.length_ratio", "path.return_length_ratio"):
+        assert out[key] is None or out[key] >= 1.0
+    mid = summary(run_dir, 35.0)
+    assert mid["t"] == 35.0 and mid["snapshot_t"] == 30.0

@@ -16,12 +16,28 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from .params import Scenario  # noqa: E402
 from .states import BEACON, F1, F2  # noqa: E402
 
-__all__ = ["plot_state"]
+__all__ = ["draw_arena", "plot_state"]
+
+
+def draw_arena(ax: Axes, scenario: Scenario) -> None:
+    """Draw the walls, the obstacles, 𝒮 (green) and 𝒯 (red) on ``ax``, with metre axes."""
+    a = scenario.arena
+    ax.add_patch(Polygon([(0, 0), (a.width, 0), (a.width, a.height), (0, a.height)], fill=False, lw=1.5))
+    for ob in a.obstacles:
+        ax.add_patch(Polygon(ob.polygon, closed=True, color="0.55"))
+    ax.add_patch(Circle(scenario.nest.center, scenario.nest.radius, color="tab:green", alpha=0.25))
+    ax.add_patch(Circle(scenario.target.center, scenario.target.radius, color="tab:red", alpha=0.25))
+    ax.set_xlim(-0.05, a.width + 0.05)
+    ax.set_ylim(-0.05, a.height + 0.05)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
 
 
 def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int, path: str | Path) -> Path:
@@ -47,11 +63,7 @@ def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int,
     pos, state = snapshots["pos"][index], snapshots["state"][index]
     weights, guides = snapshots["weights"][index], snapshots["guides"][index]
     fig, ax = plt.subplots(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
-    ax.add_patch(Polygon([(0, 0), (a.width, 0), (a.width, a.height), (0, a.height)], fill=False, lw=1.5))
-    for ob in a.obstacles:
-        ax.add_patch(Polygon(ob.polygon, closed=True, color="0.55"))
-    ax.add_patch(Circle(scenario.nest.center, scenario.nest.radius, color="tab:green", alpha=0.25))
-    ax.add_patch(Circle(scenario.target.center, scenario.target.radius, color="tab:red", alpha=0.25))
+    draw_arena(ax, scenario)
 
     b = state == BEACON
     if b.any():
@@ -68,11 +80,6 @@ def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int,
         f = state == code
         if f.any():
             ax.scatter(pos[f, 0], pos[f, 1], s=14, c=colour, zorder=4, label=label)
-    ax.set_xlim(-0.05, a.width + 0.05)
-    ax.set_ylim(-0.05, a.height + 0.05)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
     ax.set_title(f"{scenario.name}: t = {t:.0f} s")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()

@@ -1,0 +1,93 @@
+"""``eventswarm graph`` and ``eventswarm animate``: outputs, files, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import networkx as nx
+import pytest
+from conftest import ROOT, scenario
+from PIL import Image
+
+from eventswarm.beacon_graph import GRAPH_KEYS
+from eventswarm.cli import main
+from eventswarm.run import simulate, write_run
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
+    out = tmp_path_factory.mktemp("cli") / "r"
+    write_run(simulate(sc, 1), out, picture=False)
+    return out
+
+
+def _call(capsys, *argv: str) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return int(exc.value.code), out, err
+
+
+def test_graph_json_has_the_documented_keys(capsys, run_dir):
+    code, out, err = _call(capsys, "graph", run_dir, "--json", "--at", "13")
+    assert code == 0, err
+    m = json.loads(out)
+    assert tuple(m) == GRAPH_KEYS
+    assert m["t"] == 13.0 and m["snapshot_t"] == 12.0
+    code, out, _ = _call(capsys, "graph", run_dir)
+    assert code == 0 and "beacons" in out and "encoded path" in out and "t = 24 s" in out
+
+
+def test_every_graph_key_is_documented():
+    text = (ROOT / "docs" / "outputs.md").read_text(encoding="utf-8")
+    for key in GRAPH_KEYS:
+        assert f"`{key}`" in text, key
+
+
+def test_graph_export_and_picture(capsys, run_dir, tmp_path):
+    gml, png = tmp_path / "g.graphml", tmp_path / "g.png"
+    code, out, err = _call(capsys, "graph", run_dir, "--reach", "2", "--json", "--export", gml, "--picture", png)
+    assert code == 0, err
+    g = nx.read_graphml(gml, node_type=int)
+    assert g.number_of_nodes() == json.loads(out)["beacons"]
+    assert g.number_of_edges() == json.loads(out)["edges"]
+    assert png.stat().st_size > 10_000
+
+
+def test_animation_has_one_frame_per_snapshot(capsys, run_dir, tmp_path):
+    gif = tmp_path / "a.gif"
+    code, out, err = _call(capsys, "animate", run_dir, "--out", gif, "--edges", "--no-progress")
+    assert code == 0, err
+    with Image.open(gif) as im:
+        assert im.n_frames == 13  # snapshots at 0, 2, …, 24 s
+        assert im.size[0] > 300
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["graph", "{tmp}"], "not a run directory"),
+        (["graph", "{tmp}/nowhere"], "not a run directory"),
+        (["graph", "{run}", "--at", "25"], "outside the run"),
+        (["graph", "{run}", "--at", "-1"], "outside the run"),
+        (["graph", "{run}", "--export", "{tmp}/g.txt"], "suffix"),
+        (["graph", "{nosnap}"], "no snapshots"),
+        (["animate", "{nosnap}", "--out", "{tmp}/a.gif"], "no snapshots"),
+        (["animate", "{run}", "--out", "{tmp}/a.avi"], ".gif"),
+        (["animate", "{tmp}", "--out", "{tmp}/a.gif"], "not a run directory"),
+        (["animate", "{run}"], "--out"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needle):
+    nosnap = tmp_path / "nosnap"
+    shutil.copytree(run_dir, nosnap)
+    (nosnap / "snapshots.npz").unlink()
+    subs = {"{run}": str(run_dir), "{tmp}": str(tmp_path), "{nosnap}": str(nosnap)}
+    for k, v in subs.items():
+        args = [a.replace(k, v) for a in args]
+    code, _, err = _call(capsys, *args)
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
+    assert needle in err

@@ -50,11 +50,13 @@ __all__ = [
 
 #: Default tolerance of the relative rate of change of ω [1/s]: the largest
 #: change of a beacon's weight between two snapshots, per second, as a share
-#: of the largest weight. Long paper-obstacle runs settle at about a third of it.
+#: of the largest weight. A 2000-s paper-obstacle run settles at about a quarter
+#: of it (docs/beacon-graph.md).
 TOL_W = 0.005
 #: Default tolerance of the relative rate of change of u [1/s], as for ω with
 #: the length of the largest guide vector. Guide vectors stay noisier than
-#: weights (they average noisy velocities): long runs settle at about half of it.
+#: weights (they average noisy velocities): the same run settles at about
+#: 0.6 of it.
 TOL_U = 0.01
 
 Region = Literal["nest", "target"]

@@ -1,0 +1,239 @@
+"""The figures, animation and seed table of docs/beacon-graph.md.
+
+Usage::
+
+    python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2]
+
+Runs ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
+0 … seeds − 1 and one 2000-s ``paper-obstacle`` run, and writes
+
+- ``docs/img/beacon-graph-<scenario>.png``: the graph over the arena at three times;
+- ``docs/img/beacon-graph-omega-hops.png``: ω against hop distance at T;
+- ``docs/img/beacon-graph-convergence.png``: the relative rates of change of ω and u;
+- ``docs/img/beacon-graph-paths.png``: the encoded paths against the shortest path;
+- ``docs/img/paper-obstacle-run.gif``: the animation linked from the README;
+- ``docs/data/beacon-graph-seeds.csv``: the analyses of every seed at T,
+
+and rewrites the seed table of ``docs/beacon-graph.md`` (between its markers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from eventswarm import graph_analysis as ga
+from eventswarm.animate import animate_run
+from eventswarm.arena import Arena
+from eventswarm.beacon_graph import beacon_graph, load_run, summary
+from eventswarm.graph_plots import draw_beacon_graph
+from eventswarm.run import simulate, write_run
+from eventswarm.scenario import load_scenario
+from eventswarm.states import BEACON
+
+ROOT = Path(__file__).resolve().parent.parent
+IMG, DATA = ROOT / "docs" / "img", ROOT / "docs" / "data"
+SCENARIOS = ("paper-obstacle", "paper-open")
+TIMES = (50.0, 150.0, 400.0)
+WORK = Path(tempfile.gettempdir()) / "eventswarm-beacon-graph"
+REUSE = False
+
+
+def run_one(job: tuple[str, int, tuple[str, ...]]) -> str:
+    name, seed, overrides = job
+    out = WORK / f"{name}-seed{seed}{'-' + '-'.join(o.split('=')[1] for o in overrides) if overrides else ''}"
+    if REUSE and (out / "beacons.parquet").exists():
+        return str(out)
+    sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml", list(overrides))
+    write_run(simulate(sc, seed), out, picture=False)
+    return str(out)
+
+
+def seed_rows(paths: list[str]) -> pd.DataFrame:
+    rows = []
+    for path in paths:
+        run = load_run(path)
+        row = {"scenario": run.scenario.name, "seed": run.seed}
+        for reach in (1.0, 2.0):
+            s = summary(run, reach=reach)
+            tag = "" if reach == 1.0 else "_2delta"
+            row.update({f"{k}{tag}": s[k] for k in ("components", "gradient.spearman_f1", "gradient.spearman_f2",
+                                                    "gradient.falling_share_f1", "gradient.falling_share_f2")})
+        row.update({k: s[k] for k in ("beacons", "coverage", "path.reaches_target", "path.end", "path.length_ratio",
+                                      "path.reaches_nest", "path.return_end", "path.return_length_ratio",
+                                      "convergence.time")})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _median(x: pd.Series) -> str:
+    x = x.dropna()
+    return f"{x.median():.2f}" if len(x) else "n/a"
+
+
+def seed_table(df: pd.DataFrame) -> str:
+    lines = [
+        "| scenario | seeds | Spearman ω^F1 ~ hops from 𝒮 (δ / 2δ) | Spearman ω^F2 ~ hops from 𝒯 (δ / 2δ) "
+        "| falling share F1 / F2 (2δ) | path 𝒮→𝒯 reaches 𝒯 | its length ratio | path 𝒯→𝒮 reaches 𝒮 "
+        "| its length ratio | convergence.time |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, g in df.groupby("scenario", sort=False):
+        conv = g["convergence.time"].dropna()
+        conv_txt = (f"{conv.median():.0f} s ({len(conv)} of {len(g)} settled)" if len(conv) else
+                    f"none of {len(g)} settled")
+        lines.append(
+            f"| {name} | {len(g)} | {_median(g['gradient.spearman_f1'])} / {_median(g['gradient.spearman_f1_2delta'])} "
+            f"| {_median(g['gradient.spearman_f2'])} / {_median(g['gradient.spearman_f2_2delta'])} "
+            f"| {_median(g['gradient.falling_share_f1_2delta'])} / {_median(g['gradient.falling_share_f2_2delta'])} "
+            f"| {int(g['path.reaches_target'].sum())} of {len(g)} | {_median(g['path.length_ratio'])} "
+            f"| {int(g['path.reaches_nest'].sum())} of {len(g)} | {_median(g['path.return_length_ratio'])} "
+            f"| {conv_txt} |"
+        )
+    lines.append("")
+    for column, what in (("path.end", "𝒮 → 𝒯"), ("path.return_end", "𝒯 → 𝒮")):
+        ends = df.groupby("scenario", sort=False)[column].value_counts().unstack(fill_value=0)
+        lines.append(f"Why the {what} walks stopped: " + "; ".join(
+            f"{name}: " + ", ".join(f"{k} {v}" for k, v in row.items() if v) for name, row in ends.iterrows()
+        ) + ".")
+    lines.append("Medians over the seeds; a length ratio only over the paths that arrived, a convergence "
+                 "time only over the runs that settled.")
+    return "\n".join(lines)
+
+
+def graph_panels(path: str, out: Path) -> None:
+    run = load_run(path)
+    sc = run.scenario
+    fig, axes = plt.subplots(1, len(TIMES), figsize=(15.0, 4.6))
+    top = max(beacon_graph(run, t).graph["t"] for t in TIMES)
+    vmax = max((d["w1"] for _, d in beacon_graph(run, top).nodes(data=True)), default=1.0)
+    for ax, t in zip(axes, TIMES, strict=True):
+        g = beacon_graph(run, t, reach=2.0)
+        dots = draw_beacon_graph(ax, g, sc, "w1", vmax=vmax)
+        ax.set_title(f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges ≤ 2δ")
+    fig.colorbar(dots, ax=axes, shrink=0.85, label="ω^F1")
+    fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph, coloured by ω^F1")
+    fig.savefig(out, dpi=90, bbox_inches="tight")
+    plt.close(fig)
+
+
+def omega_hops(paths: dict[str, str], out: Path) -> None:
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), sharey=True)
+    for ax, (region, key, label) in zip(axes, (("nest", "w1", "ω^F1 against hops from S"),
+                                               ("target", "w2", "ω^F2 against hops from T")), strict=True):
+        for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
+            g = beacon_graph(path, reach=2.0)
+            hops = ga.hop_distances(g, region)
+            h = np.array(sorted(hops.values()), dtype=float)
+            nodes = sorted(hops, key=hops.get)
+            w = np.array([g.nodes[n][key] for n in nodes])
+            rho = ga.spearman_gradient(g, region)
+            ax.scatter(h + (0.1 if marker == "s" else -0.1), np.maximum(w, 1e-7), marker=marker, s=18,
+                       alpha=0.7, label=f"{name} (Spearman {rho:.2f})")
+        ax.set_yscale("log")
+        ax.set_xlabel("hop distance in the 2δ graph")
+        ax.set_title(label)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("weight at T = 400 s (0 drawn at 1e-7)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.0), sharex=True)
+    long_level = (float("nan"), float("nan"))
+    for name, path in paths.items():
+        run = load_run(path)
+        s = run.snapshots
+        conv = ga.convergence(s["t"], s["state"] == BEACON, s["weights"], s["guides"])
+        label = f"{name}, seed {run.seed}" + (f", settled at {conv.time:g} s" if conv.time is not None else "")
+        # The long run repeats the first 400 s of seed 0: drawn under it, thinner.
+        long = run.scenario.run.duration > 1000
+        style = {"lw": 0.8, "zorder": 1, "alpha": 0.8} if long else {"lw": 1.4, "zorder": 2}
+        axes[0].plot(conv.t, conv.delta_w, label=label, **style)
+        axes[1].plot(conv.t, conv.delta_u, label=label, **style)
+        if long:
+            late = conv.t > 1000.0
+            long_level = (float(np.median(conv.delta_w[late])), float(np.median(conv.delta_u[late])))
+    for ax, tol, what in ((axes[0], ga.TOL_W, "ω"), (axes[1], ga.TOL_U, "u")):
+        ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
+        ax.set_yscale("log")
+        ax.set_xscale("log")
+        ax.set_xlabel("t [s]")
+        ax.set_title(f"largest relative change of {what} per second", fontsize=10)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    return long_level
+
+
+def path_figure(paths: dict[str, str], out: Path) -> None:
+    fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.8))
+    for ax, path in zip(axes, paths.values(), strict=True):
+        run = load_run(path)
+        arena = Arena.from_scenario(run.scenario)
+        g = beacon_graph(run, reach=2.0)
+        walks = [(ga.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
+                 (ga.encoded_path(g, arena, "target"), "tab:orange", "T→S")]
+        draw_beacon_graph(ax, g, run.scenario, "w2", walks, arena.shortest_path()[1])
+        ratios = ", ".join(f"{lab} {w.length_ratio:.2f}" if w.reached else f"{lab} {w.end}" for w, _, lab in walks)
+        ax.set_title(f"{run.scenario.name}, T = 400 s: length / L = {ratios}", fontsize=10)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
+    fig.suptitle("Encoded paths (noise-free guidance, coloured by ω^F2) against the shortest path (dotted)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--reuse", action="store_true", help=f"Reuse the runs already in {WORK}.")
+    args = ap.parse_args()
+    global REUSE
+    REUSE = args.reuse
+    WORK.mkdir(parents=True, exist_ok=True)
+    jobs = [(name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)]
+    jobs += [("paper-obstacle", 0, ("run.duration=2000",)), ("paper-obstacle", 0, ("run.snapshot_every=2",))]
+    with ProcessPoolExecutor(args.workers) as pool:
+        done = list(pool.map(run_one, jobs))
+    seeds, long_run, dense = done[: -2], done[-2], done[-1]
+    first = {name: seeds[k * args.seeds] for k, name in enumerate(SCENARIOS)}
+
+    df = seed_rows(seeds)
+    DATA.mkdir(exist_ok=True)
+    df.to_csv(DATA / "beacon-graph-seeds.csv", index=False)
+    for name, path in first.items():
+        graph_panels(path, IMG / f"beacon-graph-{name}.png")
+    omega_hops(first, IMG / "beacon-graph-omega-hops.png")
+    level = convergence_curves({**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png")
+    path_figure(first, IMG / "beacon-graph-paths.png")
+    animate_run(load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0)
+
+    table = seed_table(df)
+    table += (f"\n\nIn the 2000-s run, the median relative rates of change after t = 1000 s are "
+              f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
+              f"(tolerance {ga.TOL_U:g}/s).")
+    doc = ROOT / "docs" / "beacon-graph.md"
+    text = doc.read_text(encoding="utf-8")
+    text = re.sub(r"(<!-- seeds:begin -->\n).*?(\n<!-- seeds:end -->)", lambda m: m[1] + table + m[2], text,
+                  flags=re.S)
+    doc.write_text(text, encoding="utf-8")
+    print(table)
+
+
+if __name__ == "__main__":
+    main()

@@ -229,7 +229,7 @@ def main() -> None:
               f"(tolerance {ga.TOL_U:g}/s).")
     doc = ROOT / "docs" / "beacon-graph.md"
     text = doc.read_text(encoding="utf-8")
-    text = re.sub(r"(<!-- seeds:begin -->\n).*?(\n<!-- seeds:end -->)", lambda m: m[1] + table + m[2], text,
+    text = re.sub(r"(<!-- seeds:begin -->\n).*?(<!-- seeds:end -->)", lambda m: m[1] + table + "\n" + m[2], text,
                   flags=re.S)
     doc.write_text(text, encoding="utf-8")
     print(table)

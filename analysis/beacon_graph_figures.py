@@ -72,6 +72,12 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
         row.update({k: s[k] for k in ("beacons", "coverage", "path.reaches_target", "path.end", "path.length_ratio",
                                       "path.reaches_nest", "path.return_end", "path.return_length_ratio",
                                       "convergence.time")})
+        # Where a failed walk stopped: how far from a wall or the obstacle.
+        arena = Arena.from_scenario(run.scenario)
+        g = beacon_graph(run)
+        for start, col in (("nest", "path.end_clearance"), ("target", "path.return_end_clearance")):
+            walk = ga.encoded_path(g, arena, start)
+            row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -83,17 +89,19 @@ def _median(x: pd.Series) -> str:
 
 def seed_table(df: pd.DataFrame) -> str:
     lines = [
-        "| scenario | seeds | Spearman ω^F1 ~ hops from 𝒮 (δ / 2δ) | Spearman ω^F2 ~ hops from 𝒯 (δ / 2δ) "
+        "| scenario | seeds | beacons | components (δ / 2δ) | Spearman ω^F1 ~ hops from 𝒮 (δ / 2δ) | Spearman ω^F2 ~ hops from 𝒯 (δ / 2δ) "
         "| falling share F1 / F2 (2δ) | path 𝒮→𝒯 reaches 𝒯 | its length ratio | path 𝒯→𝒮 reaches 𝒮 "
         "| its length ratio | convergence.time |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name, g in df.groupby("scenario", sort=False):
         conv = g["convergence.time"].dropna()
         conv_txt = (f"{conv.median():.0f} s ({len(conv)} of {len(g)} settled)" if len(conv) else
                     f"none of {len(g)} settled")
         lines.append(
-            f"| {name} | {len(g)} | {_median(g['gradient.spearman_f1'])} / {_median(g['gradient.spearman_f1_2delta'])} "
+            f"| {name} | {len(g)} | {g['beacons'].median():g} "
+            f"| {g['components'].median():g} / {g['components_2delta'].median():g} "
+            f"| {_median(g['gradient.spearman_f1'])} / {_median(g['gradient.spearman_f1_2delta'])} "
             f"| {_median(g['gradient.spearman_f2'])} / {_median(g['gradient.spearman_f2_2delta'])} "
             f"| {_median(g['gradient.falling_share_f1_2delta'])} / {_median(g['gradient.falling_share_f2_2delta'])} "
             f"| {int(g['path.reaches_target'].sum())} of {len(g)} | {_median(g['path.length_ratio'])} "
@@ -106,6 +114,10 @@ def seed_table(df: pd.DataFrame) -> str:
         lines.append(f"Why the {what} walks stopped: " + "; ".join(
             f"{name}: " + ", ".join(f"{k} {v}" for k, v in row.items() if v) for name, row in ends.iterrows()
         ) + ".")
+    failed = pd.concat([df["path.end_clearance"], df["path.return_end_clearance"]]).dropna()
+    if len(failed):
+        lines.append(f"{int((failed < 0.05).sum())} of the {len(failed)} walks that failed stopped within 5 cm of a "
+                     "wall or the obstacle.")
     lines.append("Medians over the seeds; a length ratio only over the paths that arrived, a convergence "
                  "time only over the runs that settled.")
     return "\n".join(lines)

@@ -201,13 +201,16 @@ def test_dead_end_loop_undefined_step_limit_and_blocked():
 
 def test_path_slides_along_an_obstacle_and_never_crosses_it():
     arena = _open_arena(obstacle=True)
-    # Aim at the obstacle's lower half, slanting down: the walk slides down its face.
-    beacons = [(i, x, 1.25, 1.0, 1.0, (0, 0), (1.0, -0.35)) for i, x in enumerate([0.45, 0.8, 1.15])]
-    beacons += [(3 + i, 1.2, y, 1.0, 1.0, (0, 0), (0.2, -1.0)) for i, y in enumerate([1.0, 0.7])]
-    beacons += [(10, 1.5, 0.35, 1.0, 1.0, (0, 0), (1.0, 0.0)), (11, 1.85, 0.45, 1.0, 1.0, (0, 0), (1.0, 1.0))]
-    beacons += [(12, 2.2, 0.8, 1.0, 1.0, (0, 0), (1.0, 1.0)), (13, 2.4, 1.1, 1.0, 1.0, (0, 0), (1.0, 1.0))]
+    # Aimed down-right at the obstacle's face x = 1.3 (y from 0.6 to 1.9), then up to 𝒯 below it.
+    aim = [(0.45, 1.25), (0.8, 1.05), (1.1, 0.85), (1.15, 0.55)]
+    beacons = [(i, x, y, 1.0, 1.0, (0, 0), (1.0, -0.6)) for i, (x, y) in enumerate(aim)]
+    rise = [(1.6, 0.2), (1.95, 0.45), (2.25, 0.8), (2.45, 1.1)]
+    beacons += [(10 + i, x, y, 1.0, 1.0, (0, 0), (1.0, 1.0)) for i, (x, y) in enumerate(rise)]
     path = ga.encoded_path(_graph(beacons), arena, "nest")
     assert path.reached, path.end
+    steps = np.hypot(*np.diff(path.points, axis=0).T)
+    # Steps that met the face kept only their downward part: shorter than v0·τ.
+    assert np.any(steps < 0.25 - 1e-9)
     for a, b in zip(path.points[:-1], path.points[1:], strict=True):
         assert arena.segment_free(a, b)
     assert path.length_ratio >= 1.0
@@ -297,3 +300,17 @@ def test_summary_keys_and_invariants(run_dir):
         assert out[key] is None or out[key] >= 1.0
     mid = summary(run_dir, 35.0)
     assert mid["t"] == 35.0 and mid["snapshot_t"] == 30.0
+
+
+@pytest.mark.slow
+def test_paper_obstacle_weights_form_a_gradient_out_of_both_regions():
+    # The paper (Section V): "the weights converge on average to a fixed point
+    # forming a gradient outwards from 𝒮 and 𝒯". Over 5 seeds at T = 400 s the
+    # medians are near −0.9 (docs/beacon-graph.md); "clearly negative" is
+    # taken as below −0.5, and the arriving paths within 30 % of L.
+    rows = [summary(simulate(scenario("paper-obstacle"), seed), reach=2.0) for seed in range(5)]
+    assert np.median([r["gradient.spearman_f1"] for r in rows]) < -0.5
+    assert np.median([r["gradient.spearman_f2"] for r in rows]) < -0.5
+    arrived = [r["path.length_ratio"] for r in rows if r["path.reaches_target"]]
+    assert len(arrived) >= 3
+    assert np.median(arrived) < 1.3

@@ -18,7 +18,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from .arena import Arena  # noqa: E402
 from .graph_analysis import EncodedPath, encoded_path  # noqa: E402
 from .params import Scenario  # noqa: E402
-from .plots import draw_arena  # noqa: E402
+from .plots import draw_arena, save_with_legend  # noqa: E402
 
 __all__ = ["draw_beacon_graph", "plot_beacon_graph"]
 
@@ -107,9 +107,4 @@ def plot_beacon_graph(
     fig.colorbar(dots, ax=ax, shrink=0.8, label=_WEIGHT_LABEL.get(weight, weight))
     ax.set_title(f"{scenario.name}: beacon graph at t = {graph.graph['t']:g} s "
                  f"(edges ≤ {graph.graph['reach']:g}δ)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_with_legend(fig, ax, path)

@@ -17,12 +17,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from .params import Scenario  # noqa: E402
 from .states import BEACON, F1, F2  # noqa: E402
 
-__all__ = ["draw_arena", "plot_state"]
+__all__ = ["draw_arena", "plot_state", "save_with_legend"]
 
 
 def draw_arena(ax: Axes, scenario: Scenario) -> None:
@@ -38,6 +39,16 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
+
+
+def save_with_legend(fig: Figure, ax: Axes, path: str | Path) -> Path:
+    """Put the legend of ``ax`` under it, save ``fig`` as a PNG at ``path`` and close it."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int, path: str | Path) -> Path:
@@ -81,9 +92,4 @@ def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int,
         if f.any():
             ax.scatter(pos[f, 0], pos[f, 1], s=14, c=colour, zorder=4, label=label)
     ax.set_title(f"{scenario.name}: t = {t:.0f} s")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_with_legend(fig, ax, path)

@@ -74,6 +74,7 @@ def test_animation_has_one_frame_per_snapshot(capsys, run_dir, tmp_path):
         (["graph", "{run}", "--at", "-1"], "outside the run"),
         (["graph", "{run}", "--export", "{tmp}/g.txt"], "suffix"),
         (["graph", "{nosnap}"], "no snapshots"),
+        (["graph", "{norecord}"], "no beacon record"),
         (["animate", "{nosnap}", "--out", "{tmp}/a.gif"], "no snapshots"),
         (["animate", "{run}", "--out", "{tmp}/a.avi"], ".gif"),
         (["animate", "{tmp}", "--out", "{tmp}/a.gif"], "not a run directory"),
@@ -84,7 +85,10 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     nosnap = tmp_path / "nosnap"
     shutil.copytree(run_dir, nosnap)
     (nosnap / "snapshots.npz").unlink()
-    subs = {"{run}": str(run_dir), "{tmp}": str(tmp_path), "{nosnap}": str(nosnap)}
+    norecord = tmp_path / "norecord"
+    shutil.copytree(run_dir, norecord)
+    (norecord / "beacons.parquet").unlink()
+    subs = {"{run}": str(run_dir), "{tmp}": str(tmp_path), "{nosnap}": str(nosnap), "{norecord}": str(norecord)}
     for k, v in subs.items():
         args = [a.replace(k, v) for a in args]
     code, _, err = _call(capsys, *args)

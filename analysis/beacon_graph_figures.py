@@ -11,6 +11,7 @@ Runs ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
 - ``docs/img/beacon-graph-omega-hops.png``: ω against hop distance at T;
 - ``docs/img/beacon-graph-convergence.png``: the relative rates of change of ω and u;
 - ``docs/img/beacon-graph-paths.png``: the encoded paths against the shortest path;
+- ``docs/img/beacon-graph-evolution.png``: beacons, components and coverage over time;
 - ``docs/img/paper-obstacle-run.gif``: the animation linked from the README;
 - ``docs/data/beacon-graph-seeds.csv``: the analyses of every seed at T,
 
@@ -35,7 +36,7 @@ import pandas as pd
 from eventswarm import graph_analysis as ga
 from eventswarm.animate import animate_run
 from eventswarm.arena import Arena
-from eventswarm.beacon_graph import beacon_graph, load_run, summary
+from eventswarm.beacon_graph import beacon_graph, graph_history, load_run, summary
 from eventswarm.graph_plots import draw_beacon_graph
 from eventswarm.run import simulate, write_run
 from eventswarm.scenario import load_scenario
@@ -132,9 +133,9 @@ def graph_panels(path: str, out: Path) -> None:
     for ax, t in zip(axes, TIMES, strict=True):
         g = beacon_graph(run, t, reach=2.0)
         dots = draw_beacon_graph(ax, g, sc, "w1", vmax=vmax)
-        ax.set_title(f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges ≤ 2δ")
+        ax.set_title(f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges", fontsize=10)
     fig.colorbar(dots, ax=axes, shrink=0.85, label="ω^F1")
-    fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph, coloured by ω^F1")
+    fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph (edges ≤ 2δ), coloured by ω^F1")
     fig.savefig(out, dpi=90, bbox_inches="tight")
     plt.close(fig)
 
@@ -191,6 +192,26 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
     return long_level
 
 
+def evolution_figure(paths: dict[str, str], out: Path) -> None:
+    fig, axes = plt.subplots(1, 3, figsize=(13.0, 3.6))
+    for name, path in paths.items():
+        run = load_run(path)
+        arena = Arena.from_scenario(run.scenario)
+        near = ga.evolution(graph_history(run), arena)
+        far = ga.evolution(graph_history(run, reach=2.0), arena)
+        (line,) = axes[0].plot(near["t"], near["beacons"], label=name)
+        axes[1].plot(near["t"], near["components"], color=line.get_color(), label=f"{name}, edges ≤ δ")
+        axes[1].plot(far["t"], far["components"], color=line.get_color(), ls="--", label=f"{name}, edges ≤ 2δ")
+        axes[2].plot(near["t"], 100.0 * near["coverage"], color=line.get_color(), label=name)
+    for ax, what in zip(axes, ("beacons", "connected components", "free space within δ of a beacon [%]"), strict=True):
+        ax.set_xlabel("t [s]")
+        ax.set_title(what, fontsize=10)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
 def path_figure(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.8))
     for ax, path in zip(axes, paths.values(), strict=True):
@@ -233,6 +254,7 @@ def main() -> None:
     omega_hops(first, IMG / "beacon-graph-omega-hops.png")
     level = convergence_curves({**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png")
     path_figure(first, IMG / "beacon-graph-paths.png")
+    evolution_figure(first, IMG / "beacon-graph-evolution.png")
     animate_run(load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0)
 
     table = seed_table(df)

@@ -342,13 +342,14 @@ class Convergence:
     delta_w : numpy.ndarray
         Largest |ω^s_b(t_k) − ω^s_b(t_{k−1})| over both states s and the
         beacons b present at both snapshots, divided by t_k − t_{k−1} and by
-        the largest |ω| at t_k [1/s]; 0 where that largest weight is 0.
+        the largest |ω| at t_k [1/s]; NaN where no beacon is present at both
+        snapshots or every weight at t_k is 0.
     delta_u : numpy.ndarray
         The same for ‖u^s_b(t_k) − u^s_b(t_{k−1})‖, relative to the longest u at t_k [1/s].
     time : float or None
         :func:`settle_time` of both series together: the first snapshot time
         after which ``delta_w < tol_w`` and ``delta_u < tol_u`` in every
-        interval; None if the last interval is not below both.
+        interval (a NaN is not below); None if the last interval is not below both.
     """
 
     t: np.ndarray
@@ -385,7 +386,9 @@ def settle_time(t: np.ndarray, changes: np.ndarray, tol: float) -> float | None:
 
 def _relative_rate(diff: np.ndarray, scale: float, dt: float) -> float:
     if diff.size == 0 or scale <= 0.0:
-        return 0.0
+        # No beacon to compare, or nothing to compare against: a relative
+        # change is undefined, and an empty or all-zero field has not settled.
+        return math.nan
     return float(diff.max()) / dt / scale
 
 

@@ -249,6 +249,9 @@ def test_convergence_of_weights_that_settle_at_a_known_time():
     np.testing.assert_array_equal(conv.delta_w[4:], 0.0)
     np.testing.assert_array_equal(conv.delta_u, 0.0)
     assert conv.time == 40.0
+    # Without weights there is nothing to settle: undefined, not converged.
+    still = ga.convergence(t, present, np.zeros_like(weights), guides, tol_w=0.01, tol_u=0.01)
+    assert np.all(np.isnan(still.delta_w)) and still.time is None
     # A guide vector that keeps turning never settles.
     guides[:, 1, 1] = np.column_stack((0.5 * np.cos(t / 5), 0.5 * np.sin(t / 5)))
     assert ga.convergence(t, present, weights, guides, tol_w=0.01, tol_u=0.01).time is None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 
 import networkx as nx
@@ -95,3 +96,30 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
     assert needle in err
+
+
+def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatch):
+    # A stand-in ffmpeg on PATH that keeps its arguments and the raw frames it is sent.
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    fake = bin_dir / "ffmpeg"
+    fake.write_text(
+        "#!/bin/sh\n"
+        f'echo "$@" > {tmp_path}/args\n'
+        f"cat > {tmp_path}/frames\n"
+        'for last; do :; done; touch "$last"\n'
+    )
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}:{os.environ['PATH']}")
+    mp4 = tmp_path / "a.mp4"
+    code, _, err = _call(capsys, "animate", run_dir, "--out", mp4, "--no-progress")
+    assert code == 0, err
+    args = (tmp_path / "args").read_text().split()
+    width, height = map(int, args[args.index("-s") + 1].split("x"))
+    assert args[-1] == str(mp4) and mp4.exists()
+    assert (tmp_path / "frames").stat().st_size == 13 * width * height * 3
+    # The same frames as the GIF's, so the same size.
+    gif = tmp_path / "a.gif"
+    assert _call(capsys, "animate", run_dir, "--out", gif, "--no-progress")[0] == 0
+    with Image.open(gif) as im:
+        assert im.size == (width, height)

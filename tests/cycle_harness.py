@@ -1,0 +1,181 @@
+"""One robot event in, state and packet out: the adapter the cycle tests use.
+
+The tests of one control-law cycle (``tests/test_policies.py``) talk only to
+this module. It is the single place that knows how a run is built inside
+(the world, the motion arrays, the medium's buffers, the policy stream), so
+that a rewrite of those internals changes this file and not the tests.
+
+A :class:`Cycle` is a small world of a shipped scenario (the paper's open
+arena) with no process running: robots are put in a state at a position,
+beacons are given their ω and u, packets are put into a robot's window with
+the μ of their reception, and one robot event is run at a given time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from conftest import scenario
+
+from eventswarm.medium import KIND_BEACON, KIND_FORAGER, Packet, Reception
+from eventswarm.states import BEACON, F1, F2
+from eventswarm.world import SwarmEnv
+
+__all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
+
+Vec = tuple[float, float]
+
+
+class ControlledStream:
+    """A policy stream whose uniform and normal draws are given by the test."""
+
+    def __init__(self, uniforms: Iterable[float], normals: Iterable[float]) -> None:
+        self._u = list(uniforms)
+        self._n = list(normals)
+        self.used_u = 0
+        self.used_n = 0
+
+    def uniform(self) -> float:
+        self.used_u += 1
+        return self._u.pop(0)
+
+    def normal(self) -> float:
+        self.used_n += 1
+        return self._n.pop(0)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one robot event left behind.
+
+    ``kind`` is ``"beacon"``, ``"forager"`` or ``None`` (silent); ``payload``
+    is the broadcast's scalars in the order they are sent.
+    """
+
+    state: int
+    heading: float
+    speed: float
+    kind: str | None
+    payload: tuple[float, ...]
+    w: tuple[float, float]
+    u: tuple[Vec, Vec]
+    uniforms_drawn: int
+    normals_drawn: int
+
+
+class Cycle:
+    """A world in which single robot events can be run by hand.
+
+    Parameters
+    ----------
+    policy : str
+        The scenario's ``policy``.
+    n : int
+        Robots in the world; none is placed until :meth:`place` is called.
+    overrides : str
+        Further ``KEY=VALUE`` scenario overrides (e.g. ``"algorithm.eps=0.0"``).
+    """
+
+    def __init__(self, policy: str = "self-guided", n: int = 12, *overrides: str) -> None:
+        sc = scenario("paper-open", f'policy="{policy}"', f"swarm.n={n}", *overrides)
+        self.scenario = sc
+        self.world = SwarmEnv(sc, seed=0)
+        self.stream = ControlledStream([], [])
+        self.world.policy_stream = self.stream  # type: ignore[assignment]
+        self._t0 = 0.0
+
+    # -- geometry of the arena ----------------------------------------------------
+
+    @property
+    def nest(self) -> Vec:
+        c = self.world.arena.nest_center
+        return float(c[0]), float(c[1])
+
+    @property
+    def target(self) -> Vec:
+        c = self.world.arena.target_center
+        return float(c[0]), float(c[1])
+
+    @property
+    def nest_radius(self) -> float:
+        return float(self.world.arena.nest_radius)
+
+    @property
+    def target_radius(self) -> float:
+        return float(self.world.arena.target_radius)
+
+    # -- setting up a situation -----------------------------------------------------
+
+    def place(self, i: int, xy: Vec, state: int, heading: float = 0.0) -> None:
+        """Put robot ``i`` at ``xy`` in ``state`` with ``heading``, moving at v₀ unless a beacon."""
+        speed = 0.0 if state == BEACON else self.scenario.motion.v0
+        self.world.motion.place(i, (float(xy[0]), float(xy[1])), heading, speed)  # type: ignore[arg-type]
+        robot = self.world.robots[i]
+        self.world.switch(robot, state, 0.0)
+        robot.alive = True
+        robot.last_xy = (float(xy[0]), float(xy[1]))
+        robot.last_t = self.world.motion.t_pos
+
+    def set_beacon(self, i: int, w: Vec, u: tuple[Vec, Vec]) -> None:
+        """Give beacon ``i`` the weights (ω^{F₁}, ω^{F₂}) and guides (u^{F₁}, u^{F₂})."""
+        robot = self.world.robots[i]
+        robot.w = [float(w[0]), float(w[1])]
+        robot.u = [(float(u[0][0]), float(u[0][1])), (float(u[1][0]), float(u[1][1]))]
+
+    def moved(self, i: int, from_xy: Vec, since: float, now: float) -> None:
+        """Say that robot ``i`` was at ``from_xy`` at time ``since`` and its position is from ``now``."""
+        robot = self.world.robots[i]
+        robot.last_xy = (float(from_xy[0]), float(from_xy[1]))
+        robot.last_t = since
+        self.world.motion.t_pos = now
+
+    def controlled_draws(self, uniforms: Sequence[float] = (), normals: Sequence[float] = ()) -> None:
+        """The policy stream hands out exactly these draws, in this order."""
+        self.stream = ControlledStream(uniforms, normals)
+        self.world.policy_stream = self.stream  # type: ignore[assignment]
+
+    def _deliver(self, i: int, sender: int, kind: int, payload: tuple[float, ...], mu: float, at: float) -> None:
+        packet = Packet(sender, at, at, kind, payload)
+        self.world.medium.buffers[i].append(Reception(packet, i, mu, 0.1, 0))
+
+    def hear_beacon(
+        self, i: int, sender: int, w: Vec, u: tuple[Vec, Vec], mu: float = 1.0, at: float = 0.5
+    ) -> None:
+        """Robot ``i`` received, in its window, a beacon packet of ``sender`` carrying ω and u, with noise μ."""
+        payload = (float(w[0]), float(w[1]), u[0][0], u[0][1], u[1][0], u[1][1])
+        self._deliver(i, sender, KIND_BEACON, tuple(float(x) for x in payload), mu, at)
+
+    def hear_forager(
+        self, i: int, sender: int, state: int, delta: float, v: Vec, mu: float = 1.0, at: float = 0.5
+    ) -> None:
+        """Robot ``i`` received a forager packet of ``sender``: its state, Δ and velocity, with noise μ."""
+        self._deliver(i, sender, KIND_FORAGER, (float(state), float(delta), float(v[0]), float(v[1])), mu, at)
+
+    # -- running one event ----------------------------------------------------------
+
+    def step(self, i: int, t: float = 1.0) -> Outcome:
+        """Run one cycle of robot ``i`` at time ``t`` and return what it left."""
+        world = self.world
+        robot = world.robots[i]
+        u0, n0 = self.stream.used_u, self.stream.used_n
+        packet = world.cycle(world, robot, t)
+        kind = None if packet is None else {KIND_BEACON: "beacon", KIND_FORAGER: "forager"}[packet[0]]
+        payload = () if packet is None else tuple(float(x) for x in packet[1])
+        return Outcome(
+            state=robot.state,
+            heading=float(world.motion.heading[i]),
+            speed=float(world.motion.speed[i]),
+            kind=kind,
+            payload=payload,
+            w=(float(robot.w[0]), float(robot.w[1])),
+            u=(tuple(robot.u[0]), tuple(robot.u[1])),  # type: ignore[arg-type]
+            uniforms_drawn=self.stream.used_u - u0,
+            normals_drawn=self.stream.used_n - n0,
+        )
+
+    @property
+    def spurious(self) -> dict[str, int]:
+        """Spurious-beacon counters of the world, total and by cause."""
+        w = self.world
+        return {"total": w.spurious}

@@ -1,0 +1,409 @@
+"""One cycle of each control law: a hand-built situation in, state and packet out.
+
+Every expected value is worked out here from the paper's equations (Section III
+of Adams, Jarne Ornia & Mazo), with the numbers of the situation, not from
+:mod:`eventswarm.algorithm`. The tests reach the simulator only through
+``cycle_harness``.
+
+Parameters are set away from Table I and from each other (λ = 0.7, r = 2,
+ρ = 0.1, turn std 0.3) so that using one in place of another shows.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import pytest
+from cycle_harness import BEACON, F1, F2, Cycle
+
+LAM, R, RHO, TURN, EPS = 0.7, 2.0, 0.1, 0.3, 0.05
+PARAMS = (
+    f"algorithm.lam={LAM}",
+    f"algorithm.r={R}",
+    f"algorithm.rho={RHO}",
+    f"algorithm.turn_std={TURN}",
+    f"algorithm.eps={EPS}",
+)
+#: A point of the open arena far from the nest, the target and the walls.
+MIDDLE = (1.5, 1.25)
+#: Beacon packets of two beacons, as (ω^{F1}, ω^{F2}), (u^{F1}, u^{F2}), μ.
+B1 = ((0.3, 0.9), ((0.2, -0.1), (-0.3, 0.4)), 1.1)
+B2 = ((0.6, 0.2), ((-0.5, 0.3), (0.1, 0.6)), 0.9)
+
+
+def angle_diff(a: float, b: float) -> float:
+    return abs((a - b + math.pi) % (2.0 * math.pi) - math.pi)
+
+
+def world(policy: str = "self-guided", *overrides: str) -> Cycle:
+    return Cycle(policy, 12, *PARAMS, *overrides)
+
+
+def forager_hearing(state: int, xy=MIDDLE, heading: float = 0.4, beacons=(B1, B2), *overrides: str) -> Cycle:
+    c = world("self-guided", *overrides)
+    c.place(0, xy, state, heading)
+    for k, (w, u, mu) in enumerate(beacons, start=1):
+        c.hear_beacon(0, sender=k, w=w, u=u, mu=mu)
+    return c
+
+
+# -- the forager's reward Δ (eq:rew and γ) ----------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("state", "expected"),
+    [
+        # Δ^{F1} = λ max(|1.1|·0.3, |0.9|·0.6) = 0.7 · 0.54
+        (F1, 0.7 * 0.54),
+        # Δ^{F2} = λ max(|1.1|·0.9, |0.9|·0.2) = 0.7 · 0.99
+        (F2, 0.7 * 0.99),
+    ],
+)
+def test_reward_outside_the_regions_is_the_discounted_best_weight_of_the_own_state(state, expected):
+    c = forager_hearing(state)
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    out = c.step(0)
+    assert out.kind == "forager"
+    assert out.payload[0] == state
+    assert out.payload[1] == pytest.approx(expected, rel=1e-12)
+
+
+def test_reward_uses_the_magnitude_of_the_noise():
+    # ω̃ = |μ| ω: μ = −1.5 on ω^{F1} = 0.4 gives 0.6, the best of the two.
+    c = forager_hearing(F1, beacons=(((0.4, 0.1), ((0, 0), (1, 0)), -1.5), ((0.5, 0.1), ((0, 0), (1, 0)), 1.0)))
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    assert c.step(0).payload[1] == pytest.approx(LAM * 0.6, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("state", "region", "gamma", "best_own"),
+    [
+        (F1, "nest", R, 0.54),  # F1 in 𝒮: γ = r
+        (F1, "target", 0.0, 0.54),  # F1 in 𝒯: γ = 0 (and it turns to F2)
+        (F2, "target", R, 0.99),  # F2 in 𝒯: γ = r
+        (F2, "nest", 0.0, 0.99),  # F2 in 𝒮: γ = 0 (and it turns to F1)
+    ],
+)
+def test_reward_in_the_regions(state, region, gamma, best_own):
+    probe = world()
+    xy = probe.nest if region == "nest" else probe.target
+    c = forager_hearing(state, xy=xy)
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    out = c.step(0)
+    # The packet carries the state the reward is for: the one held during the cycle.
+    assert out.payload[0] == state
+    assert out.payload[1] == pytest.approx(gamma + LAM * best_own, rel=1e-12)
+
+
+def test_the_region_edge_counts_as_inside():
+    probe = world()
+    x, y = probe.target
+    c = forager_hearing(F2, xy=(x - probe.target_radius * (1 - 1e-9), y))
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    assert c.step(0).payload[1] == pytest.approx(R + LAM * 0.99, rel=1e-12)
+    c = forager_hearing(F2, xy=(x - probe.target_radius * (1 + 1e-6), y))
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    assert c.step(0).payload[1] == pytest.approx(LAM * 0.99, rel=1e-12)
+
+
+# -- the forager's velocity in its packet ------------------------------------------------
+
+
+def test_forager_sends_its_displacement_over_the_elapsed_motion_time():
+    c = forager_hearing(F1)
+    c.moved(0, from_xy=(MIDDLE[0] - 0.1, MIDDLE[1] + 0.04), since=0.2, now=0.6)
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    out = c.step(0)
+    assert out.payload[2:] == pytest.approx((0.1 / 0.4, -0.04 / 0.4), rel=1e-9)
+
+
+def test_forager_sends_its_heading_velocity_when_asked():
+    c = forager_hearing(F2, MIDDLE, 2.0, (B1, B2), 'algorithm.velocity_signal="heading"')
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    v0 = c.scenario.motion.v0
+    assert c.step(0).payload[2:] == pytest.approx((v0 * math.cos(2.0), v0 * math.sin(2.0)), rel=1e-12)
+
+
+# -- the forager's heading: guidance, exploration, turnaround --------------------------------
+
+
+@pytest.mark.parametrize("state", [F1, F2])
+def test_guidance_follows_the_weighted_guides_of_the_opposite_state(state):
+    c = forager_hearing(state)
+    c.controlled_draws(uniforms=[EPS + 0.01], normals=[])
+    out = c.step(0)
+    if state == F1:
+        # Σ ω̃^{F2} u^{F2} = 1.1·0.9·(−0.3, 0.4) + 0.9·0.2·(0.1, 0.6)
+        gx, gy = 0.99 * -0.3 + 0.18 * 0.1, 0.99 * 0.4 + 0.18 * 0.6
+    else:
+        # Σ ω̃^{F1} u^{F1} = 1.1·0.3·(0.2, −0.1) + 0.9·0.6·(−0.5, 0.3)
+        gx, gy = 0.33 * 0.2 + 0.54 * -0.5, 0.33 * -0.1 + 0.54 * 0.3
+    assert angle_diff(out.heading, math.atan2(gy, gx)) < 1e-12
+    assert out.speed == c.scenario.motion.v0
+    assert out.state == state
+    assert out.normals_drawn == 0
+
+
+@pytest.mark.parametrize("state", [F1, F2])
+def test_exploration_with_probability_eps_turns_by_the_drawn_angle(state):
+    c = forager_hearing(state, MIDDLE, 0.4)
+    c.controlled_draws(uniforms=[EPS - 0.01], normals=[0.8])
+    out = c.step(0)
+    # α̃ = α + α_u with α_u = turn_std · N(0, 1) = 0.3 · 0.8
+    assert angle_diff(out.heading, 0.4 + TURN * 0.8) < 1e-12
+    assert (out.uniforms_drawn, out.normals_drawn) == (1, 1)
+
+
+def test_exploration_wraps_the_heading():
+    c = forager_hearing(F1, MIDDLE, 3.0)
+    c.controlled_draws(uniforms=[0.0], normals=[2.0])
+    out = c.step(0)
+    assert -math.pi <= out.heading < math.pi
+    assert angle_diff(out.heading, 3.0 + TURN * 2.0) < 1e-12
+
+
+def test_undefined_guidance_gives_a_random_move():
+    # Every ω̃^{F2} below w_min = 1e-6: guidance is undefined.
+    tiny = (((0.5, 1e-8), ((1, 0), (1, 0)), 1.0), ((0.7, 2e-7), ((0, 1), (0, 1)), 1.0))
+    c = forager_hearing(F1, MIDDLE, 1.0, tiny)
+    c.controlled_draws(uniforms=[0.9], normals=[-0.5])
+    out = c.step(0)
+    assert angle_diff(out.heading, 1.0 - TURN * 0.5) < 1e-12
+    assert out.normals_drawn == 1
+
+
+def test_guidance_at_the_smallest_defined_weight():
+    # The largest ω̃^{F2} is 2e-6 ≥ w_min: guidance is defined, along its u^{F2}.
+    c = forager_hearing(F1, MIDDLE, 1.0, (((0.5, 2e-6), ((1, 0), (0, -1)), 1.0),))
+    c.controlled_draws(uniforms=[0.9], normals=[0.7])
+    out = c.step(0)
+    assert angle_diff(out.heading, -math.pi / 2) < 1e-12
+    assert out.normals_drawn == 0
+
+
+@pytest.mark.parametrize(("state", "region", "new"), [(F1, "target", F2), (F2, "nest", F1)])
+def test_reaching_the_sought_region_turns_the_forager_around(state, region, new):
+    probe = world()
+    xy = probe.nest if region == "nest" else probe.target
+    c = forager_hearing(state, xy, 0.4)
+    c.controlled_draws(uniforms=[0.0], normals=[1.0])  # would explore, were it not turning
+    out = c.step(0)
+    assert out.state == new
+    assert angle_diff(out.heading, 0.4 + math.pi) < 1e-12
+    assert out.normals_drawn == 0
+
+
+@pytest.mark.parametrize(("state", "region"), [(F1, "nest"), (F2, "target")])
+def test_the_region_left_behind_does_not_turn_the_forager(state, region):
+    probe = world()
+    xy = probe.nest if region == "nest" else probe.target
+    c = forager_hearing(state, xy, 0.4)
+    c.controlled_draws(uniforms=[0.0], normals=[1.0])
+    out = c.step(0)
+    assert out.state == state
+    assert angle_diff(out.heading, 0.4 + TURN) < 1e-12
+
+
+# -- becoming a beacon ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("state", [F1, F2])
+@pytest.mark.parametrize("where", ["middle", "nest", "target"])
+def test_a_forager_that_hears_no_beacon_becomes_one(state, where):
+    c = world()
+    xy = {"middle": MIDDLE, "nest": c.nest, "target": c.target}[where]
+    c.place(0, xy, state, 0.4)
+    out = c.step(0)
+    assert out.state == BEACON
+    assert out.speed == 0.0
+    assert out.w == (0.0, 0.0) and out.u == ((0.0, 0.0), (0.0, 0.0))
+    assert out.kind == "beacon" and out.payload == (0.0,) * 6
+
+
+def test_a_new_beacon_is_spurious_only_if_a_beacon_is_within_range():
+    c = world()
+    delta = c.scenario.radio.range
+    c.place(0, MIDDLE, F1)
+    c.place(1, (MIDDLE[0] + delta * 1.01, MIDDLE[1]), BEACON)
+    c.step(0)
+    assert c.spurious["total"] == 0
+    c.place(2, (MIDDLE[0] - delta * 0.99, MIDDLE[1]), F2)
+    c.place(3, (MIDDLE[0] - delta * 1.98, MIDDLE[1]), BEACON)
+    c.step(2)
+    assert c.spurious["total"] == 1
+
+
+def test_a_packet_from_a_forager_does_not_count_as_a_beacon_heard():
+    c = world()
+    c.place(0, MIDDLE, F1)
+    c.hear_forager(0, sender=1, state=F1, delta=0.5, v=(0.1, 0.0))
+    assert c.step(0).state == BEACON
+
+
+# -- beacons: Algorithm 1 ----------------------------------------------------------------
+
+
+W0, U0 = (0.3, 0.6), ((0.1, -0.2), (-0.05, 0.15))
+
+
+def beacon(*overrides: str) -> Cycle:
+    c = world("self-guided", *overrides)
+    c.place(0, MIDDLE, BEACON)
+    c.set_beacon(0, W0, U0)
+    return c
+
+
+def test_a_beacon_broadcasts_its_weights_then_its_guides():
+    c = beacon()
+    out = c.step(0)
+    assert out.state == BEACON and out.kind == "beacon"
+    # (ω^{F1}, ω^{F2}, u^{F1}_x, u^{F1}_y, u^{F2}_x, u^{F2}_y)
+    assert out.payload == (0.3, 0.6, 0.1, -0.2, -0.05, 0.15)
+
+
+def test_a_beacon_updates_the_weight_and_guide_of_each_state_from_its_own_foragers():
+    c = beacon()
+    c.hear_forager(0, sender=1, state=F1, delta=0.5, v=(0.2, 0.1), mu=1.1)
+    c.hear_forager(0, sender=2, state=F1, delta=0.9, v=(0.1, -0.2), mu=0.8)
+    c.hear_forager(0, sender=3, state=F2, delta=0.4, v=(-0.2, 0.05), mu=1.2)
+    out = c.step(0)
+    # eq:wupdate: ω ← (1 − ρ) ω + ρ · mean Δ
+    w1 = 0.9 * 0.3 + 0.1 * (0.5 + 0.9) / 2
+    w2 = 0.9 * 0.6 + 0.1 * 0.4
+    # eq:nupdate: u ← (1 − ρ) u − ρ · mean μ v
+    u1 = (0.9 * 0.1 - 0.1 * (1.1 * 0.2 + 0.8 * 0.1) / 2, 0.9 * -0.2 - 0.1 * (1.1 * 0.1 + 0.8 * -0.2) / 2)
+    u2 = (0.9 * -0.05 - 0.1 * 1.2 * -0.2, 0.9 * 0.15 - 0.1 * 1.2 * 0.05)
+    assert out.w == pytest.approx((w1, w2), rel=1e-12)
+    assert out.u[0] == pytest.approx(u1, rel=1e-12)
+    assert out.u[1] == pytest.approx(u2, rel=1e-12)
+    assert out.payload == pytest.approx((w1, w2, *u1, *u2), rel=1e-12)
+
+
+@pytest.mark.parametrize("heard", [F1, F2])
+def test_a_beacon_keeps_the_values_of_a_state_it_heard_no_forager_of(heard):
+    c = beacon()
+    c.hear_forager(0, sender=1, state=heard, delta=1.5, v=(0.2, 0.1))
+    out = c.step(0)
+    kept = 2 - heard  # index of the state not heard
+    assert out.w[kept] == W0[kept]
+    assert out.u[kept] == U0[kept]
+    assert out.w[heard - 1] != W0[heard - 1]
+
+
+def test_a_beacon_ignores_beacon_packets():
+    c = beacon()
+    c.hear_beacon(0, sender=1, w=(5.0, 5.0), u=((1, 1), (1, 1)))
+    out = c.step(0)
+    assert out.w == W0 and out.u == U0
+
+
+def test_a_beacon_uses_the_latest_packet_of_a_forager_heard_twice():
+    c = beacon()
+    c.hear_forager(0, sender=1, state=F1, delta=0.2, v=(0.0, 0.0), at=0.1)
+    c.hear_forager(0, sender=1, state=F1, delta=0.8, v=(0.0, 0.0), at=0.6)
+    out = c.step(0)
+    assert out.w[0] == pytest.approx(0.9 * 0.3 + 0.1 * 0.8, rel=1e-12)
+
+
+#: Seven Δ whose subset means differ between subset sizes (√p / 10 for the first primes).
+DELTAS = (0.141421, 0.173205, 0.223607, 0.264575, 0.331662, 0.360555, 0.412311)
+
+
+def test_the_cap_keeps_the_first_signals_when_asked():
+    c = beacon('algorithm.cap_policy="first"')
+    for k, d in enumerate(DELTAS):
+        c.hear_forager(0, sender=k + 1, state=F1, delta=d, v=(0.0, 0.0), at=0.1 * (k + 1))
+    out = c.step(0)
+    # max_signals = 5 of Table I: the five earliest.
+    assert out.w[0] == pytest.approx(0.9 * 0.3 + 0.1 * sum(DELTAS[:5]) / 5, rel=1e-12)
+
+
+@pytest.mark.parametrize("cap", [1, 4, 5, 6, 7, 8])
+def test_the_random_cap_keeps_exactly_max_signals(cap):
+    # The kept Δ are unknown, their number is not: some subset of size
+    # min(cap, 7) must give the new weight, and no subset of another size.
+    c = beacon(f"algorithm.max_signals={cap}")
+    for k, d in enumerate(DELTAS):
+        c.hear_forager(0, sender=k + 1, state=F1, delta=d, v=(0.0, 0.0), at=0.1 * (k + 1))
+    w = c.step(0).w[0]
+    sizes = {
+        size
+        for size in range(1, len(DELTAS) + 1)
+        for sub in itertools.combinations(DELTAS, size)
+        if math.isclose(w, 0.9 * 0.3 + 0.1 * sum(sub) / size, rel_tol=1e-12)
+    }
+    assert sizes == {min(cap, len(DELTAS))}
+
+
+def test_no_cap_keeps_every_signal():
+    c = beacon("algorithm.max_signals=0")
+    for k, d in enumerate(DELTAS):
+        c.hear_forager(0, sender=k + 1, state=F2, delta=d, v=(0.0, 0.0))
+    assert c.step(0).w[1] == pytest.approx(0.9 * 0.6 + 0.1 * sum(DELTAS) / 7, rel=1e-12)
+
+
+def test_a_forager_is_not_capped():
+    # Seven beacons heard, max_signals = 5: the best weight is the seventh's.
+    c = world()
+    c.place(0, MIDDLE, F1)
+    for k in range(7):
+        c.hear_beacon(0, sender=k + 1, w=(0.1 * (k + 1), 0.5), u=((0, 0), (1, 0)), at=0.1 * (k + 1))
+    c.controlled_draws(uniforms=[0.9], normals=[])
+    assert c.step(0).payload[1] == pytest.approx(LAM * 0.7, rel=1e-12)
+
+
+# -- the random-walk baseline ----------------------------------------------------------------
+
+
+def test_random_walk_turns_by_the_drawn_angle_and_stays_silent():
+    c = world("random-walk")
+    c.place(0, MIDDLE, F2, -1.0)
+    c.controlled_draws(uniforms=[], normals=[0.6])
+    out = c.step(0)
+    assert out.kind is None
+    assert out.state == F2
+    assert angle_diff(out.heading, -1.0 + TURN * 0.6) < 1e-12
+
+
+@pytest.mark.parametrize(("state", "region", "new"), [(F1, "target", F2), (F2, "nest", F1)])
+def test_random_walk_turns_around_at_the_sought_region(state, region, new):
+    c = world("random-walk")
+    xy = c.nest if region == "nest" else c.target
+    c.place(0, xy, state, 0.4)
+    c.controlled_draws(uniforms=[], normals=[1.0])
+    out = c.step(0)
+    assert out.state == new
+    assert angle_diff(out.heading, 0.4 + math.pi) < 1e-12
+
+
+@pytest.mark.parametrize(("state", "region"), [(F1, "nest"), (F2, "target")])
+def test_random_walk_ignores_the_region_left_behind(state, region):
+    c = world("random-walk")
+    xy = c.nest if region == "nest" else c.target
+    c.place(0, xy, state, 0.4)
+    c.controlled_draws(uniforms=[], normals=[1.0])
+    out = c.step(0)
+    assert out.state == state
+    assert angle_diff(out.heading, 0.4 + TURN) < 1e-12
+
+
+def test_a_random_walker_never_becomes_a_beacon():
+    c = world("random-walk")
+    c.place(0, MIDDLE, F1)
+    c.controlled_draws(uniforms=[], normals=[0.0])
+    assert c.step(0).state == F1
+
+
+# -- static robots ---------------------------------------------------------------------------
+
+
+def test_a_static_robot_broadcasts_what_it_holds_and_does_not_learn():
+    c = world("static")
+    c.place(0, MIDDLE, BEACON, 0.7)
+    c.set_beacon(0, W0, U0)
+    c.hear_beacon(0, sender=1, w=(0.9, 0.9), u=((1, 0), (0, 1)))
+    c.hear_forager(0, sender=2, state=F1, delta=3.0, v=(0.2, 0.0))
+    out = c.step(0)
+    assert out.state == BEACON and out.speed == 0.0 and out.heading == 0.7
+    assert out.kind == "beacon" and out.payload == (0.3, 0.6, 0.1, -0.2, -0.05, 0.15)

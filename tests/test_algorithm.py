@@ -54,24 +54,9 @@ def _mod_2pi_distance(a: float, b: float) -> float:
 # ---------------------------------------------------------------------------------------------
 
 
-def paper_transition(state: int, heard_beacon: bool, in_nest: bool, in_target: bool) -> int:
-    """Direct transcription of eq:statetrans, cases tried in the paper's order.
-
-    A beacon always "hears" a beacon (itself: x_b ∈ 𝒟_b), and the F₁/F₂ cases only
-    apply to foragers, so a beacon falls into the "else" case and stays B.
-    """
-    if state == BEACON:
-        return BEACON
-    if not heard_beacon:
-        return BEACON
-    if state == F2 and in_nest:
-        return F1
-    if state == F1 and in_target:
-        return F2
-    return state
-
-
 class TestTransition:
+    """The cases below cover all 24 (state, heard, in 𝒮, in 𝒯) combinations, each read off the paper's text."""
+
     @pytest.mark.parametrize("state", [F1, F2])
     @pytest.mark.parametrize("in_nest, in_target", list(itertools.product([False, True], repeat=2)))
     def test_no_beacon_heard_beats_everything(self, state, in_nest, in_target):
@@ -104,15 +89,6 @@ class TestTransition:
     )
     def test_beacon_stays_beacon(self, heard, in_nest, in_target):
         assert transition(BEACON, heard, in_nest, in_target) == BEACON
-
-    @pytest.mark.parametrize(
-        "state, heard, in_nest, in_target",
-        list(itertools.product([BEACON, F1, F2], [False, True], [False, True], [False, True])),
-    )
-    def test_exhaustive_table(self, state, heard, in_nest, in_target):
-        assert transition(state, heard, in_nest, in_target) == paper_transition(
-            state, heard, in_nest, in_target
-        )
 
     @pytest.mark.parametrize("state", [F1, F2])
     @pytest.mark.parametrize("in_nest, in_target", list(itertools.product([False, True], repeat=2)))

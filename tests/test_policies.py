@@ -344,13 +344,41 @@ def test_no_cap_keeps_every_signal():
 
 
 def test_a_forager_is_not_capped():
-    # Seven beacons heard, max_signals = 5: the best weight is the seventh's.
+    # Seven beacons heard, max_signals = 5: the best weight is the seventh's,
+    # and the guidance sums the guides of all seven.
     c = world()
     c.place(0, MIDDLE, F1)
+    guides = [(math.cos(0.4 * k), math.sin(0.4 * k)) for k in range(7)]
     for k in range(7):
-        c.hear_beacon(0, sender=k + 1, w=(0.1 * (k + 1), 0.5), u=((0, 0), (1, 0)), at=0.1 * (k + 1))
+        c.hear_beacon(0, sender=k + 1, w=(0.1 * (k + 1), 0.1 * (k + 1)), u=((0, 0), guides[k]), at=0.1 * (k + 1))
     c.controlled_draws(uniforms=[0.9], normals=[])
-    assert c.step(0).payload[1] == pytest.approx(LAM * 0.7, rel=1e-12)
+    out = c.step(0)
+    assert out.payload[1] == pytest.approx(LAM * 0.7, rel=1e-12)
+    gx = sum(0.1 * (k + 1) * guides[k][0] for k in range(7))
+    gy = sum(0.1 * (k + 1) * guides[k][1] for k in range(7))
+    assert angle_diff(out.heading, math.atan2(gy, gx)) < 1e-12
+
+
+def test_the_random_cap_keeps_a_uniform_subset():
+    # Each of 7 signals survives a cap of 5 with probability 5/7. Which five
+    # were kept is read back from the new weight (the subset means of DELTAS
+    # are distinct). 1400 windows: the standard error of each share is 0.012;
+    # the tolerance is 5 of them.
+    trials = 1400
+    subsets = list(itertools.combinations(range(7), 5))
+    kept = [0] * 7
+    c = beacon()
+    for _ in range(trials):
+        c.set_beacon(0, W0, U0)
+        for k, d in enumerate(DELTAS):
+            c.hear_forager(0, sender=k + 1, state=F1, delta=d, v=(0.0, 0.0), at=0.1 * (k + 1))
+        mean = (c.step(0).w[0] - 0.9 * 0.3) / 0.1
+        sub = next(s for s in subsets if math.isclose(mean, sum(DELTAS[j] for j in s) / 5, rel_tol=1e-9))
+        for j in sub:
+            kept[j] += 1
+    se = math.sqrt((5 / 7) * (2 / 7) / trials)
+    for j in range(7):
+        assert abs(kept[j] / trials - 5 / 7) < 5 * se, (j, kept)
 
 
 # -- the random-walk baseline ----------------------------------------------------------------

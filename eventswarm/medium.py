@@ -184,6 +184,13 @@ class Medium:
         self._sealed = {
             kind: air == 0.0 or not (params.collisions or params.half_duplex) for kind, air in self._airtime.items()
         }
+        #: The last two distinct send times of a beacon packet that each robot
+        #: was within range of, whatever became of the reception (columns:
+        #: latest, the one before); they tell a beacon missed on the channel
+        #: from one that was out of range (:meth:`beacon_near_before`).
+        self.beacon_near = np.full((n, 2), -math.inf)
+        #: The same for the beacon packets each robot sent.
+        self.beacon_sent = np.full((n, 2), -math.inf)
 
     # -- physics ----------------------------------------------------------------
 
@@ -266,6 +273,10 @@ class Medium:
 
         receivers, dist = self.motion.neighbours(sender, p.range)
         m = receivers.size
+        if kind == KIND_BEACON:
+            _stamp(self.beacon_sent, np.array([sender]), t0)
+            if m:
+                _stamp(self.beacon_near, receivers, t0)
         if m == 0:
             return packet
         self.in_range += m
@@ -481,6 +492,14 @@ class Medium:
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
+    def beacon_near_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
+        return _before(self.beacon_near[i], t)
+
+    def beacon_sent_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
+        return _before(self.beacon_sent[i], t)
+
     def set_listen_window(self, i: int, start: float, length: float) -> None:
         """Robot ``i`` listens from ``start`` for ``length`` seconds."""
         self.listen_until[i] = start + length
@@ -543,3 +562,16 @@ class Medium:
         out["radio.backoffs"] = self.backoffs
         out["radio.csma_dropped"] = self.csma_dropped
         return out
+
+
+def _stamp(times: NDArray[np.float64], rows: NDArray[np.intp], t0: float) -> None:
+    """Record ``t0`` as the latest time of ``rows``, keeping the previous distinct one."""
+    new = rows[times[rows, 0] != t0]
+    times[new, 1] = times[new, 0]
+    times[new, 0] = t0
+
+
+def _before(pair: NDArray[np.float64], t: float) -> float:
+    # Packets sent at the instant t itself (in sync mode) belong to the next
+    # window; the one before them is then the latest of this window.
+    return float(pair[0] if pair[0] < t - _EPS else pair[1])

@@ -10,8 +10,9 @@ Two families of metrics are computed offline from simulation output:
   back and forth between the nest 𝒮 and the target 𝒯, over the horizon [t_conv, T].
   :func:`t_conv`, :func:`round_trips` and :func:`forager_time` extract the ingredients from
   a *trip log*; :func:`navigation_delay` combines them into the two ratio-of-sums delays
-  used by default, and :func:`paper_navigation_delay` evaluates the paper's per-agent
-  formula literally.
+  used by default, :func:`paper_navigation_delay` evaluates the paper's per-agent
+  formula literally, and :func:`per_agent_navigation_delay` averages it over the agents that
+  made a round trip.
 
 A trip log is four equal-length 1-D arrays describing state switches, in time order:
 ``times`` (s), ``robots`` (integer robot ids), ``from_states`` and ``to_states`` (codes of
@@ -49,6 +50,7 @@ __all__ = [
     "forager_time",
     "navigation_delay",
     "paper_navigation_delay",
+    "per_agent_navigation_delay",
     "round_trips",
     "social_entropy",
     "t_conv",
@@ -489,9 +491,30 @@ def navigation_delay(
     }
 
 
-def paper_navigation_delay(
-    robots: ArrayLike,
+def _trips_per_agent(
     times: ArrayLike,
+    robots: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+    n: int,
+    t0: float,
+    horizon: float,
+) -> np.ndarray:
+    """Round trips of each agent ``0 .. n-1`` in ``[t0, horizon]``: its forager switches / 2."""
+    t, r, fs, ts = _log_arrays(times, robots, from_states, to_states)
+    if horizon < t0:
+        raise ValueError(f"horizon {horizon} is before t0 {t0}")
+    t = t.astype(float)
+    r = r.astype(np.intp)
+    if r.size and (r.min() < 0 or r.max() >= n):
+        raise ValueError(f"robot ids must lie in 0 .. {n - 1}")
+    mask = _forager_switch(fs, ts) & (t >= t0) & (t <= horizon)
+    return np.bincount(r[mask], minlength=n) / 2.0
+
+
+def paper_navigation_delay(
+    times: ArrayLike,
+    robots: ArrayLike,
     from_states: ArrayLike,
     to_states: ArrayLike,
     n: int,
@@ -508,14 +531,15 @@ def paper_navigation_delay(
     (Section V of [1]_), with :math:`\#\mathrm{trips}_i` the forager switches of agent
     ``i`` in ``[t0, T]`` (inclusive) divided by 2.  An agent with no trips makes the sum
     infinite; this is always the case for beacons, which is why :func:`navigation_delay`'s
-    ratio-of-sums versions are the default.
+    ratio-of-sums versions are the default, and :func:`per_agent_navigation_delay` averages
+    over the agents that made a trip.
 
     Parameters
     ----------
-    robots : array_like of int, shape (m,)
-        Robot id of each switch, in ``0 .. n-1``.
     times : array_like of float, shape (m,)
         Switch times.
+    robots : array_like of int, shape (m,)
+        Robot id of each switch, in ``0 .. n-1``.
     from_states, to_states : array_like of int, shape (m,)
         Old and new state codes.
     n : int
@@ -544,17 +568,59 @@ def paper_navigation_delay(
     .. [1] Adams, Jarne Ornia & Mazo, Section V, "Performance Metrics".
 
     """
-    r, t, fs, ts = _log_arrays(robots, times, from_states, to_states)
-    if horizon < t0:
-        raise ValueError(f"horizon {horizon} is before t0 {t0}")
     if n <= 0:
         return None
-    t = t.astype(float)
-    r = r.astype(np.intp)
-    if r.size and (r.min() < 0 or r.max() >= n):
-        raise ValueError(f"robot ids must lie in 0 .. {n - 1}")
-    mask = _forager_switch(fs, ts) & (t >= t0) & (t <= horizon)
-    trips = np.bincount(r[mask], minlength=n) / 2.0
+    trips = _trips_per_agent(times, robots, from_states, to_states, n, t0, horizon)
     if np.any(trips == 0):
         return math.inf
     return float(np.mean((horizon - t0) / trips))
+
+
+def per_agent_navigation_delay(
+    times: ArrayLike,
+    robots: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+    n: int,
+    t0: float,
+    horizon: float,
+) -> tuple[float | None, int]:
+    r"""The paper's per-agent navigation delay over the agents that made at least one round trip.
+
+    .. math::
+
+        d_\mathrm{agent}(t_0, T) = \frac{1}{|\mathcal{A}_1|}\sum_{i\in\mathcal{A}_1}
+        \frac{T - t_0}{\#\mathrm{trips}_i},
+        \qquad \mathcal{A}_1 = \{i : \#\mathrm{trips}_i \ge 1\},
+
+    with :math:`\#\mathrm{trips}_i` as in :func:`paper_navigation_delay`. It is the mean of
+    per-agent ratios, so it lies at or above the harmonic-style ratio of sums of
+    :func:`navigation_delay` over the same agents.
+
+    Parameters
+    ----------
+    times, robots, from_states, to_states : array_like, shape (m,)
+        The trip log.
+    n : int
+        Swarm size; robot ids lie in ``0 .. n-1``.
+    t0, horizon : float
+        Horizon ``[t0, T]``.
+
+    Returns
+    -------
+    (float or None, int)
+        The delay in seconds (``None`` if no agent made a full round trip) and
+        :math:`|\mathcal{A}_1|`, the number of agents it averages.
+
+    Raises
+    ------
+    ValueError
+        As :func:`paper_navigation_delay`.
+    """
+    if n <= 0:
+        return None, 0
+    trips = _trips_per_agent(times, robots, from_states, to_states, n, t0, horizon)
+    made = trips[trips >= 1.0]
+    if made.size == 0:
+        return None, 0
+    return float(np.mean((horizon - t0) / made)), int(made.size)

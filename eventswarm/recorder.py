@@ -107,6 +107,9 @@ class Recorder:
             "entropy": entropy,
             "entropy_normalised": entropy / norm if norm > 0.0 else float("nan"),
             "beacons_spurious": w.spurious,
+            "beacons_spurious_channel": w.spurious_channel,
+            "beacons_spurious_motion": w.spurious_motion,
+            "beacons_spurious_other": w.spurious_other,
         }
         row.update(w.medium.counters())
         self.rows.append(row)

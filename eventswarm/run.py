@@ -57,10 +57,15 @@ METRIC_KEYS = (
     "navigation_delay.all",
     "navigation_delay.foragers",
     "navigation_delay.paper",
+    "navigation_delay.per_agent",
+    "navigation_delay.per_agent_count",
     "lower_bound.path_length",
     "lower_bound.round_trip",
     "beacons.final",
     "beacons.spurious",
+    "beacons.spurious_channel",
+    "beacons.spurious_motion",
+    "beacons.spurious_other",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -177,11 +182,12 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
         f_time = metrics.forager_time(release, beacon_at, tc, horizon)
         delay = metrics.navigation_delay(n, tc, horizon, trips_n, f_time)
-        paper = metrics.paper_navigation_delay(
-            trips["robot"], trips["t"], trips["from"], trips["to"], n, tc, horizon
-        )
+        log = (trips["t"], trips["robot"], trips["from"], trips["to"])
+        paper = metrics.paper_navigation_delay(*log, n, tc, horizon)
+        per_agent, per_agent_count = metrics.per_agent_navigation_delay(*log, n, tc, horizon)
     else:
         trips_n, delay, paper = 0.0, {"all": None, "foragers": None}, None
+        per_agent, per_agent_count = None, 0
 
     length, _ = world.arena.shortest_path()
     final = world.recorder.rows[-1]
@@ -198,10 +204,15 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "navigation_delay.all": delay["all"],
         "navigation_delay.foragers": delay["foragers"],
         "navigation_delay.paper": _finite_or_none(paper),
+        "navigation_delay.per_agent": per_agent,
+        "navigation_delay.per_agent_count": per_agent_count,
         "lower_bound.path_length": length,
         "lower_bound.round_trip": world.arena.lower_bound_round_trip(sc.motion.v0),
         "beacons.final": int(np.count_nonzero(states == BEACON)),
         "beacons.spurious": world.spurious,
+        "beacons.spurious_channel": world.spurious_channel,
+        "beacons.spurious_motion": world.spurious_motion,
+        "beacons.spurious_other": world.spurious_other,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),

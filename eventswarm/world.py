@@ -34,6 +34,9 @@ class PlacementError(ValueError):
 #: Attempts to find a free spot in the nest for one robot before the release
 #: of the rest of its batch is put off to the next release time.
 _PLACEMENT_TRIES = 64
+#: Slack on the start of a forager's window: on the sync grid the previous
+#: cycle is at exactly t − τ, up to rounding.
+_WINDOW_EPS = 1e-9
 
 
 class SwarmEnv(simpy.Environment):
@@ -53,8 +56,11 @@ class SwarmEnv(simpy.Environment):
     robots : list of Robot
         One per robot, indexed by id.
     spurious : int
-        Foragers that became beacons although a beacon was within range δ,
-        only because they heard none.
+        Foragers that became beacons although a beacon was within range δ
+        when they decided, because they heard none in their last window.
+    spurious_channel, spurious_motion, spurious_other : int
+        The same, by cause (see :meth:`_count_spurious`); they add up to
+        ``spurious``.
     """
 
     def __init__(self, scenario: Scenario, seed: int) -> None:
@@ -84,6 +90,9 @@ class SwarmEnv(simpy.Environment):
         self._draw_clocks()
         self.recorder = Recorder(self)
         self.spurious = 0
+        self.spurious_channel = 0
+        self.spurious_motion = 0
+        self.spurious_other = 0
         self.cycles = 0
         self._cs = tuple(float(c) for c in self.arena.nest_center)
         self._ct = tuple(float(c) for c in self.arena.target_center)
@@ -202,12 +211,33 @@ class SwarmEnv(simpy.Environment):
     def become_beacon(self, robot: Robot, t: float) -> None:
         """Turn a forager into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``)."""
         ids, _ = self.motion.neighbours(robot.i, self.scenario.radio.range)
-        if any(self.robots[j].state == BEACON for j in ids.tolist()):
-            self.spurious += 1
+        beacons = [j for j in ids.tolist() if self.robots[j].state == BEACON]
+        if beacons:
+            self._count_spurious(robot, beacons, t)
         self.motion.speed[robot.i] = 0.0
         robot.w = [0.0, 0.0]
         robot.u = [(0.0, 0.0), (0.0, 0.0)]
         self.switch(robot, BEACON, t)
+
+    def _count_spurious(self, robot: Robot, beacons: list[int], t: float) -> None:
+        """Count a spurious beacon under its cause.
+
+        The window is the forager's last period (t − τ_i, t). ``channel``: it
+        was within range of a beacon packet sent in the window, and lost it
+        (lost, collided, capped, not listening, still on the air). ``motion``:
+        a beacon in range now sent in the window while the forager was out
+        of its range. ``other``: no beacon in range now sent in the window
+        (e.g. it has only just become one).
+        """
+        self.spurious += 1
+        medium = self.medium
+        start = t - robot.period - _WINDOW_EPS
+        if medium.beacon_near_before(robot.i, t) >= start:
+            self.spurious_channel += 1
+        elif any(medium.beacon_sent_before(j, t) >= start for j in beacons):
+            self.spurious_motion += 1
+        else:
+            self.spurious_other += 1
 
     def send_csma(self, robot: Robot, packet: Packet) -> Generator[simpy.Event, None, None]:
         """Listen before talk: back off while the channel is busy, then send or drop.

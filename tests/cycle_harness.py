@@ -152,6 +152,17 @@ class Cycle:
         """Robot ``i`` received a forager packet of ``sender``: its state, Δ and velocity, with noise μ."""
         self._deliver(i, sender, KIND_FORAGER, (float(state), float(delta), float(v[0]), float(v[1])), mu, at)
 
+    def move(self, i: int, xy: Vec) -> None:
+        """Move robot ``i`` to ``xy`` (as the motion process would have)."""
+        self.world.motion.place(i, (float(xy[0]), float(xy[1])), float(self.world.motion.heading[i]),  # type: ignore[arg-type]
+                                float(self.world.motion.speed[i]))
+
+    def broadcast(self, j: int, at: float) -> None:
+        """Beacon ``j`` broadcasts what it holds at time ``at``, through the scenario's channel."""
+        robot = self.world.robots[j]
+        payload = (robot.w[0], robot.w[1], *robot.u[0], *robot.u[1])
+        self.world.medium.broadcast(j, at, KIND_BEACON, tuple(float(x) for x in payload))
+
     # -- running one event ----------------------------------------------------------
 
     def step(self, i: int, t: float = 1.0) -> Outcome:
@@ -178,4 +189,9 @@ class Cycle:
     def spurious(self) -> dict[str, int]:
         """Spurious-beacon counters of the world, total and by cause."""
         w = self.world
-        return {"total": w.spurious}
+        return {
+            "total": w.spurious,
+            "channel": w.spurious_channel,
+            "motion": w.spurious_motion,
+            "other": w.spurious_other,
+        }

@@ -19,6 +19,7 @@ from eventswarm.metrics import (
     forager_time,
     navigation_delay,
     paper_navigation_delay,
+    per_agent_navigation_delay,
     round_trips,
     social_entropy,
     t_conv,
@@ -373,7 +374,7 @@ def test_paper_navigation_delay_hand_value() -> None:
         ]
     )
     # robot 0: 4 switches = 2 trips -> 100/2 = 50; robot 1: 1 switch = 0.5 trip -> 200.
-    d = paper_navigation_delay(robots, times, fs, ts, 2, 0.0, 100.0)
+    d = paper_navigation_delay(times, robots, fs, ts, 2, 0.0, 100.0)
     assert d == pytest.approx((50.0 + 200.0) / 2)
     # ratio of sums over the same window differs: 2 * 100 / 2.5 = 80.
     assert navigation_delay(2, 0.0, 100.0, round_trips(times, fs, ts, 0.0, 100.0), 0.0)[
@@ -384,10 +385,41 @@ def test_paper_navigation_delay_hand_value() -> None:
 def test_paper_navigation_delay_inf_when_an_agent_has_no_trip() -> None:
     times, robots, fs, ts = _log([(10.0, 0, F1, F2), (20.0, 0, F2, F1), (30.0, 1, F1, F2)])
     # robot 0: 1 trip -> 100; robot 1: one switch = 0.5 trip -> 200.
-    assert paper_navigation_delay(robots, times, fs, ts, 2, 0.0, 100.0) == pytest.approx(150.0)
+    assert paper_navigation_delay(times, robots, fs, ts, 2, 0.0, 100.0) == pytest.approx(150.0)
     # robot 2 (a beacon, absent from the log) makes the formula infinite.
-    assert paper_navigation_delay(robots, times, fs, ts, 3, 0.0, 100.0) == math.inf
+    assert paper_navigation_delay(times, robots, fs, ts, 3, 0.0, 100.0) == math.inf
     # robot 1's only switch is outside the horizon.
-    assert paper_navigation_delay(robots, times, fs, ts, 2, 0.0, 25.0) == math.inf
+    assert paper_navigation_delay(times, robots, fs, ts, 2, 0.0, 25.0) == math.inf
     with pytest.raises(ValueError):
-        paper_navigation_delay(robots, times, fs, ts, 1, 0.0, 100.0)
+        paper_navigation_delay(times, robots, fs, ts, 1, 0.0, 100.0)
+
+
+def test_per_agent_navigation_delay_averages_the_agents_with_a_round_trip() -> None:
+    times, robots, fs, ts = _log(
+        [
+            (5.0, 2, F1, F2),  # robot 2: half a trip only
+            (10.0, 0, F1, F2),
+            (20.0, 0, F2, F1),
+            (30.0, 1, F1, F2),
+            (40.0, 1, F2, F1),
+            (50.0, 0, F1, F2),
+            (60.0, 0, F2, F1),
+            (70.0, 1, F1, F2),
+            (80.0, 1, F2, F1),
+            (90.0, 0, F1, F2),
+            (95.0, 0, F2, F1),
+        ]
+    )
+    # Over [10, 100]: robot 0 has 6 switches = 3 trips -> 90/3 = 30; robot 1 has
+    # 4 = 2 trips -> 45; robot 2 half a trip and robot 3 none: not averaged.
+    d, count = per_agent_navigation_delay(times, robots, fs, ts, 4, 10.0, 100.0)
+    assert count == 2
+    assert d == pytest.approx((30.0 + 45.0) / 2)
+    # The ratio of sums over the same two agents: 2 · 90 / 5 = 36 < 37.5.
+    assert 2 * 90.0 / 5 < d
+    # From t0 = 35 robot 1 keeps 3 switches (1.5 trips) and robot 0 4 (2 trips).
+    d, count = per_agent_navigation_delay(times, robots, fs, ts, 4, 35.0, 100.0)
+    assert count == 2 and d == pytest.approx((65.0 / 2 + 65.0 / 1.5) / 2)
+    assert per_agent_navigation_delay(times, robots, fs, ts, 4, 96.0, 100.0) == (None, 0)
+    with pytest.raises(ValueError):
+        per_agent_navigation_delay(times, robots, fs, ts, 2, 0.0, 100.0)

@@ -435,3 +435,42 @@ def test_a_static_robot_broadcasts_what_it_holds_and_does_not_learn():
     out = c.step(0)
     assert out.state == BEACON and out.speed == 0.0 and out.heading == 0.7
     assert out.kind == "beacon" and out.payload == (0.3, 0.6, 0.1, -0.2, -0.05, 0.15)
+
+
+# -- spurious beacons by cause ---------------------------------------------------------------
+
+
+def spurious_after(broadcast_at: float | None, forager_xy_then, *overrides: str) -> dict[str, int]:
+    """A beacon 0.3 m from a forager that hears nothing by its cycle at t = 1 s (τ = 1 s)."""
+    c = world("self-guided", *overrides)
+    c.place(1, (MIDDLE[0] + 0.3, MIDDLE[1]), BEACON)
+    c.place(0, forager_xy_then, F1)
+    if broadcast_at is not None:
+        c.broadcast(1, broadcast_at)
+    c.move(0, MIDDLE)
+    out = c.step(0, t=1.0)
+    assert out.state == BEACON
+    return c.spurious
+
+
+def test_a_beacon_packet_lost_in_range_makes_a_channel_spurious_beacon():
+    assert spurious_after(0.5, MIDDLE, "radio.loss=1.0") == {"total": 1, "channel": 1, "motion": 0, "other": 0}
+
+
+def test_a_beacon_packet_sent_while_out_of_range_makes_a_motion_spurious_beacon():
+    far = (MIDDLE[0] - 0.3, MIDDLE[1])  # 0.6 m from the beacon, δ = 0.4 m
+    assert spurious_after(0.5, far) == {"total": 1, "channel": 0, "motion": 1, "other": 0}
+    # Lost or not, a packet sent while out of range is no channel failure.
+    assert spurious_after(0.5, far, "radio.loss=1.0")["motion"] == 1
+
+
+def test_a_beacon_that_sent_nothing_in_the_window_makes_an_other_spurious_beacon():
+    assert spurious_after(None, MIDDLE) == {"total": 1, "channel": 0, "motion": 0, "other": 1}
+    # A packet lost before the window (t − τ, t) does not count either.
+    assert spurious_after(-0.01, MIDDLE, "radio.loss=1.0") == {"total": 1, "channel": 0, "motion": 0, "other": 1}
+    # Nor does one sent at the instant of the decision: it belongs to the next window.
+    assert spurious_after(1.0, MIDDLE, "radio.loss=1.0")["other"] == 1
+
+
+def test_the_window_starts_one_period_before_the_cycle():
+    assert spurious_after(0.0, MIDDLE, "radio.loss=1.0")["channel"] == 1

@@ -79,6 +79,11 @@ def test_metrics_follow_from_the_trip_log():
     assert m["navigation_delay.all"] == pytest.approx(n * (horizon - tc) / m["round_trips"])
     # The forager delay can only be smaller: beacons spend no time foraging.
     assert m["navigation_delay.foragers"] < m["navigation_delay.all"]
+    # The per-agent mean, over the robots with at least one round trip (two switches).
+    switches = pd.Series(robot[in_window]).value_counts()
+    trips_i = switches[switches >= 2] / 2.0
+    assert m["navigation_delay.per_agent_count"] == len(trips_i) > 0
+    assert m["navigation_delay.per_agent"] == pytest.approx(float(np.mean((horizon - tc) / trips_i)))
 
 
 def test_trip_log_is_consistent():

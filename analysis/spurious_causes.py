@@ -1,0 +1,69 @@
+"""Spurious beacons by cause against the step v₀τ/δ: the table of docs/model.md §4.2.
+
+Usage::
+
+    python analysis/spurious_causes.py [--seeds 3]
+
+Runs ``paper-obstacle`` (N = 100, T = 400 s, ideal channel) with v₀ ∈ {0.05,
+0.10, 0.15, 0.25} m/s (τ = 1 s, δ = 0.4 m), with asynchronous and synchronous
+clocks (sync is the paper's lock-step rule), plus one lossy channel, and
+prints the mean beacon count, the spurious beacons and their split by cause.
+"""
+
+from __future__ import annotations
+
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from eventswarm.run import simulate
+from eventswarm.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEEDS = (0.05, 0.10, 0.15, 0.25)
+CAUSES = ("channel", "motion", "other")
+#: (label, overrides) of every configuration, in table order.
+CONFIGS = [
+    *((f"{mode}, v0 = {v0:.2f}", [f'clock.mode="{mode}"', f"motion.v0={v0}"]) for mode in ("async", "sync") for v0 in SPEEDS),
+    ("async, v0 = 0.25, loss 0.2", ['clock.mode="async"', "motion.v0=0.25", "radio.loss=0.2"]),
+]
+
+
+def one(job: tuple[int, int]) -> tuple[int, int, dict[str, float]]:
+    k, seed = job
+    sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", CONFIGS[k][1])
+    m = simulate(sc, seed).metrics
+    keys = ["beacons.final", "beacons.spurious", *(f"beacons.spurious_{c}" for c in CAUSES)]
+    return k, seed, {key: float(m[key]) for key in keys} | {"step": sc.motion.v0 * sc.clock.tau / sc.radio.range}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    args = ap.parse_args()
+    jobs = [(k, seed) for k in range(len(CONFIGS)) for seed in range(args.seeds)]
+    with ProcessPoolExecutor(2) as pool:
+        rows = list(pool.map(one, jobs))
+    print(f"Means over seeds 0 … {args.seeds - 1}; shares are of the spurious beacons.\n")
+    print("| clocks, v₀ [m/s] | v₀τ/δ | beacons | spurious | share of beacons | channel | motion | other |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for k, (label, _) in enumerate(CONFIGS):
+        got = [r[2] for r in rows if r[0] == k]
+        mean = {key: float(np.mean([g[key] for g in got])) for key in got[0]}
+        total = mean["beacons.spurious"]
+        shares = [100 * mean[f"beacons.spurious_{c}"] / total if total else 0.0 for c in CAUSES]
+        print(
+            f"| {label} | {mean['step']:.3f} | {mean['beacons.final']:.1f} | {total:.1f} | "
+            f"{100 * total / mean['beacons.final']:.0f} % | " + " | ".join(f"{s:.0f} %" for s in shares) + " |"
+        )
+    print()
+    for k, seed, g in sorted(rows):
+        if seed == 0:
+            split = ", ".join(f"{c} {g[f'beacons.spurious_{c}']:.0f}" for c in CAUSES)
+            print(f"seed 0, {CONFIGS[k][0]}: {g['beacons.spurious']:.0f} spurious of {g['beacons.final']:.0f} beacons ({split})")
+
+
+if __name__ == "__main__":
+    main()

@@ -15,6 +15,7 @@ from typing import Any
 
 import click
 
+from .catalog import builtin_scenarios, describe
 from .run import simulate, write_run
 from .scenario import ScenarioError, load_scenario
 from .world import PlacementError
@@ -52,7 +53,7 @@ def run(
     picture: bool,
     progress: bool | None,
 ) -> None:
-    """Run SCENARIO (a TOML file) once and write its run directory."""
+    """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
     sc = _load(scenario, overrides)
     out_dir = Path(out) if out else Path("runs") / f"{sc.name}-seed{seed}"
     from tqdm import tqdm
@@ -79,9 +80,11 @@ def _summary(m: dict[str, Any], out_dir: Path) -> str:
         f"{m['scenario']} (seed {m['seed']}, {m['policy']}): {m['n']} robots, "
         f"{m['duration']:.0f} s simulated in {m['sim.wall_s']:.1f} s",
         f"  t_conv {_fmt(m['t_conv'], ' s')} | round trips {m['round_trips']:.1f} | navigation delay "
-        f"{_fmt(m['navigation_delay.all'], ' s')} (all), {_fmt(m['navigation_delay.foragers'], ' s')} (foragers)"
+        f"{_fmt(m['navigation_delay.all'], ' s')} (all), {_fmt(m['navigation_delay.foragers'], ' s')} (foragers), "
+        f"{_fmt(m['navigation_delay.per_agent'], ' s')} (per agent, {m['navigation_delay.per_agent_count']} robots)"
         f" | lower bound {_fmt(m['lower_bound.round_trip'], ' s')}",
-        f"  beacons {m['beacons.final']} ({m['beacons.spurious']} spurious) | foragers {m['foragers.final']}"
+        f"  beacons {m['beacons.final']} ({m['beacons.spurious']} spurious: {m['beacons.spurious_channel']} channel, "
+        f"{m['beacons.spurious_motion']} motion, {m['beacons.spurious_other']} other) | foragers {m['foragers.final']}"
         f" | social entropy {_fmt(m['entropy.final_normalised'], '', 2)} of random",
         f"  radio: {m['radio.sent']} sent, {m['radio.in_range']} in range, "
         f"{_fmt(None if ratio is None else 100 * ratio, ' %')} delivered, {m['radio.collided']} collided, "
@@ -98,6 +101,15 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     """Check SCENARIO without running it."""
     sc = _load(scenario, overrides)
     click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
+
+
+@cli.command()
+def scenarios() -> None:
+    """List the built-in scenarios, one a line: name and description."""
+    found = builtin_scenarios()
+    width = max((len(name) for name in found), default=0)
+    for name, res in found.items():
+        click.echo(f"{name:<{width}}  {describe(res)}".rstrip())
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -585,7 +585,7 @@ def per_agent_navigation_delay(
     t0: float,
     horizon: float,
 ) -> tuple[float | None, int]:
-    r"""The paper's per-agent navigation delay over the agents that made at least one round trip.
+    r"""Return the paper's per-agent navigation delay over the agents with a round trip.
 
     .. math::
 

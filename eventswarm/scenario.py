@@ -33,6 +33,7 @@ import tomllib
 import typing
 from collections.abc import Callable, Mapping, Sequence
 from functools import cache
+from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +42,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
+from eventswarm.catalog import find_builtin
 from eventswarm.params import POLICIES, Scenario
 
 __all__ = [
@@ -688,7 +690,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
     Parameters
     ----------
     path : str or Path
-        The TOML file.
+        The TOML file, or the name of a built-in scenario (``"paper-obstacle"``;
+        see :func:`eventswarm.catalog.builtin_scenarios`) when no such file exists.
     overrides : sequence of str, optional
         ``KEY=VALUE`` overrides, see :func:`apply_overrides`.
 
@@ -708,10 +711,17 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
 
     """
     path = Path(path)
+    source: Path | Traversable = path
+    builtin = None if path.exists() else find_builtin(str(path))
+    if builtin is not None:
+        # A bare name such as "paper-obstacle" is a built-in scenario.
+        source, path = builtin, Path(builtin.name)
     try:
-        raw = path.read_bytes()
+        raw = source.read_bytes()
     except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
+        raise ScenarioError(
+            f"{path}: no such scenario file or built-in scenario (eventswarm scenarios lists them)"
+        ) from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:

@@ -94,3 +94,37 @@ def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
     )
     assert code == 2
     assert "error: no room for robot" in err and "Traceback" not in err
+
+
+def test_scenarios_lists_every_shipped_file_with_a_line(capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = _call(capsys, "scenarios")
+    assert code == 0
+    lines = out.splitlines()
+    shipped = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+    assert [line.split()[0] for line in lines] == shipped
+    assert any("Section V-A" in line for line in lines if line.startswith("paper-obstacle "))
+
+
+def test_a_built_in_scenario_runs_by_name_from_any_directory(capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _call(
+        capsys, "run", "paper-open", "--set", "swarm.n=10", "--set", "run.duration=5", "--no-picture", "--no-progress"
+    )
+    assert code == 0, err
+    assert (tmp_path / "runs" / "paper-open-seed0" / "metrics.json").exists()
+    assert out.startswith("paper-open (seed 0")
+
+
+def test_a_file_of_the_same_name_wins_over_the_built_in_one(capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "paper-open").write_text('name = "mine"\n[swarm]\nn = 7\n')
+    code, out, _ = _call(capsys, "validate", "paper-open")
+    assert code == 0 and "mine" in out and "7 robots" in out
+
+
+def test_an_unknown_name_is_a_one_line_error(capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _call(capsys, "validate", "paper-obstacles")
+    assert code == 2
+    assert err.count("\n") == 1 and "paper-obstacles" in err and "eventswarm scenarios" in err

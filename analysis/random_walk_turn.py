@@ -1,0 +1,63 @@
+"""How strong is the random-walk baseline? Its turn against the delay: the table of the README.
+
+Usage::
+
+    python analysis/random_walk_turn.py [--seeds 3]
+
+Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``policy = "random-walk"``
+and the exploration turn α_u ~ N(0, ``algorithm.turn_std``²) per cycle for
+``turn_std`` = 0.25 rad (the default, the authors' choice), 1 rad and 100 rad
+(after wrapping, a uniform turn), and the self-guided swarm for comparison,
+and prints the navigation delays and how many robots the per-agent mean covers.
+"""
+
+from __future__ import annotations
+
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from eventswarm.run import simulate
+from eventswarm.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+VARIANTS = {
+    "random walk, turn_std = 0.25 rad": ['policy="random-walk"', "algorithm.turn_std=0.25"],
+    "random walk, turn_std = 1 rad": ['policy="random-walk"', "algorithm.turn_std=1.0"],
+    "random walk, turn_std = 100 rad (uniform)": ['policy="random-walk"', "algorithm.turn_std=100.0"],
+    "self-guided": [],
+}
+KEYS = ("navigation_delay.all", "navigation_delay.foragers", "navigation_delay.per_agent", "navigation_delay.per_agent_count")
+
+
+def one(job: tuple[str, int]) -> tuple[str, int, dict[str, float | None]]:
+    name, seed = job
+    sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", VARIANTS[name])
+    m = simulate(sc, seed).metrics
+    return name, seed, {key: m[key] for key in KEYS}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    args = ap.parse_args()
+    jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
+    with ProcessPoolExecutor(2) as pool:
+        rows = list(pool.map(one, jobs))
+    print(f"`paper-obstacle`, N = 100, T = 400 s; means over seeds 0 … {args.seeds - 1}.\n")
+    print("| policy | navigation_delay.all | navigation_delay.foragers | navigation_delay.per_agent | robots with a round trip |")
+    print("| --- | --- | --- | --- | --- |")
+    for name in VARIANTS:
+        got = [r[2] for r in rows if r[0] == name]
+        cells = []
+        for key in KEYS:
+            vals = [g[key] for g in got if g[key] is not None]
+            unit = "" if key.endswith("_count") else " s"
+            cells.append(f"{np.mean(vals):.0f}{unit}" if len(vals) == len(got) else "n/a")
+        print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()

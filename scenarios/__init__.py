@@ -1,0 +1,1 @@
+"""The scenarios shipped with eventswarm, as package data (read with :mod:`eventswarm.catalog`)."""

@@ -42,3 +42,18 @@ def test_an_ideal_channel_loses_no_beacon_and_a_lossy_one_does():
         assert m["beacons.spurious_channel"] == 0 and m["beacons.spurious"] > 0
         m = simulate(lossy, seed).metrics
         assert m["beacons.spurious_channel"] > m["beacons.spurious_motion"]
+
+
+@pytest.mark.slow
+def test_the_spurious_share_falls_with_the_step_and_comes_from_motion():
+    # paper-obstacle at full size, seeds 0-2: the mean share of spurious
+    # beacons at v0·τ/δ = 0.625 is more than twice the share at 0.125, and on
+    # the ideal channel most spurious beacons are motion, none channel.
+    shares = {}
+    for v0 in (0.05, 0.25):
+        sc = scenario("paper-obstacle", f"motion.v0={v0}")
+        runs = [simulate(sc, seed).metrics for seed in (0, 1, 2)]
+        shares[v0] = sum(m["beacons.spurious"] / m["beacons.final"] for m in runs) / 3
+        assert all(m["beacons.spurious_channel"] == 0 for m in runs)
+        assert sum(m["beacons.spurious_motion"] for m in runs) > 0.5 * sum(m["beacons.spurious"] for m in runs)
+    assert shares[0.25] > 2 * shares[0.05]

@@ -17,6 +17,7 @@ the numbers.
 from __future__ import annotations
 
 import math
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -27,30 +28,19 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import scenario_from_dict  # noqa: E402
-from eventswarm.traffic import poisson_throughput  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
+# The set-ups are the channel tests' own (tests/channel_traffic.py).
+sys.path.insert(0, str(ROOT / "tests"))
+from channel_traffic import channel_scenario, poisson_throughput  # noqa: E402
+
 IMG = ROOT / "docs" / "img"
 SEEDS = range(6)
 
 
 def periodic_ratio(args: tuple[int, float, int]) -> float:
     n, a, seed = args
-    data = {
-        "policy": "static",
-        "run": {"duration": 600.0, "sample_every": 600.0, "snapshot_every": 600.0},
-        "swarm": {"n": n},
-        "algorithm": {"max_signals": 0},
-        "clock": {"mode": "async", "drift": 0.05, "tau": 1.0},
-        "radio": {"range": 1.0, "airtime": a, "collisions": True, "half_duplex": True},
-        "motion": {"body": "particle"},
-        "arena": {"width": 0.6, "height": 0.6},
-        "nest": {"center": [0.15, 0.3], "radius": 0.1},
-        "target": {"center": [0.45, 0.3], "radius": 0.1},
-    }
-    sc, _ = scenario_from_dict(data)
-    m = simulate(sc, seed).metrics
+    m = simulate(channel_scenario(n, a, 600.0), seed).metrics
     return m["radio.delivered"] / m["radio.in_range"]
 
 

@@ -130,8 +130,6 @@ class Arena:
     free : shapely.geometry.Polygon or shapely.geometry.MultiPolygon
         The rectangle minus the union of the obstacles; a MultiPolygon only
         if the obstacles cut the arena into several pieces.
-    free_area : float
-        Area of ``free`` [m²].
 
     Raises
     ------
@@ -169,7 +167,6 @@ class Arena:
         if self.obstacles:
             free = self._box.difference(shapely.union_all(self.obstacles))
         self.free: Polygon | MultiPolygon = free
-        self.free_area = float(self.free.area)
         self._boundary = self.free.boundary
         # Obstacle edges inside the arena (the parts of the free boundary that
         # are not on the walls).
@@ -405,27 +402,6 @@ class Arena:
         """
         return _in_disc(xy, self.target_center, self.target_radius)
 
-    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Test whether a straight segment stays in free space.
-
-        Parameters
-        ----------
-        a, b : numpy.ndarray
-            End points, shape ``(2,)``.
-
-        Returns
-        -------
-        bool
-            True if the segment stays inside the rectangle and does not enter
-            the interior of any obstacle; touching an obstacle's boundary,
-            a vertex or running along an edge is allowed.
-        """
-        pa = np.asarray(a, dtype=float).reshape(2)
-        pb = np.asarray(b, dtype=float).reshape(2)
-        if np.array_equal(pa, pb):
-            return bool(shapely.intersects_xy(self.free, pa[0], pa[1]))
-        return bool(self.free.covers(LineString([pa, pb])))
-
     # --------------------------------------------------------------- sampling
 
     @staticmethod
@@ -566,7 +542,8 @@ class Arena:
         """Return the shortest obstacle-avoiding path between 𝒮 and 𝒯.
 
         A visibility graph joins the two centres and the reflex vertices of
-        free space by every segment that passes :meth:`segment_free`;
+        free space by every segment that free space covers (it may touch an
+        obstacle's boundary, not enter its interior);
         Dijkstra between the centres gives the geodesic distance d(c_S, c_T).
         Because the discs are free of obstacles, the distance between their
         boundaries is ``L = d(c_S, c_T) - r_S - r_T`` (clipped at 0). The
@@ -610,7 +587,7 @@ class Arena:
         nodes = np.vstack((cs, ct, verts[keep]))
         i, j = np.triu_indices(len(nodes), k=1)
         segments = shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1))
-        # Same predicate as segment_free, vectorised over all pairs at once.
+        # One covers() test over all pairs at once.
         visible = np.asarray(shapely.covers(self.free, segments), dtype=bool)
         i, j = i[visible], j[visible]
         weights = np.hypot(*(nodes[j] - nodes[i]).T)

@@ -28,7 +28,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -105,8 +105,6 @@ class RunResult:
         Per-robot counters (packets sent, receptions by outcome, final state).
     links : pandas.DataFrame or None
         Per-reception table when ``run.log_links`` is on.
-    warnings : list of str
-        Warnings about the scenario.
     """
 
     scenario: Scenario
@@ -117,7 +115,6 @@ class RunResult:
     snapshots: dict[str, np.ndarray]
     robots: pd.DataFrame
     links: pd.DataFrame | None = None
-    warnings: list[str] = field(default_factory=list)
 
 
 def simulate(
@@ -278,7 +275,7 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
 def read_run(path: str | Path) -> RunResult:
     """Read a run directory written by :func:`write_run`."""
     path = Path(path)
-    scenario, warnings = load_scenario(path / "config.toml")
+    scenario, _ = load_scenario(path / "config.toml")
     with open(path / "metrics.json", encoding="utf-8") as fh:
         m = json.load(fh)
     with np.load(path / "snapshots.npz") as npz:
@@ -293,5 +290,4 @@ def read_run(path: str | Path) -> RunResult:
         snapshots=snaps,
         robots=pd.read_parquet(path / "robots.parquet"),
         links=pd.read_parquet(links_path) if links_path.exists() else None,
-        warnings=warnings,
     )

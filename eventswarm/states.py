@@ -6,14 +6,12 @@ values stored in trip logs and snapshots.
 
 from __future__ import annotations
 
-__all__ = ["BEACON", "F1", "F2", "INACTIVE", "STATE_NAMES", "opposite"]
+__all__ = ["BEACON", "F1", "F2", "INACTIVE", "opposite"]
 
 INACTIVE = -1  #: not released yet, or failed
 BEACON = 0  #: B, a static beacon
 F1 = 1  #: F₁, a forager looking for the target 𝒯
 F2 = 2  #: F₂, a forager looking for the nest 𝒮
-
-STATE_NAMES = {INACTIVE: "inactive", BEACON: "B", F1: "F1", F2: "F2"}
 
 
 def opposite(s: int) -> int:

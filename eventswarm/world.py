@@ -94,10 +94,8 @@ class SwarmEnv(simpy.Environment):
         self.spurious_motion = 0
         self.spurious_other = 0
         self.cycles = 0
-        self._cs = tuple(float(c) for c in self.arena.nest_center)
-        self._ct = tuple(float(c) for c in self.arena.target_center)
-        self._rs2 = self.arena.nest_radius**2
-        self._rt2 = self.arena.target_radius**2
+        self._nest = _disc(self.arena.nest_center, self.arena.nest_radius)
+        self._target = _disc(self.arena.target_center, self.arena.target_radius)
         self.process(self._release())
 
     # -- set-up -----------------------------------------------------------------
@@ -193,13 +191,11 @@ class SwarmEnv(simpy.Environment):
 
     def in_nest(self, x: float, y: float) -> bool:
         """Tell whether the point (x, y) is in the nest 𝒮."""
-        dx, dy = x - self._cs[0], y - self._cs[1]
-        return dx * dx + dy * dy <= self._rs2
+        return _in_disc(x, y, self._nest)
 
     def in_target(self, x: float, y: float) -> bool:
         """Tell whether the point (x, y) is in the target 𝒯."""
-        dx, dy = x - self._ct[0], y - self._ct[1]
-        return dx * dx + dy * dy <= self._rt2
+        return _in_disc(x, y, self._target)
 
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
@@ -272,3 +268,14 @@ class SwarmEnv(simpy.Environment):
         """Settle the radio's books at the end of the run."""
         self.medium.flush()
 
+
+
+def _disc(center: np.ndarray, radius: float) -> tuple[float, float, float]:
+    return float(center[0]), float(center[1]), float(radius) ** 2
+
+
+def _in_disc(x: float, y: float, disc: tuple[float, float, float]) -> bool:
+    # The per-point twin of the arena's vectorised disc test, on plain floats
+    # for the robot cycle (a numpy call per point would cost more than the test).
+    dx, dy = x - disc[0], y - disc[1]
+    return dx * dx + dy * dy <= disc[2]

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from shapely.geometry import LineString, Point
 
 from eventswarm.arena import Arena
 from eventswarm.params import ArenaParams, Obstacle, RegionParams, Scenario
@@ -39,6 +40,14 @@ def l_arena() -> Arena:
     return make(Obstacle(L_SHAPE))
 
 
+def segment_free(arena: Arena, a, b) -> bool:
+    """Whether the segment a-b stays in free space: it may touch an obstacle's boundary, not enter it."""
+    pa, pb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if np.array_equal(pa, pb):
+        return bool(arena.free.intersects(Point(pa)))
+    return bool(arena.free.covers(LineString([pa, pb])))
+
+
 def polyline_length(p: np.ndarray) -> float:
     return float(np.hypot(*np.diff(p, axis=0).T).sum())
 
@@ -46,7 +55,7 @@ def polyline_length(p: np.ndarray) -> float:
 # --------------------------------------------------------------- construction
 
 
-def test_attributes_and_free_area(l_arena: Arena) -> None:
+def test_attributes_and_free_space_area(l_arena: Arena) -> None:
     assert l_arena.width == 3.0 and l_arena.height == 2.5
     np.testing.assert_array_equal(l_arena.nest_center, [0.5, 1.25])
     np.testing.assert_array_equal(l_arena.target_center, [2.5, 1.25])
@@ -54,15 +63,14 @@ def test_attributes_and_free_area(l_arena: Arena) -> None:
     assert l_arena.nest_radius == 0.3 and l_arena.target_radius == 0.3
     assert len(l_arena.obstacles) == 1
     # L = 1.0 x 0.3 bar + 0.3 x 0.7 upright.
-    assert l_arena.free_area == pytest.approx(7.5 - 0.51, abs=1e-12)
-    assert l_arena.free.area == pytest.approx(l_arena.free_area)
+    assert l_arena.free.area == pytest.approx(7.5 - 0.51, abs=1e-12)
 
 
 def test_from_scenario() -> None:
     sc = Scenario(arena=ArenaParams(width=4.0, height=2.0, obstacles=(rect(1, 0.5, 2, 1.5),)))
     a = Arena.from_scenario(sc)
     assert (a.width, a.height) == (4.0, 2.0)
-    assert a.free_area == pytest.approx(8.0 - 1.0)
+    assert a.free.area == pytest.approx(8.0 - 1.0)
     np.testing.assert_array_equal(a.target_center, sc.target.center)
 
 
@@ -172,8 +180,8 @@ def test_in_nest_and_target() -> None:
     ],
 )
 def test_segment_free(l_arena: Arena, a: tuple, b: tuple, free: bool) -> None:
-    assert l_arena.segment_free(np.array(a), np.array(b)) is free
-    assert l_arena.segment_free(np.array(b), np.array(a)) is free
+    assert segment_free(l_arena, a, b) is free
+    assert segment_free(l_arena, b, a) is free
 
 
 # ----------------------------------------------------------------- sampling
@@ -304,7 +312,7 @@ def test_shortest_path_u_shape() -> None:
     assert length == pytest.approx(top - 0.4, rel=1e-12)
     np.testing.assert_allclose(poly[1:-1], [[1.5, 2.0], [1.5, 2.5], [3.0, 2.5]], atol=1e-12)
     assert polyline_length(poly) == pytest.approx(length, rel=1e-12)
-    assert all(a.segment_free(p, q) for p, q in zip(poly[:-1], poly[1:], strict=True))
+    assert all(segment_free(a, p, q) for p, q in zip(poly[:-1], poly[1:], strict=True))
 
 
 @pytest.mark.parametrize("y_below", [0.0, -1.0])
@@ -376,7 +384,7 @@ def test_shortest_path_single_rectangle_oracle(x0: float, w: float, y0: float, h
     assert polyline_length(poly) == pytest.approx(length, rel=1e-9)
     assert math.hypot(*(poly[0] - a.nest_center)) == pytest.approx(0.3)
     assert math.hypot(*(poly[-1] - a.target_center)) == pytest.approx(0.3)
-    assert all(a.segment_free(p, q) for p, q in zip(poly[:-1], poly[1:], strict=True))
+    assert all(segment_free(a, p, q) for p, q in zip(poly[:-1], poly[1:], strict=True))
 
 
 @settings(max_examples=40, deadline=None)

@@ -2,7 +2,7 @@
 
 Each statistical test runs several seeds and states its tolerance. The
 figures of docs/communication.md come from the same set-ups
-(analysis/channel_validation.py).
+(analysis/channel_validation.py imports them from tests/channel_traffic.py).
 """
 
 from __future__ import annotations
@@ -13,37 +13,14 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 import pytest
+from channel_traffic import bare_channel, channel_scenario, poisson_throughput
 from conftest import scenario
 
 from eventswarm.medium import CAUSES, KIND_BEACON
 from eventswarm.params import RadioParams
 from eventswarm.run import simulate
-from eventswarm.scenario import scenario_from_dict
-from eventswarm.traffic import bare_channel, poisson_throughput
 
 DELIVERED = CAUSES.index("delivered")
-
-
-def channel_scenario(n: int, airtime: float, duration: float, **radio):
-    """n static robots, all within range of each other, broadcasting once per τ = 1 s.
-
-    Clocks are async with a 5 % drift so that the relative phases of every pair
-    sweep the period during a run.
-    """
-    data = {
-        "policy": "static",
-        "run": {"duration": duration, "sample_every": duration, "snapshot_every": duration},
-        "swarm": {"n": n},
-        "algorithm": {"max_signals": 0},
-        "clock": {"mode": "async", "drift": 0.05, "tau": 1.0},
-        "radio": {"range": 1.0, "airtime": airtime, "collisions": True, "half_duplex": True, **radio},
-        "motion": {"body": "particle"},
-        "arena": {"width": 0.6, "height": 0.6},
-        "nest": {"center": [0.15, 0.3], "radius": 0.1},
-        "target": {"center": [0.45, 0.3], "radius": 0.1},
-    }
-    sc, _ = scenario_from_dict(data)
-    return sc
 
 
 @pytest.mark.parametrize("n", [2, 5, 10, 20])

@@ -1,7 +1,10 @@
-"""Synthetic traffic on a bare channel, for validating the medium against theory.
+"""Channel set-ups for validating the medium against theory.
 
-Robots here are only radios: static bodies with no control law. Used by the
-channel tests and by ``analysis/channel_validation.py``.
+Shared by the channel tests (``tests/test_radio_theory.py``) and by
+``analysis/channel_validation.py``, so that the figures of
+docs/communication.md come from the very set-ups the tests check.
+:func:`channel_scenario` is a whole run of static robots; :func:`bare_channel`
+and :func:`poisson_throughput` drive radios with no robot at all.
 """
 
 from __future__ import annotations
@@ -12,12 +15,35 @@ from collections.abc import Generator, Sequence
 import numpy as np
 import simpy
 
-from .arena import Arena
-from .medium import CAUSES, KIND_BEACON, Medium
-from .motion import Motion
-from .params import ArenaParams, MotionParams, RadioParams, RegionParams
+from eventswarm.arena import Arena
+from eventswarm.medium import CAUSES, KIND_BEACON, Medium
+from eventswarm.motion import Motion
+from eventswarm.params import ArenaParams, MotionParams, RadioParams, RegionParams, Scenario
+from eventswarm.scenario import scenario_from_dict
 
-__all__ = ["bare_channel", "poisson_throughput"]
+__all__ = ["bare_channel", "channel_scenario", "poisson_throughput"]
+
+
+def channel_scenario(n: int, airtime: float, duration: float, **radio: object) -> Scenario:
+    """n static robots, all within range of each other, broadcasting once per τ = 1 s.
+
+    Clocks are async with a 5 % drift so that the relative phases of every pair
+    sweep the period during a run.
+    """
+    data = {
+        "policy": "static",
+        "run": {"duration": duration, "sample_every": duration, "snapshot_every": duration},
+        "swarm": {"n": n},
+        "algorithm": {"max_signals": 0},
+        "clock": {"mode": "async", "drift": 0.05, "tau": 1.0},
+        "radio": {"range": 1.0, "airtime": airtime, "collisions": True, "half_duplex": True, **radio},
+        "motion": {"body": "particle"},
+        "arena": {"width": 0.6, "height": 0.6},
+        "nest": {"center": [0.15, 0.3], "radius": 0.1},
+        "target": {"center": [0.45, 0.3], "radius": 0.1},
+    }
+    sc, _ = scenario_from_dict(data)
+    return sc
 
 
 def bare_channel(

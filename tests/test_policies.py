@@ -472,5 +472,15 @@ def test_a_beacon_that_sent_nothing_in_the_window_makes_an_other_spurious_beacon
     assert spurious_after(1.0, MIDDLE, "radio.loss=1.0")["other"] == 1
 
 
+def test_a_packet_of_the_window_still_counts_when_the_beacon_sends_again_at_the_decision():
+    c = world("self-guided", "radio.loss=1.0")
+    c.place(1, (MIDDLE[0] + 0.3, MIDDLE[1]), BEACON)
+    c.place(0, MIDDLE, F1)
+    c.broadcast(1, 0.5)
+    c.broadcast(1, 1.0)  # the same instant as the forager's cycle: the next window's
+    c.step(0, t=1.0)
+    assert c.spurious == {"total": 1, "channel": 1, "motion": 0, "other": 0}
+
+
 def test_the_window_starts_one_period_before_the_cycle():
     assert spurious_after(0.0, MIDDLE, "radio.loss=1.0")["channel"] == 1

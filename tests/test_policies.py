@@ -394,26 +394,23 @@ def test_random_walk_turns_by_the_drawn_angle_and_stays_silent():
     assert angle_diff(out.heading, -1.0 + TURN * 0.6) < 1e-12
 
 
-@pytest.mark.parametrize(("state", "region", "new"), [(F1, "target", F2), (F2, "nest", F1)])
-def test_random_walk_turns_around_at_the_sought_region(state, region, new):
+@pytest.mark.parametrize(
+    ("state", "region", "new", "turn"),
+    [
+        (F1, "target", F2, math.pi),  # the sought region: v ← −v
+        (F2, "nest", F1, math.pi),
+        (F1, "nest", F1, TURN * 1.0),  # the region left behind: a random turn
+        (F2, "target", F2, TURN * 1.0),
+    ],
+)
+def test_random_walk_at_the_regions(state, region, new, turn):
     c = world("random-walk")
     xy = c.nest if region == "nest" else c.target
     c.place(0, xy, state, 0.4)
     c.controlled_draws(uniforms=[], normals=[1.0])
     out = c.step(0)
     assert out.state == new
-    assert angle_diff(out.heading, 0.4 + math.pi) < 1e-12
-
-
-@pytest.mark.parametrize(("state", "region"), [(F1, "nest"), (F2, "target")])
-def test_random_walk_ignores_the_region_left_behind(state, region):
-    c = world("random-walk")
-    xy = c.nest if region == "nest" else c.target
-    c.place(0, xy, state, 0.4)
-    c.controlled_draws(uniforms=[], normals=[1.0])
-    out = c.step(0)
-    assert out.state == state
-    assert angle_diff(out.heading, 0.4 + TURN) < 1e-12
+    assert angle_diff(out.heading, 0.4 + turn) < 1e-12
 
 
 def test_a_random_walker_never_becomes_a_beacon():

@@ -39,6 +39,7 @@ reception in its receiver's buffer is per receiver.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -72,30 +73,26 @@ _SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
 _EPS = 1e-9
 
 
+@dataclass(slots=True, eq=False)
 class Packet:
     """One broadcast: who sent what, when, for how long."""
 
-    __slots__ = ("sender", "t0", "end", "kind", "payload")
-
-    def __init__(self, sender: int, t0: float, end: float, kind: int, payload: tuple[float, ...]):
-        self.sender = sender
-        self.t0 = t0
-        self.end = end
-        self.kind = kind
-        self.payload = payload
+    sender: int
+    t0: float
+    end: float
+    kind: int
+    payload: tuple[float, ...]
 
 
+@dataclass(slots=True, eq=False)
 class Reception:
     """One packet at one receiver; ``flags`` collects what went wrong."""
 
-    __slots__ = ("packet", "receiver", "mu", "dist", "flags")
-
-    def __init__(self, packet: Packet, receiver: int, mu: float, dist: float, flags: int):
-        self.packet = packet
-        self.receiver = receiver
-        self.mu = mu
-        self.dist = dist
-        self.flags = flags
+    packet: Packet
+    receiver: int
+    mu: float
+    dist: float
+    flags: int
 
 
 class Medium:

@@ -10,17 +10,27 @@ from __future__ import annotations
 import tomllib
 from importlib.resources import files
 from importlib.resources.abc import Traversable
+from pathlib import Path
 
 __all__ = ["builtin_scenarios", "describe", "find_builtin"]
 
 _SUFFIX = ".toml"
 
 
+def _directory() -> Traversable:
+    try:
+        return files("eventswarm.scenarios")
+    except ModuleNotFoundError:
+        # Imported from a source checkout that is not installed: the files
+        # are in its top-level scenarios/ directory.
+        return Path(__file__).resolve().parent.parent / "scenarios"
+
+
 def builtin_scenarios() -> dict[str, Traversable]:
     """Return the built-in scenario files by name (the file stem), sorted by name."""
     found = {
         res.name[: -len(_SUFFIX)]: res
-        for res in files("eventswarm.scenarios").iterdir()
+        for res in _directory().iterdir()
         if res.is_file() and res.name.endswith(_SUFFIX)
     }
     return dict(sorted(found.items()))

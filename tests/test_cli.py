@@ -128,3 +128,15 @@ def test_an_unknown_name_is_a_one_line_error(capsys, monkeypatch, tmp_path):
     code, _, err = _call(capsys, "validate", "paper-obstacles")
     assert code == 2
     assert err.count("\n") == 1 and "paper-obstacles" in err and "eventswarm scenarios" in err
+
+
+def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
+    # Imported from a source tree, eventswarm.scenarios is not a package.
+    from eventswarm import catalog
+
+    def missing(name):
+        raise ModuleNotFoundError(name)
+
+    installed = list(catalog.builtin_scenarios())
+    monkeypatch.setattr(catalog, "files", missing)
+    assert list(catalog.builtin_scenarios()) == installed == sorted(p.stem for p in SCENARIOS.glob("*.toml"))

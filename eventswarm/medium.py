@@ -39,6 +39,7 @@ reception in its receiver's buffer is per receiver.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -181,13 +182,13 @@ class Medium:
         self._sealed = {
             kind: air == 0.0 or not (params.collisions or params.half_duplex) for kind, air in self._airtime.items()
         }
-        #: The last two distinct send times of a beacon packet that each robot
-        #: was within range of, whatever became of the reception (columns:
-        #: latest, the one before); they tell a beacon missed on the channel
-        #: from one that was out of range (:meth:`beacon_near_before`).
-        self.beacon_near = np.full((n, 2), -math.inf)
-        #: The same for the beacon packets each robot sent.
-        self.beacon_sent = np.full((n, 2), -math.inf)
+        # The last two distinct send times of a beacon packet that each robot
+        # was within range of, whatever became of the reception ([latest, the
+        # one before]), and of those it sent: they tell a beacon missed on the
+        # channel from one that was out of range (beacon_near_before). Plain
+        # lists: a few receivers per packet cost less in Python than in numpy.
+        self._beacon_near = [[-math.inf, -math.inf] for _ in range(n)]
+        self._beacon_sent = [[-math.inf, -math.inf] for _ in range(n)]
 
     # -- physics ----------------------------------------------------------------
 
@@ -271,9 +272,9 @@ class Medium:
         receivers, dist = self.motion.neighbours(sender, p.range)
         m = receivers.size
         if kind == KIND_BEACON:
-            _stamp(self.beacon_sent, np.array([sender]), t0)
+            _stamp(self._beacon_sent, (sender,), t0)
             if m:
-                _stamp(self.beacon_near, receivers, t0)
+                _stamp(self._beacon_near, receivers.tolist(), t0)
         if m == 0:
             return packet
         self.in_range += m
@@ -491,11 +492,11 @@ class Medium:
 
     def beacon_near_before(self, i: int, t: float) -> float:
         """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
-        return _before(self.beacon_near[i], t)
+        return _before(self._beacon_near[i], t)
 
     def beacon_sent_before(self, i: int, t: float) -> float:
         """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
-        return _before(self.beacon_sent[i], t)
+        return _before(self._beacon_sent[i], t)
 
     def set_listen_window(self, i: int, start: float, length: float) -> None:
         """Robot ``i`` listens from ``start`` for ``length`` seconds."""
@@ -561,14 +562,16 @@ class Medium:
         return out
 
 
-def _stamp(times: NDArray[np.float64], rows: NDArray[np.intp], t0: float) -> None:
-    """Record ``t0`` as the latest time of ``rows``, keeping the previous distinct one."""
-    new = rows[times[rows, 0] != t0]
-    times[new, 1] = times[new, 0]
-    times[new, 0] = t0
+def _stamp(times: list[list[float]], robots: Iterable[int], t0: float) -> None:
+    """Record ``t0`` as the latest time of ``robots``, keeping the previous distinct one."""
+    for j in robots:
+        pair = times[j]
+        if pair[0] != t0:
+            pair[1] = pair[0]
+            pair[0] = t0
 
 
-def _before(pair: NDArray[np.float64], t: float) -> float:
+def _before(pair: list[float], t: float) -> float:
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
-    return float(pair[0] if pair[0] < t - _EPS else pair[1])
+    return pair[0] if pair[0] < t - _EPS else pair[1]

@@ -26,10 +26,18 @@ ROOT = Path(__file__).resolve().parent.parent
 VARIANTS = {
     "random walk, turn_std = 0.25 rad": ['policy="random-walk"', "algorithm.turn_std=0.25"],
     "random walk, turn_std = 1 rad": ['policy="random-walk"', "algorithm.turn_std=1.0"],
-    "random walk, turn_std = 100 rad (uniform)": ['policy="random-walk"', "algorithm.turn_std=100.0"],
+    "random walk, turn_std = 100 rad (uniform)": [
+        'policy="random-walk"',
+        "algorithm.turn_std=100.0",
+    ],
     "self-guided": [],
 }
-KEYS = ("navigation_delay.all", "navigation_delay.foragers", "navigation_delay.per_agent", "navigation_delay.per_agent_count")
+KEYS = (
+    "navigation_delay.all",
+    "navigation_delay.foragers",
+    "navigation_delay.per_agent",
+    "navigation_delay.per_agent_count",
+)
 
 
 def one(job: tuple[str, int]) -> tuple[str, int, dict[str, float | None]]:
@@ -47,7 +55,9 @@ def main() -> None:
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
     print(f"`paper-obstacle`, N = 100, T = 400 s; means over seeds 0 … {args.seeds - 1}.\n")
-    print("| policy | navigation_delay.all | navigation_delay.foragers | navigation_delay.per_agent | robots with a round trip |")
+    print(
+        "| policy | navigation_delay.all | navigation_delay.foragers | navigation_delay.per_agent | robots with a round trip |"
+    )
     print("| --- | --- | --- | --- | --- |")
     for name in VARIANTS:
         got = [r[2] for r in rows if r[0] == name]

@@ -26,7 +26,11 @@ SPEEDS = (0.05, 0.10, 0.15, 0.25)
 CAUSES = ("channel", "motion", "other")
 #: (label, overrides) of every configuration, in table order.
 CONFIGS = [
-    *((f"{mode}, v0 = {v0:.2f}", [f'clock.mode="{mode}"', f"motion.v0={v0}"]) for mode in ("async", "sync") for v0 in SPEEDS),
+    *(
+        (f"{mode}, v0 = {v0:.2f}", [f'clock.mode="{mode}"', f"motion.v0={v0}"])
+        for mode in ("async", "sync")
+        for v0 in SPEEDS
+    ),
     ("async, v0 = 0.25, loss 0.2", ['clock.mode="async"', "motion.v0=0.25", "radio.loss=0.2"]),
 ]
 
@@ -36,7 +40,12 @@ def one(job: tuple[int, int]) -> tuple[int, int, dict[str, float]]:
     sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", CONFIGS[k][1])
     m = simulate(sc, seed).metrics
     keys = ["beacons.final", "beacons.spurious", *(f"beacons.spurious_{c}" for c in CAUSES)]
-    return k, seed, {key: float(m[key]) for key in keys} | {"step": sc.motion.v0 * sc.clock.tau / sc.radio.range}
+    return (
+        k,
+        seed,
+        {key: float(m[key]) for key in keys}
+        | {"step": sc.motion.v0 * sc.clock.tau / sc.radio.range},
+    )
 
 
 def main() -> None:
@@ -47,7 +56,9 @@ def main() -> None:
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
     print(f"Means over seeds 0 … {args.seeds - 1}; shares are of the spurious beacons.\n")
-    print("| clocks, v₀ [m/s] | v₀τ/δ | beacons | spurious | share of beacons | channel | motion | other |")
+    print(
+        "| clocks, v₀ [m/s] | v₀τ/δ | beacons | spurious | share of beacons | channel | motion | other |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for k, (label, _) in enumerate(CONFIGS):
         got = [r[2] for r in rows if r[0] == k]
@@ -56,13 +67,17 @@ def main() -> None:
         shares = [100 * mean[f"beacons.spurious_{c}"] / total if total else 0.0 for c in CAUSES]
         print(
             f"| {label} | {mean['step']:.3f} | {mean['beacons.final']:.1f} | {total:.1f} | "
-            f"{100 * total / mean['beacons.final']:.0f} % | " + " | ".join(f"{s:.0f} %" for s in shares) + " |"
+            f"{100 * total / mean['beacons.final']:.0f} % | "
+            + " | ".join(f"{s:.0f} %" for s in shares)
+            + " |"
         )
     print()
     for k, seed, g in sorted(rows):
         if seed == 0:
             split = ", ".join(f"{c} {g[f'beacons.spurious_{c}']:.0f}" for c in CAUSES)
-            print(f"seed 0, {CONFIGS[k][0]}: {g['beacons.spurious']:.0f} spurious of {g['beacons.final']:.0f} beacons ({split})")
+            print(
+                f"seed 0, {CONFIGS[k][0]}: {g['beacons.spurious']:.0f} spurious of {g['beacons.final']:.0f} beacons ({split})"
+            )
 
 
 if __name__ == "__main__":

@@ -36,7 +36,13 @@ def channel_scenario(n: int, airtime: float, duration: float, **radio: object) -
         "swarm": {"n": n},
         "algorithm": {"max_signals": 0},
         "clock": {"mode": "async", "drift": 0.05, "tau": 1.0},
-        "radio": {"range": 1.0, "airtime": airtime, "collisions": True, "half_duplex": True, **radio},
+        "radio": {
+            "range": 1.0,
+            "airtime": airtime,
+            "collisions": True,
+            "half_duplex": True,
+            **radio,
+        },
         "motion": {"body": "particle"},
         "arena": {"width": 0.6, "height": 0.6},
         "nest": {"center": [0.15, 0.3], "radius": 0.1},
@@ -58,12 +64,23 @@ def bare_channel(
     env, motion, medium
     """
     env = simpy.Environment()
-    arena = Arena(ArenaParams(width=10.0, height=10.0), RegionParams((1.0, 1.0), 0.5), RegionParams((9.0, 9.0), 0.5))
+    arena = Arena(
+        ArenaParams(width=10.0, height=10.0),
+        RegionParams((1.0, 1.0), 0.5),
+        RegionParams((9.0, 9.0), 0.5),
+    )
     motion = Motion(env, MotionParams(body="particle"), arena, len(positions))
     for i, xy in enumerate(positions):
         motion.place(i, np.asarray(xy, dtype=float), 0.0, 0.0)
     rngs = np.random.SeedSequence(seed).spawn(2)
-    medium = Medium(radio, motion, len(positions), np.random.default_rng(rngs[0]), np.random.default_rng(rngs[1]), 0.0)
+    medium = Medium(
+        radio,
+        motion,
+        len(positions),
+        np.random.default_rng(rngs[0]),
+        np.random.default_rng(rngs[1]),
+        0.0,
+    )
     medium.wants[:] = KIND_BEACON
     return env, motion, medium
 
@@ -84,7 +101,10 @@ def poisson_throughput(
         S, successful packets at the listener per airtime; theory: G·e^(−2G).
     """
     ring = [
-        (5.0 + 0.5 * math.cos(2 * math.pi * k / senders), 5.0 + 0.5 * math.sin(2 * math.pi * k / senders))
+        (
+            5.0 + 0.5 * math.cos(2 * math.pi * k / senders),
+            5.0 + 0.5 * math.sin(2 * math.pi * k / senders),
+        )
         for k in range(senders)
     ]
     radio = RadioParams(range=2.0, airtime=airtime, collisions=True)

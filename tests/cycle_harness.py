@@ -130,12 +130,16 @@ class Cycle:
         robot.last_t = since
         self.world.motion.t_pos = now
 
-    def controlled_draws(self, uniforms: Sequence[float] = (), normals: Sequence[float] = ()) -> None:
+    def controlled_draws(
+        self, uniforms: Sequence[float] = (), normals: Sequence[float] = ()
+    ) -> None:
         """The policy stream hands out exactly these draws, in this order."""
         self.stream = ControlledStream(uniforms, normals)
         self.world.policy_stream = self.stream  # type: ignore[assignment]
 
-    def _deliver(self, i: int, sender: int, kind: int, payload: tuple[float, ...], mu: float, at: float) -> None:
+    def _deliver(
+        self, i: int, sender: int, kind: int, payload: tuple[float, ...], mu: float, at: float
+    ) -> None:
         packet = Packet(sender, at, at, kind, payload)
         self.world.medium.buffers[i].append(Reception(packet, i, mu, 0.1, 0))
 
@@ -147,15 +151,28 @@ class Cycle:
         self._deliver(i, sender, KIND_BEACON, tuple(float(x) for x in payload), mu, at)
 
     def hear_forager(
-        self, i: int, sender: int, state: int, delta: float, v: Vec, mu: float = 1.0, at: float = 0.5
+        self,
+        i: int,
+        sender: int,
+        state: int,
+        delta: float,
+        v: Vec,
+        mu: float = 1.0,
+        at: float = 0.5,
     ) -> None:
         """Robot ``i`` received a forager packet of ``sender``: its state, Δ and velocity, with noise μ."""
-        self._deliver(i, sender, KIND_FORAGER, (float(state), float(delta), float(v[0]), float(v[1])), mu, at)
+        self._deliver(
+            i, sender, KIND_FORAGER, (float(state), float(delta), float(v[0]), float(v[1])), mu, at
+        )
 
     def move(self, i: int, xy: Vec) -> None:
         """Move robot ``i`` to ``xy`` (as the motion process would have)."""
-        self.world.motion.place(i, (float(xy[0]), float(xy[1])), float(self.world.motion.heading[i]),  # type: ignore[arg-type]
-                                float(self.world.motion.speed[i]))
+        self.world.motion.place(
+            i,
+            (float(xy[0]), float(xy[1])),
+            float(self.world.motion.heading[i]),  # type: ignore[arg-type]
+            float(self.world.motion.speed[i]),
+        )
 
     def broadcast(self, j: int, at: float) -> None:
         """Beacon ``j`` broadcasts what it holds at time ``at``, through the scenario's channel."""
@@ -171,7 +188,9 @@ class Cycle:
         robot = world.robots[i]
         u0, n0 = self.stream.used_u, self.stream.used_n
         packet = world.cycle(world, robot, t)
-        kind = None if packet is None else {KIND_BEACON: "beacon", KIND_FORAGER: "forager"}[packet[0]]
+        kind = (
+            None if packet is None else {KIND_BEACON: "beacon", KIND_FORAGER: "forager"}[packet[0]]
+        )
         payload = () if packet is None else tuple(float(x) for x in packet[1])
         return Outcome(
             state=robot.state,

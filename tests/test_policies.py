@@ -40,7 +40,9 @@ def world(policy: str = "self-guided", *overrides: str) -> Cycle:
     return Cycle(policy, 12, *PARAMS, *overrides)
 
 
-def forager_hearing(state: int, xy=MIDDLE, heading: float = 0.4, beacons=(B1, B2), *overrides: str) -> Cycle:
+def forager_hearing(
+    state: int, xy=MIDDLE, heading: float = 0.4, beacons=(B1, B2), *overrides: str
+) -> Cycle:
     c = world("self-guided", *overrides)
     c.place(0, xy, state, heading)
     for k, (w, u, mu) in enumerate(beacons, start=1):
@@ -71,7 +73,9 @@ def test_reward_outside_the_regions_is_the_discounted_best_weight_of_the_own_sta
 
 def test_reward_uses_the_magnitude_of_the_noise():
     # ω̃ = |μ| ω: μ = −1.5 on ω^{F1} = 0.4 gives 0.6, the best of the two.
-    c = forager_hearing(F1, beacons=(((0.4, 0.1), ((0, 0), (1, 0)), -1.5), ((0.5, 0.1), ((0, 0), (1, 0)), 1.0)))
+    c = forager_hearing(
+        F1, beacons=(((0.4, 0.1), ((0, 0), (1, 0)), -1.5), ((0.5, 0.1), ((0, 0), (1, 0)), 1.0))
+    )
     c.controlled_draws(uniforms=[0.9], normals=[0.0])
     assert c.step(0).payload[1] == pytest.approx(LAM * 0.6, rel=1e-12)
 
@@ -122,7 +126,9 @@ def test_forager_sends_its_heading_velocity_when_asked():
     c = forager_hearing(F2, MIDDLE, 2.0, (B1, B2), 'algorithm.velocity_signal="heading"')
     c.controlled_draws(uniforms=[0.9], normals=[0.0])
     v0 = c.scenario.motion.v0
-    assert c.step(0).payload[2:] == pytest.approx((v0 * math.cos(2.0), v0 * math.sin(2.0)), rel=1e-12)
+    assert c.step(0).payload[2:] == pytest.approx(
+        (v0 * math.cos(2.0), v0 * math.sin(2.0)), rel=1e-12
+    )
 
 
 # -- the forager's heading: guidance, exploration, turnaround --------------------------------
@@ -272,7 +278,10 @@ def test_a_beacon_updates_the_weight_and_guide_of_each_state_from_its_own_forage
     w1 = 0.9 * 0.3 + 0.1 * (0.5 + 0.9) / 2
     w2 = 0.9 * 0.6 + 0.1 * 0.4
     # eq:nupdate: u ← (1 − ρ) u − ρ · mean μ v
-    u1 = (0.9 * 0.1 - 0.1 * (1.1 * 0.2 + 0.8 * 0.1) / 2, 0.9 * -0.2 - 0.1 * (1.1 * 0.1 + 0.8 * -0.2) / 2)
+    u1 = (
+        0.9 * 0.1 - 0.1 * (1.1 * 0.2 + 0.8 * 0.1) / 2,
+        0.9 * -0.2 - 0.1 * (1.1 * 0.1 + 0.8 * -0.2) / 2,
+    )
     u2 = (0.9 * -0.05 - 0.1 * 1.2 * -0.2, 0.9 * 0.15 - 0.1 * 1.2 * 0.05)
     assert out.w == pytest.approx((w1, w2), rel=1e-12)
     assert out.u[0] == pytest.approx(u1, rel=1e-12)
@@ -350,7 +359,13 @@ def test_a_forager_is_not_capped():
     c.place(0, MIDDLE, F1)
     guides = [(math.cos(0.4 * k), math.sin(0.4 * k)) for k in range(7)]
     for k in range(7):
-        c.hear_beacon(0, sender=k + 1, w=(0.1 * (k + 1), 0.1 * (k + 1)), u=((0, 0), guides[k]), at=0.1 * (k + 1))
+        c.hear_beacon(
+            0,
+            sender=k + 1,
+            w=(0.1 * (k + 1), 0.1 * (k + 1)),
+            u=((0, 0), guides[k]),
+            at=0.1 * (k + 1),
+        )
     c.controlled_draws(uniforms=[0.9], normals=[])
     out = c.step(0)
     assert out.payload[1] == pytest.approx(LAM * 0.7, rel=1e-12)
@@ -373,7 +388,9 @@ def test_the_random_cap_keeps_a_uniform_subset():
         for k, d in enumerate(DELTAS):
             c.hear_forager(0, sender=k + 1, state=F1, delta=d, v=(0.0, 0.0), at=0.1 * (k + 1))
         mean = (c.step(0).w[0] - 0.9 * 0.3) / 0.1
-        sub = next(s for s in subsets if math.isclose(mean, sum(DELTAS[j] for j in s) / 5, rel_tol=1e-9))
+        sub = next(
+            s for s in subsets if math.isclose(mean, sum(DELTAS[j] for j in s) / 5, rel_tol=1e-9)
+        )
         for j in sub:
             kept[j] += 1
     se = math.sqrt((5 / 7) * (2 / 7) / trials)
@@ -451,7 +468,12 @@ def spurious_after(broadcast_at: float | None, forager_xy_then, *overrides: str)
 
 
 def test_a_beacon_packet_lost_in_range_makes_a_channel_spurious_beacon():
-    assert spurious_after(0.5, MIDDLE, "radio.loss=1.0") == {"total": 1, "channel": 1, "motion": 0, "other": 0}
+    assert spurious_after(0.5, MIDDLE, "radio.loss=1.0") == {
+        "total": 1,
+        "channel": 1,
+        "motion": 0,
+        "other": 0,
+    }
 
 
 def test_a_beacon_packet_sent_while_out_of_range_makes_a_motion_spurious_beacon():
@@ -464,7 +486,12 @@ def test_a_beacon_packet_sent_while_out_of_range_makes_a_motion_spurious_beacon(
 def test_a_beacon_that_sent_nothing_in_the_window_makes_an_other_spurious_beacon():
     assert spurious_after(None, MIDDLE) == {"total": 1, "channel": 0, "motion": 0, "other": 1}
     # A packet lost before the window (t − τ, t) does not count either.
-    assert spurious_after(-0.01, MIDDLE, "radio.loss=1.0") == {"total": 1, "channel": 0, "motion": 0, "other": 1}
+    assert spurious_after(-0.01, MIDDLE, "radio.loss=1.0") == {
+        "total": 1,
+        "channel": 0,
+        "motion": 0,
+        "other": 1,
+    }
     # Nor does one sent at the instant of the decision: it belongs to the next window.
     assert spurious_after(1.0, MIDDLE, "radio.loss=1.0")["other"] == 1
 

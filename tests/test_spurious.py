@@ -55,5 +55,7 @@ def test_the_spurious_share_falls_with_the_step_and_comes_from_motion():
         runs = [simulate(sc, seed).metrics for seed in (0, 1, 2)]
         shares[v0] = sum(m["beacons.spurious"] / m["beacons.final"] for m in runs) / 3
         assert all(m["beacons.spurious_channel"] == 0 for m in runs)
-        assert sum(m["beacons.spurious_motion"] for m in runs) > 0.5 * sum(m["beacons.spurious"] for m in runs)
+        assert sum(m["beacons.spurious_motion"] for m in runs) > 0.5 * sum(
+            m["beacons.spurious"] for m in runs
+        )
     assert shares[0.25] > 2 * shares[0.05]

@@ -39,6 +39,8 @@ reception in its receiver's buffer is per receiver.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -72,30 +74,26 @@ _SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
 _EPS = 1e-9
 
 
+@dataclass(slots=True, eq=False)
 class Packet:
     """One broadcast: who sent what, when, for how long."""
 
-    __slots__ = ("sender", "t0", "end", "kind", "payload")
-
-    def __init__(self, sender: int, t0: float, end: float, kind: int, payload: tuple[float, ...]):
-        self.sender = sender
-        self.t0 = t0
-        self.end = end
-        self.kind = kind
-        self.payload = payload
+    sender: int
+    t0: float
+    end: float
+    kind: int
+    payload: tuple[float, ...]
 
 
+@dataclass(slots=True, eq=False)
 class Reception:
     """One packet at one receiver; ``flags`` collects what went wrong."""
 
-    __slots__ = ("packet", "receiver", "mu", "dist", "flags")
-
-    def __init__(self, packet: Packet, receiver: int, mu: float, dist: float, flags: int):
-        self.packet = packet
-        self.receiver = receiver
-        self.mu = mu
-        self.dist = dist
-        self.flags = flags
+    packet: Packet
+    receiver: int
+    mu: float
+    dist: float
+    flags: int
 
 
 class Medium:
@@ -184,6 +182,13 @@ class Medium:
         self._sealed = {
             kind: air == 0.0 or not (params.collisions or params.half_duplex) for kind, air in self._airtime.items()
         }
+        # The last two distinct send times of a beacon packet that each robot
+        # was within range of, whatever became of the reception ([latest, the
+        # one before]), and of those it sent: they tell a beacon missed on the
+        # channel from one that was out of range (beacon_near_before). Plain
+        # lists: a few receivers per packet cost less in Python than in numpy.
+        self._beacon_near = [[-math.inf, -math.inf] for _ in range(n)]
+        self._beacon_sent = [[-math.inf, -math.inf] for _ in range(n)]
 
     # -- physics ----------------------------------------------------------------
 
@@ -266,6 +271,10 @@ class Medium:
 
         receivers, dist = self.motion.neighbours(sender, p.range)
         m = receivers.size
+        if kind == KIND_BEACON:
+            _stamp(self._beacon_sent, (sender,), t0)
+            if m:
+                _stamp(self._beacon_near, receivers.tolist(), t0)
         if m == 0:
             return packet
         self.in_range += m
@@ -481,6 +490,14 @@ class Medium:
         if self.log_links:
             self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
 
+    def beacon_near_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
+        return _before(self._beacon_near[i], t)
+
+    def beacon_sent_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
+        return _before(self._beacon_sent[i], t)
+
     def set_listen_window(self, i: int, start: float, length: float) -> None:
         """Robot ``i`` listens from ``start`` for ``length`` seconds."""
         self.listen_until[i] = start + length
@@ -543,3 +560,18 @@ class Medium:
         out["radio.backoffs"] = self.backoffs
         out["radio.csma_dropped"] = self.csma_dropped
         return out
+
+
+def _stamp(times: list[list[float]], robots: Iterable[int], t0: float) -> None:
+    """Record ``t0`` as the latest time of ``robots``, keeping the previous distinct one."""
+    for j in robots:
+        pair = times[j]
+        if pair[0] != t0:
+            pair[1] = pair[0]
+            pair[0] = t0
+
+
+def _before(pair: list[float], t: float) -> float:
+    # Packets sent at the instant t itself (in sync mode) belong to the next
+    # window; the one before them is then the latest of this window.
+    return pair[0] if pair[0] < t - _EPS else pair[1]

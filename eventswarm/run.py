@@ -30,7 +30,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -59,10 +59,15 @@ METRIC_KEYS = (
     "navigation_delay.all",
     "navigation_delay.foragers",
     "navigation_delay.paper",
+    "navigation_delay.per_agent",
+    "navigation_delay.per_agent_count",
     "lower_bound.path_length",
     "lower_bound.round_trip",
     "beacons.final",
     "beacons.spurious",
+    "beacons.spurious_channel",
+    "beacons.spurious_motion",
+    "beacons.spurious_other",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -105,8 +110,6 @@ class RunResult:
     beacons : pandas.DataFrame or None
         The beacon record: columns ``t``, ``robot``, ``kind``, ``x``, ``y``
         (``None`` for run directories written before it existed).
-    warnings : list of str
-        Warnings about the scenario.
     """
 
     scenario: Scenario
@@ -118,7 +121,6 @@ class RunResult:
     robots: pd.DataFrame
     links: pd.DataFrame | None = None
     beacons: pd.DataFrame | None = None
-    warnings: list[str] = field(default_factory=list)
 
 
 def simulate(
@@ -183,11 +185,12 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
         f_time = metrics.forager_time(release, beacon_at, tc, horizon)
         delay = metrics.navigation_delay(n, tc, horizon, trips_n, f_time)
-        paper = metrics.paper_navigation_delay(
-            trips["robot"], trips["t"], trips["from"], trips["to"], n, tc, horizon
-        )
+        log = (trips["t"], trips["robot"], trips["from"], trips["to"])
+        paper = metrics.paper_navigation_delay(*log, n, tc, horizon)
+        per_agent, per_agent_count = metrics.per_agent_navigation_delay(*log, n, tc, horizon)
     else:
         trips_n, delay, paper = 0.0, {"all": None, "foragers": None}, None
+        per_agent, per_agent_count = None, 0
 
     length, _ = world.arena.shortest_path()
     final = world.recorder.rows[-1]
@@ -204,10 +207,15 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "navigation_delay.all": delay["all"],
         "navigation_delay.foragers": delay["foragers"],
         "navigation_delay.paper": _finite_or_none(paper),
+        "navigation_delay.per_agent": per_agent,
+        "navigation_delay.per_agent_count": per_agent_count,
         "lower_bound.path_length": length,
         "lower_bound.round_trip": world.arena.lower_bound_round_trip(sc.motion.v0),
         "beacons.final": int(np.count_nonzero(states == BEACON)),
         "beacons.spurious": world.spurious,
+        "beacons.spurious_channel": world.spurious_channel,
+        "beacons.spurious_motion": world.spurious_motion,
+        "beacons.spurious_other": world.spurious_other,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
@@ -276,7 +284,7 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
 def read_run(path: str | Path) -> RunResult:
     """Read a run directory written by :func:`write_run`."""
     path = Path(path)
-    scenario, warnings = load_scenario(path / "config.toml")
+    scenario, _ = load_scenario(path / "config.toml")
     with open(path / "metrics.json", encoding="utf-8") as fh:
         m = json.load(fh)
     with np.load(path / "snapshots.npz") as npz:
@@ -293,5 +301,4 @@ def read_run(path: str | Path) -> RunResult:
         robots=pd.read_parquet(path / "robots.parquet"),
         links=pd.read_parquet(links_path) if links_path.exists() else None,
         beacons=pd.read_parquet(beacons_path) if beacons_path.exists() else None,
-        warnings=warnings,
     )

@@ -130,6 +130,8 @@ class Arena:
     free : shapely.geometry.Polygon or shapely.geometry.MultiPolygon
         The rectangle minus the union of the obstacles; a MultiPolygon only
         if the obstacles cut the arena into several pieces.
+    free_area : float
+        Area of ``free`` [m²].
 
     Raises
     ------
@@ -167,6 +169,7 @@ class Arena:
         if self.obstacles:
             free = self._box.difference(shapely.union_all(self.obstacles))
         self.free: Polygon | MultiPolygon = free
+        self.free_area = float(self.free.area)
         self._boundary = self.free.boundary
         # Obstacle edges inside the arena (the parts of the free boundary that
         # are not on the walls).
@@ -401,6 +404,27 @@ class Arena:
             Boolean array of shape ``(n,)``.
         """
         return _in_disc(xy, self.target_center, self.target_radius)
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Test whether a straight segment stays in free space.
+
+        Parameters
+        ----------
+        a, b : numpy.ndarray
+            End points, shape ``(2,)``.
+
+        Returns
+        -------
+        bool
+            True if the segment stays inside the rectangle and does not enter
+            the interior of any obstacle; touching an obstacle's boundary,
+            a vertex or running along an edge is allowed.
+        """
+        pa = np.asarray(a, dtype=float).reshape(2)
+        pb = np.asarray(b, dtype=float).reshape(2)
+        if np.array_equal(pa, pb):
+            return bool(shapely.intersects_xy(self.free, pa[0], pa[1]))
+        return bool(self.free.covers(LineString([pa, pb])))
 
     # --------------------------------------------------------------- sampling
 

@@ -1,0 +1,112 @@
+"""Distribution of the key metrics of the paper scenarios over many seeds.
+
+Usage::
+
+    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 12] [--jobs 2]
+    python analysis/metric_distributions.py --compare docs/data/metrics-before.csv docs/data/metrics-after.csv
+
+The first form runs ``paper-obstacle`` and ``paper-open`` (their own N, 400 s)
+with seeds 0 … seeds−1 and writes one row per run with the key metrics. The
+second form compares two such tables: for each scenario and metric it prints
+both means, the standard error of the first, and whether the second mean lies
+within 2 standard errors of the first (the check of a change of
+implementation that may only reorder random draws), and writes the table as
+Markdown for ``docs/performance.md`` with ``--markdown``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import pandas as pd
+
+from eventswarm.run import simulate
+from eventswarm.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ("paper-obstacle", "paper-open")
+KEYS = (
+    "t_conv",
+    "round_trips",
+    "navigation_delay.all",
+    "navigation_delay.foragers",
+    "navigation_delay.paper",
+    "beacons.final",
+    "beacons.spurious",
+    "foragers.final",
+    "entropy.final",
+    "entropy.final_normalised",
+    "radio.sent",
+    "radio.in_range",
+    "radio.delivered",
+    "radio.capped",
+    "sim.cycles",
+)
+
+
+def one(args: tuple[str, int]) -> dict[str, object]:
+    name, seed = args
+    sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+    m = simulate(sc, seed).metrics
+    return {"scenario": name, "seed": seed, **{k: m[k] for k in KEYS}, "sim.wall_s": m["sim.wall_s"]}
+
+
+def run(out: Path, seeds: int, jobs: int) -> None:
+    tasks = [(name, s) for name in SCENARIOS for s in range(seeds)]
+    with ProcessPoolExecutor(jobs) as pool:
+        rows = list(pool.map(one, tasks))
+    df = pd.DataFrame(rows)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(out, index=False)
+    print(df.groupby("scenario")[list(KEYS)].mean().T.to_string())
+    print(f"wrote {out}")
+
+
+def compare(before: Path, after: Path, markdown: Path | None) -> bool:
+    a, b = pd.read_csv(before), pd.read_csv(after)
+    lines = [
+        "| scenario | metric | mean before | s.e. before | mean after | s.e. after | |Δ| / s.e. |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    ok = True
+    for name in SCENARIOS:
+        for key in KEYS:
+            x, y = a.loc[a.scenario == name, key].dropna(), b.loc[b.scenario == name, key].dropna()
+            se_x = x.std(ddof=1) / math.sqrt(len(x))
+            se_y = y.std(ddof=1) / math.sqrt(len(y))
+            diff = abs(y.mean() - x.mean())
+            z = diff / se_x if se_x > 0 else (0.0 if diff == 0 else math.inf)
+            within = z <= 2.0
+            ok &= within
+            lines.append(
+                f"| {name} | `{key}` | {x.mean():.4g} | {se_x:.3g} | {y.mean():.4g} | {se_y:.3g} | "
+                f"{z:.2f}{'' if within else ' (outside)'} |"
+            )
+    text = "\n".join(lines)
+    print(text)
+    if markdown is not None:
+        markdown.write_text(text + "\n", encoding="utf-8")
+    return ok
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path)
+    ap.add_argument("--seeds", type=int, default=12)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
+    ap.add_argument("--markdown", type=Path, default=None)
+    args = ap.parse_args()
+    if args.compare:
+        ok = compare(*args.compare, args.markdown)
+        raise SystemExit(0 if ok else 1)
+    if args.out is None:
+        ap.error("--out or --compare is required")
+    run(args.out, args.seeds, args.jobs)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,65 +1,226 @@
-"""Wall time of paper-size runs, for the figures quoted in docs/performance.md.
+"""Speed and scale of eventswarm next to a plain vectorised lock-step numpy swarm.
 
 Usage::
 
-    python analysis/benchmark.py [--repeats 3] [--n 157] [--duration 400]
+    python analysis/benchmark.py [--repeats 3] [--quick] [--json docs/data/benchmark.json]
+                                 [--plot docs/img/cost-per-robot-second.png]
 
-Prints, for one ``paper-obstacle`` run with N robots over T simulated seconds,
-the wall time of each repeat (best and median), for the ideal channel and for
-a channel with airtime, collisions and half-duplex on, and their ratio.
+Cases (seed 0, ideal channel unless said):
+
+- ``paper-obstacle``: the paper's arena with its obstacle, disc bodies, N = 157, 400 s;
+- ``point``: the same arena with point bodies (``motion.body = "particle"``);
+- ``point-open``: ``paper-open`` with point bodies;
+- ``point+collisions``: ``point`` with airtime 5 ms, collisions and half-duplex on;
+- ``disc+collisions``: ``paper-obstacle`` with the same channel;
+- ``scaled N``: the point-body world scaled to keep its density (robots per m²)
+  at N = 1,000, 3,000 and 10,000 over 100 s: the arena, the obstacle and the
+  positions of nest and target scale by √(N/157), the nest and target keep their
+  radius, and the release batch grows with N so that the swarm is released at
+  the same pace per m².
+
+Every case runs in a fresh process (one core), so that its peak memory is the
+whole process's (``ru_maxrss``) and compiled kernels are loaded from their
+cache, not compiled in the timed run: one untimed warm-up run of a small
+scenario comes first in each process. Next to each eventswarm run the same
+world runs in ``analysis/lockstep.py`` in the same process, and the table gives
+the ratio of the two best wall times. Events are robot cycles plus motion
+steps. The cost per robot-second is the wall time over N·T.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import platform
-import statistics
+import resource
+import subprocess
+import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
-from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "analysis"))
 
-CHANNELS = {
-    "ideal channel": [],
-    "collisions + half-duplex, airtime 5 ms": [
-        "radio.airtime=0.005", "radio.collisions=true", "radio.half_duplex=true",
-    ],
-}
+from eventswarm.params import Obstacle, Scenario  # noqa: E402
+from eventswarm.scenario import load_scenario  # noqa: E402
+
+BASE_N = 157
+COLLISIONS = ["radio.airtime=0.005", "radio.collisions=true", "radio.half_duplex=true"]
+SCALED_N = (1000, 3000, 10000)
 
 
-def time_runs(overrides: list[str], repeats: int, seed: int = 0) -> list[float]:
-    sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", overrides)
-    walls = []
+def scaled_world(n: int, duration: float) -> Scenario:
+    """The point-body paper arena scaled to ``n`` robots at the density of N = 157."""
+    sc, _ = load_scenario(
+        ROOT / "scenarios" / "paper-obstacle.toml",
+        [f"swarm.n={n}", f"run.duration={duration}", "motion.body=particle"],
+    )
+    f = math.sqrt(n / BASE_N)
+    arena = replace(
+        sc.arena,
+        width=sc.arena.width * f,
+        height=sc.arena.height * f,
+        obstacles=tuple(
+            Obstacle(tuple((x * f, y * f) for x, y in ob.polygon)) for ob in sc.arena.obstacles
+        ),
+    )
+    nest = replace(sc.nest, center=(sc.nest.center[0] * f, sc.nest.center[1] * f))
+    target = replace(sc.target, center=(sc.target.center[0] * f, sc.target.center[1] * f))
+    swarm = replace(sc.swarm, release_batch=max(1, round(sc.swarm.release_batch * n / BASE_N)))
+    return replace(sc, name=f"scaled-{n}", arena=arena, nest=nest, target=target, swarm=swarm)
+
+
+def case_scenario(case: str) -> Scenario:
+    base = ROOT / "scenarios" / "paper-obstacle.toml"
+    n157 = [f"swarm.n={BASE_N}", "run.duration=400"]
+    if case == "paper-obstacle":
+        return load_scenario(base, n157)[0]
+    if case == "point":
+        return load_scenario(base, [*n157, "motion.body=particle"])[0]
+    if case == "point-open":
+        return load_scenario(ROOT / "scenarios" / "paper-open.toml", [*n157, "motion.body=particle"])[0]
+    if case == "point+collisions":
+        return load_scenario(base, [*n157, "motion.body=particle", *COLLISIONS])[0]
+    if case == "disc+collisions":
+        return load_scenario(base, [*n157, *COLLISIONS])[0]
+    if case.startswith("scaled-"):
+        return scaled_world(int(case.split("-")[1]), 100.0)
+    raise ValueError(case)
+
+
+def _child(case: str, repeats: int, lockstep: bool) -> None:
+    """Time one case in this process and print one JSON line."""
+    from lockstep import simulate_lockstep
+
+    from eventswarm.run import simulate
+
+    warm, _ = load_scenario(ROOT / "scenarios" / "paper-open.toml", ["swarm.n=20", "run.duration=5"])
+    t = time.perf_counter()
+    simulate(warm, 0)
+    simulate(replace(warm, motion=replace(warm.motion, body="particle")), 0)
+    warm_s = time.perf_counter() - t
+    sc = case_scenario(case)
+    walls, events = [], 0
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        simulate(sc, seed)
-        walls.append(time.perf_counter() - t0)
-    return walls
+        t = time.perf_counter()
+        res = simulate(sc, 0)
+        walls.append(time.perf_counter() - t)
+        events = int(res.metrics["sim.cycles"]) + int(round(sc.run.duration / sc.motion.dt))
+    rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    ls_walls = []
+    if lockstep:
+        for _ in range(repeats):
+            t = time.perf_counter()
+            simulate_lockstep(sc, 0)
+            ls_walls.append(time.perf_counter() - t)
+    out = {
+        "case": case,
+        "n": sc.swarm.n,
+        "duration": sc.run.duration,
+        "body": sc.motion.body,
+        "walls": walls,
+        "best": min(walls),
+        "events": events,
+        "events_per_s": events / min(walls),
+        "peak_mb": rss_sim,
+        "lockstep_walls": ls_walls,
+        "lockstep_best": min(ls_walls) if ls_walls else None,
+        "warmup_s": warm_s,
+        "cost_us_per_robot_s": min(walls) / (sc.swarm.n * sc.run.duration) * 1e6,
+    }
+    print(json.dumps(out))
+
+
+def run_case(case: str, repeats: int, lockstep: bool) -> dict:
+    cmd = [sys.executable, __file__, "--child", case, "--repeats", str(repeats)]
+    if not lockstep:
+        cmd.append("--no-lockstep")
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts = sorted((r for r in rows if r["case"] == "point" or r["case"].startswith("scaled-")), key=lambda r: r["n"])
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot([r["n"] for r in pts], [r["cost_us_per_robot_s"] for r in pts], "o-", label="eventswarm")
+    ls = [r for r in pts if r["lockstep_best"]]
+    ax.plot(
+        [r["n"] for r in ls],
+        [r["lockstep_best"] / (r["n"] * r["duration"]) * 1e6 for r in ls],
+        "s--",
+        label="lock-step numpy",
+    )
+    ax.set_xscale("log")
+    ax.set_xlabel("robots N (density kept)")
+    ax.set_ylabel("wall time per robot-second [µs]")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--n", type=int, default=157)
-    ap.add_argument("--duration", type=float, default=400.0)
-    ap.add_argument("--dt", type=float, default=None, help="override motion.dt")
+    ap.add_argument("--quick", action="store_true", help="N = 157 cases only")
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
-    base = [f"swarm.n={args.n}", f"run.duration={args.duration}"]
-    if args.dt is not None:
-        base.append(f"motion.dt={args.dt}")
-    print(f"paper-obstacle, N={args.n}, T={args.duration:g} s, {args.repeats} repeats, "
-          f"Python {platform.python_version()} on {platform.machine()}")
-    best = {}
-    for name, extra in CHANNELS.items():
-        walls = time_runs(base + extra, args.repeats)
-        best[name] = min(walls)
-        print(f"  {name:40s} best {min(walls):6.2f} s   median {statistics.median(walls):6.2f} s   "
-              f"({', '.join(f'{w:.2f}' for w in walls)})")
-    ideal, coll = best.values()
-    print(f"  collisions / ideal (best): {coll / ideal:.2f}x")
+    if args.child:
+        _child(args.child, args.repeats, not args.no_lockstep)
+        return
+    cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
+    if not args.quick:
+        cases += [f"scaled-{n}" for n in SCALED_N]
+    print(f"Python {platform.python_version()} on {platform.machine()}, best of {args.repeats}, one core per case")
+    rows = []
+    for case in cases:
+        # The large worlds take long: fewer repeats there.
+        reps = args.repeats if not case.startswith("scaled-") or int(case.split("-")[1]) < 10000 else 1
+        rows.append(run_case(case, reps, lockstep=case not in ("paper-obstacle", "disc+collisions")))
+        r = rows[-1]
+        print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
+    by = {r["case"]: r for r in rows}
+    point = by["point"]["best"]
+    header = "| case | N | T [s] | wall [s] | events/s | peak [MB] | lock-step [s] | ratio | cost [µs/robot·s] |"
+    lines = [header, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        ls = r["lockstep_best"]
+        lines.append(
+            f"| {r['case']} | {r['n']} | {r['duration']:g} | {r['best']:.2f} | {r['events_per_s']:,.0f} | "
+            f"{r['peak_mb']:.0f} | {'' if ls is None else f'{ls:.2f}'} | "
+            f"{'' if ls is None else format(r['best'] / ls, '.2f') + '×'} | {r['cost_us_per_robot_s']:.2f} |"
+        )
+    print("\n".join(lines))
+    ratios = {
+        "collisions / ideal (point)": by["point+collisions"]["best"] / point,
+        "disc / point": by["paper-obstacle"]["best"] / point,
+        "disc collisions / disc ideal": by["disc+collisions"]["best"] / by["paper-obstacle"]["best"],
+    }
+    if "scaled-10000" in by:
+        ratios["cost per robot-second, N = 10,000 / N = 157"] = (
+            by["scaled-10000"]["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"]
+        )
+    for k, v in ratios.items():
+        print(f"  {k}: {v:.2f}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(
+            json.dumps({"python": platform.python_version(), "rows": rows, "ratios": ratios}, indent=2) + "\n"
+        )
+    if args.plot:
+        plot(rows, args.plot)
 
 
 if __name__ == "__main__":

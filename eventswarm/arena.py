@@ -181,6 +181,28 @@ class Arena:
         self._eroded: dict[float, BaseGeometry] = {0.0: self.free}
         self._path: tuple[float, np.ndarray] | None = None
 
+    def edge_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the obstacles as arrays for the compiled kernels (:mod:`eventswarm.geometry`).
+
+        Returns
+        -------
+        edges : numpy.ndarray
+            Every obstacle edge as ``(x0, y0, x1, y1)``, shape ``(E, 4)``,
+            polygon after polygon.
+        starts : numpy.ndarray
+            Polygon ``p`` owns ``edges[starts[p] : starts[p + 1]]``, shape ``(P + 1,)``.
+        boxes : numpy.ndarray
+            Bounding box ``(xmin, ymin, xmax, ymax)`` of each polygon, shape ``(P, 4)``.
+        """
+        edges = [np.empty((0, 4))]
+        starts = [0]
+        for poly in self.obstacles:
+            c = np.asarray(poly.exterior.coords, dtype=float)[:-1]
+            edges.append(np.column_stack((c, np.roll(c, -1, axis=0))))
+            starts.append(starts[-1] + len(c))
+        boxes = np.array([poly.bounds for poly in self.obstacles], dtype=float).reshape(-1, 4)
+        return np.ascontiguousarray(np.concatenate(edges)), np.asarray(starts, dtype=np.int64), boxes
+
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> Arena:
         """Build the arena of a scenario.

@@ -127,28 +127,6 @@ def check_constraints(motion: Motion, where: str = "") -> None:
         assert dmin >= motion.params.diameter * (1.0 - 1e-9), f"{where}: overlap, distance {dmin}"
 
 
-def check_verlet(motion: Motion, where: str = "") -> None:
-    """Internal invariant: a Verlet list that will be used at the next step holds every close pair."""
-    movers = motion.active & (motion.speed > 0.0)
-    next_travel = float(motion.speed[movers].max()) * motion.params.dt if movers.any() else 0.0
-    if motion._verlet is None or motion._travel + next_travel > 0.5 * motion._skin:
-        return
-    ids = np.flatnonzero(motion.active)
-    if ids.size < 2:
-        return
-    i, j = np.triu_indices(ids.size, k=1)
-    d = np.hypot(*(motion.pos[ids[i]] - motion.pos[ids[j]]).T)
-    need = d <= motion.params.diameter + motion.params.sense
-    listed = {(int(u), int(v)) for u, v in zip(*motion._verlet, strict=True)}
-    listed |= {(v, u) for u, v in listed}
-    missing = [
-        (int(ids[u]), int(ids[v]))
-        for u, v in zip(i[need], j[need], strict=True)
-        if (ids[u], ids[v]) not in listed
-    ]
-    assert not missing, f"{where}: close pairs missing from the contact list: {missing[:5]}"
-
-
 def steer(motion: Motion, rng: np.random.Generator, fraction: float) -> None:
     """A hostile control law: aim bodies at random, at the nearest wall, or at another body."""
     act = np.flatnonzero(motion.active)
@@ -214,8 +192,6 @@ def run_crowd(
         motion.step(dt)
         where = f"seed {seed}, step {k}"
         check_constraints(motion, where)
-        if body == "disc":
-            check_verlet(motion, where)
         moved = np.hypot(*(motion.pos - before).T)
         # A step moves a body by v0·dt or not at all.
         assert np.all(moved[~movers] == 0.0), where
@@ -431,7 +407,7 @@ def scattered(n: int, seed: int, inactive: float = 0.2) -> Motion:
     return m
 
 
-SIZES = [1, 2, 37, motion_module._TREE_THRESHOLD, motion_module._TREE_THRESHOLD + 1, 650]
+SIZES = [1, 2, 37, motion_module._SCAN_MAX, motion_module._SCAN_MAX + 1, 650]
 
 
 @settings(max_examples=25, deadline=None)
@@ -454,11 +430,11 @@ def test_neighbours_both_code_paths(n: int) -> None:
     for i in range(0, n, max(1, n // 40)):
         for r in (0.0, 0.1, 0.4, 1.0, 5.0):
             assert_neighbours(m, i, r)
-    # The k-d tree serves exactly the large swarms.
-    assert (m._tree is not None) == (n > motion_module._TREE_THRESHOLD)
+    # The cell grid serves exactly the large swarms.
+    assert (m._grid is not None) == (n > motion_module._SCAN_MAX)
 
 
-@pytest.mark.parametrize("n", [50, 450])
+@pytest.mark.parametrize("n", [50, 650])
 def test_neighbours_stay_right_as_bodies_move_arrive_and_leave(n: int) -> None:
     m = scattered(n, seed=7, inactive=0.1)
     rng = np.random.default_rng(8)

@@ -1,0 +1,132 @@
+"""Range queries on a uniform cell grid, compiled.
+
+Bodies are sorted into square cells at least as wide as the query radius
+(a counting sort, O(n + cells)); the bodies within r of a point are then among
+those of the 3 × 3 cells around it, so a query costs O(neighbours) at any
+swarm size. The grid spans the bounding box of the bodies it holds, with at
+most 1024 cells a side.
+
+For small swarms a plain compiled scan of every body is cheaper than building
+a grid: :func:`scan_neighbours` is that scan.
+
+Results are sorted by id, so that what a query returns does not depend on the
+layout of the grid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import kernel
+
+__all__ = ["build_grid", "grid_neighbours", "scan_neighbours"]
+
+#: Cells along the longer side of the grid at most.
+MAX_SIDE = 1024
+
+
+def _warm_positions() -> tuple[np.ndarray, np.ndarray]:
+    pos = np.array([[0.0, 0.0], [0.1, 0.0], [1.0, 1.0]])
+    return pos, np.arange(3, dtype=np.int64)
+
+
+@kernel(warm=lambda: (*_warm_positions(), 0.2))
+def build_grid(pos: np.ndarray, ids: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sort the bodies ``ids`` into cells of side ≥ ``r``.
+
+    Returns
+    -------
+    start : ndarray of int64, shape (cells + 1,)
+        Bodies of cell c are ``order[start[c] : start[c + 1]]``.
+    order : ndarray of int64
+        The ids, by cell and, within a cell, in increasing order of ``ids``.
+    frame : ndarray of float, shape (5,)
+        ``(x0, y0, cell side, cells along x, cells along y)``.
+    """
+    m = ids.size
+    x0 = y0 = math.inf
+    x1 = y1 = -math.inf
+    for k in range(m):
+        x, y = pos[ids[k], 0], pos[ids[k], 1]
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+    if m == 0:
+        x0 = y0 = x1 = y1 = 0.0
+    extent = max(x1 - x0, y1 - y0)
+    cell = max(r, extent / MAX_SIDE, 1e-12)
+    ncx = min(MAX_SIDE, int((x1 - x0) / cell) + 1)
+    ncy = min(MAX_SIDE, int((y1 - y0) / cell) + 1)
+    cellof = np.empty(m, dtype=np.int64)
+    start = np.zeros(ncx * ncy + 1, dtype=np.int64)
+    for k in range(m):
+        cx = min(ncx - 1, int((pos[ids[k], 0] - x0) / cell))
+        cy = min(ncy - 1, int((pos[ids[k], 1] - y0) / cell))
+        c = cy * ncx + cx
+        cellof[k] = c
+        start[c + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(m, dtype=np.int64)
+    for k in range(m):
+        c = cellof[k]
+        order[fill[c]] = ids[k]
+        fill[c] += 1
+    frame = np.array([x0, y0, cell, float(ncx), float(ncy)])
+    return start, order, frame
+
+
+def _warm_query() -> tuple[np.ndarray, int, float, np.ndarray, np.ndarray, np.ndarray]:
+    pos, ids = _warm_positions()
+    start, order, frame = build_grid(pos, ids, 0.2)
+    return pos, 0, 0.2, start, order, frame
+
+
+@kernel(warm=_warm_query)
+def grid_neighbours(
+    pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances."""
+    x0, y0, cell = frame[0], frame[1], frame[2]
+    ncx, ncy = int(frame[3]), int(frame[4])
+    px, py = pos[i, 0], pos[i, 1]
+    cx = int(math.floor((px - x0) / cell))
+    cy = int(math.floor((py - y0) / cell))
+    reach = max(1, int(math.ceil(r / cell)))
+    found = np.empty(order.size, dtype=np.int64)
+    dist = np.empty(order.size)
+    m = 0
+    for gy in range(max(0, cy - reach), min(ncy - 1, cy + reach) + 1):
+        for gx in range(max(0, cx - reach), min(ncx - 1, cx + reach) + 1):
+            c = gy * ncx + gx
+            for k in range(start[c], start[c + 1]):
+                j = order[k]
+                if j == i:
+                    continue
+                d = math.hypot(pos[j, 0] - px, pos[j, 1] - py)
+                if d <= r:
+                    found[m] = j
+                    dist[m] = d
+                    m += 1
+    idx = np.argsort(found[:m])
+    return found[:m][idx], dist[:m][idx]
+
+
+@kernel(warm=lambda: (_warm_positions()[0], np.ones(3, dtype=np.bool_), 0, 0.2))
+def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tuple[np.ndarray, np.ndarray]:
+    """Active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all."""
+    n = pos.shape[0]
+    px, py = pos[i, 0], pos[i, 1]
+    found = np.empty(n, dtype=np.int64)
+    dist = np.empty(n)
+    m = 0
+    for j in range(n):
+        if j == i or not active[j]:
+            continue
+        d = math.hypot(pos[j, 0] - px, pos[j, 1] - py)
+        if d <= r:
+            found[m] = j
+            dist[m] = d
+            m += 1
+    return found[:m].copy(), dist[:m].copy()

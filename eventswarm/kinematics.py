@@ -1,0 +1,197 @@
+"""The motion step as one compiled kernel over the swarm's arrays.
+
+:func:`motion_step` does what :class:`~eventswarm.motion.Motion` documents, in
+this order, for every moving body:
+
+1. **avoidance**: sum the unit normals of the contacts closer than the sensing
+   gap: the nearest wall or obstacle point when the body is within
+   ``radius + sense`` of it, and (disc bodies) every other body within
+   ``diameter + sense``; if the body moves towards the summed normal, reflect
+   its heading about the tangent;
+2. **move** by ``speed · dt`` along the heading, unless the new position would
+   leave free space (clearance ``radius``) or, for point bodies, the straight
+   move would touch an obstacle;
+3. **disc contacts**: undo, round after round, the moves of bodies that now
+   overlap another body, until no two discs are closer than a diameter.
+
+Disc contacts are found on a cell grid (:mod:`eventswarm.cellgrid`) built for
+the step. The kernel allocates only small arrays of the swarm's size.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .cellgrid import build_grid
+from .geometry import contains, nearest_boundary, segments_touch
+from .jit import kernel
+
+__all__ = ["motion_step"]
+
+
+@kernel()
+def _contact_normals(
+    pos: np.ndarray, ids: np.ndarray, reach: float, nx: np.ndarray, ny: np.ndarray
+) -> None:
+    """Add to (nx, ny) the unit normals of every pair of bodies ``ids`` with 0 < distance ≤ ``reach``."""
+    start, order, frame = build_grid(pos, ids, reach)
+    x0, y0, cell = frame[0], frame[1], frame[2]
+    ncx, ncy = int(frame[3]), int(frame[4])
+    for a in ids:
+        cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
+        cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
+        for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
+            for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
+                c = gy * ncx + gx
+                for k in range(start[c], start[c + 1]):
+                    b = order[k]
+                    if b <= a:
+                        continue
+                    dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
+                    d = math.hypot(dx, dy)
+                    if d > 0.0 and d <= reach:
+                        nx[a] += dx / d
+                        ny[a] += dy / d
+                        nx[b] -= dx / d
+                        ny[b] -= dy / d
+
+
+@kernel()
+def _undo_overlaps(
+    pos: np.ndarray, ids: np.ndarray, moved: np.ndarray, old: np.ndarray, limit: float
+) -> None:
+    """Send moved discs that overlap another back to ``old``, until no pair is closer than ``limit``.
+
+    Every undone body goes back to where it was before the step, where it
+    overlapped nobody's old position; each round undoes at least one move,
+    so this ends.
+    """
+    mark = np.zeros(pos.shape[0], dtype=np.bool_)
+    while True:
+        start, order, frame = build_grid(pos, ids, limit)
+        x0, y0, cell = frame[0], frame[1], frame[2]
+        ncx, ncy = int(frame[3]), int(frame[4])
+        any_close = False
+        for a in ids:
+            cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
+            cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
+            for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
+                for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
+                    c = gy * ncx + gx
+                    for k in range(start[c], start[c + 1]):
+                        b = order[k]
+                        if b <= a:
+                            continue
+                        if math.hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]) < limit:
+                            mark[a] = True
+                            mark[b] = True
+                            any_close = True
+        if not any_close:
+            return
+        undone = 0
+        for a in ids:
+            if mark[a] and moved[a]:
+                pos[a, 0], pos[a, 1] = old[a, 0], old[a, 1]
+                moved[a] = False
+                undone += 1
+            mark[a] = False
+        if undone == 0:
+            return
+
+
+def _warm_step() -> tuple[object, ...]:
+    pos = np.array([[0.5, 0.5], [0.53, 0.5], [0.1, 0.9], [0.95, 0.05]])
+    edges = np.array([[0.7, 0.7], [0.8, 0.7], [0.8, 0.8], [0.7, 0.8]])
+    edges = np.column_stack((edges, np.roll(edges, -1, axis=0)))
+    starts = np.array([0, 4], dtype=np.int64)
+    boxes = np.array([[0.7, 0.7, 0.8, 0.8]])
+    return (
+        pos, np.zeros(4), np.full(4, 0.25), np.ones(4, dtype=np.bool_), 0.05, 0.02, 0.02, 0.04,
+        True, 1.0, 1.0, edges, starts, boxes,
+    )
+
+
+@kernel(warm=_warm_step)
+def motion_step(
+    pos: np.ndarray,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    active: np.ndarray,
+    dt: float,
+    radius: float,
+    sense: float,
+    diameter: float,
+    disc: bool,
+    width: float,
+    height: float,
+    edges: np.ndarray,
+    starts: np.ndarray,
+    boxes: np.ndarray,
+) -> float:
+    """Advance every moving body by one step of ``dt`` (in place); return the largest step length.
+
+    Parameters
+    ----------
+    pos, heading, speed, active : ndarray
+        Positions (n, 2), headings α, speeds and presence of the bodies;
+        ``pos`` and ``heading`` are updated.
+    dt : float
+        The step [s].
+    radius, sense, diameter : float
+        Body radius (0 for points), sensing gap and disc diameter [m].
+    disc : bool
+        Disc bodies (avoid each other and never overlap) or points.
+    width, height, edges, starts, boxes
+        The arena (see :mod:`eventswarm.geometry`).
+    """
+    n = pos.shape[0]
+    movers = np.flatnonzero(active & (speed > 0.0))
+    if movers.size == 0:
+        return 0.0
+    nx = np.zeros(n)
+    ny = np.zeros(n)
+    wall_reach = radius + sense
+    for i in movers:
+        qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, edges)
+        if d < wall_reach and d > 0.0:
+            nx[i] += (pos[i, 0] - qx) / d
+            ny[i] += (pos[i, 1] - qy) / d
+    ids = np.flatnonzero(active)
+    if disc:
+        _contact_normals(pos, ids, diameter + sense, nx, ny)
+
+    old = np.empty((n, 2))
+    moved = np.zeros(n, dtype=np.bool_)
+    longest = 0.0
+    for i in movers:
+        length = math.hypot(nx[i], ny[i])
+        if length > 0.0:
+            ux, uy = nx[i] / length, ny[i] / length
+            ex, ey = math.cos(heading[i]), math.sin(heading[i])
+            dot = ex * ux + ey * uy
+            if dot < 0.0:
+                heading[i] = math.atan2(ey - 2.0 * dot * uy, ex - 2.0 * dot * ux)
+        step = speed[i] * dt
+        longest = max(longest, step)
+        x, y = pos[i, 0], pos[i, 1]
+        bx = x + step * math.cos(heading[i])
+        by = y + step * math.sin(heading[i])
+        ok = contains(bx, by, radius, width, height, edges, starts, boxes)
+        if ok and not disc:
+            # A point can step over an obstacle thinner than its step; a disc
+            # cannot (its step is shorter than its diameter).
+            for k in range(edges.shape[0]):
+                if segments_touch(x, y, bx, by, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3]):
+                    ok = False
+                    break
+        old[i, 0], old[i, 1] = x, y
+        if ok:
+            pos[i, 0], pos[i, 1] = bx, by
+            moved[i] = True
+    if disc:
+        # A hair under the diameter: bodies exactly touching do not overlap,
+        # and this keeps rounding from undoing a touching move forever.
+        _undo_overlaps(pos, ids, moved, old, diameter * (1.0 - 1e-9))
+    return longest

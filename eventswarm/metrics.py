@@ -40,8 +40,10 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.cluster.hierarchy import linkage
+from scipy.spatial import Delaunay, QhullError
 from scipy.spatial.distance import pdist
 
+from eventswarm.jit import kernel
 from eventswarm.states import F1, F2
 
 __all__ = [
@@ -117,8 +119,11 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
 
     with :math:`H_{-1} = \log_2 N` (all singletons) and :math:`H = 0` after the last merge.
 
-    Complexity: :math:`O(n^2)` time and memory (scipy's single linkage builds the condensed
-    distance matrix and a minimum spanning tree); the entropy sum itself is :math:`O(n)`.
+    The single-linkage merge heights are the edge lengths of a Euclidean minimum spanning
+    tree, and the tree of 2-D points is a subgraph of their Delaunay triangulation: merging
+    along the Delaunay edges in increasing length (Kruskal) gives the same merges as scipy's
+    single linkage in :math:`O(n \log n)`. Points Delaunay cannot triangulate (all collinear,
+    repeated points, other dimensions) fall back to scipy's single linkage, :math:`O(n^2)`.
 
     References
     ----------
@@ -145,13 +150,7 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     if n <= 1:
         return 0.0
 
-    # Condensed distances make the input unambiguous (a square observation matrix would
-    # otherwise look like a distance matrix to scipy).
-    z = linkage(pdist(x), method="single")  # rows (i, j, height, size), heights non-decreasing
-    heights = z[:, 2]
-    sizes = np.concatenate([np.ones(n), z[:, 3]])  # size of every cluster id 0 .. 2n-2
-    a = sizes[z[:, 0].astype(np.intp)]
-    b = sizes[z[:, 1].astype(np.intp)]
+    heights, a, b = _merges(x)
     gain = _xlog2x(a + b) - _xlog2x(a) - _xlog2x(b)  # increase of Σ c log2 c per merge
     log2n = math.log2(n)
     # H_{k-1}: entropy just before merge k (k = 0 .. n-2), i.e. on [d_{k-1}, d_k).
@@ -160,6 +159,61 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     edges = np.maximum(heights, h_min)
     widths = np.diff(edges, prepend=h_min)
     return float(np.dot(h_before, widths))
+
+
+def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Single-linkage merges of the points ``x``: heights (non-decreasing) and the sizes of the two clusters merged."""
+    n = x.shape[0]
+    if x.shape[1] == 2 and n >= 3:
+        try:
+            tri = Delaunay(x)
+        except QhullError:
+            tri = None
+        # Repeated points are left out of the triangulation ("coplanar"): fall back.
+        if tri is not None and len(tri.coplanar) == 0:
+            s = tri.simplices
+            pairs = np.concatenate((s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]))
+            pairs = np.unique(np.sort(pairs, axis=1), axis=0)
+            d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
+            order = np.argsort(d, kind="stable")
+            merges = _kruskal(pairs[order].astype(np.int64), d[order], n)
+            if merges[0].size == n - 1:
+                return merges
+    # Condensed distances make the input unambiguous (a square observation matrix would
+    # otherwise look like a distance matrix to scipy).
+    z = linkage(pdist(x), method="single")  # rows (i, j, height, size), heights non-decreasing
+    sizes = np.concatenate([np.ones(n), z[:, 3]])  # size of every cluster id 0 .. 2n-2
+    return z[:, 2], sizes[z[:, 0].astype(np.intp)], sizes[z[:, 1].astype(np.intp)]
+
+
+@kernel(warm=lambda: (np.array([[0, 1], [1, 2]], dtype=np.int64), np.array([1.0, 2.0]), 3))
+def _kruskal(pairs: np.ndarray, d: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Merge along the edges ``pairs`` (sorted by length ``d``) with a union-find."""
+    parent = np.arange(n)
+    size = np.ones(n)
+    heights = np.empty(n - 1)
+    a = np.empty(n - 1)
+    b = np.empty(n - 1)
+    k = 0
+    for e in range(pairs.shape[0]):
+        ri, rj = pairs[e, 0], pairs[e, 1]
+        while parent[ri] != ri:
+            parent[ri] = parent[parent[ri]]
+            ri = parent[ri]
+        while parent[rj] != rj:
+            parent[rj] = parent[parent[rj]]
+            rj = parent[rj]
+        if ri == rj:
+            continue
+        heights[k], a[k], b[k] = d[e], size[ri], size[rj]
+        k += 1
+        if size[ri] < size[rj]:
+            ri, rj = rj, ri
+        parent[rj] = ri
+        size[ri] += size[rj]
+        if k == n - 1:
+            break
+    return heights[:k], a[:k], b[:k]
 
 
 def entropy_normaliser(
@@ -199,7 +253,7 @@ def entropy_normaliser(
 
     Notes
     -----
-    Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n^2)`.
+    Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n \log n)`.
 
     References
     ----------

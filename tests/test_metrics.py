@@ -391,3 +391,40 @@ def test_paper_navigation_delay_inf_when_an_agent_has_no_trip() -> None:
     assert paper_navigation_delay(robots, times, fs, ts, 2, 0.0, 25.0) == math.inf
     with pytest.raises(ValueError):
         paper_navigation_delay(robots, times, fs, ts, 1, 0.0, 100.0)
+
+
+def _entropy_by_linkage(pts: np.ndarray, h_min: float) -> float:
+    """Independent oracle: H(h) from scipy's single-linkage clusters, integrated between merge heights."""
+    from scipy.cluster.hierarchy import fcluster, linkage
+    from scipy.spatial.distance import pdist
+
+    n = len(pts)
+    z = linkage(pdist(pts), method="single")
+    edges = np.unique(np.concatenate([[h_min], np.maximum(z[:, 2], h_min)]))
+    total = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        labels = fcluster(z, t=lo, criterion="distance")
+        p = np.bincount(labels)[1:] / n
+        p = p[p > 0]
+        total += float(-(p * np.log2(p)).sum()) * (hi - lo)
+    return total
+
+
+@pytest.mark.parametrize("n", [3, 4, 25, 180])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_social_entropy_by_delaunay_equals_single_linkage(n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(0.0, 3.0, size=(n, 2))
+    # Clumps of near points, as foragers on a trail are.
+    pts[: n // 2] = pts[0] + rng.normal(0.0, 0.02, size=(n // 2, 2))
+    for h_min in (0.0, 0.04):
+        assert social_entropy(pts, h_min=h_min) == pytest.approx(
+            _entropy_by_linkage(pts, h_min), rel=1e-9, abs=1e-12
+        )
+
+
+def test_social_entropy_of_degenerate_layouts_matches_single_linkage() -> None:
+    line = np.column_stack((np.linspace(0.0, 1.0, 9) ** 2, np.zeros(9)))
+    repeated = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.5]])
+    for pts in (line, repeated):
+        assert social_entropy(pts, h_min=0.0) == pytest.approx(_entropy_by_linkage(pts, 0.0), rel=1e-9)

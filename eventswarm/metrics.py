@@ -161,10 +161,15 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     return float(np.dot(h_before, widths))
 
 
+#: From this many points on, merges come from the Delaunay triangulation; below,
+#: scipy's O(n²) single linkage is faster (both give the same merges).
+_DELAUNAY_MIN = 600
+
+
 def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Single-linkage merges of the points ``x``: heights (non-decreasing) and the sizes of the two clusters merged."""
     n = x.shape[0]
-    if x.shape[1] == 2 and n >= 3:
+    if x.shape[1] == 2 and n >= _DELAUNAY_MIN:
         try:
             tri = Delaunay(x)
         except QhullError:
@@ -173,10 +178,12 @@ def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if tri is not None and len(tri.coplanar) == 0:
             s = tri.simplices
             pairs = np.concatenate((s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]))
-            pairs = np.unique(np.sort(pairs, axis=1), axis=0)
+            lo, hi = pairs.min(axis=1).astype(np.int64), pairs.max(axis=1).astype(np.int64)
+            code = np.unique(lo * n + hi)
+            pairs = np.column_stack((code // n, code % n))
             d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
             order = np.argsort(d, kind="stable")
-            merges = _kruskal(pairs[order].astype(np.int64), d[order], n)
+            merges = _kruskal(pairs[order], d[order], n)
             if merges[0].size == n - 1:
                 return merges
     # Condensed distances make the input unambiguous (a square observation matrix would

@@ -8,6 +8,7 @@ copies of the swarm state. Metrics are computed from these by
 
 from __future__ import annotations
 
+import math
 from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +22,11 @@ if TYPE_CHECKING:
     from .world import SwarmEnv
 
 __all__ = ["Recorder"]
+
+#: Forager counts up to which the entropy normaliser is computed exactly.
+_EXACT_MAX = 1000
+#: Ratio of two neighbouring counts of the interpolation grid above it.
+_GRID_STEP = 1.02
 
 
 class Recorder:
@@ -79,7 +85,26 @@ class Recorder:
                 k_snap += 1
 
     def normaliser(self, n: int) -> float:
-        """Mean social entropy of ``n`` uniformly random points in free space (cached per n)."""
+        """Mean social entropy of ``n`` uniformly random points in free space (cached per n).
+
+        Up to ``_EXACT_MAX`` foragers it is computed for ``n`` itself. Above,
+        the forager count changes at almost every sample of a large swarm, so
+        it is interpolated linearly between counts on a grid 2 % apart: the
+        normaliser is a smooth function of ``n`` and the interpolation error
+        is far below the spread of its ``run.entropy_samples`` layouts, while
+        the recorder's cost stays bounded by the number of grid counts.
+        """
+        if n <= _EXACT_MAX:
+            return self._exact_normaliser(n)
+        k = math.log(n / _EXACT_MAX) / math.log(_GRID_STEP)
+        lo = round(_EXACT_MAX * _GRID_STEP ** math.floor(k))
+        hi = round(_EXACT_MAX * _GRID_STEP ** math.ceil(k))
+        if hi <= lo:
+            return self._exact_normaliser(lo)
+        f = (n - lo) / (hi - lo)
+        return (1.0 - f) * self._exact_normaliser(lo) + f * self._exact_normaliser(hi)
+
+    def _exact_normaliser(self, n: int) -> float:
         if n not in self._norm:
             # One stream per n: the value for n does not depend on which
             # counts were sampled before it.

@@ -14,6 +14,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.distance import cdist
 
+from eventswarm import metrics as metrics_module
 from eventswarm.metrics import (
     entropy_normaliser,
     forager_time,
@@ -410,9 +411,13 @@ def _entropy_by_linkage(pts: np.ndarray, h_min: float) -> float:
     return total
 
 
-@pytest.mark.parametrize("n", [3, 4, 25, 180])
+@pytest.mark.parametrize("n", [3, 4, 25, 180, 1500])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_social_entropy_by_delaunay_equals_single_linkage(n: int, seed: int) -> None:
+def test_social_entropy_by_delaunay_equals_single_linkage(
+    n: int, seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Small layouts too: the Delaunay path is forced from three points on.
+    monkeypatch.setattr(metrics_module, "_DELAUNAY_MIN", 3)
     rng = np.random.default_rng(seed)
     pts = rng.uniform(0.0, 3.0, size=(n, 2))
     # Clumps of near points, as foragers on a trail are.
@@ -423,7 +428,10 @@ def test_social_entropy_by_delaunay_equals_single_linkage(n: int, seed: int) -> 
         )
 
 
-def test_social_entropy_of_degenerate_layouts_matches_single_linkage() -> None:
+def test_social_entropy_of_degenerate_layouts_matches_single_linkage(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(metrics_module, "_DELAUNAY_MIN", 3)
     line = np.column_stack((np.linspace(0.0, 1.0, 9) ** 2, np.zeros(9)))
     repeated = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.5]])
     for pts in (line, repeated):

@@ -102,9 +102,11 @@ def grid_neighbours(
             c = gy * ncx + gx
             for k in range(start[c], start[c + 1]):
                 j = order[k]
-                if j == i:
+                dx, dy = pos[j, 0] - px, pos[j, 1] - py
+                # The box test first: hypot is the costly part of the loop.
+                if j == i or abs(dx) > r or abs(dy) > r:
                     continue
-                d = math.hypot(pos[j, 0] - px, pos[j, 1] - py)
+                d = math.hypot(dx, dy)
                 if d <= r:
                     found[m] = j
                     dist[m] = d
@@ -122,9 +124,10 @@ def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tu
     dist = np.empty(n)
     m = 0
     for j in range(n):
-        if j == i or not active[j]:
+        dx, dy = pos[j, 0] - px, pos[j, 1] - py
+        if j == i or abs(dx) > r or abs(dy) > r or not active[j]:
             continue
-        d = math.hypot(pos[j, 0] - px, pos[j, 1] - py)
+        d = math.hypot(dx, dy)
         if d <= r:
             found[m] = j
             dist[m] = d

@@ -50,7 +50,7 @@ __all__ = ["Motion"]
 #: Up to this many bodies a compiled scan of all positions answers range
 #: queries; above, a cell grid shared by the queries of one motion step
 #: (measured in docs/performance.md).
-_SCAN_MAX = 512
+_SCAN_MAX = 400
 
 
 class Motion:

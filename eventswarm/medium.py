@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .channel import sort_sealed
 from .params import RadioParams
 from .randomness import BufferedStream
 
@@ -284,15 +285,20 @@ class Medium:
             # read or not, so that the noise stream does not depend on which
             # path a packet takes.
             mu = self._mu(m)
-            read = self.wants[receivers] == kind
-            self._may_switch(receivers, end, read)
-            n_read = int(np.count_nonzero(read))
-            if n_read < m:
-                self._settle(t0, sender, receivers[~read], None)
-            if n_read:
+            if self.log_links:
+                read = self.wants[receivers] == kind
+                self._may_switch(receivers, end, read)
+                if not read.all():
+                    self._settle(t0, sender, receivers[~read], None)
+                picked = np.flatnonzero(read)
+            else:
+                # One compiled pass: who reads it, and the others settled.
+                picked = sort_sealed(receivers, kind, end, self.wants, self.next_cycle, self.keep_all, self._unread)
+                self._delivered += m - picked.size
+            if picked.size:
                 buffers = self.buffers
                 for j, mu_k, d_k in zip(
-                    receivers[read].tolist(), mu[read].tolist(), dist[read].tolist(), strict=True
+                    receivers[picked].tolist(), mu[picked].tolist(), dist[picked].tolist(), strict=True
                 ):
                     buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
             return packet

@@ -35,7 +35,15 @@ __all__ = ["cache_dir", "kernel", "warm_up"]
 _PACKAGE = Path(__file__).resolve().parent
 
 
-def cache_dir(package: Path = _PACKAGE, env: dict[str, str] | None = None) -> str | None:
+def _writable(path: Path) -> bool:
+    return os.access(path, os.W_OK)
+
+
+def cache_dir(
+    package: Path = _PACKAGE,
+    env: dict[str, str] | None = None,
+    writable: Callable[[Path], bool] = _writable,
+) -> str | None:
     """Return the directory compiled kernels are cached in, or None for numba's own choice.
 
     Parameters
@@ -44,6 +52,8 @@ def cache_dir(package: Path = _PACKAGE, env: dict[str, str] | None = None) -> st
         The package directory (where numba caches by default, in ``__pycache__``).
     env : dict, optional
         The environment to read (``os.environ`` by default).
+    writable : callable, optional
+        Tells whether a directory is writable (``os.access`` by default).
 
     Returns
     -------
@@ -56,7 +66,7 @@ def cache_dir(package: Path = _PACKAGE, env: dict[str, str] | None = None) -> st
         return env["NUMBA_CACHE_DIR"]
     pycache = package / "__pycache__"
     target = pycache if pycache.exists() else package
-    if os.access(target, os.W_OK):
+    if writable(target):
         return None
     base = env.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return str(Path(base) / "eventswarm" / "numba")

@@ -1,0 +1,74 @@
+"""Tests of the compile policy: where kernels are cached, and that they also run as plain Python."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from eventswarm.jit import cache_dir
+
+ROOT = Path(__file__).resolve().parent.parent
+
+RUN = """
+import json, sys
+from eventswarm.run import simulate
+from eventswarm.scenario import load_scenario
+sc, _ = load_scenario(sys.argv[1], ["swarm.n=12", "run.duration=12", "motion.body=" + sys.argv[2]])
+m = simulate(sc, 3).metrics
+m.pop("sim.wall_s")
+print(json.dumps(m, sort_keys=True))
+"""
+
+
+def test_cache_goes_next_to_a_writable_package(tmp_path: Path) -> None:
+    assert cache_dir(tmp_path, env={}, writable=lambda p: True) is None
+
+
+def test_cache_falls_back_to_the_user_cache_for_a_read_only_package(tmp_path: Path) -> None:
+    env = {"XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    got = cache_dir(tmp_path / "site-packages" / "eventswarm", env=env, writable=lambda p: False)
+    assert got == str(tmp_path / "xdg" / "eventswarm" / "numba")
+    home = cache_dir(tmp_path, env={}, writable=lambda p: False)
+    assert home == str(Path.home() / ".cache" / "eventswarm" / "numba")
+
+
+def test_numba_cache_dir_set_by_the_user_wins(tmp_path: Path) -> None:
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "mine"), "XDG_CACHE_HOME": str(tmp_path)}
+    assert cache_dir(tmp_path, env=env, writable=lambda p: False) == str(tmp_path / "mine")
+    assert cache_dir(tmp_path, env=env, writable=lambda p: True) == str(tmp_path / "mine")
+
+
+def _run(body: str, **env: str) -> tuple[dict, str]:
+    proc = subprocess.run(
+        [sys.executable, "-c", RUN, str(ROOT / "scenarios" / "paper-obstacle.toml"), body],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, **env},
+        timeout=600,
+    )
+    return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr
+
+
+@pytest.mark.parametrize("body", ["particle", "disc"])
+def test_kernels_run_unchanged_as_python(body: str) -> None:
+    """NUMBA_DISABLE_JIT=1 runs the same source as plain Python: the same run, the same metrics."""
+    compiled, _ = _run(body)
+    python, _ = _run(body, NUMBA_DISABLE_JIT="1")
+    assert python == compiled
+    assert compiled["sim.cycles"] > 0
+
+
+@pytest.mark.slow
+def test_first_run_compiles_once_and_says_so(tmp_path: Path) -> None:
+    cache = str(tmp_path / "cache")
+    first, err1 = _run("disc", NUMBA_CACHE_DIR=cache)
+    assert "eventswarm: compiling" in err1
+    second, err2 = _run("disc", NUMBA_CACHE_DIR=cache)
+    assert "compiling" not in err2
+    assert first == second

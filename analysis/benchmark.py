@@ -3,7 +3,7 @@
 Usage::
 
     python analysis/benchmark.py [--repeats 3] [--quick] [--json docs/data/benchmark.json]
-                                 [--plot docs/img/cost-per-robot-second.png]
+                                 [--plot docs/img/cost-per-robot-second.png] [--markdown docs/performance.md]
 
 Cases (seed 0, ideal channel unless said):
 
@@ -32,16 +32,20 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import platform
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "analysis"))
+
+from docblock import replace_block  # noqa: E402
 
 from eventswarm.params import Obstacle, Scenario  # noqa: E402
 from eventswarm.scenario import load_scenario  # noqa: E402
@@ -108,6 +112,7 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
         res = simulate(sc, 0)
         walls.append(time.perf_counter() - t)
         events = int(res.metrics["sim.cycles"]) + int(round(sc.run.duration / sc.motion.dt))
+        per_packet = res.metrics["radio.in_range"] / max(1, res.metrics["radio.sent"])
     rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     ls_walls = []
     if lockstep:
@@ -128,9 +133,23 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
         "lockstep_walls": ls_walls,
         "lockstep_best": min(ls_walls) if ls_walls else None,
         "warmup_s": warm_s,
+        "receivers_per_packet": per_packet,
         "cost_us_per_robot_s": min(walls) / (sc.swarm.n * sc.run.duration) * 1e6,
     }
     print(json.dumps(out))
+
+
+def compile_times() -> tuple[float, float, bool]:
+    """Seconds of the kernel warm-up in a fresh process with an empty cache, then again with that cache.
+
+    Also tells whether the first run said on stderr that it compiles.
+    """
+    code = "from eventswarm import jit, run; print(jit.warm_up())"
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+               for _ in range(2)]
+    return float(out[0].stdout), float(out[1].stdout), "compiling" in out[0].stderr
 
 
 def run_case(case: str, repeats: int, lockstep: bool) -> dict:
@@ -174,6 +193,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="N = 157 cases only")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--markdown", type=Path, default=None, help="write the table into this file's benchmark block")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -193,31 +213,60 @@ def main() -> None:
         print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
     by = {r["case"]: r for r in rows}
     point = by["point"]["best"]
-    header = "| case | N | T [s] | wall [s] | events/s | peak [MB] | lock-step [s] | ratio | cost [µs/robot·s] |"
-    lines = [header, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    header = (
+        "| case | N | T [s] | wall [s] | events/s | peak [MB] | receivers per packet "
+        "| lock-step [s] | ratio | cost [µs/robot·s] |"
+    )
+    lines = [header, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         ls = r["lockstep_best"]
         lines.append(
             f"| {r['case']} | {r['n']} | {r['duration']:g} | {r['best']:.2f} | {r['events_per_s']:,.0f} | "
-            f"{r['peak_mb']:.0f} | {'' if ls is None else f'{ls:.2f}'} | "
+            f"{r['peak_mb']:.0f} | {r['receivers_per_packet']:.1f} | {'' if ls is None else f'{ls:.2f}'} | "
             f"{'' if ls is None else format(r['best'] / ls, '.2f') + '×'} | {r['cost_us_per_robot_s']:.2f} |"
         )
     print("\n".join(lines))
+    # Each figure of the issue's "done means", with its limit.
     ratios = {
-        "collisions / ideal (point)": by["point+collisions"]["best"] / point,
-        "disc / point": by["paper-obstacle"]["best"] / point,
-        "disc collisions / disc ideal": by["disc+collisions"]["best"] / by["paper-obstacle"]["best"],
+        "point, N = 157: eventswarm / lock-step": (point / by["point"]["lockstep_best"], 3.0),
+        "point-open, N = 157: eventswarm / lock-step": (
+            by["point-open"]["best"] / by["point-open"]["lockstep_best"], 3.0
+        ),
+        "collisions and half-duplex / ideal channel (point)": (by["point+collisions"]["best"] / point, 1.5),
+        "disc bodies / point bodies": (by["paper-obstacle"]["best"] / point, 1.5),
+        "disc: collisions and half-duplex / ideal channel": (
+            by["disc+collisions"]["best"] / by["paper-obstacle"]["best"], 1.5
+        ),
     }
     if "scaled-10000" in by:
+        big = by["scaled-10000"]
+        ratios["N = 10,000: eventswarm / lock-step"] = (big["best"] / big["lockstep_best"], 3.0)
+        ratios["N = 10,000: peak memory [GB]"] = (big["peak_mb"] / 1024.0, 2.0)
         ratios["cost per robot-second, N = 10,000 / N = 157"] = (
-            by["scaled-10000"]["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"]
+            big["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"], 1.5
         )
-    for k, v in ratios.items():
-        print(f"  {k}: {v:.2f}")
+    first, again, said = compile_times()
+    lines.append("")
+    lines += [
+        f"- {k}: {v:.2f} (at most {lim:g}: {'met' if v <= lim else 'not met'})" for k, (v, lim) in ratios.items()
+    ]
+    lines.append(
+        f"- first run after an install (empty kernel cache): {first:.1f} s of compilation"
+        f"{', announced on stderr' if said else ''}; every later run loads the kernels in {again:.2f} s"
+    )
+    lines.append(f"- Python {platform.python_version()}, best of {args.repeats} (one run at N = 10,000)")
+    print("\n".join(lines[-len(ratios) - 2 :]))
+    if args.markdown:
+        replace_block(args.markdown, "benchmark", "\n".join(lines))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(
-            json.dumps({"python": platform.python_version(), "rows": rows, "ratios": ratios}, indent=2) + "\n"
+            json.dumps(
+                {"python": platform.python_version(), "rows": rows, "ratios": ratios,
+                 "compile_first_s": first, "compile_cached_s": again},
+                indent=2,
+            )
+            + "\n"
         )
     if args.plot:
         plot(rows, args.plot)

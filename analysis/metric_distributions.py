@@ -2,16 +2,17 @@
 
 Usage::
 
-    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 12] [--jobs 2]
-    python analysis/metric_distributions.py --compare docs/data/metrics-before.csv docs/data/metrics-after.csv
+    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 24] [--jobs 2]
+    python analysis/metric_distributions.py --compare docs/data/metrics-before.csv docs/data/metrics-after.csv \
+        --markdown docs/performance.md
 
 The first form runs ``paper-obstacle`` and ``paper-open`` (their own N, 400 s)
 with seeds 0 … seeds−1 and writes one row per run with the key metrics. The
 second form compares two such tables: for each scenario and metric it prints
 both means, the standard error of the first, and whether the second mean lies
 within 2 standard errors of the first (the check of a change of
-implementation that may only reorder random draws), and writes the table as
-Markdown for ``docs/performance.md`` with ``--markdown``.
+implementation that may only reorder random draws); with ``--markdown`` it
+writes the table into the ``metrics`` block of that Markdown file.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pandas as pd
+from docblock import replace_block
 
 from eventswarm.run import simulate
 from eventswarm.scenario import load_scenario
@@ -75,6 +77,10 @@ def compare(before: Path, after: Path, markdown: Path | None) -> bool:
     for name in SCENARIOS:
         for key in KEYS:
             x, y = a.loc[a.scenario == name, key].dropna(), b.loc[b.scenario == name, key].dropna()
+            if len(x) < 2 or len(y) < 2:
+                # navigation_delay.paper is undefined while some robot never completes a trip.
+                lines.append(f"| {name} | `{key}` | {len(x)} values | | {len(y)} values | | |")
+                continue
             se_x = x.std(ddof=1) / math.sqrt(len(x))
             se_y = y.std(ddof=1) / math.sqrt(len(y))
             diff = abs(y.mean() - x.mean())
@@ -88,14 +94,14 @@ def compare(before: Path, after: Path, markdown: Path | None) -> bool:
     text = "\n".join(lines)
     print(text)
     if markdown is not None:
-        markdown.write_text(text + "\n", encoding="utf-8")
+        replace_block(markdown, "metrics", text)
     return ok
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path)
-    ap.add_argument("--seeds", type=int, default=12)
+    ap.add_argument("--seeds", type=int, default=24)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
     ap.add_argument("--markdown", type=Path, default=None)

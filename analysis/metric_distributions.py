@@ -56,8 +56,8 @@ def one(args: tuple[str, int]) -> dict[str, object]:
     return {"scenario": name, "seed": seed, **{k: m[k] for k in KEYS}, "sim.wall_s": m["sim.wall_s"]}
 
 
-def run(out: Path, seeds: int, jobs: int) -> None:
-    tasks = [(name, s) for name in SCENARIOS for s in range(seeds)]
+def run(out: Path, seeds: int, jobs: int, first: int = 0) -> None:
+    tasks = [(name, s) for name in SCENARIOS for s in range(first, first + seeds)]
     with ProcessPoolExecutor(jobs) as pool:
         rows = list(pool.map(one, tasks))
     df = pd.DataFrame(rows)
@@ -70,8 +70,9 @@ def run(out: Path, seeds: int, jobs: int) -> None:
 def compare(before: Path, after: Path, markdown: Path | None) -> bool:
     a, b = pd.read_csv(before), pd.read_csv(after)
     lines = [
-        "| scenario | metric | mean before | s.e. before | mean after | s.e. after | |Δ| / s.e. |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| scenario | metric | mean before | s.e. before | mean after | s.e. after | |Δ| / s.e. before "
+        "| |Δ| / s.e. of Δ |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     ok = True
     for name in SCENARIOS:
@@ -79,7 +80,7 @@ def compare(before: Path, after: Path, markdown: Path | None) -> bool:
             x, y = a.loc[a.scenario == name, key].dropna(), b.loc[b.scenario == name, key].dropna()
             if len(x) < 2 or len(y) < 2:
                 # navigation_delay.paper is undefined while some robot never completes a trip.
-                lines.append(f"| {name} | `{key}` | {len(x)} values | | {len(y)} values | | |")
+                lines.append(f"| {name} | `{key}` | {len(x)} values | | {len(y)} values | | | |")
                 continue
             se_x = x.std(ddof=1) / math.sqrt(len(x))
             se_y = y.std(ddof=1) / math.sqrt(len(y))
@@ -87,9 +88,11 @@ def compare(before: Path, after: Path, markdown: Path | None) -> bool:
             z = diff / se_x if se_x > 0 else (0.0 if diff == 0 else math.inf)
             within = z <= 2.0
             ok &= within
+            se_d = math.hypot(se_x, se_y)
+            z_d = diff / se_d if se_d > 0 else 0.0
             lines.append(
                 f"| {name} | `{key}` | {x.mean():.4g} | {se_x:.3g} | {y.mean():.4g} | {se_y:.3g} | "
-                f"{z:.2f}{'' if within else ' (outside)'} |"
+                f"{z:.2f}{'' if within else ' (outside)'} | {z_d:.2f} |"
             )
     text = "\n".join(lines)
     print(text)
@@ -103,6 +106,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path)
     ap.add_argument("--seeds", type=int, default=24)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--first", type=int, default=0, help="first seed")
     ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
@@ -111,7 +115,7 @@ def main() -> None:
         raise SystemExit(0 if ok else 1)
     if args.out is None:
         ap.error("--out or --compare is required")
-    run(args.out, args.seeds, args.jobs)
+    run(args.out, args.seeds, args.jobs, args.first)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import numpy as np
 
 from .jit import kernel
 
-__all__ = ["build_grid", "grid_neighbours", "scan_neighbours"]
+__all__ = ["build_grid", "close_pairs", "grid_neighbours", "scan_neighbours"]
 
 #: Cells along the longer side of the grid at most.
 MAX_SIDE = 1024
@@ -133,3 +133,42 @@ def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tu
             dist[m] = d
             m += 1
     return found[:m].copy(), dist[:m].copy()
+
+
+@kernel()
+def close_pairs(pos: np.ndarray, ids: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance."""
+    start, order, frame = build_grid(pos, ids, reach)
+    x0, y0, cell = frame[0], frame[1], frame[2]
+    ncx, ncy = int(frame[3]), int(frame[4])
+    cap = 4 * ids.size + 16
+    pa = np.empty(cap, dtype=np.int64)
+    pb = np.empty(cap, dtype=np.int64)
+    pd = np.empty(cap)
+    m = 0
+    for a in ids:
+        cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
+        cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
+        for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
+            for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
+                c = gy * ncx + gx
+                for k in range(start[c], start[c + 1]):
+                    b = order[k]
+                    if b <= a:
+                        continue
+                    d = math.hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1])
+                    if d <= reach:
+                        if m == cap:
+                            # Dense crowds: grow the pair arrays.
+                            cap *= 2
+                            pa, pb, pd = _grow(pa, cap), _grow(pb, cap), _grow(pd, cap)
+                        pa[m], pb[m], pd[m] = a, b, d
+                        m += 1
+    return pa[:m], pb[:m], pd[:m]
+
+
+@kernel()
+def _grow(x: np.ndarray, size: int) -> np.ndarray:
+    out = np.empty(size, dtype=x.dtype)
+    out[: x.size] = x
+    return out

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .cellgrid import build_grid
+from .cellgrid import close_pairs
 from .geometry import contains, nearest_boundary, segments_touch
 from .jit import kernel
 
@@ -36,26 +36,15 @@ def _contact_normals(
     pos: np.ndarray, ids: np.ndarray, reach: float, nx: np.ndarray, ny: np.ndarray
 ) -> None:
     """Add to (nx, ny) the unit normals of every pair of bodies ``ids`` with 0 < distance ≤ ``reach``."""
-    start, order, frame = build_grid(pos, ids, reach)
-    x0, y0, cell = frame[0], frame[1], frame[2]
-    ncx, ncy = int(frame[3]), int(frame[4])
-    for a in ids:
-        cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
-        cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
-        for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
-            for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
-                c = gy * ncx + gx
-                for k in range(start[c], start[c + 1]):
-                    b = order[k]
-                    if b <= a:
-                        continue
-                    dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
-                    d = math.hypot(dx, dy)
-                    if d > 0.0 and d <= reach:
-                        nx[a] += dx / d
-                        ny[a] += dy / d
-                        nx[b] -= dx / d
-                        ny[b] -= dy / d
+    pa, pb, pd = close_pairs(pos, ids, reach)
+    for k in range(pa.size):
+        a, b, d = pa[k], pb[k], pd[k]
+        if d > 0.0:
+            ux, uy = (pos[a, 0] - pos[b, 0]) / d, (pos[a, 1] - pos[b, 1]) / d
+            nx[a] += ux
+            ny[a] += uy
+            nx[b] -= ux
+            ny[b] -= uy
 
 
 @kernel()
@@ -68,35 +57,17 @@ def _undo_overlaps(
     overlapped nobody's old position; each round undoes at least one move,
     so this ends.
     """
-    mark = np.zeros(pos.shape[0], dtype=np.bool_)
     while True:
-        start, order, frame = build_grid(pos, ids, limit)
-        x0, y0, cell = frame[0], frame[1], frame[2]
-        ncx, ncy = int(frame[3]), int(frame[4])
-        any_close = False
-        for a in ids:
-            cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
-            cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
-            for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
-                for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
-                    c = gy * ncx + gx
-                    for k in range(start[c], start[c + 1]):
-                        b = order[k]
-                        if b <= a:
-                            continue
-                        if math.hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]) < limit:
-                            mark[a] = True
-                            mark[b] = True
-                            any_close = True
-        if not any_close:
-            return
+        pa, pb, pd = close_pairs(pos, ids, limit)
         undone = 0
-        for a in ids:
-            if mark[a] and moved[a]:
-                pos[a, 0], pos[a, 1] = old[a, 0], old[a, 1]
-                moved[a] = False
-                undone += 1
-            mark[a] = False
+        for k in range(pa.size):
+            if pd[k] >= limit:
+                continue
+            for a in (pa[k], pb[k]):
+                if moved[a]:
+                    pos[a, 0], pos[a, 1] = old[a, 0], old[a, 1]
+                    moved[a] = False
+                    undone += 1
         if undone == 0:
             return
 

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import metrics
+from . import jit, metrics
 from .medium import CAUSES
 from .params import Scenario
 from .scenario import dump_scenario, load_scenario
@@ -136,6 +136,8 @@ def simulate(
     -------
     RunResult
     """
+    # Compiled kernels are loaded (or, once per install, compiled) before the clock starts.
+    jit.warm_up()
     wall = time.perf_counter()
     world = SwarmEnv(scenario, seed)
     horizon = scenario.run.duration

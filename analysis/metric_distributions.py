@@ -2,12 +2,12 @@
 
 Usage::
 
-    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 24] [--jobs 2]
+    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 48] [--first 0] [--jobs 2]
     python analysis/metric_distributions.py --compare docs/data/metrics-before.csv docs/data/metrics-after.csv \
         --markdown docs/performance.md
 
 The first form runs ``paper-obstacle`` and ``paper-open`` (their own N, 400 s)
-with seeds 0 … seeds−1 and writes one row per run with the key metrics. The
+with seeds first … first+seeds−1 and writes one row per run with the key metrics. The
 second form compares two such tables: for each scenario and metric it prints
 both means, the standard error of the first, and whether the second mean lies
 within 2 standard errors of the first (the check of a change of
@@ -104,7 +104,7 @@ def compare(before: Path, after: Path, markdown: Path | None) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path)
-    ap.add_argument("--seeds", type=int, default=24)
+    ap.add_argument("--seeds", type=int, default=48)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--first", type=int, default=0, help="first seed")
     ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))

@@ -77,6 +77,17 @@ def build_grid(pos: np.ndarray, ids: np.ndarray, r: float) -> tuple[np.ndarray, 
     return start, order, frame
 
 
+@kernel()
+def _distance_within(pos: np.ndarray, j: int, px: float, py: float, r: float) -> float:
+    """Distance from body ``j`` to (px, py) if it is at most ``r``, else −1."""
+    dx, dy = pos[j, 0] - px, pos[j, 1] - py
+    # The box test first: hypot is the costly part of a query.
+    if abs(dx) > r or abs(dy) > r:
+        return -1.0
+    d = math.hypot(dx, dy)
+    return d if d <= r else -1.0
+
+
 def _warm_query() -> tuple[np.ndarray, int, float, np.ndarray, np.ndarray, np.ndarray]:
     pos, ids = _warm_positions()
     start, order, frame = build_grid(pos, ids, 0.2)
@@ -102,12 +113,8 @@ def grid_neighbours(
             c = gy * ncx + gx
             for k in range(start[c], start[c + 1]):
                 j = order[k]
-                dx, dy = pos[j, 0] - px, pos[j, 1] - py
-                # The box test first: hypot is the costly part of the loop.
-                if j == i or abs(dx) > r or abs(dy) > r:
-                    continue
-                d = math.hypot(dx, dy)
-                if d <= r:
+                d = _distance_within(pos, j, px, py, r)
+                if j != i and d >= 0.0:
                     found[m] = j
                     dist[m] = d
                     m += 1
@@ -124,11 +131,10 @@ def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tu
     dist = np.empty(n)
     m = 0
     for j in range(n):
-        dx, dy = pos[j, 0] - px, pos[j, 1] - py
-        if j == i or abs(dx) > r or abs(dy) > r or not active[j]:
+        if j == i or not active[j]:
             continue
-        d = math.hypot(dx, dy)
-        if d <= r:
+        d = _distance_within(pos, j, px, py, r)
+        if d >= 0.0:
             found[m] = j
             dist[m] = d
             m += 1

@@ -31,7 +31,9 @@ def _printed_summary() -> list[str]:
 
 def test_the_readme_example_prints_the_readme_summary(capsys, monkeypatch, tmp_path):
     argv = _example_command()
-    assert argv[:2] == ["run", "paper-obstacle"]
+    assert argv[:2] == ["run", "scenarios/paper-obstacle.toml"]
+    # The README's path is relative to the checkout; the run directory goes to tmp_path.
+    argv[1] = str(ROOT / argv[1])
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as exc:
         main([*argv, "--no-progress"])

@@ -8,6 +8,7 @@ never a traceback.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,6 +18,8 @@ import click
 
 from .run import simulate, write_run
 from .scenario import ScenarioError, load_scenario
+from .study import StudyError
+from .sweep import SweepError
 from .world import PlacementError
 
 __all__ = ["main"]
@@ -100,11 +103,111 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
 
 
+@cli.command()
+@click.argument("study", metavar="SCENARIO", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), required=True, help="Sweep directory.")
+@click.option("--grid", "grids", multiple=True, metavar="KEY=V1,V2,...", help="Values of a key (repeatable: the product).")
+@click.option("--seeds", default=None, metavar="K|S1,S2,...", help="Seeds 0..K-1, or a list [1, or the study file's].")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Override a key in every run (repeatable).")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [every core].")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on the Dask cluster of this scheduler.")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True, help="Seconds to reach the scheduler.")
+@click.option("--pictures/--no-pictures", default=False, show_default=True, help="Draw final.png of every run.")
+@click.option("--snapshots/--no-snapshots", default=False, show_default=True, help="Write snapshots.npz of every run.")
+@click.option("--retry-failed", is_flag=True, help="Run again the runs that failed before.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal].")
+def sweep(
+    study: str,
+    out: str,
+    grids: tuple[str, ...],
+    seeds: str | None,
+    overrides: tuple[str, ...],
+    workers: int | None,
+    scheduler: str | None,
+    timeout: float,
+    pictures: bool,
+    snapshots: bool,
+    retry_failed: bool,
+    progress: bool | None,
+) -> None:
+    """Run SCENARIO over a grid of values and seeds, or the study file SCENARIO, into --out."""
+    from tqdm import tqdm
+
+    from . import study as studies
+    from .sweep import dask_executor, local_executor
+    from .sweep import sweep as run_sweep
+
+    if studies.is_study_file(study):
+        if grids:
+            raise click.UsageError("--grid cannot be combined with a study file; edit its [[study.grid]] tables")
+        st = studies.load_study(study)
+        if seeds is not None or overrides:
+            st = dataclasses.replace(
+                st,
+                seeds=studies.parse_seeds(seeds) if seeds is not None else st.seeds,
+                overrides=(*st.overrides, *overrides),
+            )
+    else:
+        st = studies.study_from_args(study, grids, seeds if seeds is not None else 1, overrides)
+    runs, warnings = studies.expand(st)
+    for w in warnings:
+        click.echo(f"eventswarm: warning: {w}", err=True)
+    executor = dask_executor(scheduler, timeout) if scheduler else local_executor(workers)
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = tqdm(total=0, unit="run", disable=not show, desc="sweep", leave=False)
+    failed = 0
+
+    def started(total: int, todo: int) -> None:
+        bar.reset(total=todo)
+
+    def finished(run_id: str, status: str) -> None:
+        nonlocal failed
+        failed += status == "failed"
+        bar.set_postfix(failed=failed, refresh=False)
+        bar.update()
+
+    with bar:
+        summary = run_sweep(
+            st, runs, out, executor, pictures=pictures, snapshots=snapshots,
+            retry_failed=retry_failed, progress=finished, on_start=started,
+        )
+    click.echo(
+        f"sweep: {summary.total} runs ({summary.skipped} already done, {summary.done} run now), "
+        f"{summary.failed} failed; wrote {summary.table}"
+    )
+    if summary.failed:
+        _fail(f"{summary.failed} of {summary.total} runs failed (status and error in {summary.table})", status=1)
+
+
+@cli.command()
+@click.argument("directory", metavar="DIR", type=click.Path(file_okay=False, exists=True))
+@click.option("--x", "x", default=None, metavar="KEY", help="Grid key (or metric) on the x axis.")
+@click.option("--y", "ys", multiple=True, metavar="METRIC", help="Metric on the y axis (repeatable: one panel each).")
+@click.option("--hue", default=None, metavar="KEY", help="One series per value of this column.")
+@click.option("--col", default=None, metavar="KEY", help="One column of panels per value of this column.")
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help="Figure file [DIR/<y>-vs-<x>.png].")
+@click.option("--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True)
+def plot(
+    directory: str,
+    x: str | None,
+    ys: tuple[str, ...],
+    hue: str | None,
+    col: str | None,
+    out: str | None,
+    fmt: str,
+) -> None:
+    """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
+    from .study_plots import plot_study
+
+    fig, table = plot_study(directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt)
+    click.echo(f"wrote {fig} and {table}")
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``eventswarm`` console script."""
     try:
         cli.main(args=list(argv) if argv is not None else None, prog_name="eventswarm", standalone_mode=False)
-    except (ScenarioError, PlacementError) as exc:
+    except (ScenarioError, PlacementError, StudyError, SweepError) as exc:
         _fail(str(exc))
     except click.exceptions.Abort:
         _fail("interrupted", status=130)

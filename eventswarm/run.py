@@ -243,8 +243,12 @@ def _finite_or_none(x: float | None) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
 
 
-def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
-    """Write ``result`` as a run directory ``out`` (created if needed) and return its path."""
+def write_run(result: RunResult, out: str | Path, picture: bool = True, snapshots: bool = True) -> Path:
+    """Write ``result`` as a run directory ``out`` (created if needed) and return its path.
+
+    ``picture`` and ``snapshots`` write ``final.png`` and ``snapshots.npz``;
+    sweeps leave both out by default to keep thousands of runs small.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     dump_scenario(result.scenario, out / "config.toml")
@@ -256,7 +260,8 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
     result.robots.to_parquet(out / "robots.parquet", index=False)
     if result.links is not None:
         result.links.to_parquet(out / "links.parquet", index=False)
-    np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
+    if snapshots:
+        np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
         from .plots import plot_state
 

@@ -199,6 +199,8 @@ def local_executor(workers: int | None = None) -> Executor:
         k = workers or os.cpu_count() or 1
         # forkserver: workers start clean (no copy of the caller's state) and fast.
         ctx = multiprocessing.get_context("forkserver")
+        # Workers fork from a server that has imported the simulator once.
+        ctx.set_forkserver_preload(["eventswarm.sweep", "eventswarm.run"])
         with ProcessPoolExecutor(max_workers=min(k, len(runs)), mp_context=ctx) as pool:
             futures = [pool.submit(run_task, r, pictures, snapshots) for r in runs]
             try:
@@ -232,7 +234,7 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
         if not runs:
             return
         try:
-            client = Client(address, timeout=f"{timeout}s", set_as_default=False)
+            client = Client(address, timeout=f"{timeout}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise SweepError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
         try:

@@ -1,0 +1,200 @@
+"""Studies: grid and study-file expansion, run ids, and bad input (nothing is simulated here)."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import SCENARIOS
+
+from eventswarm.cli import main
+from eventswarm.study import StudyError, expand, load_study, parse_grid, parse_seeds, run_id, study_from_args
+
+OPEN = SCENARIOS / "paper-open.toml"
+
+
+def _cell(run, dotted):
+    section, _, key = dotted.partition(".")
+    return run.config[section][key] if key else run.config[section]
+
+
+def test_grid_values_are_parsed_as_toml_or_bare_strings():
+    assert parse_grid("swarm.n=10,20") == ("swarm.n", [10, 20])
+    assert parse_grid("radio.loss=0, 0.5") == ("radio.loss", [0, 0.5])
+    assert parse_grid("policy=self-guided,random-walk") == ("policy", ["self-guided", "random-walk"])
+    assert parse_grid("nest.center=[0.5, 1.0],[0.6, 1.2]") == ("nest.center", [[0.5, 1.0], [0.6, 1.2]])
+    assert parse_grid("radio.collisions=true,false") == ("radio.collisions", [True, False])
+
+
+def test_seeds_are_a_count_or_a_list():
+    assert parse_seeds("3") == (0, 1, 2)
+    assert parse_seeds(2) == (0, 1)
+    assert parse_seeds("3,7,11") == (3, 7, 11)
+    assert parse_seeds("7,") == (7,)
+    assert parse_seeds([4, 1]) == (4, 1)
+    for bad in ("0", 0, [], "a", "1,1", [-1], True):
+        with pytest.raises(StudyError, match="seeds"):
+            parse_seeds(bad)
+
+
+def test_command_line_grids_are_a_product_with_the_same_seeds_at_every_point():
+    study = study_from_args(OPEN, ["swarm.n=10,20,30", "policy=self-guided,random-walk"], "3,5", ["radio.loss=0.2"])
+    runs, _ = expand(study)
+    assert len(runs) == 3 * 2 * 2
+    points = {(r.point["swarm.n"], r.point["policy"]) for r in runs}
+    assert points == {(n, p) for n in (10, 20, 30) for p in ("self-guided", "random-walk")}
+    for r in runs:
+        # The resolved configuration carries the point's values and the --set of every run.
+        assert _cell(r, "swarm.n") == r.point["swarm.n"]
+        assert r.config["policy"] == r.point["policy"]
+        assert _cell(r, "radio.loss") == 0.2
+        assert r.config["name"] == "paper-open"
+    for point in points:
+        seeds = sorted(r.seed for r in runs if (r.point["swarm.n"], r.point["policy"]) == point)
+        assert seeds == [3, 5]
+    ids = [r.run_id for r in runs]
+    assert len(set(ids)) == len(ids)
+    assert "swarm.n=20_policy=random-walk_seed=5" in ids
+    # Expansion is deterministic: the same ids in the same order.
+    assert [r.run_id for r in expand(study)[0]] == ids
+
+
+def test_a_grid_value_wins_over_set_like_a_later_override():
+    runs, _ = expand(study_from_args(OPEN, ["radio.loss=0.1,0.3"], 1, ["radio.loss=0.9", "swarm.n=12"]))
+    assert sorted(_cell(r, "radio.loss") for r in runs) == [0.1, 0.3]
+    assert all(_cell(r, "swarm.n") == 12 for r in runs)
+
+
+def test_no_grid_is_one_point_per_seed():
+    runs, _ = expand(study_from_args(OPEN, [], 2))
+    assert [r.run_id for r in runs] == ["seed=0", "seed=1"]
+    assert all(r.point == {} for r in runs)
+
+
+def test_run_ids_of_lists_are_short_distinct_digests():
+    runs, _ = expand(study_from_args(OPEN, ["nest.center=[0.45, 1.25],[0.5, 1.25]"], 1))
+    ids = [r.run_id for r in runs]
+    assert len(set(ids)) == 2 and all(i.startswith("nest.center=h") for i in ids)
+    assert run_id({"swarm.n": 49, "radio.loss": 0.1}, 3) == "swarm.n=49_radio.loss=0.1_seed=3"
+
+
+def test_a_study_file_is_the_union_of_its_grids(tmp_path):
+    (tmp_path / "sc").mkdir()
+    (tmp_path / "sc" / "base.toml").write_text(OPEN.read_text())
+    study_file = tmp_path / "study.toml"
+    study_file.write_text(
+        """
+[study]
+scenario = "sc/base.toml"
+seeds = [1, 2]
+set = { "swarm.n" = 14, run = { duration = 30.0 } }
+
+[[study.grid]]
+label = "loss"
+"radio.loss" = [0.0, 0.1, 0.3]
+
+[[study.grid]]
+label = "airtime"
+radio.airtime = [0.001, 0.01]
+radio.collisions = [true]
+"""
+    )
+    study = load_study(study_file)
+    runs, _ = expand(study)
+    assert len(runs) == (3 + 2 * 1) * 2
+    assert study.keys == ["radio.loss", "radio.airtime", "radio.collisions"]
+    loss = [r for r in runs if r.grid == "loss"]
+    air = [r for r in runs if r.grid == "airtime"]
+    assert sorted({_cell(r, "radio.loss") for r in loss}) == [0.0, 0.1, 0.3]
+    assert all(_cell(r, "radio.collisions") is False for r in loss)
+    assert {(_cell(r, "radio.airtime"), _cell(r, "radio.collisions")) for r in air} == {(0.001, True), (0.01, True)}
+    assert all(_cell(r, "swarm.n") == 14 and _cell(r, "run.duration") == 30.0 for r in runs)
+
+
+def test_several_scenarios_are_a_scenario_axis(tmp_path):
+    study_file = tmp_path / "s.toml"
+    study_file.write_text(
+        f"""
+[study]
+scenario = ["{OPEN}", "{SCENARIOS / 'paper-obstacle.toml'}"]
+seeds = 1
+[[study.grid]]
+"swarm.n" = [10, 20]
+"""
+    )
+    runs, _ = expand(load_study(study_file))
+    assert [r.run_id for r in runs] == [
+        "paper-open_swarm.n=10_seed=0",
+        "paper-open_swarm.n=20_seed=0",
+        "paper-obstacle_swarm.n=10_seed=0",
+        "paper-obstacle_swarm.n=20_seed=0",
+    ]
+    assert [len(r.config["arena"]["obstacles"]) for r in runs] == [0, 0, 1, 1]
+
+
+def test_the_shipped_studies_expand_to_their_documented_size():
+    paper, _ = expand(load_study(SCENARIOS / "paper-study.toml"))
+    assert len(paper) == 2 * 10 * 2 * 12
+    ns = sorted({_cell(r, "swarm.n") for r in paper})
+    assert ns == list(range(49, 158, 12))
+    assert {r.config["policy"] for r in paper} == {"self-guided", "random-walk"}
+    assert {_cell(r, "run.duration") for r in paper} == {400.0}
+    robust, _ = expand(load_study(SCENARIOS / "robustness-study.toml"))
+    assert {r.grid for r in robust} == {"loss", "airtime"}
+    assert all(_cell(r, "radio.collisions") for r in robust if r.grid == "airtime")
+
+
+def _call(capsys, *argv):
+    with pytest.raises(SystemExit) as exc:
+        main(list(argv))
+    out, err = capsys.readouterr()
+    return int(exc.value.code), out, err
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--grid", "radio.lose=0.1,0.2"], "radio.lose"),
+        (["--grid", "swarm.n=10,abc"], "swarm.n"),
+        (["--grid", "radio.collisions=1,0"], "radio.collisions"),
+        (["--grid", "swarm.n="], "swarm.n"),
+        (["--grid", "swarm.n"], "swarm.n"),
+        (["--seeds", "0"], "seeds"),
+        (["--seeds", "x"], "seeds"),
+        (["--grid", "radio.loss=0.1,2.0"], "radio.loss"),
+        (["--set", "radio.range=-1"], "radio.range"),
+    ],
+)
+def test_bad_sweeps_get_a_one_line_error_and_status_2(capsys, tmp_path, args, needle):
+    out_dir = tmp_path / "sweep"
+    code, _, err = _call(capsys, "sweep", str(OPEN), "--out", str(out_dir), "--no-progress", *args)
+    assert code == 2
+    lines = [line for line in err.splitlines() if "warning" not in line]
+    assert len(lines) == 1 and lines[0].startswith("eventswarm: error: "), err
+    assert needle in lines[0]
+    assert "Traceback" not in err
+    assert not out_dir.exists()
+
+
+def test_a_study_file_rejects_grids_on_the_command_line(capsys, tmp_path):
+    code, _, err = _call(
+        capsys, "sweep", str(SCENARIOS / "robustness-study.toml"), "--out", str(tmp_path / "d"), "--grid", "swarm.n=1,2"
+    )
+    assert code == 2 and "--grid" in err
+
+
+@pytest.mark.parametrize(
+    ("body", "needle"),
+    [
+        ('[study]\nscenario = "paper-open.toml"\n', "seeds"),
+        ("[study]\nseeds = 2\n", "scenario"),
+        ('[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.n" = []\n', "empty"),
+        ('[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.nn" = [1]\n', "swarm.nn"),
+        ('[study]\nscenario = "paper-open.toml"\nseeds = 2\nextra = 1\n', "study.extra"),
+        ('[study]\nscenario = "nowhere.toml"\nseeds = 2\n', "nowhere.toml"),
+    ],
+)
+def test_bad_study_files(tmp_path, body, needle):
+    path = tmp_path / "s.toml"
+    (tmp_path / "paper-open.toml").write_text(OPEN.read_text())
+    path.write_text(body)
+    with pytest.raises(StudyError, match=needle.replace(".", r"\.")):
+        expand(load_study(path))

@@ -154,23 +154,27 @@ def sweep(
         click.echo(f"eventswarm: warning: {w}", err=True)
     executor = dask_executor(scheduler, timeout) if scheduler else local_executor(workers)
     show = sys.stderr.isatty() if progress is None else progress
-    bar = tqdm(total=0, unit="run", disable=not show, desc="sweep", leave=False)
+    bars: list[Any] = []
     failed = 0
 
     def started(total: int, todo: int) -> None:
-        bar.reset(total=todo)
+        # Runs done by an earlier sweep count as done; the time left is that of this one.
+        bars.append(tqdm(total=total, initial=total - todo, unit="run", disable=not show, desc="sweep", leave=False))
 
     def finished(run_id: str, status: str) -> None:
         nonlocal failed
         failed += status == "failed"
-        bar.set_postfix(failed=failed, refresh=False)
-        bar.update()
+        bars[0].set_postfix(failed=failed, refresh=False)
+        bars[0].update()
 
-    with bar:
+    try:
         summary = run_sweep(
             st, runs, out, executor, pictures=pictures, snapshots=snapshots,
             retry_failed=retry_failed, progress=finished, on_start=started,
         )
+    finally:
+        for bar in bars:
+            bar.close()
     click.echo(
         f"sweep: {summary.total} runs ({summary.skipped} already done, {summary.done} run now), "
         f"{summary.failed} failed; wrote {summary.table}"

@@ -6,7 +6,15 @@ import pytest
 from conftest import SCENARIOS
 
 from eventswarm.cli import main
-from eventswarm.study import StudyError, expand, load_study, parse_grid, parse_seeds, run_id, study_from_args
+from eventswarm.study import (
+    StudyError,
+    expand,
+    load_study,
+    parse_grid,
+    parse_seeds,
+    run_id,
+    study_from_args,
+)
 
 OPEN = SCENARIOS / "paper-open.toml"
 

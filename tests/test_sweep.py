@@ -269,3 +269,12 @@ def test_a_dask_cluster_gives_the_local_table_row_for_row(capsys, tmp_path, dask
     assert "8 runs" in text
     assert _runs(remote) == _runs(local)
     pd.testing.assert_frame_equal(_table(remote), _table(local))
+
+
+def test_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
+    args = ["sweep", OPEN, "--set", "run.duration=5", "--set", "swarm.n=6", "--seeds", "2", "--workers", "1"]
+    # Under pytest standard error is not a terminal: quiet by default.
+    code, _, err = _call(capsys, *args, "--out", str(tmp_path / "quiet"))
+    assert code == 0 and "run/s" not in err and "/2 [" not in err
+    code, _, err = _call(capsys, *args, "--out", str(tmp_path / "bar"), "--progress")
+    assert code == 0 and "/2 [" in err and "failed=0" in err

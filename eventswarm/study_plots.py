@@ -152,15 +152,24 @@ def plot_study(
 
     ok = table[table["status"] == "ok"]
     cols = sorted(ok[col].dropna().unique()) if col else [None]
-    fig, axes = plt.subplots(
-        len(ys), len(cols), figsize=(4.6 * len(cols), 3.4 * len(ys)), squeeze=False, sharex="col"
-    )
+    # One row of panels per metric and one column per value of --col; without
+    # --col the metrics' panels wrap into two columns.
+    if col is None:
+        ncols = min(2, len(ys))
+        nrows = math.ceil(len(ys) / ncols)
+        place = {(i, 0): divmod(i, ncols) for i in range(len(ys))}
+    else:
+        nrows, ncols = len(ys), len(cols)
+        place = {(i, j): (i, j) for i in range(len(ys)) for j in range(len(cols))}
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.8 * ncols, 3.4 * nrows), squeeze=False)
+    for ax in axes.flat[len(place):]:
+        ax.set_visible(False)
     hues = sorted(ok[hue].dropna().unique()) if hue else [None]
     for j, cval in enumerate(cols):
         part = summary if col is None else summary[summary[col] == cval]
         runs = ok if col is None else ok[ok[col] == cval]
         for i, y in enumerate(ys):
-            ax = axes[i, j]
+            ax = axes[place[i, j]]
             for k, hval in enumerate(hues):
                 colour = f"C{k}"
                 s = part if hue is None else part[part[hue] == hval]
@@ -181,8 +190,7 @@ def plot_study(
                     )
                 ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
             ax.set_ylabel(y)
-            if i == len(ys) - 1:
-                ax.set_xlabel(x)
+            ax.set_xlabel(x)
             if i == 0 and col is not None:
                 ax.set_title(f"{col} = {cval}")
             if hue is not None and i == 0 and j == 0:

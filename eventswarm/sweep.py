@@ -31,11 +31,13 @@ import tomllib
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import tomli_w
 
 from .study import Run, Study, scenario_of, study_to_toml
 
@@ -113,7 +115,6 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     files : dict of str to bytes
     """
     from .run import simulate, write_run
-    from .scenario import dump_scenario
 
     record: dict[str, Any] = {
         "run_id": run.run_id,
@@ -131,7 +132,7 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
         except Exception as exc:  # a failing run is a result, not the end of the sweep
             shutil.rmtree(out, ignore_errors=True)
             out.mkdir()
-            dump_scenario(scenario_of(run), out / "config.toml")
+            (out / "config.toml").write_text(tomli_w.dumps(run.config), encoding="utf-8")
             record["status"] = "failed"
             record["error"] = f"{type(exc).__name__}: {exc}"
             record["traceback"] = traceback.format_exc()
@@ -206,6 +207,8 @@ def local_executor(workers: int | None = None) -> Executor:
             try:
                 for fut in as_completed(futures):
                     yield fut.result()
+            except BrokenProcessPool as exc:
+                raise SweepError(f"a worker process died ({exc}); start the sweep again to resume") from None
             finally:
                 for fut in futures:
                     fut.cancel()
@@ -243,7 +246,14 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
                 for r in runs
             ]
             for fut in dask_completed(futures):
-                yield fut.result()
+                try:
+                    result = fut.result()
+                except Exception as exc:  # a lost worker, not a failing run (run_task catches those)
+                    raise SweepError(
+                        f"the Dask cluster lost run {fut.key}: {type(exc).__name__}: {exc}; "
+                        "start the sweep again to resume"
+                    ) from None
+                yield result
         finally:
             client.close()
 

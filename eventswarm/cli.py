@@ -191,6 +191,7 @@ def sweep(
 @click.option("--col", default=None, metavar="KEY", help="One column of panels per value of this column.")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help="Figure file [DIR/<y>-vs-<x>.png].")
 @click.option("--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True)
+@click.option("--table", type=click.Path(dir_okay=False), default=None, help="CSV of the plotted means [beside the figure].")
 def plot(
     directory: str,
     x: str | None,
@@ -199,12 +200,13 @@ def plot(
     col: str | None,
     out: str | None,
     fmt: str,
+    table: str | None,
 ) -> None:
     """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
     from .study_plots import plot_study
 
-    fig, table = plot_study(directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt)
-    click.echo(f"wrote {fig} and {table}")
+    fig, csv = plot_study(directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table)
+    click.echo(f"wrote {fig} and {csv}")
 
 
 def main(argv: Sequence[str] | None = None) -> None:

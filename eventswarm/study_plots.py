@@ -86,6 +86,7 @@ def plot_study(
     col: str | None = None,
     out: str | Path | None = None,
     fmt: str = "png",
+    table: str | Path | None = None,
 ) -> tuple[Path, Path]:
     """Draw metrics of the sweep in ``directory`` against a grid key.
 
@@ -102,21 +103,25 @@ def plot_study(
         Metrics, one panel row each. Default: ``[study.plot] y``, else
         ``navigation_delay.foragers``.
     hue : str, optional
-        One series per value of this column. Default: ``[study.plot] hue``, else
-        the next varying grid key (or ``grid`` when the study has several grids).
+        One series per value of this column. Default: ``[study.plot] hue``;
+        for a study without a ``[study.plot]`` table, ``grid`` when the study
+        has several grids, else the next varying grid key.
     col : str, optional
-        One panel column per value of this column. Default: ``[study.plot] col``,
-        else a varying grid key that is left.
+        One panel column per value of this column. Default: ``[study.plot] col``;
+        without a ``[study.plot]`` table, a varying grid key that is left.
     out : str or Path, optional
         The figure file; default ``DIR/<y>-vs-<x>.<fmt>``.
     fmt : {"png", "svg"}
         Its format when ``out`` is not given.
+    table : str or Path, optional
+        The CSV file of the plotted means and spreads; default: beside the
+        figure, with the suffix ``.csv``.
 
     Returns
     -------
     figure : Path
     table : Path
-        The CSV file of the plotted means and spreads, beside the figure.
+        The CSV file of the plotted means and spreads.
 
     Raises
     ------
@@ -124,23 +129,29 @@ def plot_study(
         If the directory holds no sweep, or a column is not in its table.
     """
     directory = Path(directory)
-    table, defaults, keys = _study_table(directory)
-    varying = _varying(table, keys)
-    several_grids = table["grid"].nunique() > 1 if "grid" in table else False
-    x = x or defaults.get("x") or (varying[0] if varying else None)
+    results, defaults, keys = _study_table(directory)
+    varying = _varying(results, keys)
+    several_grids = results["grid"].nunique() > 1 if "grid" in results else False
+    if defaults:
+        # A study that states its plot gets exactly that, unless overridden.
+        x = x or defaults.get("x")
+        hue = hue or defaults.get("hue")
+        col = col or defaults.get("col")
+    x = x or (varying[0] if varying else None)
     if x is None:
         raise StudyError(f"{directory}: no grid key takes more than one value; give --x")
     y_default = defaults.get("y", ["navigation_delay.foragers"])
     ys = ys or ([y_default] if isinstance(y_default, str) else list(y_default))
-    left = [k for k in varying if k not in (x,)]
-    if hue is None:
-        hue = defaults.get("hue") or (left[0] if left else ("grid" if several_grids else None))
-    left = [k for k in left if k != hue]
-    if col is None:
-        col = defaults.get("col") or (left[0] if left else None)
+    if not defaults:
+        left = [k for k in varying if k != x]
+        if hue is None:
+            hue = "grid" if several_grids else (left[0] if left else None)
+        left = [k for k in left if k != hue]
+        if col is None:
+            col = left[0] if left else None
     for name, what in [(x, "--x"), *((y, "--y") for y in ys), (hue, "--hue"), (col, "--col")]:
-        if name is not None and name not in table:
-            known = ", ".join(c for c in table.columns if c not in _BOOKKEEPING[2:])
+        if name is not None and name not in results:
+            known = ", ".join(c for c in results.columns if c not in _BOOKKEEPING[2:])
             raise StudyError(f"{what} {name}: not a column of {directory}/results.parquet (columns: {known})")
     x_is_key = x in keys or x in ("seed", "grid")
     # Group by every grid key that varies, so a metric on x is averaged over seeds only.
@@ -148,9 +159,9 @@ def plot_study(
     if several_grids and "grid" not in by:
         by.insert(0, "grid")
     columns = list(dict.fromkeys(([] if x_is_key else [x]) + ys))
-    summary = summarise(table, by, columns)
+    summary = summarise(results, by, columns)
 
-    ok = table[table["status"] == "ok"]
+    ok = results[results["status"] == "ok"]
     cols = sorted(ok[col].dropna().unique()) if col else [None]
     # One row of panels per metric and one column per value of --col; without
     # --col the metrics' panels wrap into two columns.
@@ -195,13 +206,14 @@ def plot_study(
                 ax.set_title(f"{col} = {cval}")
             if hue is not None and i == 0 and j == 0:
                 ax.legend(title=hue, fontsize="small")
-    seeds = table["seed"].nunique()
+    seeds = results["seed"].nunique()
     fig.suptitle(f"{directory.name}: mean ± 1 SD over {seeds} seeds per point", fontsize="medium")
     fig.tight_layout()
     figure = Path(out) if out else directory / f"{ys[0]}-vs-{x}.{fmt}"
     figure.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(figure, dpi=110)
     plt.close(fig)
-    csv = figure.with_suffix(".csv")
+    csv = Path(table) if table else figure.with_suffix(".csv")
+    csv.parent.mkdir(parents=True, exist_ok=True)
     summary.to_csv(csv, index=False)
     return figure, csv

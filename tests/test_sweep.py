@@ -278,3 +278,18 @@ def test_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
     assert code == 0 and "run/s" not in err and "/2 [" not in err
     code, _, err = _call(capsys, *args, "--out", str(tmp_path / "bar"), "--progress")
     assert code == 0 and "/2 [" in err and "failed=0" in err
+
+
+def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(
+        f'[study]\nscenario = "{OPEN}"\nseeds = 4\nset = {{ "swarm.n" = 6 }}\n'
+        '[[study.grid]]\nlabel = "g"\n"radio.loss" = [0.0, 0.2]\n'
+    )
+    out = tmp_path / "sweep"
+    code, text, err = _call(capsys, "sweep", str(study), "--seeds", "3,5", "--set", "run.duration=5",
+                            "--out", str(out), "--workers", "1", "--no-progress")
+    assert code == 0, err
+    assert _runs(out) == ["radio.loss=0.0_seed=3", "radio.loss=0.0_seed=5", "radio.loss=0.2_seed=3", "radio.loss=0.2_seed=5"]
+    table = pd.read_parquet(out / "results.parquet")
+    assert (table["n"] == 6).all() and (table["duration"] == 5.0).all() and set(table["grid"]) == {"g"}

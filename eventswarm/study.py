@@ -47,6 +47,7 @@ __all__ = [
     "Study",
     "StudyError",
     "expand",
+    "flatten",
     "is_study_file",
     "load_study",
     "parse_grid",
@@ -211,12 +212,12 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
     return seeds
 
 
-def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested TOML tables to dotted keys (``{"radio": {"loss": x}}`` to ``{"radio.loss": x}``)."""
+def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Turn nested TOML tables into dotted keys (``{"radio": {"loss": x}}`` to ``{"radio.loss": x}``)."""
     out: dict[str, Any] = {}
     for k, v in table.items():
         if isinstance(v, Mapping):
-            out.update(_flatten(v, f"{prefix}{k}."))
+            out.update(flatten(v, f"{prefix}{k}."))
         else:
             out[f"{prefix}{k}"] = v
     return out
@@ -310,7 +311,7 @@ def load_study(path: str | Path) -> Study:
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
         raise StudyError(f"{path}: study.scenario: expected a file name or a list of them")
     overrides = []
-    for key, value in _flatten(table.get("set", {})).items():
+    for key, value in flatten(table.get("set", {})).items():
         _check_key(key, f"{path}: study.set")
         overrides.append(f"{key}={_toml_text(value)}")
     grids, labels = [], []
@@ -318,7 +319,7 @@ def load_study(path: str | Path) -> Study:
         if not isinstance(raw, dict):
             raise StudyError(f"{path}: study.grid[{i}]: expected a table")
         label = raw.get("label", f"grid{i}")
-        body = _flatten({k: v for k, v in raw.items() if k not in _GRID_META})
+        body = flatten({k: v for k, v in raw.items() if k not in _GRID_META})
         grids.append(_check_grid(body, f"{path}: study.grid[{i}]"))
         labels.append(str(label))
     if len(set(labels)) != len(labels):

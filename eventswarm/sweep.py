@@ -39,7 +39,7 @@ from typing import Any
 import pandas as pd
 import tomli_w
 
-from .study import Run, Study, scenario_of, study_to_toml
+from .study import Run, Study, flatten, scenario_of, study_to_toml
 
 __all__ = [
     "WALL_COLUMNS",
@@ -325,16 +325,6 @@ def sweep(
     return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
 
 
-def _flat(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in table.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def _cell(value: Any) -> Any:
     # Lists (nest.center, obstacles) do not fit a typed column: keep their TOML text.
     if isinstance(value, list | dict):
@@ -360,7 +350,7 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
         run_dir = out / "runs" / r.run_id
         try:
             record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
-            config = _flat(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))
+            config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))
         except (OSError, ValueError):
             continue
         config["scenario"] = config.get("name")

@@ -285,6 +285,7 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
     study.write_text(
         f'[study]\nscenario = "{OPEN}"\nseeds = 4\nset = {{ "swarm.n" = 6 }}\n'
         '[[study.grid]]\nlabel = "g"\n"radio.loss" = [0.0, 0.2]\n'
+        '[study.plot]\nx = "radio.loss"\ny = ["radio.sent"]\n'
     )
     out = tmp_path / "sweep"
     code, text, err = _call(capsys, "sweep", str(study), "--seeds", "3,5", "--set", "run.duration=5",
@@ -293,3 +294,9 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
     assert _runs(out) == ["radio.loss=0.0_seed=3", "radio.loss=0.0_seed=5", "radio.loss=0.2_seed=3", "radio.loss=0.2_seed=5"]
     table = pd.read_parquet(out / "results.parquet")
     assert (table["n"] == 6).all() and (table["duration"] == 5.0).all() and set(table["grid"]) == {"g"}
+    # `eventswarm plot DIR` takes the study file's [study.plot] defaults.
+    code, text, err = _call(capsys, "plot", str(out))
+    assert code == 0, err
+    assert (out / "radio.sent-vs-radio.loss.png").exists()
+    summary = pd.read_csv(out / "radio.sent-vs-radio.loss.csv")
+    assert list(summary["radio.loss"]) == [0.0, 0.2] and list(summary["radio.sent.count"]) == [2, 2]

@@ -233,13 +233,19 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
             "--scheduler needs the Dask client: pip install 'eventswarm[cluster]'"
         ) from None
 
+    def connect() -> Any:
+        try:
+            return Client(address, timeout=f"{timeout}s")
+        except Exception as exc:  # any failure to connect: bad address, TLS, refused, timeout
+            raise SweepError(f"cannot reach the Dask scheduler at {address}: {type(exc).__name__}: {exc}") from None
+
+    # Fail before the sweep writes anything into its directory.
+    connect().close()
+
     def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
         if not runs:
             return
-        try:
-            client = Client(address, timeout=f"{timeout}s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SweepError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        client = connect()
         try:
             futures = [
                 client.submit(run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False)

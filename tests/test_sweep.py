@@ -219,6 +219,7 @@ def test_an_unreachable_scheduler_fails_quickly_with_status_2(capsys, tmp_path):
     assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
     assert len([line for line in err.splitlines() if "warning" not in line]) == 1
     assert time.monotonic() - start < 30
+    assert not (tmp_path / "d").exists()
 
 
 @pytest.fixture

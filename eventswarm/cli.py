@@ -98,7 +98,17 @@ def _summary(m: dict[str, Any], out_dir: Path) -> str:
 @click.argument("scenario", type=click.Path(dir_okay=False))
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 def validate(scenario: str, overrides: tuple[str, ...]) -> None:
-    """Check SCENARIO without running it."""
+    """Check SCENARIO (or a study file and every run of it) without running it."""
+    from . import study as studies
+
+    if studies.is_study_file(scenario):
+        st = studies.load_study(scenario)
+        st = dataclasses.replace(st, overrides=(*st.overrides, *overrides))
+        runs, warnings = studies.expand(st)
+        for w in warnings:
+            click.echo(f"eventswarm: warning: {w}", err=True)
+        click.echo(f"{scenario}: ok (study of {len(runs)} runs)")
+        return
     sc = _load(scenario, overrides)
     click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
 

@@ -206,3 +206,10 @@ def test_bad_study_files(tmp_path, body, needle):
     path.write_text(body)
     with pytest.raises(StudyError, match=needle.replace(".", r"\.")):
         expand(load_study(path))
+
+
+def test_validate_checks_every_run_of_a_study_file(capsys):
+    code, out, _ = _call(capsys, "validate", str(SCENARIOS / "paper-study.toml"))
+    assert code == 0 and "ok (study of 480 runs)" in out
+    code, _, err = _call(capsys, "validate", str(SCENARIOS / "robustness-study.toml"), "--set", "swarm.n=-3")
+    assert code == 2 and "swarm.n" in err

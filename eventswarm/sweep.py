@@ -39,6 +39,7 @@ from typing import Any
 import pandas as pd
 import tomli_w
 
+from .run import simulate, write_run
 from .study import Run, Study, flatten, scenario_of, study_to_toml
 
 __all__ = [
@@ -114,8 +115,6 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     run_id : str
     files : dict of str to bytes
     """
-    from .run import simulate, write_run
-
     record: dict[str, Any] = {
         "run_id": run.run_id,
         "grid": run.grid,
@@ -332,7 +331,7 @@ def sweep(
 
 
 def _cell(value: Any) -> Any:
-    # Lists (nest.center, obstacles) do not fit a typed column: keep their TOML text.
+    # Lists (nest.center, obstacles) do not fit a typed column: keep them as JSON text.
     if isinstance(value, list | dict):
         return json.dumps(value)
     return value

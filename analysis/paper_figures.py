@@ -49,8 +49,8 @@ def navigation_delay_figure(summary: pd.DataFrame, path: Path) -> None:
     for ax, (arena, title) in zip(axes, ARENAS.items(), strict=True):
         part = summary[summary["scenario"] == arena]
         series = [
-            ("random-walk", "navigation_delay.all", "random walk", "tab:gray"),
-            ("self-guided", "navigation_delay.all", "self-guided, all agents", "tab:olive"),
+            ("random-walk", "navigation_delay.all", "random walk", "tab:orange"),
+            ("self-guided", "navigation_delay.all", "self-guided, all agents", "goldenrod"),
             ("self-guided", "navigation_delay.foragers", "self-guided, foragers only", "tab:blue"),
         ]
         for policy, metric, label, colour in series:

@@ -143,6 +143,7 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
 def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
     """Write a run directory under a temporary name, then rename it into place."""
     tmp = runs_dir / f"{_TMP}{run_id}"
+    # A leftover of a sweep killed while it wrote this run.
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
     for name, data in files.items():
@@ -181,9 +182,6 @@ def _prepare(out: Path, text: str) -> Path:
         tmp = out / f"{_TMP}study.toml"
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, study_file)
-    # Leftovers of a sweep killed while it wrote a run directory.
-    for stale in runs_dir.glob(f"{_TMP}*"):
-        shutil.rmtree(stale, ignore_errors=True)
     return runs_dir
 
 

@@ -301,3 +301,29 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
     assert (out / "radio.sent-vs-radio.loss.png").exists()
     summary = pd.read_csv(out / "radio.sent-vs-radio.loss.csv")
     assert list(summary["radio.loss"]) == [0.0, 0.2] and list(summary["radio.sent.count"]) == [2, 2]
+
+
+def test_a_run_directory_appears_only_once_complete(tmp_path):
+    from eventswarm.study import expand, study_from_args
+    from eventswarm.sweep import run_task, sweep
+
+    study = study_from_args(OPEN, ["swarm.n=5,6"], 1, ["run.duration=5"])
+    runs, _ = expand(study)
+    out = tmp_path / "sweep"
+
+    def crash_while_writing(todo, pictures, snapshots):
+        run_id, files = run_task(todo[0])
+        # A file that cannot be written, after the others: the sweep dies in the middle of a run.
+        yield run_id, {**files, "missing/partial": b""}
+
+    with pytest.raises(OSError):
+        sweep(study, runs, out, executor=crash_while_writing)
+    assert [p.name for p in (out / "runs").iterdir()] == [f".tmp-{runs[0].run_id}"]
+
+    def in_process(todo, pictures, snapshots):
+        for run in todo:
+            yield run_task(run, pictures, snapshots)
+
+    summary = sweep(study, runs, out, executor=in_process)
+    assert (summary.skipped, summary.done, summary.failed) == (0, 2, 0)
+    assert _runs(out) == sorted(r.run_id for r in runs)

@@ -104,7 +104,9 @@ def entropy_figure(table: pd.DataFrame, sweep: Path, path: Path) -> pd.DataFrame
 
 def state_figure(table: pd.DataFrame, sweep: Path, path: Path) -> str:
     ok = table[(table["status"] == "ok") & (table["scenario"] == "paper-obstacle") & (table["policy"] == "self-guided")]
-    row = ok.iloc[(ok["swarm.n"] - 97).abs().argsort()].iloc[0]
+    # N = 97 (or the nearest N in the sweep), its smallest seed.
+    n = ok["swarm.n"].iloc[(ok["swarm.n"] - 97).abs().argsort(kind="stable")].iloc[0]
+    row = ok[ok["swarm.n"] == n].sort_values("seed").iloc[0]
     run_dir = sweep / row["run_dir"]
     scenario, _ = load_scenario(run_dir / "config.toml")
     result = simulate(scenario, int(row["seed"]))
@@ -154,6 +156,20 @@ def main() -> None:
                 f"| {_fmt(sg['navigation_delay.foragers.mean'])} ({sg['navigation_delay.foragers.count']}) "
                 f"| {_fmt(sg['lower_bound.round_trip.mean'])} |"
             )
+    print()
+    for arena in ARENAS:
+        part = summary[summary["scenario"] == arena]
+        rw = part[part["policy"] == "random-walk"].set_index("swarm.n")
+        sg = part[part["policy"] == "self-guided"].set_index("swarm.n")
+        ratio = rw["navigation_delay.all.mean"] / sg["navigation_delay.foragers.mean"]
+        spread = sg["navigation_delay.all.std"]
+        print(
+            f"{arena}: random walk / self-guided foragers {ratio.min():.1f}x to {ratio.max():.1f}x; "
+            f"SD of the all-agents delay {spread.iloc[0]:.1f} s at N = {spread.index[0]}, "
+            f"{spread.min():.1f} s at best (N = {spread.idxmin()}), {spread.iloc[-1]:.1f} s at N = {spread.index[-1]}; "
+            f"beacons at T {sg['beacons.final.mean'].iloc[0]:.1f} (N = {sg.index[0]}) to "
+            f"{sg['beacons.final.mean'].iloc[-1]:.1f} (N = {sg.index[-1]})"
+        )
     print("\nnormalised social entropy (mean over seeds): peak, its time, value at T\n")
     print("| arena | N | policy | peak | at t [s] | at T |")
     print("| --- | --- | --- | --- | --- | --- |")

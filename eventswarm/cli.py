@@ -18,7 +18,7 @@ import click
 
 from .run import simulate, write_run
 from .scenario import ScenarioError, load_scenario
-from .study import StudyError
+from .study import Run, Study, StudyError
 from .sweep import SweepError
 from .world import PlacementError
 
@@ -99,18 +99,37 @@ def _summary(m: dict[str, Any], out_dir: Path) -> str:
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     """Check SCENARIO (or a study file and every run of it) without running it."""
-    from . import study as studies
+    from .study import is_study_file
 
-    if studies.is_study_file(scenario):
-        st = studies.load_study(scenario)
-        st = dataclasses.replace(st, overrides=(*st.overrides, *overrides))
-        runs, warnings = studies.expand(st)
-        for w in warnings:
-            click.echo(f"eventswarm: warning: {w}", err=True)
+    if is_study_file(scenario):
+        _, runs = _resolve_study(scenario, (), None, overrides)
         click.echo(f"{scenario}: ok (study of {len(runs)} runs)")
         return
     sc = _load(scenario, overrides)
     click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
+
+
+def _resolve_study(
+    path: str, grids: Sequence[str], seeds: str | None, overrides: Sequence[str]
+) -> tuple[Study, list[Run]]:
+    """Build the study of a study file, or of a scenario with grids, and expand it; print its warnings."""
+    from . import study as studies
+
+    if studies.is_study_file(path):
+        if grids:
+            raise click.UsageError("--grid cannot be combined with a study file; edit its [[study.grid]] tables")
+        st = studies.load_study(path)
+        st = dataclasses.replace(
+            st,
+            seeds=studies.parse_seeds(seeds) if seeds is not None else st.seeds,
+            overrides=(*st.overrides, *overrides),
+        )
+    else:
+        st = studies.study_from_args(path, grids, seeds if seeds is not None else 1, overrides)
+    runs, warnings = studies.expand(st)
+    for w in warnings:
+        click.echo(f"eventswarm: warning: {w}", err=True)
+    return st, runs
 
 
 @cli.command()
@@ -143,25 +162,10 @@ def sweep(
     """Run SCENARIO over a grid of values and seeds, or the study file SCENARIO, into --out."""
     from tqdm import tqdm
 
-    from . import study as studies
     from .sweep import dask_executor, local_executor
     from .sweep import sweep as run_sweep
 
-    if studies.is_study_file(study):
-        if grids:
-            raise click.UsageError("--grid cannot be combined with a study file; edit its [[study.grid]] tables")
-        st = studies.load_study(study)
-        if seeds is not None or overrides:
-            st = dataclasses.replace(
-                st,
-                seeds=studies.parse_seeds(seeds) if seeds is not None else st.seeds,
-                overrides=(*st.overrides, *overrides),
-            )
-    else:
-        st = studies.study_from_args(study, grids, seeds if seeds is not None else 1, overrides)
-    runs, warnings = studies.expand(st)
-    for w in warnings:
-        click.echo(f"eventswarm: warning: {w}", err=True)
+    st, runs = _resolve_study(study, grids, seeds, overrides)
     executor = dask_executor(scheduler, timeout) if scheduler else local_executor(workers)
     show = sys.stderr.isatty() if progress is None else progress
     bars: list[Any] = []

@@ -213,3 +213,16 @@ def test_validate_checks_every_run_of_a_study_file(capsys):
     assert code == 0 and "ok (study of 480 runs)" in out
     code, _, err = _call(capsys, "validate", str(SCENARIOS / "robustness-study.toml"), "--set", "swarm.n=-3")
     assert code == 2 and "swarm.n" in err
+
+
+def test_a_point_that_two_grids_share_is_run_once(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(
+        f'[study]\nscenario = "{OPEN}"\nseeds = 2\n'
+        '[[study.grid]]\nlabel = "a"\n"radio.loss" = [0.0, 0.1]\n'
+        '[[study.grid]]\nlabel = "b"\n"radio.loss" = [0.1, 0.3]\n'
+    )
+    runs, _ = expand(load_study(path))
+    assert [(r.grid, r.point["radio.loss"], r.seed) for r in runs] == [
+        ("a", 0.0, 0), ("a", 0.0, 1), ("a", 0.1, 0), ("a", 0.1, 1), ("b", 0.3, 0), ("b", 0.3, 1)
+    ]

@@ -48,10 +48,14 @@ def find_builtin(name: str) -> Traversable | None:
 
 
 def describe(res: Traversable) -> str:
-    """Return the ``description`` of a scenario file ("" if it has none or does not parse)."""
+    """Return the ``description`` of a scenario or study file ("" if it has none or does not parse)."""
     try:
         data = tomllib.loads(res.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError):
         return ""
     text = data.get("description", "")
-    return " ".join(text.split()) if isinstance(text, str) else ""
+    text = " ".join(text.split()) if isinstance(text, str) else ""
+    if isinstance(data.get("study"), dict):
+        # A study file: run with `eventswarm sweep NAME --out DIR`.
+        return f"study (eventswarm sweep): {text}".rstrip(": ")
+    return text

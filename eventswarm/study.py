@@ -39,6 +39,7 @@ from typing import Any
 
 import tomli_w
 
+from .catalog import find_builtin
 from .params import Scenario
 from .scenario import ScenarioError, flat_keys, load_scenario, scenario_from_dict, scenario_to_dict
 
@@ -50,6 +51,7 @@ __all__ = [
     "flatten",
     "is_study_file",
     "load_study",
+    "locate",
     "parse_grid",
     "parse_seeds",
     "run_id",
@@ -273,10 +275,23 @@ def study_from_args(
 def is_study_file(path: str | Path) -> bool:
     """Whether ``path`` is a TOML file with a ``[study]`` table (else it is a scenario)."""
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        data = tomllib.loads(locate(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return False
     return isinstance(data.get("study"), dict)
+
+
+def locate(path: str | Path) -> Path:
+    """Return ``path``, or the built-in file of that name when no such file exists.
+
+    A study shipped with the package (``paper-study``) can so be named from any
+    directory, as a built-in scenario can (:func:`eventswarm.catalog.find_builtin`).
+    """
+    p = Path(path)
+    if p.exists():
+        return p
+    builtin = find_builtin(str(path))
+    return Path(str(builtin)) if builtin is not None else p
 
 
 def load_study(path: str | Path) -> Study:
@@ -287,7 +302,7 @@ def load_study(path: str | Path) -> Study:
     StudyError
         On unknown keys, missing ``scenario`` or ``seeds``, empty grids.
     """
-    path = Path(path)
+    path = locate(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:

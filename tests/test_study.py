@@ -226,3 +226,19 @@ def test_a_point_that_two_grids_share_is_run_once(tmp_path):
     assert [(r.grid, r.point["radio.loss"], r.seed) for r in runs] == [
         ("a", 0.0, 0), ("a", 0.0, 1), ("a", 0.1, 0), ("a", 0.1, 1), ("b", 0.3, 0), ("b", 0.3, 1)
     ]
+
+
+def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypatch):
+    from eventswarm.catalog import builtin_scenarios, describe
+    from eventswarm.study import load_study
+
+    monkeypatch.chdir(tmp_path)
+    st = load_study("paper-study")
+    assert [p.name for p in st.scenarios] == ["paper-open.toml", "paper-obstacle.toml"]
+    assert len(st.seeds) == 12
+    listed = builtin_scenarios()
+    assert describe(listed["paper-study"]).startswith("study")
+    assert not describe(listed["paper-obstacle"]).startswith("study")
+    # A file in the working directory still wins over the built-in of that name.
+    (tmp_path / "paper-study").write_text('[study]\nscenario = "x.toml"\nseeds = 1\n')
+    assert [p.name for p in load_study("paper-study").scenarios] == ["x.toml"]

@@ -19,6 +19,7 @@ from collections.abc import Iterable, Sequence
 from .states import BEACON, F1, F2
 
 __all__ = [
+    "beacon_velocity",
     "exploration_heading",
     "guidance",
     "guide_update",
@@ -228,3 +229,25 @@ def exploration_heading(alpha: float, alpha_u: float) -> float:
 def turnaround(alpha: float) -> float:
     r"""Heading after a change of foraging state, v(k+1) = −v(k) (``eq:v2``)."""
     return wrap_angle(alpha + math.pi)
+
+
+def beacon_velocity(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
+    r"""Velocity of a moving beacon, v_b = k (û^{F₁} + û^{F₂}), its speed capped at ``v_max``.
+
+    The extension of Section VI ("beacons move to more transited areas"), in
+    the form of the authors' prototype: the beacon moves along the bisector of
+    its two normalised guide vectors û = u / ‖u‖ (a zero u contributes
+    nothing), with gain ``k`` [m/s]. The speed ‖v_b‖ is at most ``v_max``
+    [m/s]; the direction is kept.
+    """
+    bx = by = 0.0
+    for ux, uy in (u1, u2):
+        norm = math.hypot(ux, uy)
+        if norm > 0.0:
+            bx += ux / norm
+            by += uy / norm
+    vx, vy = k * bx, k * by
+    speed = math.hypot(vx, vy)
+    if speed > v_max:
+        vx, vy = vx * v_max / speed, vy * v_max / speed
+    return vx, vy

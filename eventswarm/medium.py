@@ -39,6 +39,7 @@ reception in its receiver's buffer is per receiver.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -174,6 +175,9 @@ class Medium:
         # any float is no capture at all (inf never satisfies the test).
         exponent = params.capture / (10.0 * params.path_loss_exponent)
         self._capture_ratio = 10.0**exponent if exponent < 300.0 else math.inf
+        #: Faults that stop deliveries: called with (t0, sender, receivers),
+        #: returns which receptions are lost (see :mod:`eventswarm.faults`).
+        self.blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
         self._ge_bad: dict[tuple[int, int], bool] = {}
         self._pool = np.empty(0)
         self._cap_stream = BufferedStream(np.random.default_rng(rng.integers(2**63)))
@@ -276,7 +280,7 @@ class Medium:
             self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
         # Each rule costs a few numpy calls per packet: skip those that
         # cannot fire under this configuration (the ideal channel pays none).
-        flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy
+        flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy or self.blackout is not None
         if self._sealed[kind] and not flagged:
             # Every reception succeeds and nothing later can change that:
             # settle at once those that will never be read (a beacon hearing
@@ -312,6 +316,8 @@ class Medium:
             flags[end > until] |= _NL
         if self._lossy:
             flags[self._loss(sender, receivers, dist)] |= _LOST
+        if self.blackout is not None:
+            flags[self.blackout(t0, sender, receivers)] |= _LOST
         mu = self._mu(m)
         if not airborne:
             busy = np.zeros(m, dtype=bool)

@@ -16,6 +16,9 @@ __all__ = [
     "AlgorithmParams",
     "ArenaParams",
     "ClockParams",
+    "ExtensionParams",
+    "FAULT_KINDS",
+    "FaultParams",
     "MotionParams",
     "Obstacle",
     "POLICIES",
@@ -28,6 +31,9 @@ __all__ = [
 
 #: Control policies a robot can run (scenario key ``policy``).
 POLICIES = ("self-guided", "random-walk", "static")
+
+#: What a fault can do (key ``kind`` of a ``[[faults]]`` table).
+FAULT_KINDS = ("kill-beacons", "failures", "blackout", "move-target")
 
 
 @dataclass(frozen=True)
@@ -140,6 +146,31 @@ class RegionParams:
 
 
 @dataclass(frozen=True)
+class ExtensionParams:
+    """The extensions of the paper's Section VI (see ``docs/extensions.md``)."""
+
+    retire_after: float = math.inf  # a beacon without forager updates for this long turns forager [s]; inf = never
+    move_gain: float = 0.0  # k, beacon velocity k(û^{F₁} + û^{F₂}) [m/s]; 0 = static beacons
+    move_speed_max: float = 0.05  # cap on the speed of a moving beacon [m/s]
+
+
+@dataclass(frozen=True)
+class FaultParams:
+    """One fault, a ``[[faults]]`` table: what happens, from when (see ``docs/extensions.md``)."""
+
+    kind: str  # "kill-beacons" | "failures" | "blackout" | "move-target"
+    at: float  # time the fault strikes [s]
+    until: float = math.inf  # failures, blackout: end of the fault [s]; inf = end of the run
+    share: float = 0.0  # kill-beacons: share of the beacons killed, in (0, 1]; 0 = use polygon
+    polygon: tuple[tuple[float, float], ...] = ()  # kill-beacons, blackout: region [m]; empty = everywhere
+    rate: float = 0.0  # failures: failure rate per robot [1/s]
+    center: tuple[float, ...] = ()  # move-target: new centre [x, y] of 𝒯 [m]
+    radius: float = 0.0  # move-target: new radius of 𝒯 [m]; 0 = unchanged
+    window: float = 30.0  # W, sliding window of the trip rate for recovery [s]
+    recover: float = 0.8  # share of the trip rate before the fault that counts as recovered
+
+
+@dataclass(frozen=True)
 class Scenario:
     """Everything that defines a run, apart from the seed."""
 
@@ -157,3 +188,5 @@ class Scenario:
     target: RegionParams = field(
         default_factory=lambda: RegionParams(center=(2.5, 1.25), radius=0.3)
     )
+    extensions: ExtensionParams = field(default_factory=ExtensionParams)
+    faults: tuple[FaultParams, ...] = ()

@@ -67,6 +67,8 @@ def _beacon_cycle(world: SwarmEnv, robot: Robot, t: float) -> Packet:
             if deltas:
                 robot.w[s - 1] = alg.weight_update(robot.w[s - 1], deltas, a.rho)
                 robot.u[s - 1] = alg.guide_update(robot.u[s - 1], velocities, a.rho)
+    if world.extensions is not None and world.extensions.beacon_cycle(robot, t, bool(heard)):
+        return None
     return _beacon_payload(robot)
 
 

@@ -39,6 +39,8 @@ class Recorder:
         self.trip_from: list[int] = []
         self.trip_to: list[int] = []
         self.forager_switches = 0
+        #: Changes of the beacon set and moves of beacons (see :meth:`beacon_event`).
+        self.beacon_log: dict[str, list[Any]] = {"t": [], "robot": [], "kind": [], "x": [], "y": []}
         self.rows: list[dict[str, Any]] = []
         self.snapshots: list[dict[str, np.ndarray]] = []
         self.snapshot_t: list[float] = []
@@ -54,6 +56,21 @@ class Recorder:
         self.trip_to.append(new)
         if (old, new) in ((F1, F2), (F2, F1)):
             self.forager_switches += 1
+
+    def beacon_event(self, t: float, i: int, kind: str, x: float, y: float) -> None:
+        """Log a change of beacon ``i`` at time ``t``, with its position (x, y).
+
+        ``kind`` is ``"created"`` (a robot became a beacon), ``"moved"`` (a
+        moving beacon, at each of its cycles at which its position differs
+        from its last logged one), ``"retired"`` (it turned back into a
+        forager) or ``"killed"`` (a fault stopped it).
+        """
+        log = self.beacon_log
+        log["t"].append(t)
+        log["robot"].append(i)
+        log["kind"].append(kind)
+        log["x"].append(x)
+        log["y"].append(y)
 
     def trips(self) -> dict[str, np.ndarray]:
         """Return the trip log as arrays ``t``, ``robot``, ``from``, ``to``."""

@@ -16,6 +16,9 @@ stable contract documented in ``docs/outputs.md``:
 ``snapshots.npz``
     positions, headings, states, weights and guide vectors every
     ``run.snapshot_every`` seconds;
+``beacons.parquet``
+    every change of the beacon set and every move of a beacon (time, robot,
+    kind, position);
 ``links.parquet``
     with ``run.log_links``: one row per reception (time, sender, receiver, cause);
 ``final.png``
@@ -36,6 +39,7 @@ import numpy as np
 import pandas as pd
 
 from . import metrics
+from .recovery import fault_metrics
 from .medium import CAUSES
 from .params import Scenario
 from .scenario import dump_scenario, load_scenario
@@ -61,6 +65,8 @@ METRIC_KEYS = (
     "lower_bound.round_trip",
     "beacons.final",
     "beacons.spurious",
+    "beacons.retired",
+    "beacons.moved_distance",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -100,6 +106,8 @@ class RunResult:
         Per-robot counters (packets sent, receptions by outcome, final state).
     links : pandas.DataFrame or None
         Per-reception table when ``run.log_links`` is on.
+    beacons : pandas.DataFrame or None
+        The beacon record: columns ``t``, ``robot``, ``kind``, ``x``, ``y``.
     warnings : list of str
         Warnings about the scenario.
     """
@@ -112,6 +120,7 @@ class RunResult:
     snapshots: dict[str, np.ndarray]
     robots: pd.DataFrame
     links: pd.DataFrame | None = None
+    beacons: pd.DataFrame | None = None
     warnings: list[str] = field(default_factory=list)
 
 
@@ -202,6 +211,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "lower_bound.round_trip": world.arena.lower_bound_round_trip(sc.motion.v0),
         "beacons.final": int(np.count_nonzero(states == BEACON)),
         "beacons.spurious": world.spurious,
+        "beacons.retired": 0 if world.extensions is None else world.extensions.retired,
+        "beacons.moved_distance": 0.0 if world.extensions is None else world.extensions.moved_distance,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
@@ -211,6 +222,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         ),
         "sim.cycles": world.cycles,
         "sim.wall_s": 0.0,
+        **fault_metrics(sc.faults, trips, horizon),
     }
     medium = world.medium
     robots = pd.DataFrame({"robot": np.arange(n), "state": states, "sent": medium.sent_by})
@@ -236,6 +248,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         snapshots=world.recorder.stacked_snapshots(),
         robots=robots,
         links=links,
+        beacons=pd.DataFrame(world.recorder.beacon_log).astype({"t": float, "robot": np.int64, "x": float, "y": float}),
     )
 
 
@@ -256,6 +269,8 @@ def write_run(result: RunResult, out: str | Path, picture: bool = True) -> Path:
     result.robots.to_parquet(out / "robots.parquet", index=False)
     if result.links is not None:
         result.links.to_parquet(out / "links.parquet", index=False)
+    if result.beacons is not None:
+        result.beacons.to_parquet(out / "beacons.parquet", index=False)
     np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
         from .plots import plot_state
@@ -273,6 +288,7 @@ def read_run(path: str | Path) -> RunResult:
     with np.load(path / "snapshots.npz") as npz:
         snaps = {k: npz[k] for k in npz.files}
     links_path = path / "links.parquet"
+    beacons_path = path / "beacons.parquet"
     return RunResult(
         scenario=scenario,
         seed=int(m["seed"]),
@@ -282,5 +298,6 @@ def read_run(path: str | Path) -> RunResult:
         snapshots=snaps,
         robots=pd.read_parquet(path / "robots.parquet"),
         links=pd.read_parquet(links_path) if links_path.exists() else None,
+        beacons=pd.read_parquet(beacons_path) if beacons_path.exists() else None,
         warnings=warnings,
     )

@@ -41,7 +41,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
-from eventswarm.params import POLICIES, Scenario
+from eventswarm.params import FAULT_KINDS, POLICIES, FaultParams, Scenario
 
 __all__ = [
     "ScenarioError",
@@ -330,6 +330,8 @@ _rule(
     "arena.height",
     "nest.radius",
     "target.radius",
+    "extensions.retire_after",
+    "extensions.move_speed_max",
 )
 _rule(
     lambda v: v >= 0,
@@ -350,6 +352,7 @@ _rule(
     "radio.backoff",
     "radio.max_retries",
     "motion.sense",
+    "extensions.move_gain",
 )
 _rule(
     lambda v: 0 <= v <= 1,
@@ -374,7 +377,7 @@ _rule(
 _rule(lambda v: v >= 1, "must be >= 1", "run.entropy_samples")
 
 #: Float keys that may be infinite (all others must be finite).
-_INFINITE_OK = frozenset({"radio.capture"})
+_INFINITE_OK = frozenset({"radio.capture", "extensions.retire_after"})
 
 #: ``dotted key -> allowed strings``.
 _CHOICES: dict[str, tuple[str, ...]] = {
@@ -424,36 +427,39 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
+def _polygon(points: Sequence[Sequence[float]], key: str, arena: Polygon, what: str) -> Polygon:
+    """The valid polygon of ``points`` inside ``arena``, or a :class:`ScenarioError` naming ``key``."""
+    if len(points) < 3:
+        raise ScenarioError(f"{key}.polygon: needs at least 3 points, got {len(points)}", key=key)
+    for j, point in enumerate(points):
+        if len(point) != 2 or not all(math.isfinite(c) for c in point):
+            raise ScenarioError(
+                f"{key}.polygon[{j}]: must be 2 finite numbers, got {point!r}", key=key
+            )
+    poly = Polygon(points)
+    if poly.convex_hull.area <= 0:
+        raise ScenarioError(f"{key}: invalid polygon: zero area (points on a line)", key=key)
+    if not poly.is_valid:
+        raise ScenarioError(f"{key}: invalid polygon: {explain_validity(poly)}", key=key)
+    if poly.area <= 0:  # pragma: no cover - a valid polygon has positive area
+        raise ScenarioError(f"{key}: invalid polygon: zero area", key=key)
+    if not arena.covers(poly):
+        x0, y0, x1, y1 = arena.bounds
+        raise ScenarioError(
+            f"{key}: {what} is not inside the arena [0, {_fmt(x1)}] x [0, {_fmt(y1)}]",
+            key=key,
+        )
+    return poly
+
+
 def _check_geometry(scenario: Scenario) -> None:
     width, height = scenario.arena.width, scenario.arena.height
     arena = box(0.0, 0.0, width, height)
 
-    obstacles: list[Polygon] = []
-    for i, obstacle in enumerate(scenario.arena.obstacles):
-        key = f"arena.obstacles[{i}]"
-        points = obstacle.polygon
-        if len(points) < 3:
-            raise ScenarioError(
-                f"{key}.polygon: needs at least 3 points, got {len(points)}", key=key
-            )
-        for j, point in enumerate(points):
-            if len(point) != 2 or not all(math.isfinite(c) for c in point):
-                raise ScenarioError(
-                    f"{key}.polygon[{j}]: must be 2 finite numbers, got {point!r}", key=key
-                )
-        poly = Polygon(points)
-        if poly.convex_hull.area <= 0:
-            raise ScenarioError(f"{key}: invalid polygon: zero area (points on a line)", key=key)
-        if not poly.is_valid:
-            raise ScenarioError(f"{key}: invalid polygon: {explain_validity(poly)}", key=key)
-        if poly.area <= 0:  # pragma: no cover - a valid polygon has positive area
-            raise ScenarioError(f"{key}: invalid polygon: zero area", key=key)
-        if not arena.covers(poly):
-            raise ScenarioError(
-                f"{key}: obstacle is not inside the arena [0, {_fmt(width)}] x [0, {_fmt(height)}]",
-                key=key,
-            )
-        obstacles.append(poly)
+    obstacles = [
+        _polygon(obstacle.polygon, f"arena.obstacles[{i}]", arena, "obstacle")
+        for i, obstacle in enumerate(scenario.arena.obstacles)
+    ]
 
     for name in ("nest", "target"):
         region = getattr(scenario, name)
@@ -500,6 +506,101 @@ def _check_geometry(scenario: Scenario) -> None:
             f"in the nest of radius {_fmt(nest.radius)} m",
             key="motion.diameter",
         )
+
+
+# --------------------------------------------------------------------------- #
+# Faults
+# --------------------------------------------------------------------------- #
+
+#: Keys of a ``[[faults]]`` table that only some kinds take.
+_FAULT_KEYS_OF = {
+    "until": ("failures", "blackout"),
+    "share": ("kill-beacons",),
+    "polygon": ("kill-beacons", "blackout"),
+    "rate": ("failures",),
+    "center": ("move-target",),
+    "radius": ("move-target",),
+}
+
+
+def _check_fault(scenario: Scenario, fault: FaultParams, key: str) -> None:
+    """Check one ``[[faults]]`` table; errors name ``faults[i].<key>``."""
+    kind = fault.kind
+    if kind not in FAULT_KINDS:
+        allowed = ", ".join(repr(c) for c in FAULT_KINDS)
+        raise ScenarioError(
+            f"{key}.kind: must be one of {allowed}, got {kind!r}{_suggest(kind, FAULT_KINDS)}",
+            key=f"{key}.kind",
+        )
+    default = FaultParams(kind=kind, at=0.0)
+    for name, kinds in _FAULT_KEYS_OF.items():
+        if kind not in kinds and getattr(fault, name) != getattr(default, name):
+            raise ScenarioError(
+                f"{key}.{name}: not a key of a {kind!r} fault (only of {', '.join(map(repr, kinds))})",
+                key=f"{key}.{name}",
+            )
+    duration = scenario.run.duration
+    for name in ("at", "until", "share", "rate", "radius", "window", "recover"):
+        value = getattr(fault, name)
+        if not math.isfinite(value) and not (name == "until" and value == math.inf):
+            raise ScenarioError(f"{key}.{name}: must be finite, got {value!r}", key=f"{key}.{name}")
+    if not 0.0 <= fault.at < duration:
+        raise ScenarioError(
+            f"{key}.at: must be inside the run, in [0, run.duration = {_fmt(duration)}), got {fault.at!r}",
+            key=f"{key}.at",
+        )
+    if not (fault.at < fault.until and (fault.until <= duration or fault.until == math.inf)):
+        raise ScenarioError(
+            f"{key}.until: must be after {key}.at = {_fmt(fault.at)} and at most run.duration = "
+            f"{_fmt(duration)}, got {fault.until!r}",
+            key=f"{key}.until",
+        )
+    if fault.window <= 0.0:
+        raise ScenarioError(f"{key}.window: must be > 0, got {fault.window!r}", key=f"{key}.window")
+    if not 0.0 < fault.recover <= 1.0:
+        raise ScenarioError(f"{key}.recover: must be in (0, 1], got {fault.recover!r}", key=f"{key}.recover")
+    arena = box(0.0, 0.0, scenario.arena.width, scenario.arena.height)
+    if fault.polygon:
+        _polygon(fault.polygon, key, arena, "fault region")
+    if kind == "kill-beacons":
+        if fault.polygon and fault.share:
+            raise ScenarioError(f"{key}.share: give a share or a polygon, not both", key=f"{key}.share")
+        if not fault.polygon and not 0.0 < fault.share <= 1.0:
+            raise ScenarioError(
+                f"{key}.share: must be in (0, 1] (or give a polygon), got {fault.share!r}", key=f"{key}.share"
+            )
+    elif kind == "failures" and fault.rate <= 0.0:
+        raise ScenarioError(f"{key}.rate: must be > 0, got {fault.rate!r}", key=f"{key}.rate")
+    elif kind == "move-target":
+        _check_new_target(scenario, fault, key)
+
+
+def _check_new_target(scenario: Scenario, fault: FaultParams, key: str) -> None:
+    if len(fault.center) != 2:
+        raise ScenarioError(
+            f"{key}.center: a move-target fault needs the new centre [x, y], got {list(fault.center)!r}",
+            key=f"{key}.center",
+        )
+    if fault.radius < 0.0:
+        raise ScenarioError(f"{key}.radius: must be >= 0, got {fault.radius!r}", key=f"{key}.radius")
+    (cx, cy), r = fault.center, fault.radius or scenario.target.radius
+    width, height = scenario.arena.width, scenario.arena.height
+    if not r <= cx <= width - r or not r <= cy <= height - r:
+        raise ScenarioError(
+            f"{key}.center: target disc (center ({_fmt(cx)}, {_fmt(cy)}), radius {_fmt(r)}) is not "
+            f"entirely inside the arena [0, {_fmt(width)}] x [0, {_fmt(height)}]",
+            key=f"{key}.center",
+        )
+    disc = Point(cx, cy)
+    for i, obstacle in enumerate(scenario.arena.obstacles):
+        if Polygon(obstacle.polygon).distance(disc) < r:
+            raise ScenarioError(
+                f"{key}.center: target disc (center ({_fmt(cx)}, {_fmt(cy)}), radius {_fmt(r)}) "
+                f"intersects arena.obstacles[{i}]",
+                key=f"{key}.center",
+            )
+    if math.dist(fault.center, scenario.nest.center) < r + scenario.nest.radius:
+        raise ScenarioError(f"{key}.center: the new target disc overlaps the nest disc", key=f"{key}.center")
 
 
 # --------------------------------------------------------------------------- #
@@ -578,6 +679,8 @@ def validate_scenario(scenario: Scenario) -> list[str]:
     """
     _check_values(scenario)
     _check_geometry(scenario)
+    for i, fault in enumerate(scenario.faults):
+        _check_fault(scenario, fault, f"faults[{i}]")
     return _warnings(scenario)
 
 

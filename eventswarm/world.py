@@ -16,6 +16,8 @@ import numpy as np
 import simpy
 
 from .arena import Arena
+from .extensions import Extensions
+from .faults import Faults
 from .medium import Medium
 from .motion import Motion
 from .params import Scenario
@@ -89,7 +91,9 @@ class SwarmEnv(simpy.Environment):
         self._ct = tuple(float(c) for c in self.arena.target_center)
         self._rs2 = self.arena.nest_radius**2
         self._rt2 = self.arena.target_radius**2
+        self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
         self.process(self._release())
+        self.faults = Faults(self) if scenario.faults else None
 
     # -- set-up -----------------------------------------------------------------
 
@@ -195,9 +199,18 @@ class SwarmEnv(simpy.Environment):
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
         self.recorder.switch(t, robot.i, robot.state, new)
+        if new == BEACON:
+            self.recorder.beacon_event(t, robot.i, "created", *self.motion.pos[robot.i].tolist())
+            if self.extensions is not None:
+                self.extensions.became_beacon(robot.i, t)
         robot.state = new
         self.medium.wants[robot.i] = self._reads[new]
         self.medium.keep_all[robot.i] = new in self._mutable
+
+    def move_target(self, center: tuple[float, float], radius: float) -> None:
+        """Move the target 𝒯 to the disc of ``center`` and ``radius``: the robots test it from now on."""
+        self._ct = (float(center[0]), float(center[1]))
+        self._rt2 = float(radius) ** 2
 
     def become_beacon(self, robot: Robot, t: float) -> None:
         """Turn a forager into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``)."""
@@ -239,6 +252,8 @@ class SwarmEnv(simpy.Environment):
         return np.fromiter((r.state for r in self.robots), dtype=np.int8, count=len(self.robots))
 
     def finish(self) -> None:
-        """Settle the radio's books at the end of the run."""
+        """Settle the radio's books and log the beacons' last moves at the end of the run."""
         self.medium.flush()
+        if self.extensions is not None:
+            self.extensions.finish(self.now)
 

@@ -19,7 +19,7 @@ from eventswarm import params
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "scenarios.md"
-FIELD = re.compile(r"^    (\w+): [^=]+= (.+?)\s+# (.+)$")
+FIELD = re.compile(r"^    (\w+): [^=#]+?(?:= (.+?))?\s+# (.+)$")
 
 
 def comments() -> dict[str, dict[str, tuple[str, str]]]:
@@ -61,6 +61,11 @@ def table() -> str:
             default = _toml(value)
             meaning = section.get(g.name, ("", ""))[1].replace("|", "\\|")
             rows.append(f"| `{f.name}.{g.name}` | `{default}` | {meaning} |")
+    faults = notes["FaultParams"]
+    for g in dataclasses.fields(params.FaultParams):
+        default = "required" if g.default is dataclasses.MISSING else f"`{_toml(g.default)}`"
+        meaning = faults.get(g.name, ("", ""))[1].replace("|", "\\|")
+        rows.append(f"| `[[faults]] {g.name}` | {default} | {meaning} |")
     return "\n".join(rows)
 
 

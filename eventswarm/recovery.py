@@ -38,7 +38,7 @@ __all__ = ["fault_metrics", "leg_times", "rate_before", "recovery_time", "trip_r
 
 
 def leg_times(times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike) -> NDArray[np.float64]:
-    """Times of the forager switches F₁ ↔ F₂ of a trip log, sorted."""
+    """Return the times of the forager switches F₁ ↔ F₂ of a trip log, sorted."""
     t = np.asarray(times, dtype=float)
     fs, ts = np.asarray(from_states), np.asarray(to_states)
     legs = ((fs == F1) & (ts == F2)) | ((fs == F2) & (ts == F1))
@@ -107,7 +107,7 @@ def recovery_time(
 
 
 def fault_metrics(faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike], horizon: float) -> dict[str, Any]:
-    """The ``faults.<i>.*`` keys of ``metrics.json`` for the faults of a run.
+    """Return the ``faults.<i>.*`` keys of ``metrics.json`` for the faults of a run.
 
     Parameters
     ----------

@@ -39,9 +39,9 @@ import numpy as np
 import pandas as pd
 
 from . import metrics
-from .recovery import fault_metrics
 from .medium import CAUSES
 from .params import Scenario
+from .recovery import fault_metrics
 from .scenario import dump_scenario, load_scenario
 from .states import BEACON, F1, F2
 from .world import SwarmEnv

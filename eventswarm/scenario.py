@@ -428,7 +428,7 @@ def _fmt(x: float) -> str:
 
 
 def _polygon(points: Sequence[Sequence[float]], key: str, arena: Polygon, what: str) -> Polygon:
-    """The valid polygon of ``points`` inside ``arena``, or a :class:`ScenarioError` naming ``key``."""
+    """Return the valid polygon of ``points`` inside ``arena``; raise a ScenarioError naming ``key``."""
     if len(points) < 3:
         raise ScenarioError(f"{key}.polygon: needs at least 3 points, got {len(points)}", key=key)
     for j, point in enumerate(points):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from conftest import ROOT
 
+from eventswarm.params import FaultParams
 from eventswarm.run import METRIC_KEYS
 from eventswarm.scenario import flat_keys
 
@@ -13,6 +14,10 @@ def test_every_scenario_key_is_documented():
     for key in flat_keys():
         if key == "arena.obstacles":
             assert "[[arena.obstacles]] polygon" in text
+            continue
+        if key == "faults":
+            for name in FaultParams.__dataclass_fields__:
+                assert f"`[[faults]] {name}`" in text, name
             continue
         assert f"`{key}`" in text, key
 

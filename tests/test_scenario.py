@@ -509,7 +509,7 @@ def test_flat_keys_cover_all_fields() -> None:
     assert keys["policy"] is str
     assert keys["nest.center"] == tuple[float, float]
     assert keys["arena.obstacles"] == tuple[Obstacle, ...]
-    expected = {"name", "description", "policy"}
+    expected = {"name", "description", "policy", "faults"}
     scenario = Scenario()
     for f in dataclasses.fields(Scenario):
         if dataclasses.is_dataclass(getattr(scenario, f.name)):

@@ -63,8 +63,11 @@ def test_kill_beacons_stops_that_share_of_the_beacons_at_its_time(plain):
     assert set(killed.robot) <= set(last[last == BEACON].index)
     dead = res.trips[res.trips.to == INACTIVE]
     assert sorted(dead.robot) == sorted(killed.robot) and (dead.t == AT).all()
-    # A stopped robot never acts again.
+    # A stopped robot never acts again, sends nothing and is nobody's receiver.
     assert not res.trips[(res.trips.t > AT) & res.trips.robot.isin(killed.robot)].size
+    links = _run(FAULTS["kill-beacons"], 0, "run.log_links=true").links
+    after = links[links.t > AT]
+    assert len(after) and not (after.sender.isin(killed.robot) | after.receiver.isin(killed.robot)).any()
 
 
 def test_kill_region_stops_exactly_the_beacons_inside_it():
@@ -104,6 +107,25 @@ def test_a_blackout_delivers_nothing_in_its_window():
     assert len(window) > 0 and (window.cause == "lost").all()
     assert not (links[links.t < AT].cause == "lost").any()
     assert (links[links.t >= 45.0].cause == "delivered").any()
+
+
+def test_a_regional_blackout_stops_exactly_the_receptions_with_an_end_inside_it():
+    # Static robots do not move, so where each one is when it sends is known.
+    region = "[[1.0, 0.0], [2.0, 0.0], [2.0, 2.5], [1.0, 2.5]]"
+    fault = f'{{kind = "blackout", at = 3.0, until = 6.0, polygon = {region}}}'
+    sc = scenario(
+        "paper-open", "policy=static", "swarm.n=40", "run.duration=8", "run.log_links=true",
+        "algorithm.max_signals=0", f"faults=[{fault}]",
+    )
+    res = simulate(sc, 0)
+    x = res.snapshots["pos"][0][:, 0]
+    inside = (x >= 1.0) & (x <= 2.0)
+    links = res.links
+    hit = inside[links.sender.to_numpy()] | inside[links.receiver.to_numpy()]
+    during = ((links.t >= 3.0) & (links.t < 6.0)).to_numpy()
+    lost = (links.cause == "lost").to_numpy()
+    assert hit[during].any() and (~hit[during]).any()
+    assert np.array_equal(lost, during & hit)
 
 
 def test_a_moved_target_is_the_one_the_robots_test_from_its_time():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 
@@ -11,6 +12,7 @@ from conftest import ROOT, scenario
 
 from eventswarm.algorithm import beacon_velocity
 from eventswarm.run import simulate
+from eventswarm.scenario import scenario_from_dict
 from eventswarm.states import BEACON, F1
 from eventswarm.world import SwarmEnv
 
@@ -148,3 +150,16 @@ def test_default_runs_are_unchanged():
         got = {k: v for k, v in res.metrics.items() if k in case["metrics"]}
         assert got == case["metrics"], case["scenario"]
         assert res.metrics["beacons.retired"] == 0 and res.metrics["beacons.moved_distance"] == 0.0
+
+
+def test_every_point_of_the_shipped_study_files_is_a_valid_scenario():
+    spec = importlib.util.spec_from_file_location("extensions_study", ROOT / "analysis" / "extensions_study.py")
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    for name in ("extensions-study.toml", "faults-study.toml"):
+        jobs = study.expand(ROOT / "scenarios" / name, 1)
+        assert len({json.dumps([j["scenario"], j["point"]], sort_keys=True) for j in jobs}) == len(jobs) > 3
+        for job in jobs:
+            scenario_from_dict(job["data"], name=job["scenario"])
+    sc = scenario("particle-moving-beacons")
+    assert sc.swarm.n == 101 and sc.motion.body == "particle" and sc.extensions.move_gain > 0

@@ -198,6 +198,51 @@ def faults_table(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> t
     return df, "\n".join(lines)
 
 
+def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame) -> str:
+    """The paper's qualitative claims against the measured medians, as markdown."""
+    out = ["### The paper's claims", ""]
+    med = cmp_df.groupby(["scenario", "variant"]).median(numeric_only=True)
+    n_seeds = cmp_df.seed.nunique()
+
+    def paired(scenario: str, variant: str, col: str) -> int:
+        a = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == "static")].set_index("seed")[col]
+        b = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == variant)].set_index("seed")[col]
+        return int((b < a).sum())
+
+    for scenario in sorted(cmp_df.scenario.unique()):
+        s, r = med.loc[(scenario, "static")], med.loc[(scenario, "retire 60 s")]
+        m = med.loc[(scenario, "move k = 0.05")]
+        gains = [v for v in med.loc[scenario].index if v.startswith("move k")]
+        best = min(gains, key=lambda v: med.loc[(scenario, v), "delay_foragers"])
+        b = med.loc[(scenario, best)]
+        out.append(
+            f"- **{scenario}.** Retirement: {r.beacons_final:.0f} beacons at T against {s.beacons_final:.0f} static "
+            f"(fewer in {paired(scenario, 'retire 60 s', 'beacons_final')}/{n_seeds} seeds), forager delay "
+            f"{r.delay_foragers:.1f} s against {s.delay_foragers:.1f} s (lower in "
+            f"{paired(scenario, 'retire 60 s', 'delay_foragers')}/{n_seeds}). Moving beacons with the prototype's "
+            f"gain: {m.beacons_final:.0f} beacons, forager delay {m.delay_foragers:.1f} s. Best gain of the grid "
+            f"for the forager delay: {best}, {b.beacons_final:.0f} beacons and {b.delay_foragers:.1f} s (lower than "
+            f"static in {paired(scenario, best, 'delay_foragers')}/{n_seeds} seeds)."
+        )
+    kill = fdf[fdf.fault.str.startswith("kill")]
+    parts = []
+    for fault in dict.fromkeys(kill.fault):
+        g = kill[kill.fault == fault]
+        parts.append(f"{fault.split()[1]}: {int(g.recovery_s.notna().sum())}/{len(g)}")
+    out.append(f"- **Killed beacons** (share: seeds that recovered to 80 % of the trip rate): {', '.join(parts)}.")
+    for fault in dict.fromkeys(fdf.fault):
+        if fault == "none" or fault.startswith("kill"):
+            continue
+        g = fdf[fdf.fault == fault]
+        rec = g.recovery_s.dropna().astype(float)
+        when = f", median {rec.median():.1f} s" if len(rec) else ""
+        if fault == "move target":
+            out.append(f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds{when}.")
+        else:
+            out.append(f"- **{fault}**: {len(rec)}/{len(g)} seeds recovered{when}.")
+    return "\n".join(out)
+
+
 def _rate_curve(legs: list[float], grid: np.ndarray) -> np.ndarray:
     t = np.asarray(legs)
     hi = np.searchsorted(t, grid, side="right")
@@ -286,7 +331,7 @@ def main() -> None:
     seeds = sorted({j["seed"] for j in c_jobs})
     note = (f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
             "(k/n): only k of n seeds have a value.")
-    _write_tables({"comparison": f"{note}\n\n{cmp_md}", "faults": f"{note}\n\n{f_md}"})
+    _write_tables({"comparison": f"{note}\n\n{cmp_md}", "faults": f"{note}\n\n{f_md}", "findings": findings(cmp_df, fdf)})
     print(cmp_md)
     print(f_md)
 

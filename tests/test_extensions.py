@@ -127,20 +127,25 @@ def test_a_moving_beacon_stays_in_free_space_against_a_wall():
     assert track[-1, 1] < 0.05
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_moving_beacons_in_a_swarm_never_leave_free_space(seed):
+@pytest.mark.parametrize(("body", "seed"), [("particle", 0), ("particle", 1), ("disc", 0)])
+def test_moving_beacons_in_a_swarm_never_leave_free_space(body, seed):
     sc = scenario(
-        "paper-obstacle", "motion.body=particle", "swarm.n=60", "run.duration=100",
+        "paper-obstacle", f"motion.body={body}", "swarm.n=60", "run.duration=100",
         "run.snapshot_every=1.0", "extensions.move_gain=0.05", "extensions.retire_after=20",
     )
     res = simulate(sc, seed)
     assert res.metrics["beacons.moved_distance"] > 0.0
     snaps = res.snapshots
     world = SwarmEnv(sc, seed)
+    clearance = world.motion.radius
     for pos, state in zip(snaps["pos"], snaps["state"], strict=True):
-        assert world.arena.contains(pos[state == BEACON]).all()
+        assert world.arena.contains(pos[state == BEACON], clearance).all()
+        if body == "disc":
+            live = pos[state >= 0]
+            gaps = np.hypot(*(live[:, None, :] - live[None, :, :]).transpose(2, 0, 1))
+            assert gaps[np.triu_indices(len(live), 1)].min() >= sc.motion.diameter * (1 - 1e-6)
     moved = res.beacons[res.beacons.kind == "moved"]
-    assert world.arena.contains(moved[["x", "y"]].to_numpy()).all()
+    assert world.arena.contains(moved[["x", "y"]].to_numpy(), clearance).all()
 
 
 def test_default_runs_are_unchanged():

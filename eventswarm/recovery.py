@@ -8,10 +8,12 @@ For a fault at time t_f with window W and share q:
 
 * the rate before is the trip rate over (t_f − W, t_f] (over (0, t_f] if
   t_f < W);
-* the recovery time is the smallest d ≥ 0 such that the trip rate over
-  (t_f + d, t_f + d + W] is at least q times the rate before, with the window
-  inside the run; ``None`` if there is none, or if the rate before is 0.
-  A fault that does not lower the rate thus recovers in d = 0.
+* the trailing rate at t is the trip rate over (t − W, t];
+* the recovery time is 0 if the trailing rate stays at or above q times the
+  rate before until the end of the run. Otherwise it drops below that level
+  at some first t_d > t_f, and the recovery time is t_r − t_f for the first
+  t_r > t_d at which it is back at or above it; ``None`` if it is not back
+  by the end of the run, or if the rate before is 0.
 
 For a target that moves at t_f, the recovery time is instead the time from
 t_f to the first round trip to the new target: the first F₂ → F₁ switch after
@@ -48,7 +50,7 @@ def leg_times(times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike) ->
 def trip_rate(legs: ArrayLike, a: float, b: float) -> float:
     """Round trips per second over (a, b]: half the leg ends in it, divided by b − a."""
     t = np.asarray(legs, dtype=float)
-    count = np.count_nonzero((t > a) & (t <= b))
+    count = int(np.count_nonzero((t > a) & (t <= b)))
     return count / 2.0 / (b - a)
 
 
@@ -63,7 +65,13 @@ def rate_before(legs: ArrayLike, at: float, window: float) -> float | None:
 def recovery_time(
     legs: ArrayLike, at: float, window: float, share: float, level: float | None, horizon: float
 ) -> float | None:
-    """Smallest d ≥ 0 with the trip rate over (at + d, at + d + window] ≥ share · level.
+    """Time from ``at`` until the trailing trip rate, having dropped, is back to ``share · level``.
+
+    The trailing rate at t is the trip rate over (t − window, t]. If it stays
+    at or above ``share · level`` from ``at`` to ``horizon``, the fault did not
+    lower it and the result is 0. Otherwise let t_d be the first time after
+    ``at`` at which it is below; the result is t_r − ``at`` for the first
+    t_r > t_d at which it is at or above ``share · level`` again.
 
     Parameters
     ----------
@@ -78,32 +86,37 @@ def recovery_time(
     level : float or None
         The trip rate before the fault (round trips per second).
     horizon : float
-        End of the run: windows must end by then.
+        End of the run [s].
 
     Returns
     -------
     float or None
-        d [s], or ``None`` if no complete window reaches the level, or if
-        ``level`` is ``None`` or 0.
+        t_r − at [s]; ``None`` if the rate drops and is not back by
+        ``horizon``, or if ``level`` is ``None`` or 0.
 
     Notes
     -----
-    The count in (s, s + W] only rises when the right end reaches a leg end,
-    at s = t_k − W; so the first s that reaches the level is ``at`` or one of
-    those. Complexity: O(m log m) for m legs.
+    The count of legs in (t − W, t] falls only at t = t_k + W (a leg leaves)
+    and rises only at t = t_k (a leg enters), so t_d is ``at`` or one of the
+    first, and t_r one of the second. Complexity: O(m log m) for m legs.
     """
     if level is None or level <= 0.0:
         return None
     t = np.asarray(legs, dtype=float)
-    need = share * level * 2.0 * window  # leg ends in a window at the recovered rate
-    starts = np.concatenate(([at], t[t - window > at] - window))
-    starts = starts[starts + window <= horizon]
-    if starts.size == 0:
-        return None
-    counts = np.searchsorted(t, starts + window, side="right") - np.searchsorted(t, starts, side="right")
-    # Leg counts are integers: compare with the smallest integer that reaches the level.
-    ok = np.flatnonzero(counts >= math.ceil(need - 1e-9))
-    return float(starts[ok[0]] - at) if ok.size else None
+    # Leg counts are integers: the smallest count at the recovered rate.
+    need = math.ceil(share * level * 2.0 * window - 1e-9)
+
+    def count(ends: NDArray[np.float64]) -> NDArray[np.intp]:
+        return np.searchsorted(t, ends, side="right") - np.searchsorted(t, ends - window, side="right")
+
+    falls = np.concatenate(([at], t[(t + window > at) & (t + window <= horizon)] + window))
+    low = np.flatnonzero(count(falls) < need)
+    if low.size == 0:
+        return 0.0
+    dip = falls[low[0]]
+    rises = t[(t > dip) & (t <= horizon)]
+    back = np.flatnonzero(count(rises) >= need)
+    return float(rises[back[0]] - at) if back.size else None
 
 
 def fault_metrics(faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike], horizon: float) -> dict[str, Any]:

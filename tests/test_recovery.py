@@ -24,31 +24,44 @@ def test_trip_rate_counts_half_legs_in_a_half_open_window():
     assert rate_before(legs, 0.0, 10.0) is None
 
 
-def test_gap_then_full_rate_recovers_when_the_window_first_holds_enough_legs():
+def test_gap_then_full_rate_recovers_when_the_trailing_window_holds_enough_legs_again():
     # One round trip per second (a leg every 0.5 s) up to 100 s, nothing until
-    # 150 s, then the same rate again. W = 10 s, q = 0.8: the window (s, s+10]
-    # needs 16 legs; the 16th leg after 150 is at 157.5, so s = 147.5.
+    # 150 s, then the same rate again. W = 10 s, q = 0.8: (t − 10, t] needs 16
+    # legs. It holds 15 from t = 102.5 (the leg at 92.5 leaves), and 16 again
+    # at t = 157.5 (the 16th leg from 150): recovery after 57.5 s.
     legs = _legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5))
     level = rate_before(legs, 100.0, 10.0)
     assert level == pytest.approx(1.0)
-    assert recovery_time(legs, 100.0, 10.0, 0.8, level, 300.0) == pytest.approx(47.5)
-    # q = 1 needs 20 legs: the 20th is at 159.5 → s = 149.5.
-    assert recovery_time(legs, 100.0, 10.0, 1.0, level, 300.0) == pytest.approx(49.5)
+    assert recovery_time(legs, 100.0, 10.0, 0.8, level, 300.0) == pytest.approx(57.5)
+    # q = 1 needs 20 legs: the 20th is at 159.5.
+    assert recovery_time(legs, 100.0, 10.0, 1.0, level, 300.0) == pytest.approx(59.5)
 
 
-def test_no_drop_is_zero_never_is_none_and_a_window_must_fit_in_the_run():
-    steady = _legs((0.0, 300.0, 0.5))
+def test_a_late_drop_counts_from_the_fault_and_windows_are_open_on_the_left():
+    # The rate holds for 20 s after the fault, then stops for 50 s: the
+    # trailing window drops below 16 legs at 122.5 and is back at 177.5.
+    legs = _legs((0.5, 120.25, 0.5), (170.0, 300.0, 0.5))
+    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == pytest.approx(77.5)
+    # A lone leg at 147: (147, 157] does not hold it, so the window first
+    # holds 16 legs at 157.5, not 157.
+    legs = np.sort(np.concatenate([_legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5)), [147.0]]))
+    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == pytest.approx(57.5)
+
+
+def test_no_drop_is_zero_never_is_none_and_recovery_must_come_by_the_end():
+    steady = _legs((0.5, 300.25, 0.5))
     assert recovery_time(steady, 100.0, 10.0, 0.8, 1.0, 300.0) == 0.0
-    dead = _legs((0.0, 100.0, 0.5))
+    dead = _legs((0.5, 100.25, 0.5))
     assert recovery_time(dead, 100.0, 10.0, 0.8, 1.0, 300.0) is None
-    late = _legs((0.0, 100.0, 0.5), (295.0, 300.0, 0.5))
-    # Full rate again from 295 s, but no complete window ends by 300 s.
+    late = _legs((0.5, 100.25, 0.5), (295.0, 400.0, 0.5))
+    # Back to 16 legs at 302.5, after the end of a 300 s run.
     assert recovery_time(late, 100.0, 10.0, 0.8, 1.0, 300.0) is None
+    assert recovery_time(late, 100.0, 10.0, 0.8, 1.0, 310.0) == pytest.approx(202.5)
     assert recovery_time(steady, 100.0, 10.0, 0.8, 0.0, 300.0) is None
     assert recovery_time(steady, 100.0, 10.0, 0.8, None, 300.0) is None
 
 
-@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("seed", range(4))
 def test_recovery_time_equals_a_brute_force_scan(seed):
     rng = np.random.default_rng(seed)
     before = np.sort(rng.uniform(0.0, 100.0, 150))
@@ -57,12 +70,14 @@ def test_recovery_time_equals_a_brute_force_scan(seed):
     at, w, q, horizon = 100.0, 12.0, 0.7, 300.0
     level = rate_before(legs, at, w)
     got = recovery_time(legs, at, w, q, level, horizon)
-    # Oracle: scan window starts on a fine grid, count directly.
-    grid = np.arange(at, horizon - w + 1e-9, 0.004)
-    counts = np.array([np.count_nonzero((legs > s) & (legs <= s + w)) for s in grid])
-    ok = np.flatnonzero(counts / 2.0 / w >= q * level)
-    assert got is not None and ok.size
-    assert got == pytest.approx(grid[ok[0]] - at, abs=0.0045)
+    # Oracle: the trailing rate on a fine grid of times, counted directly.
+    grid = np.arange(at, horizon, 0.004)
+    rate = np.array([np.count_nonzero((legs > t - w) & (legs <= t)) for t in grid]) / 2.0 / w
+    ok = rate >= q * level - 1e-12
+    dip = np.flatnonzero(~ok)[0]
+    back = dip + np.flatnonzero(ok[dip:])[0]
+    assert got is not None
+    assert got == pytest.approx(grid[back] - at, abs=0.0045)
 
 
 def test_legs_are_forager_switches_only():

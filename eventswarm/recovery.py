@@ -10,10 +10,11 @@ For a fault at time t_f with window W and share q:
   t_f < W);
 * the trailing rate at t is the trip rate over (t − W, t];
 * the recovery time is 0 if the trailing rate stays at or above q times the
-  rate before until the end of the run. Otherwise it drops below that level
-  at some first t_d > t_f, and the recovery time is t_r − t_f for the first
-  t_r > t_d at which it is back at or above it; ``None`` if it is not back
-  by the end of the run, or if the rate before is 0.
+  rate before in every window wholly after the fault (t ≥ t_f + W) until the
+  end of the run. Otherwise it drops below that level at some first
+  t_d ≥ t_f + W, and the recovery time is t_r − t_f for the first t_r > t_d
+  at which it is back at or above it; ``None`` if it is not back by the end
+  of the run, or if the rate before is 0.
 
 For a target that moves at t_f, the recovery time is instead the time from
 t_f to the first round trip to the new target: the first F₂ → F₁ switch after
@@ -67,10 +68,13 @@ def recovery_time(
 ) -> float | None:
     """Time from ``at`` until the trailing trip rate, having dropped, is back to ``share · level``.
 
-    The trailing rate at t is the trip rate over (t − window, t]. If it stays
-    at or above ``share · level`` from ``at`` to ``horizon``, the fault did not
-    lower it and the result is 0. Otherwise let t_d be the first time after
-    ``at`` at which it is below; the result is t_r − ``at`` for the first
+    The trailing rate at t is the trip rate over (t − window, t]. The drop is
+    looked for in windows wholly after the fault (t ≥ ``at + window``), so that
+    trips under way at the fault, and the noise of a window that still holds
+    them, do not count as a drop or a recovery. If the trailing rate stays at
+    or above ``share · level`` from ``at + window`` to ``horizon``, the fault
+    did not lower it and the result is 0. Otherwise let t_d be the first such
+    time at which it is below; the result is t_r − ``at`` for the first
     t_r > t_d at which it is at or above ``share · level`` again.
 
     Parameters
@@ -92,13 +96,14 @@ def recovery_time(
     -------
     float or None
         t_r − at [s]; ``None`` if the rate drops and is not back by
-        ``horizon``, or if ``level`` is ``None`` or 0.
+        ``horizon``, if ``at + window`` is after ``horizon``, or if ``level``
+        is ``None`` or 0.
 
     Notes
     -----
     The count of legs in (t − W, t] falls only at t = t_k + W (a leg leaves)
-    and rises only at t = t_k (a leg enters), so t_d is ``at`` or one of the
-    first, and t_r one of the second. Complexity: O(m log m) for m legs.
+    and rises only at t = t_k (a leg enters), so t_d is ``at + W`` or one of
+    the first, and t_r one of the second. Complexity: O(m log m) for m legs.
     """
     if level is None or level <= 0.0:
         return None
@@ -109,7 +114,10 @@ def recovery_time(
     def count(ends: NDArray[np.float64]) -> NDArray[np.intp]:
         return np.searchsorted(t, ends, side="right") - np.searchsorted(t, ends - window, side="right")
 
-    falls = np.concatenate(([at], t[(t + window > at) & (t + window <= horizon)] + window))
+    first = at + window
+    if first > horizon:
+        return None
+    falls = np.concatenate(([first], t[(t > at) & (t + window <= horizon)] + window))
     low = np.flatnonzero(count(falls) < need)
     if low.size == 0:
         return 0.0

@@ -27,8 +27,8 @@ def test_trip_rate_counts_half_legs_in_a_half_open_window():
 def test_gap_then_full_rate_recovers_when_the_trailing_window_holds_enough_legs_again():
     # One round trip per second (a leg every 0.5 s) up to 100 s, nothing until
     # 150 s, then the same rate again. W = 10 s, q = 0.8: (t − 10, t] needs 16
-    # legs. It holds 15 from t = 102.5 (the leg at 92.5 leaves), and 16 again
-    # at t = 157.5 (the 16th leg from 150): recovery after 57.5 s.
+    # legs. The first window wholly after the fault, (100, 110], holds none,
+    # and 16 again at t = 157.5 (the 16th leg from 150): recovery after 57.5 s.
     legs = _legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5))
     level = rate_before(legs, 100.0, 10.0)
     assert level == pytest.approx(1.0)
@@ -46,6 +46,15 @@ def test_a_late_drop_counts_from_the_fault_and_windows_are_open_on_the_left():
     # holds 16 legs at 157.5, not 157.
     legs = np.sort(np.concatenate([_legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5)), [147.0]]))
     assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == pytest.approx(57.5)
+
+
+def test_the_drop_is_looked_for_in_windows_after_the_fault():
+    # A lull of 3 s just after the fault, then a faster rate: only windows
+    # that still hold trips from before the fault, like (93.5, 103.5], fall
+    # below 16 legs; (100, 110] holds 27.
+    legs = _legs((0.5, 100.25, 0.5), (100.5, 101.25, 0.5), (104.0, 300.0, 0.25))
+    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == 0.0
+    assert recovery_time(legs, 295.0, 10.0, 0.8, 1.0, 300.0) is None
 
 
 def test_no_drop_is_zero_never_is_none_and_recovery_must_come_by_the_end():
@@ -71,7 +80,7 @@ def test_recovery_time_equals_a_brute_force_scan(seed):
     level = rate_before(legs, at, w)
     got = recovery_time(legs, at, w, q, level, horizon)
     # Oracle: the trailing rate on a fine grid of times, counted directly.
-    grid = np.arange(at, horizon, 0.004)
+    grid = np.arange(at + w, horizon, 0.004)
     rate = np.array([np.count_nonzero((legs > t - w) & (legs <= t)) for t in grid]) / 2.0 / w
     ok = rate >= q * level - 1e-12
     dip = np.flatnonzero(~ok)[0]

@@ -37,7 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from eventswarm.recovery import leg_times  # noqa: E402
+from eventswarm.recovery import leg_times, rate_before, recovery_time  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
 from eventswarm.scenario import scenario_from_dict  # noqa: E402
 
@@ -133,7 +133,7 @@ def _variant(point: dict[str, Any]) -> str:
 def _fault_name(point: dict[str, Any]) -> str:
     faults = point.get("faults", [])
     if not faults:
-        return "none"
+        return "none (control)"
     f = faults[0]
     if f["kind"] == "kill-beacons":
         return f"kill {f['share']:g} of beacons"
@@ -175,11 +175,17 @@ def comparison(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> tup
 def faults_table(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> tuple[pd.DataFrame, str]:
     """Rows of the fault study and its markdown table."""
     rows = []
+    at = next(j["point"]["faults"][0]["at"] for j in jobs if j["point"].get("faults"))
     for job, res in zip(jobs, results, strict=True):
         m = res["metrics"]
+        rate, recovery = m.get("faults.0.rate_before"), m.get("faults.0.recovery_s")
+        if not job["point"].get("faults"):
+            # The control: the same measures at the faults' time, in runs without one.
+            rate = rate_before(res["legs"], at, WINDOW)
+            recovery = recovery_time(res["legs"], at, WINDOW, 0.8, rate, m["duration"])
         rows.append({
-            "fault": _fault_name(job["point"]), "seed": job["seed"], "rate_before": m.get("faults.0.rate_before"),
-            "recovery_s": m.get("faults.0.recovery_s"), "round_trips": m["round_trips"],
+            "fault": _fault_name(job["point"]), "seed": job["seed"], "rate_before": rate,
+            "recovery_s": recovery, "round_trips": m["round_trips"],
             "beacons_final": m["beacons.final"], "foragers_final": m["foragers.final"],
         })
     df = pd.DataFrame(rows)
@@ -198,7 +204,7 @@ def faults_table(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> t
     return df, "\n".join(lines)
 
 
-def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame) -> str:
+def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
     """The paper's qualitative claims against the measured medians, as markdown."""
     out = ["### The paper's claims", ""]
     med = cmp_df.groupby(["scenario", "variant"]).median(numeric_only=True)
@@ -222,7 +228,9 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame) -> str:
             f"{paired(scenario, 'retire 60 s', 'delay_foragers')}/{n_seeds}). Moving beacons with the prototype's "
             f"gain: {m.beacons_final:.0f} beacons, forager delay {m.delay_foragers:.1f} s. Best gain of the grid "
             f"for the forager delay: {best}, {b.beacons_final:.0f} beacons and {b.delay_foragers:.1f} s (lower than "
-            f"static in {paired(scenario, best, 'delay_foragers')}/{n_seeds} seeds)."
+            f"static in {paired(scenario, best, 'delay_foragers')}/{n_seeds} seeds). Variants with a lower "
+            f"median forager delay than static: "
+            f"{', '.join(v for v in med.loc[scenario].index if med.loc[(scenario, v), 'delay_foragers'] < s.delay_foragers) or 'none'}."
         )
     kill = fdf[fdf.fault.str.startswith("kill")]
     parts = []
@@ -230,13 +238,34 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame) -> str:
         g = kill[kill.fault == fault]
         parts.append(f"{fault.split()[1]}: {int(g.recovery_s.notna().sum())}/{len(g)}")
     out.append(f"- **Killed beacons** (share: seeds that recovered to 80 % of the trip rate): {', '.join(parts)}.")
+    base = fdf[fdf.fault == "none (control)"]
+    if not base.empty:
+        lost = ", ".join(
+            f"{f.split()[1]}: {kill[kill.fault == f].beacons_final.median():.0f} beacons and "
+            f"{kill[kill.fault == f].foragers_final.median():.0f} foragers"
+            for f in dict.fromkeys(kill.fault)
+        )
+        out.append(
+            f"  Without a fault the swarm ends with {base.beacons_final.median():.0f} beacons and "
+            f"{base.foragers_final.median():.0f} foragers; after the kill ({lost}). The beacon set is rebuilt, "
+            "but out of the foragers, since the killed robots are gone: the trip rate, which grows with the "
+            "number of foragers, stays lower."
+        )
     for fault in dict.fromkeys(fdf.fault):
-        if fault == "none" or fault.startswith("kill"):
+        if fault.startswith("kill"):
             continue
         g = fdf[fdf.fault == fault]
         rec = g.recovery_s.dropna().astype(float)
         when = f", median {rec.median():.1f} s" if len(rec) else ""
-        if fault == "move target":
+        if fault.startswith("none"):
+            zero, made = int((rec == 0.0).sum()), rec[rec > 0.0]
+            made_text = f" (median {made.median():.1f} s)" if len(made) else ""
+            out.append(
+                f"- **No fault** (the control: the same measures at {at:g} s in runs without a fault): no drop "
+                f"in {zero}/{len(g)} seeds, a drop made up by T in {len(made)}/{len(g)}{made_text}, a drop not "
+                f"made up by T in {len(g) - len(rec)}/{len(g)}."
+            )
+        elif fault == "move target":
             out.append(f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds{when}.")
         else:
             out.append(f"- **{fault}**: {len(rec)}/{len(g)} seeds recovered{when}.")
@@ -331,7 +360,7 @@ def main() -> None:
     seeds = sorted({j["seed"] for j in c_jobs})
     note = (f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
             "(k/n): only k of n seeds have a value.")
-    _write_tables({"comparison": f"{note}\n\n{cmp_md}", "faults": f"{note}\n\n{f_md}", "findings": findings(cmp_df, fdf)})
+    _write_tables({"comparison": f"{note}\n\n{cmp_md}", "faults": f"{note}\n\n{f_md}", "findings": findings(cmp_df, fdf, f_jobs[-1]["point"]["faults"][0]["at"])})
     print(cmp_md)
     print(f_md)
 

@@ -168,3 +168,22 @@ def test_every_point_of_the_shipped_study_files_is_a_valid_scenario():
             scenario_from_dict(job["data"], name=job["scenario"])
     sc = scenario("particle-moving-beacons")
     assert sc.swarm.n == 101 and sc.motion.body == "particle" and sc.extensions.move_gain > 0
+
+
+def test_forager_time_counts_retired_beacons_and_stops_at_a_failure():
+    sc = scenario(
+        "paper-open", "motion.body=particle", "swarm.n=40", "run.duration=150", "extensions.retire_after=15",
+        'faults=[{kind = "failures", at = 60.0, rate = 0.01}]',
+    )
+    res = simulate(sc, 0)
+    m, trips = res.metrics, res.trips
+    assert m["beacons.retired"] > 0 and (trips.to == -1).any()
+    # Oracle: walk each robot's log, adding the time spent in F1 or F2 inside [t_conv, T].
+    t0, t1 = m["t_conv"], 150.0
+    total = 0.0
+    for _, log in trips.groupby("robot"):
+        times, states = log.t.tolist() + [t1], log.to.tolist()
+        for a, b, s in zip(times[:-1], times[1:], states, strict=True):
+            if s in (1, 2):
+                total += max(0.0, min(b, t1) - max(a, t0))
+    assert m["navigation_delay.foragers"] * m["round_trips"] == pytest.approx(total, rel=1e-9)

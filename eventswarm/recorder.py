@@ -71,10 +71,11 @@ class Recorder:
         if (old, new) in ((F1, F2), (F2, F1)):
             self.forager_switches += 1
         if new == BEACON:
-            self.beacon_change(t, i, "created")
+            x, y = self.world.motion.pos[i].tolist()
+            self.beacon_event(t, i, "created", x, y)
 
-    def beacon_change(self, t: float, i: int, kind: str) -> None:
-        """Log a change of the beacon set: robot ``i`` at its current position.
+    def beacon_event(self, t: float, i: int, kind: str, x: float, y: float) -> None:
+        """Log a change of beacon ``i`` at time ``t``, with its position (x, y).
 
         Parameters
         ----------
@@ -83,9 +84,14 @@ class Recorder:
         i : int
             Robot id.
         kind : str
-            One of :data:`BEACON_KINDS`.
+            One of :data:`BEACON_KINDS`: ``"created"`` (a robot became a
+            beacon), ``"moved"`` (a moving beacon, at each of its cycles at
+            which its position differs from its last logged one),
+            ``"retired"`` (it turned back into a forager) or ``"killed"`` (a
+            fault stopped it).
+        x, y : float
+            Its position then [m].
         """
-        x, y = self.world.motion.pos[i].tolist()
         self.beacon_t.append(t)
         self.beacon_robot.append(i)
         self.beacon_kind.append(BEACON_KINDS.index(kind))

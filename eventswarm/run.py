@@ -18,6 +18,9 @@ stable contract documented in ``docs/outputs.md``:
 ``snapshots.npz``
     positions, headings, states, weights and guide vectors every
     ``run.snapshot_every`` seconds;
+``beacons.parquet``
+    every change of the beacon set and every move of a beacon (time, robot,
+    kind, position);
 ``links.parquet``
     with ``run.log_links``: one row per reception (time, sender, receiver, cause);
 ``final.png``
@@ -40,6 +43,7 @@ import pandas as pd
 from . import jit, metrics
 from .medium import CAUSES
 from .params import Scenario
+from .recovery import fault_metrics
 from .scenario import dump_scenario, load_scenario
 from .states import BEACON, F1, F2
 from .world import SwarmEnv
@@ -68,6 +72,8 @@ METRIC_KEYS = (
     "beacons.spurious_channel",
     "beacons.spurious_motion",
     "beacons.spurious_other",
+    "beacons.retired",
+    "beacons.moved_distance",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -176,16 +182,29 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     states = world.states()
     n = sc.swarm.n
 
+    # Forager stints: from release (or retirement) until the robot becomes a
+    # beacon or stops. The first of each robot is indexed by robot; the later
+    # ones, of retired beacons, are appended.
     release = np.full(n, math.inf)
     beacon_at = np.full(n, math.inf)
+    later: list[list[float]] = []
+    open_stint: dict[int, list[float]] = {}
     for t, i, old, new in zip(trips["t"], trips["robot"], trips["from"], trips["to"], strict=True):
         if old < 0:
             release[i] = t
-        if new == BEACON and beacon_at[i] == math.inf:
-            beacon_at[i] = t
+        if (old in (F1, F2) and new not in (F1, F2)) or (old < 0 and new == BEACON):
+            if i in open_stint:
+                open_stint.pop(i)[1] = t
+            elif beacon_at[i] == math.inf:
+                beacon_at[i] = t
+        elif old == BEACON and new in (F1, F2):
+            open_stint[i] = [t, math.inf]
+            later.append(open_stint[i])
+    starts = np.concatenate([release, [a for a, _ in later]])
+    ends = np.concatenate([beacon_at, [b for _, b in later]])
     if tc is not None:
         trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
-        f_time = metrics.forager_time(release, beacon_at, tc, horizon)
+        f_time = metrics.forager_time(starts, ends, tc, horizon)
         delay = metrics.navigation_delay(n, tc, horizon, trips_n, f_time)
         log = (trips["t"], trips["robot"], trips["from"], trips["to"])
         paper = metrics.paper_navigation_delay(*log, n, tc, horizon)
@@ -218,6 +237,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.spurious_channel": world.spurious_channel,
         "beacons.spurious_motion": world.spurious_motion,
         "beacons.spurious_other": world.spurious_other,
+        "beacons.retired": 0 if world.extensions is None else world.extensions.retired,
+        "beacons.moved_distance": 0.0 if world.extensions is None else world.extensions.moved_distance,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
@@ -227,6 +248,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         ),
         "sim.cycles": world.cycles,
         "sim.wall_s": 0.0,
+        **fault_metrics(sc.faults, trips, horizon),
     }
     medium = world.medium
     robots = pd.DataFrame({"robot": np.arange(n), "state": states, "sent": medium.sent_by})

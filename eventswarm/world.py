@@ -16,6 +16,8 @@ import numpy as np
 import simpy
 
 from .arena import Arena
+from .extensions import Extensions
+from .faults import Faults
 from .medium import Medium
 from .motion import Motion
 from .params import Scenario
@@ -96,7 +98,9 @@ class SwarmEnv(simpy.Environment):
         self.cycles = 0
         self._nest = _disc(self.arena.nest_center, self.arena.nest_radius)
         self._target = _disc(self.arena.target_center, self.arena.target_radius)
+        self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
         self.process(self._release())
+        self.faults = Faults(self) if scenario.faults else None
 
     # -- set-up -----------------------------------------------------------------
 
@@ -200,9 +204,16 @@ class SwarmEnv(simpy.Environment):
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
         self.recorder.switch(t, robot.i, robot.state, new)
+        # The recorder logs the new beacon in the beacon record.
+        if new == BEACON and self.extensions is not None:
+            self.extensions.became_beacon(robot.i, t)
         robot.state = new
         self.medium.wants[robot.i] = self._reads[new]
         self.medium.keep_all[robot.i] = new in self._mutable
+
+    def move_target(self, center: tuple[float, float], radius: float) -> None:
+        """Move the target 𝒯 to the disc of ``center`` and ``radius``: the robots test it from now on."""
+        self._target = (float(center[0]), float(center[1]), float(radius) ** 2)
 
     def become_beacon(self, robot: Robot, t: float) -> None:
         """Turn a forager into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``)."""
@@ -265,8 +276,10 @@ class SwarmEnv(simpy.Environment):
         return np.fromiter((r.state for r in self.robots), dtype=np.int8, count=len(self.robots))
 
     def finish(self) -> None:
-        """Settle the radio's books at the end of the run."""
+        """Settle the radio's books and log the beacons' last moves at the end of the run."""
         self.medium.flush()
+        if self.extensions is not None:
+            self.extensions.finish(self.now)
 
 
 

@@ -358,9 +358,24 @@ def load_study(path: str | Path) -> Study:
 
 
 def _toml_text(value: Any) -> str:
-    """``value`` as the TOML text of an override (so ``--set`` parses it back to ``value``)."""
+    """``value`` as the one-line TOML text of an override (so ``--set`` parses it back to ``value``).
+
+    Lists and tables are written inline (``[1, 2]``, ``{ kind = "blackout", at = 1.0 }``), so
+    that a list of tables, such as a ``faults`` grid value, stays one value.
+    """
+    if isinstance(value, dict):
+        items = ", ".join(f"{_toml_key(k)} = {_toml_text(v)}" for k, v in value.items())
+        return "{ " + items + " }" if items else "{}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_text(v) for v in value) + "]"
     text = tomli_w.dumps({"v": value}).strip()
     return text.partition("=")[2].strip()
+
+
+def _toml_key(key: str) -> str:
+    if re.fullmatch(r"[A-Za-z0-9_-]+", key):
+        return key
+    return tomli_w.dumps({key: 0}).partition("=")[0].strip()
 
 
 def _slug(value: Any) -> str:

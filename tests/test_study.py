@@ -242,3 +242,40 @@ def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypat
     # A file in the working directory still wins over the built-in of that name.
     (tmp_path / "paper-study").write_text('[study]\nscenario = "x.toml"\nseeds = 1\n')
     assert [p.name for p in load_study("paper-study").scenarios] == ["x.toml"]
+
+
+@pytest.mark.parametrize("name", ["paper-study", "robustness-study", "extensions-study", "faults-study"])
+def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
+    from eventswarm.study import expand, flatten, load_study
+
+    runs, _ = expand(load_study(name))
+    assert runs
+    for run in runs:
+        resolved = flatten(run.config)
+        for key, value in run.point.items():
+            if key == "faults":
+                # Every key a fault table gives, and only those faults.
+                assert len(resolved[key]) == len(value), run.run_id
+                for got, want in zip(resolved[key], value, strict=True):
+                    assert {k: got[k] for k in want} == want, run.run_id
+            elif key != "scenario":
+                assert resolved[key] == value, (run.run_id, key)
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        [{"kind": "blackout", "at": 200.0, "until": 220.0, "polygon": [[1.0, 0.0], [2.0, 0.0], [2.0, 2.5]]}],
+        [],
+        [0.5, 1.25],
+        "two words",
+        {"a.b": 1, "c": [True, False]},
+        -3,
+    ],
+)
+def test_a_grid_value_survives_its_override_text(value):
+    # What `--set KEY=VALUE` reads a value with.
+    from eventswarm.scenario import _parse_value
+    from eventswarm.study import _toml_text
+
+    assert _parse_value(_toml_text(value)) == value

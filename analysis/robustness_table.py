@@ -8,7 +8,8 @@ Usage::
 
 Makes the table of docs/studies.md's pandas example from the sweep's results.parquet and writes
 it, and the comparisons worded from it, into the ``robustness`` and ``robustness-claims``
-blocks of docs/communication.md.
+blocks of docs/communication.md; and the size of its run directories into the ``run-size``
+block of docs/studies.md.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ def robustness_table(runs: pd.DataFrame) -> pd.DataFrame:
         with_round_trip=("t_conv", "count"),
         runs=("seed", "count"),
         n=("n", "first"),
+        duration=("duration", "first"),
     ).reset_index()
 
 
@@ -109,7 +111,7 @@ def claims_text(table: pd.DataFrame) -> str:
         f"over the seeds, against {ideal['delay_foragers']:.1f} s). At the lowest delivery ratios, "
         + " and ".join(f"{r['delivery_ratio']:.2f} ({_label(r)})" for _, r in dense.iterrows())
         + f", {beacons_text} beacons at T. At {worst['delivery_ratio']:.2f} with independent loss, "
-        f"{trips_text} within 400 s. Runs without a round trip have no navigation delay and are left out "
+        f"{trips_text} within {worst['duration']:g} s. Runs without a round trip have no navigation delay and are left out "
         "of the means; the last column says how many runs remain."
     )
     matched = air[(air["delivery_ratio"] - mild["delivery_ratio"]).abs() < SAME_RATIO]
@@ -141,17 +143,33 @@ def claims_text(table: pd.DataFrame) -> str:
     return "\n\n".join(paras)
 
 
+def size_text(sweep: Path, runs: pd.DataFrame) -> str:
+    """The mean size of a run directory without pictures or snapshots."""
+    sizes = [sum(f.stat().st_size for f in (sweep / d).rglob("*") if f.is_file()) for d in runs["run_dir"]]
+    kb = sum(sizes) / len(sizes) / 1e3
+    return (
+        f"Without them, a run directory of the robustness study (N = {runs['n'].iloc[0]}, "
+        f"T = {runs['duration'].iloc[0]:g} s) takes about {kb:.0f} kB, so 1,000 runs take about {kb:.0f} MB."
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep", type=Path, help="directory of a sweep of scenarios/robustness-study.toml")
     ap.add_argument("--markdown", type=Path, default=ROOT / "docs" / "communication.md",
                     help="the file whose robustness blocks get the table and claims [docs/communication.md]")
+    ap.add_argument("--studies", type=Path, default=ROOT / "docs" / "studies.md",
+                    help="the file whose run-size block gets the size of a run directory [docs/studies.md]")
     args = ap.parse_args()
-    table = robustness_table(pd.read_parquet(args.sweep / "results.parquet"))
+    runs = pd.read_parquet(args.sweep / "results.parquet")
+    table = robustness_table(runs)
+    size = size_text(args.sweep, runs)
+    print(f"{size}\n")
+    replace_block(args.studies, "run-size", size)
     for name, text in (("robustness", table_text(table)), ("robustness-claims", claims_text(table))):
         print(f"{text}\n")
         replace_block(args.markdown, name, text)
-    print(f"wrote the blocks robustness, robustness-claims of {args.markdown}")
+    print(f"wrote the blocks robustness, robustness-claims of {args.markdown} and run-size of {args.studies}")
 
 
 if __name__ == "__main__":

@@ -10,8 +10,9 @@ Usage::
 2. Poisson senders around a receive-only radio: throughput S against pure
    ALOHA, S = G·e^(−2G).
 
-Writes docs/img/channel-periodic.png and docs/img/channel-aloha.png and prints
-the numbers.
+Writes docs/img/channel-periodic.png and docs/img/channel-aloha.png, and the
+tables into the ``channel-periodic`` and ``channel-aloha`` blocks of
+docs/communication.md.
 """
 
 from __future__ import annotations
@@ -32,10 +33,15 @@ from eventswarm.run import simulate  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 # The set-ups are the channel tests' own (tests/channel_traffic.py).
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "analysis"))
 from channel_traffic import channel_scenario, poisson_throughput  # noqa: E402
+from docblock import replace_block  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
+DOC = ROOT / "docs" / "communication.md"
 SEEDS = range(6)
+# The rows of the periodic table in docs/communication.md; the figure has every n.
+TABLE_NS = (2, 5, 12, 30)
 
 
 def periodic_ratio(args: tuple[int, float, int]) -> float:
@@ -62,6 +68,7 @@ def main() -> None:
 
     print("periodic senders, all in range: delivered / in_range (mean ± s.e. over 6 seeds of 600 s)")
     print(f"{'n':>4} {'a/tau':>6} {'theory':>8} {'simulated':>18}")
+    rows = ["| n | a/τ | theory | simulated |", "| --- | --- | --- | --- |"]
     fig, ax = plt.subplots(figsize=(6, 4))
     for a, colour in zip(ratios, ("tab:blue", "tab:orange", "tab:green"), strict=True):
         means, errs = [], []
@@ -71,6 +78,8 @@ def main() -> None:
             means.append(mean)
             errs.append(se)
             print(f"{n:>4} {a:>6.2f} {(1 - 2 * a) ** (n - 1):>8.4f} {mean:>10.4f} ± {se:.4f}")
+            if n in TABLE_NS:
+                rows.append(f"| {n} | {a:.2f} | {(1 - 2 * a) ** (n - 1):.4f} | {mean:.4f} ± {se:.4f} |")
         grid = np.linspace(2, 30, 200)
         ax.plot(grid, (1 - 2 * a) ** (grid - 1), color=colour, lw=1)
         ax.errorbar(ns, means, yerr=errs, fmt="o", color=colour, ms=4, label=f"a/τ = {a:g}")
@@ -81,6 +90,7 @@ def main() -> None:
     fig.tight_layout()
     fig.savefig(IMG / "channel-periodic.png", dpi=110)
     plt.close(fig)
+    replace_block(DOC, "channel-periodic", "\n".join(rows))
 
     print("\nPoisson senders (pure ALOHA): throughput S per airtime (mean of 3 seeds of 4000 airtimes)")
     print(f"{'G':>6} {'theory':>8} {'simulated':>10}")
@@ -98,7 +108,14 @@ def main() -> None:
     fig.tight_layout()
     fig.savefig(IMG / "channel-aloha.png", dpi=110)
     plt.close(fig)
-    print(f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png")
+    replace_block(DOC, "channel-aloha", "\n".join([
+        "| G | " + " | ".join(f"{g:.2f}" for g in loads) + " |",
+        "| --- | " + " | ".join("---" for _ in loads) + " |",
+        "| theory | " + " | ".join(f"{g * math.exp(-2 * g):.4f}" for g in loads) + " |",
+        "| simulated | " + " | ".join(f"{v:.4f}" for v in sim) + " |",
+    ]))
+    print(f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png and the channel-* blocks of "
+          f"{DOC.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":

@@ -246,7 +246,7 @@ def entropy_claims(entropy: pd.DataFrame) -> str:
         f"nest), the self-guided swarm's entropy rises to {_range(sg['peak'], 2)} of random while it explores, "
         f"then settles to {_range(sg['final'], 2)} as the foragers gather on a few trajectories. The random walk "
         f"stays close to 1 (at T: {_range(rw['final'], 2)}). {settle} ({finals} against {finals_open}), and with "
-        f"the obstacle it peaks {'later' if later else 'not always later'} ({_range(obst['peak_t'], 0)} s against "
+        f"the obstacle it {'peaks later' if later else 'does not always peak later'} ({_range(obst['peak_t'], 0)} s against "
         f"{_range(open_['peak_t'], 0)} s)."
     )
 

@@ -21,10 +21,11 @@ and rewrites the seed table of ``docs/beacon-graph.md`` (between its markers).
 from __future__ import annotations
 
 import argparse
-import re
+import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Literal
 
 import matplotlib
 
@@ -32,6 +33,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from docblock import replace_block  # noqa: E402
 
 from eventswarm import graph_analysis as ga
 from eventswarm.animate import animate_run
@@ -42,6 +46,7 @@ from eventswarm.run import simulate, write_run
 from eventswarm.scenario import load_scenario
 from eventswarm.states import BEACON
 
+Region = Literal["nest", "target"]
 ROOT = Path(__file__).resolve().parent.parent
 IMG, DATA = ROOT / "docs" / "img", ROOT / "docs" / "data"
 SCENARIOS = ("paper-obstacle", "paper-open")
@@ -76,7 +81,8 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
         # Where a failed walk stopped: how far from a wall or the obstacle.
         arena = Arena.from_scenario(run.scenario)
         g = beacon_graph(run)
-        for start, col in (("nest", "path.end_clearance"), ("target", "path.return_end_clearance")):
+        ends: tuple[tuple[Region, str], ...] = (("nest", "path.end_clearance"), ("target", "path.return_end_clearance"))
+        for start, col in ends:
             walk = ga.encoded_path(g, arena, start)
             row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
         rows.append(row)
@@ -142,13 +148,14 @@ def graph_panels(path: str, out: Path) -> None:
 
 def omega_hops(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), sharey=True)
-    for ax, (region, key, label) in zip(axes, (("nest", "w1", "ω^F1 against hops from S"),
-                                               ("target", "w2", "ω^F2 against hops from T")), strict=True):
+    panels: tuple[tuple[Region, str, str], ...] = (("nest", "w1", "ω^F1 against hops from S"),
+                                                   ("target", "w2", "ω^F2 against hops from T"))
+    for ax, (region, key, label) in zip(axes, panels, strict=True):
         for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
             g = beacon_graph(path, reach=2.0)
             hops = ga.hop_distances(g, region)
             h = np.array(sorted(hops.values()), dtype=float)
-            nodes = sorted(hops, key=hops.get)
+            nodes = sorted(hops, key=lambda n: hops[n])
             w = np.array([g.nodes[n][key] for n in nodes])
             rho = ga.spearman_gradient(g, region)
             ax.scatter(h + (0.1 if marker == "s" else -0.1), np.maximum(w, 1e-7), marker=marker, s=18,
@@ -239,7 +246,7 @@ def main() -> None:
     global REUSE
     REUSE = args.reuse
     WORK.mkdir(parents=True, exist_ok=True)
-    jobs = [(name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)]
+    jobs: list[tuple[str, int, tuple[str, ...]]] = [(name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)]
     jobs += [("paper-obstacle", 0, ("run.duration=2000",)), ("paper-obstacle", 0, ("run.snapshot_every=2",))]
     with ProcessPoolExecutor(args.workers) as pool:
         done = list(pool.map(run_one, jobs))
@@ -261,11 +268,7 @@ def main() -> None:
     table += (f"\n\nIn the 2000-s run, the median relative rates of change after t = 1000 s are "
               f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
               f"(tolerance {ga.TOL_U:g}/s).")
-    doc = ROOT / "docs" / "beacon-graph.md"
-    text = doc.read_text(encoding="utf-8")
-    text = re.sub(r"(<!-- seeds:begin -->\n).*?(<!-- seeds:end -->)", lambda m: m[1] + table + "\n" + m[2], text,
-                  flags=re.S)
-    doc.write_text(text, encoding="utf-8")
+    replace_block(ROOT / "docs" / "beacon-graph.md", "seeds", table)
     print(table)
 
 

@@ -8,21 +8,27 @@ Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``policy = "random-walk"``
 and the exploration turn α_u ~ N(0, ``algorithm.turn_std``²) per cycle for
 ``turn_std`` = 0.25 rad (the default, the authors' choice), 1 rad and 100 rad
 (after wrapping, a uniform turn), and the self-guided swarm for comparison,
-and prints the navigation delays and how many robots the per-agent mean covers.
+and writes the navigation delays and how many robots the per-agent mean covers
+into the ``random-walk`` block of ``README.md`` (and prints them).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "analysis"))
+
+from docblock import replace_block  # noqa: E402
+
+from eventswarm.run import simulate  # noqa: E402
+from eventswarm.scenario import load_scenario  # noqa: E402
+
 VARIANTS = {
     "random walk, turn_std = 0.25 rad": ['policy="random-walk"', "algorithm.turn_std=0.25"],
     "random walk, turn_std = 1 rad": ['policy="random-walk"', "algorithm.turn_std=1.0"],
@@ -54,19 +60,23 @@ def main() -> None:
     jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
-    print(f"`paper-obstacle`, N = 100, T = 400 s; means over seeds 0 … {args.seeds - 1}.\n")
-    print(
-        "| policy | navigation_delay.all | navigation_delay.foragers | navigation_delay.per_agent | robots with a round trip |"
-    )
-    print("| --- | --- | --- | --- | --- |")
+    lines = [
+        f"`paper-obstacle`, N = 100, T = 400 s; means over seeds 0 … {args.seeds - 1}.",
+        "",
+        "| policy | navigation_delay.all | navigation_delay.foragers | navigation_delay.per_agent "
+        "| robots with a round trip |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     for name in VARIANTS:
         got = [r[2] for r in rows if r[0] == name]
         cells = []
         for key in KEYS:
-            vals = [g[key] for g in got if g[key] is not None]
+            vals = [v for g in got if (v := g[key]) is not None]
             unit = "" if key.endswith("_count") else " s"
             cells.append(f"{np.mean(vals):.0f}{unit}" if len(vals) == len(got) else "n/a")
-        print(f"| {name} | " + " | ".join(cells) + " |")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    print("\n".join(lines))
+    replace_block(ROOT / "README.md", "random-walk", "\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -7,21 +7,28 @@ Usage::
 Runs ``paper-obstacle`` (N = 100, T = 400 s, ideal channel) with v₀ ∈ {0.05,
 0.10, 0.15, 0.25} m/s (τ = 1 s, δ = 0.4 m), with asynchronous and synchronous
 clocks (sync is the paper's lock-step rule), plus one lossy channel, and
-prints the mean beacon count, the spurious beacons and their split by cause.
+writes the mean beacon count, the spurious beacons and their split by cause
+into the ``spurious`` block of ``docs/model.md``, and the shares the README
+quotes into its ``spurious-shares`` block (and prints them).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "analysis"))
+
+from docblock import replace_block  # noqa: E402
+
+from eventswarm.run import simulate  # noqa: E402
+from eventswarm.scenario import load_scenario  # noqa: E402
+
 SPEEDS = (0.05, 0.10, 0.15, 0.25)
 CAUSES = ("channel", "motion", "other")
 #: (label, overrides) of every configuration, in table order.
@@ -55,29 +62,40 @@ def main() -> None:
     jobs = [(k, seed) for k in range(len(CONFIGS)) for seed in range(args.seeds)]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
-    print(f"Means over seeds 0 … {args.seeds - 1}; shares are of the spurious beacons.\n")
-    print(
-        "| clocks, v₀ [m/s] | v₀τ/δ | beacons | spurious | share of beacons | channel | motion | other |"
-    )
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    lines = [
+        f"Means over seeds 0 … {args.seeds - 1}; shares are of the spurious beacons.",
+        "",
+        "| clocks, v₀ [m/s] | v₀τ/δ | beacons | spurious | share of beacons | channel | motion | other |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    shares: dict[str, list[float]] = {}
     for k, (label, _) in enumerate(CONFIGS):
         got = [r[2] for r in rows if r[0] == k]
         mean = {key: float(np.mean([g[key] for g in got])) for key in got[0]}
         total = mean["beacons.spurious"]
-        shares = [100 * mean[f"beacons.spurious_{c}"] / total if total else 0.0 for c in CAUSES]
-        print(
+        shares[label] = [
+            100 * mean[f"beacons.spurious_{c}"] / total if total else 0.0 for c in CAUSES
+        ]
+        lines.append(
             f"| {label} | {mean['step']:.3f} | {mean['beacons.final']:.1f} | {total:.1f} | "
             f"{100 * total / mean['beacons.final']:.0f} % | "
-            + " | ".join(f"{s:.0f} %" for s in shares)
+            + " | ".join(f"{s:.0f} %" for s in shares[label])
             + " |"
         )
-    print()
-    for k, seed, g in sorted(rows):
-        if seed == 0:
-            split = ", ".join(f"{c} {g[f'beacons.spurious_{c}']:.0f}" for c in CAUSES)
-            print(
-                f"seed 0, {CONFIGS[k][0]}: {g['beacons.spurious']:.0f} spurious of {g['beacons.final']:.0f} beacons ({split})"
-            )
+    print("\n".join(lines))
+    replace_block(ROOT / "docs" / "model.md", "spurious", "\n".join(lines))
+    # The README quotes the motion share at Table I's step on the ideal channel, per clock mode.
+    motion = {
+        mode: shares[f"{mode}, v0 = 0.25"][CAUSES.index("motion")] for mode in ("async", "sync")
+    }
+    replace_block(
+        ROOT / "README.md",
+        "spurious-shares",
+        "With Table I the step v₀τ = 0.25 m is 0.625 δ, and on the ideal channel "
+        f"{motion['sync']:.0f} % of the spurious beacons are `motion` in sync mode (the paper's lock-step "
+        f"rule) and {motion['async']:.0f} % in async mode (`paper-obstacle`, means over seeds "
+        f"0 … {args.seeds - 1} of `analysis/spurious_causes.py`): the paper's own rule makes them too.",
+    )
 
 
 if __name__ == "__main__":

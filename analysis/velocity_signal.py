@@ -7,23 +7,29 @@ Usage::
 Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``algorithm.velocity_signal``
 "displacement" (the default) and "heading", and the random-walk baseline, and
 prints the forager navigation delay, the round trips and the share of foragers
-within 0.1 m of a wall or the obstacle at T.
+within 0.1 m of a wall or the obstacle at T, into the ``velocity-signal`` block
+of ``docs/model.md`` (and prints them).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from eventswarm.arena import Arena
-from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
-from eventswarm.states import F1, F2
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "analysis"))
+
+from docblock import replace_block  # noqa: E402
+
+from eventswarm.arena import Arena  # noqa: E402
+from eventswarm.run import simulate  # noqa: E402
+from eventswarm.scenario import load_scenario  # noqa: E402
+from eventswarm.states import F1, F2  # noqa: E402
+
 VARIANTS = {
     "displacement": ['algorithm.velocity_signal="displacement"'],
     "heading": ['algorithm.velocity_signal="heading"'],
@@ -33,7 +39,9 @@ VARIANTS = {
 
 def one(args: tuple[str, int]) -> tuple[str, int, float | None, float, float]:
     name, seed = args
-    sc, _ = load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", ["swarm.n=100", *VARIANTS[name]])
+    sc, _ = load_scenario(
+        ROOT / "scenarios" / "paper-obstacle.toml", ["swarm.n=100", *VARIANTS[name]]
+    )
     result = simulate(sc, seed)
     snaps = result.snapshots
     state, pos = snaps["state"][-1], snaps["pos"][-1]
@@ -50,14 +58,40 @@ def main() -> None:
     jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
     with ProcessPoolExecutor() as pool:
         rows = list(pool.map(one, jobs))
-    print("| variant | seed | navigation_delay.foragers | round trips | foragers within 0.1 m of a wall |")
-    print("| --- | --- | --- | --- | --- |")
+    lines = [
+        f"Measured on `paper-obstacle.toml` (N = 100, T = 400 s, seeds 0 … {args.seeds - 1}) by "
+        "`python analysis/velocity_signal.py`:",
+        "",
+        "| variant | seed | `navigation_delay.foragers` | round trips | foragers within 0.1 m of a wall at T |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     for name, seed, delay, trips, near in rows:
         d = "none" if delay is None else f"{delay:.0f} s"
-        print(f"| {name} | {seed} | {d} | {trips:g} | {100 * near:.0f} % |")
+        lines.append(f"| {name} | {seed} | {d} | {trips:g} | {100 * near:.0f} % |")
+    median: dict[str, float | None] = {}
     for name in VARIANTS:
         ds = [r[2] for r in rows if r[0] == name and r[2] is not None]
-        print(f"{name}: median forager delay {np.median(ds):.0f} s over {len(ds)} seeds")
+        median[name] = float(np.median(ds)) if ds else None
+    lines += [
+        "",
+        "Median forager navigation delay over the seeds: "
+        + ", ".join(
+            f"`{name}` " + ("none" if m is None else f"{m:.0f} s") for name, m in median.items()
+        )
+        + ".",
+    ]
+    disp, head, walk = median["displacement"], median["heading"], median["random-walk"]
+    if disp is not None and head is not None and walk is not None:
+        lines.append(
+            f'With `"heading"` the forager delay is {head / disp:.1f} times that of `"displacement"`, '
+            + (
+                "and worse than the random walk's."
+                if head > walk
+                else "though still below the random walk's."
+            )
+        )
+    print("\n".join(lines))
+    replace_block(ROOT / "docs" / "model.md", "velocity-signal", "\n".join(lines))
 
 
 if __name__ == "__main__":

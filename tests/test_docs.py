@@ -26,3 +26,22 @@ def test_every_metric_key_is_documented():
     text = (ROOT / "docs" / "outputs.md").read_text(encoding="utf-8")
     for key in METRIC_KEYS:
         assert f"`{key}`" in text, key
+
+
+def test_every_generated_block_is_closed_once_and_named_by_a_script():
+    import re
+
+    scripts = "".join(p.read_text(encoding="utf-8") for p in (ROOT / "analysis").glob("*.py"))
+    docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    seen = 0
+    for doc in docs:
+        text = doc.read_text(encoding="utf-8")
+        starts = re.findall(r"<!-- ([\w-]+):start -->", text)
+        ends = re.findall(r"<!-- ([\w-]+):end -->", text)
+        assert starts == ends, doc.name
+        assert len(set(starts)) == len(starts), doc.name
+        for name in starts:
+            # The analysis script that writes the block names it.
+            assert f'"{name}"' in scripts, (doc.name, name)
+            seen += 1
+    assert seen >= 10

@@ -1,32 +1,28 @@
-"""Run the extension and fault studies and write their tables and figures into docs/.
+"""Run the extension and fault studies through the sweep and write their tables and figures into docs/.
 
 Usage::
 
-    python analysis/extensions_study.py [--seeds K] [--workers W] [--out runs/extensions]
+    python analysis/extensions_study.py [--workers W] [--out DIR]
 
-Reads ``scenarios/extensions-study.toml`` and ``scenarios/faults-study.toml`` (the
-study-file format of ``eventswarm sweep``: a ``[study]`` table with ``scenario``, ``seeds``,
-``set`` and ``[[study.grid]]`` tables, each the product of its keys), runs every point and seed
-through the public API, keeps each run's metrics and trip legs in ``--out`` (a run already
-there is not run again), and writes
+Runs ``scenarios/extensions-study.toml`` (with snapshots, for the beacon graph) and
+``scenarios/faults-study.toml`` through :func:`eventswarm.sweep.sweep` into
+``DIR/extensions-study`` and ``DIR/faults-study`` (a run already there is not run again, so a
+second call only redraws), reads each sweep's ``results.parquet`` and run directories, and writes
 
 * ``docs/data/extensions-comparison.csv``, ``docs/data/faults.csv``: one row per run;
-* ``docs/img/extensions-*.png``: beacons and navigation delay by variant, trip rate against
-  time around each fault, recovery time against the share of beacons killed;
-* the tables of ``docs/extensions.md`` between its ``<!-- name -->`` markers.
+* ``docs/img/extensions-*.png``: beacons, navigation delay and encoded-path length ratio by
+  variant, trip rate against time around each fault, recovery time against the share of
+  beacons killed;
+* the blocks ``comparison``, ``faults`` and ``findings`` of ``docs/extensions.md``.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
-import hashlib
-import itertools
 import json
 import math
 import sys
-import tomllib
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -36,10 +32,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from docblock import replace_block  # noqa: E402
 
+from eventswarm.beacon_graph import summary  # noqa: E402
 from eventswarm.recovery import leg_times, rate_before, recovery_time  # noqa: E402
-from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import scenario_from_dict  # noqa: E402
+from eventswarm.study import expand, load_study  # noqa: E402
+from eventswarm.sweep import local_executor, sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "extensions.md"
@@ -47,69 +45,48 @@ IMG = ROOT / "docs" / "img"
 DATA = ROOT / "docs" / "data"
 #: Sliding window of the trip-rate curves [s] (the faults' default ``window``).
 WINDOW = 30.0
+#: Reach of the beacon graph whose encoded path is measured: the 2δ-graph, along which the
+#: weights spread (docs/beacon-graph.md).
+REACH = 2.0
 
 
-def expand(study_file: Path, seeds: int | None) -> list[dict[str, Any]]:
-    """Every (scenario, grid point, seed) of a study file, as plain data."""
-    study = tomllib.loads(study_file.read_text(encoding="utf-8"))["study"]
-    names = study["scenario"] if isinstance(study["scenario"], list) else [study["scenario"]]
-    seed_list = list(range(study["seeds"])) if isinstance(study["seeds"], int) else list(study["seeds"])
-    if seeds is not None:
-        seed_list = seed_list[:seeds]
-    jobs = []
-    for name in names:
-        base = tomllib.loads((study_file.parent / name).read_text(encoding="utf-8"))
-        for grid in study["grid"]:
-            keys = [k for k in grid if k != "label"]
-            for values in itertools.product(*(grid[k] for k in keys)):
-                point = dict(zip(keys, values, strict=True))
-                data = copy.deepcopy(base)
-                for key, value in {**study.get("set", {}), **point}.items():
-                    *parents, leaf = key.split(".")
-                    table = data
-                    for part in parents:
-                        table = table.setdefault(part, {})
-                    table[leaf] = value
-                for seed in seed_list:
-                    jobs.append(
-                        {"scenario": Path(name).stem, "grid": grid.get("label", ""), "point": point,
-                         "seed": seed, "data": data}
-                    )
-    return jobs
+def run_study(name: str, out: Path, workers: int, snapshots: bool) -> pd.DataFrame:
+    """Sweep the shipped study ``name`` into ``out`` and return its runs that succeeded.
 
-
-def _key(job: dict[str, Any]) -> str:
-    text = json.dumps([job["scenario"], job["point"], job["seed"], job["data"]], sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def run_job(job: dict[str, Any]) -> dict[str, Any]:
-    """Simulate one job; return its metrics and the times of its trip legs."""
-    scenario, _ = scenario_from_dict(job["data"], name=job["scenario"])
-    result = simulate(scenario, job["seed"])
-    trips = result.trips
-    legs = leg_times(trips.t, trips["from"], trips.to)
-    metrics = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in result.metrics.items()}
-    return {"metrics": metrics, "legs": legs.tolist()}
-
-
-def run_all(jobs: list[dict[str, Any]], out: Path, workers: int) -> list[dict[str, Any]]:
-    """Run the jobs not yet in ``out`` (in ``workers`` processes) and return every job's result."""
-    out.mkdir(parents=True, exist_ok=True)
-    todo = [j for j in jobs if not (out / f"{_key(j)}.json").exists()]
-    bar = None
+    The rows are those of ``results.parquet``, with ``legs`` (the times of the forager
+    switches F₁ ↔ F₂, from ``trips.parquet``) added.
+    """
+    study = load_study(ROOT / "scenarios" / name)
+    runs, _ = expand(study)
+    bar: Any = None
+    on_start: Callable[[int, int], None] | None = None
+    progress: Callable[[str, str], None] | None = None
     if sys.stderr.isatty():
         from tqdm import tqdm
 
-        bar = tqdm(total=len(todo), unit="run")
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        for job, res in zip(todo, pool.map(run_job, todo), strict=True):
-            (out / f"{_key(job)}.json").write_text(json.dumps(res), encoding="utf-8")
-            if bar is not None:
-                bar.update()
+        def on_start(total: int, todo: int) -> None:
+            nonlocal bar
+            bar = tqdm(total=todo, unit="run", desc=name)
+
+        def progress(run_id: str, status: str) -> None:
+            bar.update()
+
+    summ = sweep(study, runs, out, executor=local_executor(workers), snapshots=snapshots,
+                 progress=progress, on_start=on_start)
     if bar is not None:
         bar.close()
-    return [json.loads((out / f"{_key(j)}.json").read_text(encoding="utf-8")) for j in jobs]
+    df = pd.read_parquet(summ.table)
+    failed = df[df.status != "ok"]
+    if len(failed) or len(df) != len(runs):
+        print(f"{name}: {len(failed)} failed runs, {len(runs) - len(df)} missing; they are left out",
+              file=sys.stderr)
+    df = df[df.status == "ok"].reset_index(drop=True)
+    legs = []
+    for run_dir in df.run_dir:
+        trips = pd.read_parquet(out / run_dir / "trips.parquet")
+        legs.append(leg_times(trips.t, trips["from"], trips.to).tolist())
+    df["legs"] = legs
+    return df
 
 
 def _spread(values: pd.Series, digits: int = 1) -> str:
@@ -121,17 +98,15 @@ def _spread(values: pd.Series, digits: int = 1) -> str:
     return text if len(v) == len(values) else f"{text} ({len(v)}/{len(values)})"
 
 
-def _variant(point: dict[str, Any]) -> str:
-    retire = point.get("extensions.retire_after", math.inf) < math.inf
-    gain = point.get("extensions.move_gain", 0.0)
-    if not retire and gain == 0.0:
+def _variant(retire_after: float, move_gain: float) -> str:
+    retire = retire_after < math.inf
+    if not retire and move_gain == 0.0:
         return "static"
-    parts = (["retire 60 s"] if retire else []) + ([f"move k = {gain:g}"] if gain else [])
+    parts = (["retire 60 s"] if retire else []) + ([f"move k = {move_gain:g}"] if move_gain else [])
     return " + ".join(parts)
 
 
-def _fault_name(point: dict[str, Any]) -> str:
-    faults = point.get("faults", [])
+def _fault_name(faults: list[dict[str, Any]]) -> str:
     if not faults:
         return "none (control)"
     f = faults[0]
@@ -145,63 +120,76 @@ def _fault_name(point: dict[str, Any]) -> str:
     return "move target"
 
 
-def comparison(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> tuple[pd.DataFrame, str]:
-    """Rows of the comparison study and its markdown table."""
+def _float(x: Any) -> float:
+    return math.nan if x is None else float(x)
+
+
+def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
+    """Rows of the comparison study (with the beacon graph at T of each run) and its markdown table."""
     rows = []
-    for job, res in zip(jobs, results, strict=True):
-        m = res["metrics"]
+    for m in df.to_dict("records"):
+        g = summary(out / m["run_dir"], reach=REACH)
         rows.append({
-            "scenario": job["scenario"], "variant": _variant(job["point"]), "seed": job["seed"],
-            "beacons_final": m["beacons.final"], "beacons_retired": m["beacons.retired"],
+            "scenario": m["scenario"],
+            "variant": _variant(float(m["extensions.retire_after"]), float(m["extensions.move_gain"])),
+            "seed": m["seed"], "beacons_final": m["beacons.final"], "beacons_retired": m["beacons.retired"],
             "moved_distance": m["beacons.moved_distance"], "round_trips": m["round_trips"],
-            "delay_foragers": m["navigation_delay.foragers"], "delay_all": m["navigation_delay.all"],
-            "lower_bound": m["lower_bound.round_trip"],
+            "delay_foragers": _float(m["navigation_delay.foragers"]), "delay_all": _float(m["navigation_delay.all"]),
+            "lower_bound": _float(m["lower_bound.round_trip"]),
+            "path_reaches_target": bool(g["path.reaches_target"]), "path_length_ratio": _float(g["path.length_ratio"]),
+            "path_reaches_nest": bool(g["path.reaches_nest"]),
+            "path_return_length_ratio": _float(g["path.return_length_ratio"]),
         })
-    df = pd.DataFrame(rows)
+    cmp_df = pd.DataFrame(rows)
     lines = [
-        "| arena | variant | beacons at T | forager delay [s] | delay, all [s] | retired | moved [m] | round trips |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| arena | variant | beacons at T | forager delay [s] | delay, all [s] | retired | moved [m] | round trips "
+        "| path 𝒮→𝒯 reaches 𝒯 | its length ratio | path 𝒯→𝒮 reaches 𝒮 | its length ratio |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    order = list(dict.fromkeys(df.variant))
-    for (scenario, variant), g in sorted(df.groupby(["scenario", "variant"]), key=lambda kv: (kv[0][0], order.index(kv[0][1]))):
+    order = list(dict.fromkeys(cmp_df.variant))
+    for (scenario, variant), g in sorted(cmp_df.groupby(["scenario", "variant"]),
+                                         key=lambda kv: (kv[0][0], order.index(kv[0][1]))):
         lines.append(
             f"| {scenario} | {variant} | {_spread(g.beacons_final, 0)} | {_spread(g.delay_foragers)} | "
             f"{_spread(g.delay_all)} | {_spread(g.beacons_retired, 0)} | {_spread(g.moved_distance)} | "
-            f"{_spread(g.round_trips, 0)} |"
+            f"{_spread(g.round_trips, 0)} | {int(g.path_reaches_target.sum())}/{len(g)} | "
+            f"{_spread(g.path_length_ratio, 2)} | {int(g.path_reaches_nest.sum())}/{len(g)} | "
+            f"{_spread(g.path_return_length_ratio, 2)} |"
         )
-    return df, "\n".join(lines)
+    return cmp_df, "\n".join(lines)
 
 
-def faults_table(jobs: list[dict[str, Any]], results: list[dict[str, Any]]) -> tuple[pd.DataFrame, str]:
-    """Rows of the fault study and its markdown table."""
+def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float]:
+    """Rows of the fault study, its markdown table and the time of its faults."""
+    faults = [json.loads(f) for f in df.faults]
+    at = next(f[0]["at"] for f in faults if f)
     rows = []
-    at = next(j["point"]["faults"][0]["at"] for j in jobs if j["point"].get("faults"))
-    for job, res in zip(jobs, results, strict=True):
-        m = res["metrics"]
-        rate, recovery = m.get("faults.0.rate_before"), m.get("faults.0.recovery_s")
-        if not job["point"].get("faults"):
+    for r, fl in zip(df.to_dict("records"), faults, strict=True):
+        if fl:
+            rate, recovery = r["faults.0.rate_before"], r["faults.0.recovery_s"]
+        else:
             # The control: the same measures at the faults' time, in runs without one.
-            rate = rate_before(res["legs"], at, WINDOW)
-            recovery = recovery_time(res["legs"], at, WINDOW, 0.8, rate, m["duration"])
+            rate = rate_before(r["legs"], at, WINDOW)
+            recovery = recovery_time(r["legs"], at, WINDOW, 0.8, rate, r["duration"])
         rows.append({
-            "fault": _fault_name(job["point"]), "seed": job["seed"], "rate_before": rate,
-            "recovery_s": recovery, "round_trips": m["round_trips"],
-            "beacons_final": m["beacons.final"], "foragers_final": m["foragers.final"],
+            "fault": _fault_name(fl), "seed": r["seed"], "rate_before": _float(rate),
+            "recovery_s": _float(recovery), "round_trips": r["round_trips"],
+            "beacons_final": r["beacons.final"], "foragers_final": r["foragers.final"],
         })
-    df = pd.DataFrame(rows)
+    fdf = pd.DataFrame(rows)
     lines = [
         "| fault at 200 s | trips/s before | recovery [s] | recovered | beacons at T | foragers at T | round trips |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for fault in dict.fromkeys(df.fault):
-        g = df[df.fault == fault]
-        rec = g.recovery_s.astype(float)
+    for fault in dict.fromkeys(fdf.fault):
+        g = fdf[fdf.fault == fault]
+        rec = g.recovery_s
         lines.append(
-            f"| {fault} | {_spread(g.rate_before.astype(float), 2)} | {_spread(rec[rec.notna()]) if rec.notna().any() else 'none'} | "
+            f"| {fault} | {_spread(g.rate_before, 2)} | {_spread(rec.dropna())} | "
             f"{int(rec.notna().sum())}/{len(g)} | {_spread(g.beacons_final, 0)} | {_spread(g.foragers_final, 0)} | "
             f"{_spread(g.round_trips, 0)} |"
         )
-    return df, "\n".join(lines)
+    return fdf, "\n".join(lines), at
 
 
 def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
@@ -232,6 +220,13 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
             f"median forager delay than static: "
             f"{', '.join(v for v in med.loc[scenario].index if med.loc[(scenario, v), 'delay_foragers'] < s.delay_foragers) or 'none'}."
         )
+        g = cmp_df[cmp_df.scenario == scenario]
+        ratios = ", ".join(
+            f"{v} {int(h.path_reaches_target.sum())}/{len(h)}"
+            + (f" (ratio {h.path_length_ratio.median():.2f})" if h.path_reaches_target.any() else "")
+            for v, h in g.groupby("variant", sort=False)
+        )
+        out.append(f"  Encoded path 𝒮 → 𝒯 at T (2δ-graph) reaches 𝒯 in: {ratios}.")
     kill = fdf[fdf.fault.str.startswith("kill")]
     parts = []
     for fault in dict.fromkeys(kill.fault):
@@ -247,9 +242,7 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
         )
         out.append(
             f"  Without a fault the swarm ends with {base.beacons_final.median():.0f} beacons and "
-            f"{base.foragers_final.median():.0f} foragers; after the kill ({lost}). The beacon set is rebuilt, "
-            "but out of the foragers, since the killed robots are gone: the trip rate, which grows with the "
-            "number of foragers, stays lower."
+            f"{base.foragers_final.median():.0f} foragers; after the kill ({lost})."
         )
     for fault in dict.fromkeys(fdf.fault):
         if fault.startswith("kill"):
@@ -279,12 +272,14 @@ def _rate_curve(legs: list[float], grid: np.ndarray) -> np.ndarray:
     return (hi - lo) / 2.0 / WINDOW
 
 
-def figures(cmp_df: pd.DataFrame, f_jobs: list[dict[str, Any]], f_results: list[dict[str, Any]], fdf: pd.DataFrame) -> None:
+def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, at: float) -> None:
     """Write the three figures of docs/extensions.md."""
     IMG.mkdir(parents=True, exist_ok=True)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     variants = list(dict.fromkeys(cmp_df.variant))
-    for ax, col, label in ((axes[0], "beacons_final", "beacons at T"), (axes[1], "delay_foragers", "forager navigation delay [s]")):
+    panels = ((axes[0], "beacons_final", "beacons at T"), (axes[1], "delay_foragers", "forager navigation delay [s]"),
+              (axes[2], "path_length_ratio", "encoded path S→T length ratio (runs where it arrives)"))
+    for ax, col, label in panels:
         for k, scenario in enumerate(sorted(cmp_df.scenario.unique())):
             g = cmp_df[cmp_df.scenario == scenario]
             data = [g[g.variant == v][col].dropna().to_numpy() for v in variants]
@@ -301,13 +296,13 @@ def figures(cmp_df: pd.DataFrame, f_jobs: list[dict[str, Any]], f_results: list[
     fig.savefig(IMG / "extensions-comparison.png", dpi=110)
     plt.close(fig)
 
-    grid = np.arange(0.0, 400.0 + 1e-9, 2.0)
-    names = list(dict.fromkeys(_fault_name(j["point"]) for j in f_jobs))
+    grid = np.arange(0.0, 2.0 * at + 1e-9, 2.0)
+    names = list(dict.fromkeys(fdf.fault))
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for k, name in enumerate(names):
-        curves = [_rate_curve(r["legs"], grid) for j, r in zip(f_jobs, f_results, strict=True) if _fault_name(j["point"]) == name]
+        curves = [_rate_curve(legs, grid) for legs, fault in zip(f_legs, fdf.fault, strict=True) if fault == name]
         ax.plot(grid, np.mean(curves, axis=0), color=f"C{k}", label=name, lw=1.4)
-    ax.axvline(200.0, color="k", ls=":", lw=1)
+    ax.axvline(at, color="k", ls=":", lw=1)
     ax.set_xlabel("t [s]")
     ax.set_ylabel(f"round trips per second, {WINDOW:g} s window (mean over seeds)")
     ax.legend(fontsize=8)
@@ -328,43 +323,33 @@ def figures(cmp_df: pd.DataFrame, f_jobs: list[dict[str, Any]], f_results: list[
     ax.set_xticks(shares)
     ax.set_xlim(shares[0] - 0.1, shares[-1] + 0.1)
     ax.set_ylim(bottom=-8)
-    ax.set_xlabel("share of beacons killed at 200 s (below: seeds recovered)")
+    ax.set_xlabel(f"share of beacons killed at {at:g} s (below: seeds recovered)")
     ax.set_ylabel("recovery time [s] (seeds that recovered)")
     fig.tight_layout()
     fig.savefig(IMG / "extensions-recovery.png", dpi=110)
     plt.close(fig)
 
 
-def _write_tables(tables: dict[str, str]) -> None:
-    text = DOC.read_text(encoding="utf-8")
-    for name, body in tables.items():
-        start, end = f"<!-- {name} -->", f"<!-- /{name} -->"
-        head, rest = text.split(start)
-        _, tail = rest.split(end)
-        text = f"{head}{start}\n{body}\n{end}{tail}"
-    DOC.write_text(text, encoding="utf-8")
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=None, help="use only the first K seeds of each study")
-    parser.add_argument("--workers", type=int, default=1)
-    parser.add_argument("--out", type=Path, default=ROOT / "runs" / "extensions")
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    parser.add_argument("--out", type=Path, default=ROOT / "runs", help="directory of the two sweep directories")
     args = parser.parse_args()
-    c_jobs = expand(ROOT / "scenarios" / "extensions-study.toml", args.seeds)
-    f_jobs = expand(ROOT / "scenarios" / "faults-study.toml", args.seeds)
-    results = run_all(c_jobs + f_jobs, args.out, args.workers)
-    c_results, f_results = results[: len(c_jobs)], results[len(c_jobs) :]
-    cmp_df, cmp_md = comparison(c_jobs, c_results)
-    fdf, f_md = faults_table(f_jobs, f_results)
+    c_out, f_out = args.out / "extensions-study", args.out / "faults-study"
+    c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
+    f_df = run_study("faults-study.toml", f_out, args.workers, snapshots=False)
+    cmp_df, cmp_md = comparison(c_df, c_out)
+    fdf, f_md, at = faults_table(f_df)
     DATA.mkdir(parents=True, exist_ok=True)
     cmp_df.to_csv(DATA / "extensions-comparison.csv", index=False)
     fdf.to_csv(DATA / "faults.csv", index=False)
-    figures(cmp_df, f_jobs, f_results, fdf)
-    seeds = sorted({j["seed"] for j in c_jobs})
+    figures(cmp_df, list(f_df.legs), fdf, at)
+    seeds = sorted(cmp_df.seed.unique())
     note = (f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
             "(k/n): only k of n seeds have a value.")
-    _write_tables({"comparison": f"{note}\n\n{cmp_md}", "faults": f"{note}\n\n{f_md}", "findings": findings(cmp_df, fdf, f_jobs[-1]["point"]["faults"][0]["at"])})
+    replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
+    replace_block(DOC, "faults", f"{note}\n\n{f_md}")
+    replace_block(DOC, "findings", findings(cmp_df, fdf, at))
     print(cmp_md)
     print(f_md)
 

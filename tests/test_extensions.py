@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 
@@ -12,8 +11,8 @@ from conftest import ROOT, scenario
 
 from eventswarm.algorithm import beacon_velocity
 from eventswarm.run import simulate
-from eventswarm.scenario import scenario_from_dict
 from eventswarm.states import BEACON, F1
+from eventswarm.study import expand, load_study, scenario_of
 from eventswarm.world import SwarmEnv
 
 #: Two point robots on sync clocks, τ = 1 s: robot 0 is the initial beacon
@@ -158,15 +157,28 @@ def test_default_runs_are_unchanged():
         assert res.metrics["beacons.retired"] == 0 and res.metrics["beacons.moved_distance"] == 0.0
 
 
-def test_every_point_of_the_shipped_study_files_is_a_valid_scenario():
-    spec = importlib.util.spec_from_file_location("extensions_study", ROOT / "analysis" / "extensions_study.py")
-    study = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(study)
-    for name in ("extensions-study.toml", "faults-study.toml"):
-        jobs = study.expand(ROOT / "scenarios" / name, 1)
-        assert len({json.dumps([j["scenario"], j["point"]], sort_keys=True) for j in jobs}) == len(jobs) > 3
-        for job in jobs:
-            scenario_from_dict(job["data"], name=job["scenario"])
+def test_the_shipped_extension_studies_hold_the_variants_their_analysis_compares():
+    # analysis/extensions_study.py compares every variant with static beacons, seed by seed, in
+    # each arena, and the faults with a control without one at the same time.
+    runs, _ = expand(load_study(ROOT / "scenarios" / "extensions-study.toml"))
+    seeds = {r.seed for r in runs}
+    for arena in ("paper-open", "paper-obstacle"):
+        variants = {
+            (r.config["extensions"]["retire_after"], r.config["extensions"]["move_gain"])
+            for r in runs if r.point["scenario"] == arena
+        }
+        assert {(math.inf, 0.0), (60.0, 0.0), (math.inf, 0.05), (60.0, 0.05)} <= variants
+        for retire, gain in variants:
+            assert {r.seed for r in runs if r.point["scenario"] == arena
+                    and (r.config["extensions"]["retire_after"], r.config["extensions"]["move_gain"]) == (retire, gain)
+                    } == seeds
+    faults, _ = expand(load_study(ROOT / "scenarios" / "faults-study.toml"))
+    kinds = [tuple(f["kind"] for f in r.config.get("faults", [])) for r in faults]
+    assert () in kinds and ("kill-beacons",) in kinds
+    assert len({f["at"] for r in faults for f in r.config.get("faults", [])}) == 1
+    for r in runs + faults:
+        sc = scenario_of(r)
+        assert sc.swarm.n == 101 and sc.motion.body == "particle" and sc.run.duration == 400.0
     sc = scenario("particle-moving-beacons")
     assert sc.swarm.n == 101 and sc.motion.body == "particle" and sc.extensions.move_gain > 0
 

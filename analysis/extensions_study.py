@@ -136,7 +136,8 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
             "moved_distance": m["beacons.moved_distance"], "round_trips": m["round_trips"],
             "delay_foragers": _float(m["navigation_delay.foragers"]), "delay_all": _float(m["navigation_delay.all"]),
             "lower_bound": _float(m["lower_bound.round_trip"]),
-            "path_reaches_target": bool(g["path.reaches_target"]), "path_length_ratio": _float(g["path.length_ratio"]),
+            "path_reaches_target": bool(g["path.reaches_target"]), "path_end": g["path.end"],
+            "path_length_ratio": _float(g["path.length_ratio"]),
             "path_reaches_nest": bool(g["path.reaches_nest"]),
             "path_return_length_ratio": _float(g["path.return_length_ratio"]),
         })
@@ -227,6 +228,8 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
             for v, h in g.groupby("variant", sort=False)
         )
         out.append(f"  Encoded path 𝒮 → 𝒯 at T (2δ-graph) reaches 𝒯 in: {ratios}.")
+        ends = ", ".join(f"{end} {n}" for end, n in g.path_end.value_counts().items())
+        out.append(f"  Why the walks 𝒮 → 𝒯 stopped, over all variants: {ends}.")
     kill = fdf[fdf.fault.str.startswith("kill")]
     parts = []
     for fault in dict.fromkeys(kill.fault):
@@ -278,7 +281,7 @@ def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     variants = list(dict.fromkeys(cmp_df.variant))
     panels = ((axes[0], "beacons_final", "beacons at T"), (axes[1], "delay_foragers", "forager navigation delay [s]"),
-              (axes[2], "path_length_ratio", "encoded path S→T length ratio (runs where it arrives)"))
+              (axes[2], "path_length_ratio", "encoded path S→T: length ratio"))
     for ax, col, label in panels:
         for k, scenario in enumerate(sorted(cmp_df.scenario.unique())):
             g = cmp_df[cmp_df.scenario == scenario]

@@ -57,7 +57,10 @@ REUSE = False
 
 def run_one(job: tuple[str, int, tuple[str, ...]]) -> str:
     name, seed, overrides = job
-    out = WORK / f"{name}-seed{seed}{'-' + '-'.join(o.split('=')[1] for o in overrides) if overrides else ''}"
+    out = (
+        WORK
+        / f"{name}-seed{seed}{'-' + '-'.join(o.split('=')[1] for o in overrides) if overrides else ''}"
+    )
     if REUSE and (out / "beacons.parquet").exists():
         return str(out)
     sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml", list(overrides))
@@ -73,15 +76,41 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
         for reach in (1.0, 2.0):
             s = summary(run, reach=reach)
             tag = "" if reach == 1.0 else "_2delta"
-            row.update({f"{k}{tag}": s[k] for k in ("components", "gradient.spearman_f1", "gradient.spearman_f2",
-                                                    "gradient.falling_share_f1", "gradient.falling_share_f2")})
-        row.update({k: s[k] for k in ("beacons", "coverage", "path.reaches_target", "path.end", "path.length_ratio",
-                                      "path.reaches_nest", "path.return_end", "path.return_length_ratio",
-                                      "convergence.time")})
+            row.update(
+                {
+                    f"{k}{tag}": s[k]
+                    for k in (
+                        "components",
+                        "gradient.spearman_f1",
+                        "gradient.spearman_f2",
+                        "gradient.falling_share_f1",
+                        "gradient.falling_share_f2",
+                    )
+                }
+            )
+        row.update(
+            {
+                k: s[k]
+                for k in (
+                    "beacons",
+                    "coverage",
+                    "path.reaches_target",
+                    "path.end",
+                    "path.length_ratio",
+                    "path.reaches_nest",
+                    "path.return_end",
+                    "path.return_length_ratio",
+                    "convergence.time",
+                )
+            }
+        )
         # Where a failed walk stopped: how far from a wall or the obstacle.
         arena = Arena.from_scenario(run.scenario)
         g = beacon_graph(run)
-        ends: tuple[tuple[Region, str], ...] = (("nest", "path.end_clearance"), ("target", "path.return_end_clearance"))
+        ends: tuple[tuple[Region, str], ...] = (
+            ("nest", "path.end_clearance"),
+            ("target", "path.return_end_clearance"),
+        )
         for start, col in ends:
             walk = ga.encoded_path(g, arena, start)
             row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
@@ -103,8 +132,11 @@ def seed_table(df: pd.DataFrame) -> str:
     ]
     for name, g in df.groupby("scenario", sort=False):
         conv = g["convergence.time"].dropna()
-        conv_txt = (f"{conv.median():.0f} s ({len(conv)} of {len(g)} settled)" if len(conv) else
-                    f"none of {len(g)} settled")
+        conv_txt = (
+            f"{conv.median():.0f} s ({len(conv)} of {len(g)} settled)"
+            if len(conv)
+            else f"none of {len(g)} settled"
+        )
         lines.append(
             f"| {name} | {len(g)} | {g['beacons'].median():g} "
             f"| {g['components'].median():g} / {g['components_2delta'].median():g} "
@@ -118,15 +150,24 @@ def seed_table(df: pd.DataFrame) -> str:
     lines.append("")
     for column, what in (("path.end", "𝒮 → 𝒯"), ("path.return_end", "𝒯 → 𝒮")):
         ends = df.groupby("scenario", sort=False)[column].value_counts().unstack(fill_value=0)
-        lines.append(f"Why the {what} walks stopped: " + "; ".join(
-            f"{name}: " + ", ".join(f"{k} {v}" for k, v in row.items() if v) for name, row in ends.iterrows()
-        ) + ".")
+        lines.append(
+            f"Why the {what} walks stopped: "
+            + "; ".join(
+                f"{name}: " + ", ".join(f"{k} {v}" for k, v in row.items() if v)
+                for name, row in ends.iterrows()
+            )
+            + "."
+        )
     failed = pd.concat([df["path.end_clearance"], df["path.return_end_clearance"]]).dropna()
     if len(failed):
-        lines.append(f"{int((failed < 0.05).sum())} of the {len(failed)} walks that failed stopped within 5 cm of a "
-                     "wall or the obstacle.")
-    lines.append("Medians over the seeds; a length ratio only over the paths that arrived, a convergence "
-                 "time only over the runs that settled.")
+        lines.append(
+            f"{int((failed < 0.05).sum())} of the {len(failed)} walks that failed stopped within 5 cm of a "
+            "wall or the obstacle."
+        )
+    lines.append(
+        "Medians over the seeds; a length ratio only over the paths that arrived, a convergence "
+        "time only over the runs that settled."
+    )
     return "\n".join(lines)
 
 
@@ -139,7 +180,9 @@ def graph_panels(path: str, out: Path) -> None:
     for ax, t in zip(axes, TIMES, strict=True):
         g = beacon_graph(run, t, reach=2.0)
         dots = draw_beacon_graph(ax, g, sc, "w1", vmax=vmax)
-        ax.set_title(f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges", fontsize=10)
+        ax.set_title(
+            f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges", fontsize=10
+        )
     fig.colorbar(dots, ax=axes, shrink=0.85, label="ω^F1")
     fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph (edges ≤ 2δ), coloured by ω^F1")
     fig.savefig(out, dpi=90, bbox_inches="tight")
@@ -148,8 +191,10 @@ def graph_panels(path: str, out: Path) -> None:
 
 def omega_hops(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), sharey=True)
-    panels: tuple[tuple[Region, str, str], ...] = (("nest", "w1", "ω^F1 against hops from S"),
-                                                   ("target", "w2", "ω^F2 against hops from T"))
+    panels: tuple[tuple[Region, str, str], ...] = (
+        ("nest", "w1", "ω^F1 against hops from S"),
+        ("target", "w2", "ω^F2 against hops from T"),
+    )
     for ax, (region, key, label) in zip(axes, panels, strict=True):
         for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
             g = beacon_graph(path, reach=2.0)
@@ -158,8 +203,14 @@ def omega_hops(paths: dict[str, str], out: Path) -> None:
             nodes = sorted(hops, key=lambda n: hops[n])
             w = np.array([g.nodes[n][key] for n in nodes])
             rho = ga.spearman_gradient(g, region)
-            ax.scatter(h + (0.1 if marker == "s" else -0.1), np.maximum(w, 1e-7), marker=marker, s=18,
-                       alpha=0.7, label=f"{name} (Spearman {rho:.2f})")
+            ax.scatter(
+                h + (0.1 if marker == "s" else -0.1),
+                np.maximum(w, 1e-7),
+                marker=marker,
+                s=18,
+                alpha=0.7,
+                label=f"{name} (Spearman {rho:.2f})",
+            )
         ax.set_yscale("log")
         ax.set_xlabel("hop distance in the 2δ graph")
         ax.set_title(label)
@@ -177,7 +228,9 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
         run = load_run(path)
         s = run.snapshots
         conv = ga.convergence(s["t"], s["state"] == BEACON, s["weights"], s["guides"])
-        label = f"{name}, seed {run.seed}" + (f", settled at {conv.time:g} s" if conv.time is not None else "")
+        label = f"{name}, seed {run.seed}" + (
+            f", settled at {conv.time:g} s" if conv.time is not None else ""
+        )
         # The long run repeats the first 400 s of seed 0: drawn under it, thinner.
         long = run.scenario.run.duration > 1000
         style = {"lw": 0.8, "zorder": 1, "alpha": 0.8} if long else {"lw": 1.4, "zorder": 2}
@@ -185,7 +238,10 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
         axes[1].plot(conv.t, conv.delta_u, label=label, **style)
         if long:
             late = conv.t > 1000.0
-            long_level = (float(np.median(conv.delta_w[late])), float(np.median(conv.delta_u[late])))
+            long_level = (
+                float(np.median(conv.delta_w[late])),
+                float(np.median(conv.delta_u[late])),
+            )
     for ax, tol, what in ((axes[0], ga.TOL_W, "ω"), (axes[1], ga.TOL_U, "u")):
         ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
         ax.set_yscale("log")
@@ -207,10 +263,22 @@ def evolution_figure(paths: dict[str, str], out: Path) -> None:
         near = ga.evolution(graph_history(run), arena)
         far = ga.evolution(graph_history(run, reach=2.0), arena)
         (line,) = axes[0].plot(near["t"], near["beacons"], label=name)
-        axes[1].plot(near["t"], near["components"], color=line.get_color(), label=f"{name}, edges ≤ δ")
-        axes[1].plot(far["t"], far["components"], color=line.get_color(), ls="--", label=f"{name}, edges ≤ 2δ")
+        axes[1].plot(
+            near["t"], near["components"], color=line.get_color(), label=f"{name}, edges ≤ δ"
+        )
+        axes[1].plot(
+            far["t"],
+            far["components"],
+            color=line.get_color(),
+            ls="--",
+            label=f"{name}, edges ≤ 2δ",
+        )
         axes[2].plot(near["t"], 100.0 * near["coverage"], color=line.get_color(), label=name)
-    for ax, what in zip(axes, ("beacons", "connected components", "free space within δ of a beacon [%]"), strict=True):
+    for ax, what in zip(
+        axes,
+        ("beacons", "connected components", "free space within δ of a beacon [%]"),
+        strict=True,
+    ):
         ax.set_xlabel("t [s]")
         ax.set_title(what, fontsize=10)
         ax.legend(fontsize=7)
@@ -225,13 +293,21 @@ def path_figure(paths: dict[str, str], out: Path) -> None:
         run = load_run(path)
         arena = Arena.from_scenario(run.scenario)
         g = beacon_graph(run, reach=2.0)
-        walks = [(ga.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
-                 (ga.encoded_path(g, arena, "target"), "tab:orange", "T→S")]
+        walks = [
+            (ga.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
+            (ga.encoded_path(g, arena, "target"), "tab:orange", "T→S"),
+        ]
         draw_beacon_graph(ax, g, run.scenario, "w2", walks, arena.shortest_path()[1])
-        ratios = ", ".join(f"{lab} {w.length_ratio:.2f}" if w.reached else f"{lab} {w.end}" for w, _, lab in walks)
+        ratios = ", ".join(
+            f"{lab} {w.length_ratio:.2f}" if w.reached else f"{lab} {w.end}" for w, _, lab in walks
+        )
         ax.set_title(f"{run.scenario.name}, T = 400 s: length / L = {ratios}", fontsize=10)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
-    fig.suptitle("Encoded paths (noise-free guidance, coloured by ω^F2) against the shortest path (dotted)")
+        ax.legend(
+            loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False
+        )
+    fig.suptitle(
+        "Encoded paths (noise-free guidance, coloured by ω^F2) against the shortest path (dotted)"
+    )
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     plt.close(fig)
@@ -246,11 +322,16 @@ def main() -> None:
     global REUSE
     REUSE = args.reuse
     WORK.mkdir(parents=True, exist_ok=True)
-    jobs: list[tuple[str, int, tuple[str, ...]]] = [(name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)]
-    jobs += [("paper-obstacle", 0, ("run.duration=2000",)), ("paper-obstacle", 0, ("run.snapshot_every=2",))]
+    jobs: list[tuple[str, int, tuple[str, ...]]] = [
+        (name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)
+    ]
+    jobs += [
+        ("paper-obstacle", 0, ("run.duration=2000",)),
+        ("paper-obstacle", 0, ("run.snapshot_every=2",)),
+    ]
     with ProcessPoolExecutor(args.workers) as pool:
         done = list(pool.map(run_one, jobs))
-    seeds, long_run, dense = done[: -2], done[-2], done[-1]
+    seeds, long_run, dense = done[:-2], done[-2], done[-1]
     first = {name: seeds[k * args.seeds] for k, name in enumerate(SCENARIOS)}
 
     df = seed_rows(seeds)
@@ -259,15 +340,19 @@ def main() -> None:
     for name, path in first.items():
         graph_panels(path, IMG / f"beacon-graph-{name}.png")
     omega_hops(first, IMG / "beacon-graph-omega-hops.png")
-    level = convergence_curves({**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png")
+    level = convergence_curves(
+        {**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png"
+    )
     path_figure(first, IMG / "beacon-graph-paths.png")
     evolution_figure(first, IMG / "beacon-graph-evolution.png")
     animate_run(load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0)
 
     table = seed_table(df)
-    table += (f"\n\nIn the 2000-s run, the median relative rates of change after t = 1000 s are "
-              f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
-              f"(tolerance {ga.TOL_U:g}/s).")
+    table += (
+        f"\n\nIn the 2000-s run, the median relative rates of change after t = 1000 s are "
+        f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
+        f"(tolerance {ga.TOL_U:g}/s)."
+    )
     replace_block(ROOT / "docs" / "beacon-graph.md", "seeds", table)
     print(table)
 

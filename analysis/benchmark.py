@@ -84,7 +84,9 @@ def case_scenario(case: str) -> Scenario:
     if case == "point":
         return load_scenario(base, [*n157, "motion.body=particle"])[0]
     if case == "point-open":
-        return load_scenario(ROOT / "scenarios" / "paper-open.toml", [*n157, "motion.body=particle"])[0]
+        return load_scenario(
+            ROOT / "scenarios" / "paper-open.toml", [*n157, "motion.body=particle"]
+        )[0]
     if case == "point+collisions":
         return load_scenario(base, [*n157, "motion.body=particle", *COLLISIONS])[0]
     if case == "disc+collisions":
@@ -100,7 +102,9 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
 
     from eventswarm.run import simulate
 
-    warm, _ = load_scenario(ROOT / "scenarios" / "paper-open.toml", ["swarm.n=20", "run.duration=5"])
+    warm, _ = load_scenario(
+        ROOT / "scenarios" / "paper-open.toml", ["swarm.n=20", "run.duration=5"]
+    )
     t = time.perf_counter()
     simulate(warm, 0)
     simulate(replace(warm, motion=replace(warm.motion, body="particle")), 0)
@@ -147,8 +151,12 @@ def compile_times() -> tuple[float, float, bool]:
     code = "from eventswarm import jit, run; print(jit.warm_up())"
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        out = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-               for _ in range(2)]
+        out = [
+            subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+            )
+            for _ in range(2)
+        ]
     return float(out[0].stdout), float(out[1].stdout), "compiling" in out[0].stderr
 
 
@@ -166,9 +174,14 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pts = sorted((r for r in rows if r["case"] == "point" or r["case"].startswith("scaled-")), key=lambda r: r["n"])
+    pts = sorted(
+        (r for r in rows if r["case"] == "point" or r["case"].startswith("scaled-")),
+        key=lambda r: r["n"],
+    )
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.plot([r["n"] for r in pts], [r["cost_us_per_robot_s"] for r in pts], "o-", label="eventswarm")
+    ax.plot(
+        [r["n"] for r in pts], [r["cost_us_per_robot_s"] for r in pts], "o-", label="eventswarm"
+    )
     ls = [r for r in pts if r["lockstep_best"]]
     ax.plot(
         [r["n"] for r in ls],
@@ -193,7 +206,12 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="N = 157 cases only")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--plot", type=Path, default=None)
-    ap.add_argument("--markdown", type=Path, default=None, help="write the table into this file's benchmark block")
+    ap.add_argument(
+        "--markdown",
+        type=Path,
+        default=None,
+        help="write the table into this file's benchmark block",
+    )
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -203,12 +221,18 @@ def main() -> None:
     cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
     if not args.quick:
         cases += [f"scaled-{n}" for n in SCALED_N]
-    print(f"Python {platform.python_version()} on {platform.machine()}, best of {args.repeats}, one core per case")
+    print(
+        f"Python {platform.python_version()} on {platform.machine()}, best of {args.repeats}, one core per case"
+    )
     rows = []
     for case in cases:
         # The large worlds take long: fewer repeats there.
-        reps = args.repeats if not case.startswith("scaled-") or int(case.split("-")[1]) < 10000 else 1
-        rows.append(run_case(case, reps, lockstep=case not in ("paper-obstacle", "disc+collisions")))
+        reps = (
+            args.repeats if not case.startswith("scaled-") or int(case.split("-")[1]) < 10000 else 1
+        )
+        rows.append(
+            run_case(case, reps, lockstep=case not in ("paper-obstacle", "disc+collisions"))
+        )
         r = rows[-1]
         print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
     by = {r["case"]: r for r in rows}
@@ -230,12 +254,17 @@ def main() -> None:
     ratios = {
         "point, N = 157: eventswarm / lock-step": (point / by["point"]["lockstep_best"], 3.0),
         "point-open, N = 157: eventswarm / lock-step": (
-            by["point-open"]["best"] / by["point-open"]["lockstep_best"], 3.0
+            by["point-open"]["best"] / by["point-open"]["lockstep_best"],
+            3.0,
         ),
-        "collisions and half-duplex / ideal channel (point)": (by["point+collisions"]["best"] / point, 1.5),
+        "collisions and half-duplex / ideal channel (point)": (
+            by["point+collisions"]["best"] / point,
+            1.5,
+        ),
         "disc bodies / point bodies": (by["paper-obstacle"]["best"] / point, 1.5),
         "disc: collisions and half-duplex / ideal channel": (
-            by["disc+collisions"]["best"] / by["paper-obstacle"]["best"], 1.5
+            by["disc+collisions"]["best"] / by["paper-obstacle"]["best"],
+            1.5,
         ),
     }
     if "scaled-10000" in by:
@@ -243,18 +272,22 @@ def main() -> None:
         ratios["N = 10,000: eventswarm / lock-step"] = (big["best"] / big["lockstep_best"], 3.0)
         ratios["N = 10,000: peak memory [GB]"] = (big["peak_mb"] / 1024.0, 2.0)
         ratios["cost per robot-second, N = 10,000 / N = 157"] = (
-            big["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"], 1.5
+            big["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"],
+            1.5,
         )
     first, again, said = compile_times()
     lines.append("")
     lines += [
-        f"- {k}: {v:.2f} (at most {lim:g}: {'met' if v <= lim else 'not met'})" for k, (v, lim) in ratios.items()
+        f"- {k}: {v:.2f} (at most {lim:g}: {'met' if v <= lim else 'not met'})"
+        for k, (v, lim) in ratios.items()
     ]
     lines.append(
         f"- first run after an install (empty kernel cache): {first:.1f} s of compilation"
         f"{', announced on stderr' if said else ''}; every later run loads the kernels in {again:.2f} s"
     )
-    lines.append(f"- Python {platform.python_version()}, best of {args.repeats} (one run at N = 10,000)")
+    lines.append(
+        f"- Python {platform.python_version()}, best of {args.repeats} (one run at N = 10,000)"
+    )
     print("\n".join(lines[-len(ratios) - 2 :]))
     if args.markdown:
         replace_block(args.markdown, "benchmark", "\n".join(lines))
@@ -262,8 +295,13 @@ def main() -> None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(
             json.dumps(
-                {"python": platform.python_version(), "rows": rows, "ratios": ratios,
-                 "compile_first_s": first, "compile_cached_s": again},
+                {
+                    "python": platform.python_version(),
+                    "rows": rows,
+                    "ratios": ratios,
+                    "compile_first_s": first,
+                    "compile_cached_s": again,
+                },
                 indent=2,
             )
             + "\n"

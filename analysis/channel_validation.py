@@ -62,11 +62,15 @@ def main() -> None:
     loads = [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
     with ProcessPoolExecutor() as pool:
         periodic = {
-            (n, a): list(pool.map(periodic_ratio, [(n, a, s) for s in SEEDS])) for a in ratios for n in ns
+            (n, a): list(pool.map(periodic_ratio, [(n, a, s) for s in SEEDS]))
+            for a in ratios
+            for n in ns
         }
         thr = {g: list(pool.map(aloha, [(g, s) for s in range(3)])) for g in loads}
 
-    print("periodic senders, all in range: delivered / in_range (mean ± s.e. over 6 seeds of 600 s)")
+    print(
+        "periodic senders, all in range: delivered / in_range (mean ± s.e. over 6 seeds of 600 s)"
+    )
     print(f"{'n':>4} {'a/tau':>6} {'theory':>8} {'simulated':>18}")
     rows = ["| n | a/τ | theory | simulated |", "| --- | --- | --- | --- |"]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -79,7 +83,9 @@ def main() -> None:
             errs.append(se)
             print(f"{n:>4} {a:>6.2f} {(1 - 2 * a) ** (n - 1):>8.4f} {mean:>10.4f} ± {se:.4f}")
             if n in TABLE_NS:
-                rows.append(f"| {n} | {a:.2f} | {(1 - 2 * a) ** (n - 1):.4f} | {mean:.4f} ± {se:.4f} |")
+                rows.append(
+                    f"| {n} | {a:.2f} | {(1 - 2 * a) ** (n - 1):.4f} | {mean:.4f} ± {se:.4f} |"
+                )
         grid = np.linspace(2, 30, 200)
         ax.plot(grid, (1 - 2 * a) ** (grid - 1), color=colour, lw=1)
         ax.errorbar(ns, means, yerr=errs, fmt="o", color=colour, ms=4, label=f"a/τ = {a:g}")
@@ -92,7 +98,9 @@ def main() -> None:
     plt.close(fig)
     replace_block(DOC, "channel-periodic", "\n".join(rows))
 
-    print("\nPoisson senders (pure ALOHA): throughput S per airtime (mean of 3 seeds of 4000 airtimes)")
+    print(
+        "\nPoisson senders (pure ALOHA): throughput S per airtime (mean of 3 seeds of 4000 airtimes)"
+    )
     print(f"{'G':>6} {'theory':>8} {'simulated':>10}")
     fig, ax = plt.subplots(figsize=(6, 4))
     grid = np.linspace(0, 2.2, 200)
@@ -108,14 +116,22 @@ def main() -> None:
     fig.tight_layout()
     fig.savefig(IMG / "channel-aloha.png", dpi=110)
     plt.close(fig)
-    replace_block(DOC, "channel-aloha", "\n".join([
-        "| G | " + " | ".join(f"{g:.2f}" for g in loads) + " |",
-        "| --- | " + " | ".join("---" for _ in loads) + " |",
-        "| theory | " + " | ".join(f"{g * math.exp(-2 * g):.4f}" for g in loads) + " |",
-        "| simulated | " + " | ".join(f"{v:.4f}" for v in sim) + " |",
-    ]))
-    print(f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png and the channel-* blocks of "
-          f"{DOC.relative_to(ROOT)}")
+    replace_block(
+        DOC,
+        "channel-aloha",
+        "\n".join(
+            [
+                "| G | " + " | ".join(f"{g:.2f}" for g in loads) + " |",
+                "| --- | " + " | ".join("---" for _ in loads) + " |",
+                "| theory | " + " | ".join(f"{g * math.exp(-2 * g):.4f}" for g in loads) + " |",
+                "| simulated | " + " | ".join(f"{v:.4f}" for v in sim) + " |",
+            ]
+        ),
+    )
+    print(
+        f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png and the channel-* blocks of "
+        f"{DOC.relative_to(ROOT)}"
+    )
 
 
 if __name__ == "__main__":

@@ -71,15 +71,24 @@ def run_study(name: str, out: Path, workers: int, snapshots: bool) -> pd.DataFra
         def progress(run_id: str, status: str) -> None:
             bar.update()
 
-    summ = sweep(study, runs, out, executor=local_executor(workers), snapshots=snapshots,
-                 progress=progress, on_start=on_start)
+    summ = sweep(
+        study,
+        runs,
+        out,
+        executor=local_executor(workers),
+        snapshots=snapshots,
+        progress=progress,
+        on_start=on_start,
+    )
     if bar is not None:
         bar.close()
     df = pd.read_parquet(summ.table)
     failed = df[df.status != "ok"]
     if len(failed) or len(df) != len(runs):
-        print(f"{name}: {len(failed)} failed runs, {len(runs) - len(df)} missing; they are left out",
-              file=sys.stderr)
+        print(
+            f"{name}: {len(failed)} failed runs, {len(runs) - len(df)} missing; they are left out",
+            file=sys.stderr,
+        )
     df = df[df.status == "ok"].reset_index(drop=True)
     legs = []
     for run_dir in df.run_dir:
@@ -129,18 +138,27 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
     rows = []
     for m in df.to_dict("records"):
         g = summary(out / m["run_dir"], reach=REACH)
-        rows.append({
-            "scenario": m["scenario"],
-            "variant": _variant(float(m["extensions.retire_after"]), float(m["extensions.move_gain"])),
-            "seed": m["seed"], "beacons_final": m["beacons.final"], "beacons_retired": m["beacons.retired"],
-            "moved_distance": m["beacons.moved_distance"], "round_trips": m["round_trips"],
-            "delay_foragers": _float(m["navigation_delay.foragers"]), "delay_all": _float(m["navigation_delay.all"]),
-            "lower_bound": _float(m["lower_bound.round_trip"]),
-            "path_reaches_target": bool(g["path.reaches_target"]), "path_end": g["path.end"],
-            "path_length_ratio": _float(g["path.length_ratio"]),
-            "path_reaches_nest": bool(g["path.reaches_nest"]),
-            "path_return_length_ratio": _float(g["path.return_length_ratio"]),
-        })
+        rows.append(
+            {
+                "scenario": m["scenario"],
+                "variant": _variant(
+                    float(m["extensions.retire_after"]), float(m["extensions.move_gain"])
+                ),
+                "seed": m["seed"],
+                "beacons_final": m["beacons.final"],
+                "beacons_retired": m["beacons.retired"],
+                "moved_distance": m["beacons.moved_distance"],
+                "round_trips": m["round_trips"],
+                "delay_foragers": _float(m["navigation_delay.foragers"]),
+                "delay_all": _float(m["navigation_delay.all"]),
+                "lower_bound": _float(m["lower_bound.round_trip"]),
+                "path_reaches_target": bool(g["path.reaches_target"]),
+                "path_end": g["path.end"],
+                "path_length_ratio": _float(g["path.length_ratio"]),
+                "path_reaches_nest": bool(g["path.reaches_nest"]),
+                "path_return_length_ratio": _float(g["path.return_length_ratio"]),
+            }
+        )
     cmp_df = pd.DataFrame(rows)
     lines = [
         "| arena | variant | beacons at T | forager delay [s] | delay, all [s] | retired | moved [m] | round trips "
@@ -148,8 +166,9 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     order = list(dict.fromkeys(cmp_df.variant))
-    for (scenario, variant), g in sorted(cmp_df.groupby(["scenario", "variant"]),
-                                         key=lambda kv: (kv[0][0], order.index(kv[0][1]))):
+    for (scenario, variant), g in sorted(
+        cmp_df.groupby(["scenario", "variant"]), key=lambda kv: (kv[0][0], order.index(kv[0][1]))
+    ):
         lines.append(
             f"| {scenario} | {variant} | {_spread(g.beacons_final, 0)} | {_spread(g.delay_foragers)} | "
             f"{_spread(g.delay_all)} | {_spread(g.beacons_retired, 0)} | {_spread(g.moved_distance)} | "
@@ -172,11 +191,17 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float]:
             # The control: the same measures at the faults' time, in runs without one.
             rate = rate_before(r["legs"], at, WINDOW)
             recovery = recovery_time(r["legs"], at, WINDOW, 0.8, rate, r["duration"])
-        rows.append({
-            "fault": _fault_name(fl), "seed": r["seed"], "rate_before": _float(rate),
-            "recovery_s": _float(recovery), "round_trips": r["round_trips"],
-            "beacons_final": r["beacons.final"], "foragers_final": r["foragers.final"],
-        })
+        rows.append(
+            {
+                "fault": _fault_name(fl),
+                "seed": r["seed"],
+                "rate_before": _float(rate),
+                "recovery_s": _float(recovery),
+                "round_trips": r["round_trips"],
+                "beacons_final": r["beacons.final"],
+                "foragers_final": r["foragers.final"],
+            }
+        )
     fdf = pd.DataFrame(rows)
     lines = [
         "| fault at 200 s | trips/s before | recovery [s] | recovered | beacons at T | foragers at T | round trips |",
@@ -200,8 +225,12 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
     n_seeds = cmp_df.seed.nunique()
 
     def paired(scenario: str, variant: str, col: str) -> int:
-        a = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == "static")].set_index("seed")[col]
-        b = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == variant)].set_index("seed")[col]
+        a = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == "static")].set_index("seed")[
+            col
+        ]
+        b = cmp_df[(cmp_df.scenario == scenario) & (cmp_df.variant == variant)].set_index("seed")[
+            col
+        ]
         return int((b < a).sum())
 
     for scenario in sorted(cmp_df.scenario.unique()):
@@ -224,7 +253,11 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
         g = cmp_df[cmp_df.scenario == scenario]
         ratios = ", ".join(
             f"{v} {int(h.path_reaches_target.sum())}/{len(h)}"
-            + (f" (ratio {h.path_length_ratio.median():.2f})" if h.path_reaches_target.any() else "")
+            + (
+                f" (ratio {h.path_length_ratio.median():.2f})"
+                if h.path_reaches_target.any()
+                else ""
+            )
             for v, h in g.groupby("variant", sort=False)
         )
         out.append(f"  Encoded path 𝒮 → 𝒯 at T (2δ-graph) reaches 𝒯 in: {ratios}.")
@@ -235,7 +268,9 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
     for fault in dict.fromkeys(kill.fault):
         g = kill[kill.fault == fault]
         parts.append(f"{fault.split()[1]}: {int(g.recovery_s.notna().sum())}/{len(g)}")
-    out.append(f"- **Killed beacons** (share: seeds that recovered to 80 % of the trip rate): {', '.join(parts)}.")
+    out.append(
+        f"- **Killed beacons** (share: seeds that recovered to 80 % of the trip rate): {', '.join(parts)}."
+    )
     base = fdf[fdf.fault == "none (control)"]
     if not base.empty:
         lost = ", ".join(
@@ -262,7 +297,9 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
                 f"made up by T in {len(g) - len(rec)}/{len(g)}."
             )
         elif fault == "move target":
-            out.append(f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds{when}.")
+            out.append(
+                f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds{when}."
+            )
         else:
             out.append(f"- **{fault}**: {len(rec)}/{len(g)} seeds recovered{when}.")
     return "\n".join(out)
@@ -280,15 +317,24 @@ def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, 
     IMG.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     variants = list(dict.fromkeys(cmp_df.variant))
-    panels = ((axes[0], "beacons_final", "beacons at T"), (axes[1], "delay_foragers", "forager navigation delay [s]"),
-              (axes[2], "path_length_ratio", "encoded path S→T: length ratio"))
+    panels = (
+        (axes[0], "beacons_final", "beacons at T"),
+        (axes[1], "delay_foragers", "forager navigation delay [s]"),
+        (axes[2], "path_length_ratio", "encoded path S→T: length ratio"),
+    )
     for ax, col, label in panels:
         for k, scenario in enumerate(sorted(cmp_df.scenario.unique())):
             g = cmp_df[cmp_df.scenario == scenario]
             data = [g[g.variant == v][col].dropna().to_numpy() for v in variants]
             pos = np.arange(len(variants)) + (k - 0.5) * 0.35
-            ax.boxplot(data, positions=pos, widths=0.3, patch_artist=True,
-                       boxprops={"facecolor": f"C{k}", "alpha": 0.6}, medianprops={"color": "k"})
+            ax.boxplot(
+                data,
+                positions=pos,
+                widths=0.3,
+                patch_artist=True,
+                boxprops={"facecolor": f"C{k}", "alpha": 0.6},
+                medianprops={"color": "k"},
+            )
             ax.plot([], [], color=f"C{k}", lw=6, alpha=0.6, label=scenario)
         ax.set_xticks(np.arange(len(variants)), variants, rotation=30, ha="right", fontsize=8)
         ax.set_ylabel(label)
@@ -303,7 +349,11 @@ def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, 
     names = list(dict.fromkeys(fdf.fault))
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for k, name in enumerate(names):
-        curves = [_rate_curve(legs, grid) for legs, fault in zip(f_legs, fdf.fault, strict=True) if fault == name]
+        curves = [
+            _rate_curve(legs, grid)
+            for legs, fault in zip(f_legs, fdf.fault, strict=True)
+            if fault == name
+        ]
         ax.plot(grid, np.mean(curves, axis=0), color=f"C{k}", label=name, lw=1.4)
     ax.axvline(at, color="k", ls=":", lw=1)
     ax.set_xlabel("t [s]")
@@ -336,7 +386,9 @@ def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, 
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
-    parser.add_argument("--out", type=Path, default=ROOT / "runs", help="directory of the two sweep directories")
+    parser.add_argument(
+        "--out", type=Path, default=ROOT / "runs", help="directory of the two sweep directories"
+    )
     args = parser.parse_args()
     c_out, f_out = args.out / "extensions-study", args.out / "faults-study"
     c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
@@ -348,8 +400,10 @@ def main() -> None:
     fdf.to_csv(DATA / "faults.csv", index=False)
     figures(cmp_df, list(f_df.legs), fdf, at)
     seeds = sorted(cmp_df.seed.unique())
-    note = (f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
-            "(k/n): only k of n seeds have a value.")
+    note = (
+        f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
+        "(k/n): only k of n seeds have a value."
+    )
     replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
     replace_block(DOC, "faults", f"{note}\n\n{f_md}")
     replace_block(DOC, "findings", findings(cmp_df, fdf, at))

@@ -70,7 +70,9 @@ def _inside_obstacle(x: np.ndarray, y: np.ndarray, e: np.ndarray) -> np.ndarray:
     return (np.count_nonzero(crosses & (X < xc), axis=1) % 2) == 1
 
 
-def _nearest_on_edges(x: np.ndarray, y: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _nearest_on_edges(
+    x: np.ndarray, y: np.ndarray, e: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nearest point on any obstacle edge, and its distance."""
     x0, y0, x1, y1 = (e[:, k][None, :] for k in range(4))
     dx, dy = x1 - x0, y1 - y0
@@ -124,9 +126,14 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
     # Obstacle bounding box grown by the sensing gap and one step.
     grow = sense + v0 * dt
     box = (
-        (edges[:, [0, 2]].min() - grow, edges[:, [1, 3]].min() - grow,
-         edges[:, [0, 2]].max() + grow, edges[:, [1, 3]].max() + grow)
-        if edges.shape[0] else (0.0, 0.0, 0.0, 0.0)
+        (
+            edges[:, [0, 2]].min() - grow,
+            edges[:, [1, 3]].min() - grow,
+            edges[:, [0, 2]].max() + grow,
+            edges[:, [1, 3]].max() + grow,
+        )
+        if edges.shape[0]
+        else (0.0, 0.0, 0.0, 0.0)
     )
 
     pos = np.zeros((n, 2))
@@ -218,7 +225,9 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         switches += int(np.count_nonzero(flip))
         heading[flip] = heading[flip] + math.pi
         state[flip] = 3 - state[flip]
-        explore = stay & ((rng.random(n) < a.eps) | (top_opp < a.w_min) | ((gx == 0.0) & (gy == 0.0)))
+        explore = stay & (
+            (rng.random(n) < a.eps) | (top_opp < a.w_min) | ((gx == 0.0) & (gy == 0.0))
+        )
         guided = stay & ~explore
         heading[explore] += a.turn_std * rng.standard_normal(int(np.count_nonzero(explore)))
         heading[guided] = np.arctan2(gy[guided], gx[guided])
@@ -237,9 +246,11 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
             nx = (px <= sense).astype(float) - (px >= W - sense)
             ny = (py <= sense).astype(float) - (py >= H - sense)
             # Only bodies near an obstacle's bounding box can touch it.
-            near = np.flatnonzero(
-                (px >= box[0]) & (px <= box[2]) & (py >= box[1]) & (py <= box[3])
-            ) if edges.shape[0] else None
+            near = (
+                np.flatnonzero((px >= box[0]) & (px <= box[2]) & (py >= box[1]) & (py <= box[3]))
+                if edges.shape[0]
+                else None
+            )
             if near is not None and near.size:
                 qx, qy, dq = _nearest_on_edges(px[near], py[near], edges)
                 hit = (dq <= sense) & (dq > 0.0)

@@ -35,7 +35,10 @@ def rss_mb() -> float:
 def outputs_mb(result: run_module.RunResult) -> float:
     """Size of what the run recorded: snapshots, time series, trip log and per-robot table."""
     snaps = sum(a.nbytes for a in result.snapshots.values())
-    frames = sum(int(f.memory_usage(deep=True).sum()) for f in (result.timeseries, result.trips, result.robots))
+    frames = sum(
+        int(f.memory_usage(deep=True).sum())
+        for f in (result.timeseries, result.trips, result.robots)
+    )
     return (snaps + frames) / 2**20
 
 
@@ -60,7 +63,9 @@ def main() -> None:
     lines.append(f"| before the run | {rss_mb():.1f} |")
     result = run_module.simulate(sc, 0, progress=progress, chunk=step / 4)
     lines.append("")
-    lines.append(f"Recorded outputs at the end: {outputs_mb(result):.1f} MB; wall time {result.metrics['sim.wall_s']:.0f} s.")
+    lines.append(
+        f"Recorded outputs at the end: {outputs_mb(result):.1f} MB; wall time {result.metrics['sim.wall_s']:.0f} s."
+    )
     print("\n".join(lines))
     if args.markdown:
         replace_block(args.markdown, "memory", "\n".join(lines))

@@ -53,7 +53,12 @@ def one(args: tuple[str, int]) -> dict[str, object]:
     name, seed = args
     sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
     m = simulate(sc, seed).metrics
-    return {"scenario": name, "seed": seed, **{k: m[k] for k in KEYS}, "sim.wall_s": m["sim.wall_s"]}
+    return {
+        "scenario": name,
+        "seed": seed,
+        **{k: m[k] for k in KEYS},
+        "sim.wall_s": m["sim.wall_s"],
+    }
 
 
 def run(out: Path, seeds: int, jobs: int, first: int = 0) -> None:

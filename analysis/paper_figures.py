@@ -43,8 +43,16 @@ from eventswarm.scenario import load_scenario  # noqa: E402
 from eventswarm.study_plots import summarise  # noqa: E402
 
 ARENAS = {"paper-open": "without obstacle", "paper-obstacle": "with the central obstacle"}
-METRICS = ["navigation_delay.all", "navigation_delay.foragers", "t_conv", "beacons.final",
-           "beacons.spurious", "entropy.final_normalised", "lower_bound.round_trip", "sim.wall_s"]
+METRICS = [
+    "navigation_delay.all",
+    "navigation_delay.foragers",
+    "t_conv",
+    "beacons.final",
+    "beacons.spurious",
+    "entropy.final_normalised",
+    "lower_bound.round_trip",
+    "sim.wall_s",
+]
 ENTROPY_N = (49, 97, 157)
 
 
@@ -61,7 +69,9 @@ def navigation_delay_figure(summary: pd.DataFrame, path: Path) -> None:
             s = part[part["policy"] == policy].sort_values("swarm.n")
             mean, std = s[f"{metric}.mean"], s[f"{metric}.std"].fillna(0.0)
             ax.plot(s["swarm.n"], mean, "o-", color=colour, label=label, ms=4)
-            ax.fill_between(s["swarm.n"], mean - std, mean + std, color=colour, alpha=0.2, linewidth=0)
+            ax.fill_between(
+                s["swarm.n"], mean - std, mean + std, color=colour, alpha=0.2, linewidth=0
+            )
         bound = part["lower_bound.round_trip.mean"].iloc[0]
         ax.axhline(bound, color="black", ls="--", lw=1, label=f"lower bound 2L/v0 = {bound:.1f} s")
         ax.set_title(f"{arena}: {title}")
@@ -70,7 +80,10 @@ def navigation_delay_figure(summary: pd.DataFrame, path: Path) -> None:
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("navigation delay [s]")
     axes[0].legend(fontsize="small")
-    fig.suptitle("Navigation delay, mean ± 1 SD over seeds (runs with a round trip), T = 400 s", fontsize="medium")
+    fig.suptitle(
+        "Navigation delay, mean ± 1 SD over seeds (runs with a round trip), T = 400 s",
+        fontsize="medium",
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -83,17 +96,37 @@ def entropy_figure(table: pd.DataFrame, sweep: Path, path: Path) -> pd.DataFrame
     for ax, arena in zip(axes, ARENAS, strict=True):
         for k, n in enumerate(ENTROPY_N):
             for policy, ls in (("self-guided", "-"), ("random-walk", ":")):
-                runs = ok[(ok["scenario"] == arena) & (ok["swarm.n"] == n) & (ok["policy"] == policy)]
+                runs = ok[
+                    (ok["scenario"] == arena) & (ok["swarm.n"] == n) & (ok["policy"] == policy)
+                ]
                 if runs.empty:
                     continue
-                series = pd.concat(
-                    [pd.read_parquet(sweep / d / "timeseries.parquet", columns=["t", "entropy_normalised"])
-                     for d in runs["run_dir"]]
-                ).groupby("t")["entropy_normalised"].mean()
+                series = (
+                    pd.concat(
+                        [
+                            pd.read_parquet(
+                                sweep / d / "timeseries.parquet",
+                                columns=["t", "entropy_normalised"],
+                            )
+                            for d in runs["run_dir"]
+                        ]
+                    )
+                    .groupby("t")["entropy_normalised"]
+                    .mean()
+                )
                 ax.plot(series.index, series.values, ls, color=f"C{k}", label=f"N = {n}, {policy}")
                 peak_t = float(series.idxmax())
-                rows.append({"scenario": arena, "swarm.n": n, "policy": policy, "peak": series.max(),
-                             "peak_t": peak_t, "final": series.iloc[-1], "runs": len(runs)})
+                rows.append(
+                    {
+                        "scenario": arena,
+                        "swarm.n": n,
+                        "policy": policy,
+                        "peak": series.max(),
+                        "peak_t": peak_t,
+                        "final": series.iloc[-1],
+                        "runs": len(runs),
+                    }
+                )
         ax.set_title(arena)
         ax.set_xlabel("time [s]")
         ax.grid(alpha=0.3)
@@ -107,7 +140,11 @@ def entropy_figure(table: pd.DataFrame, sweep: Path, path: Path) -> pd.DataFrame
 
 
 def state_figure(table: pd.DataFrame, sweep: Path, path: Path) -> str:
-    ok = table[(table["status"] == "ok") & (table["scenario"] == "paper-obstacle") & (table["policy"] == "self-guided")]
+    ok = table[
+        (table["status"] == "ok")
+        & (table["scenario"] == "paper-obstacle")
+        & (table["policy"] == "self-guided")
+    ]
     # N = 97 (or the nearest N in the sweep), its smallest seed.
     n = ok["swarm.n"].iloc[(ok["swarm.n"] - 97).abs().argsort(kind="stable")].iloc[0]
     row = ok[ok["swarm.n"] == n].sort_values("seed").iloc[0]
@@ -130,14 +167,22 @@ def _fmt(x: float) -> str:
 
 def _range(values: pd.Series, digits: int = 1) -> str:
     lo, hi = float(values.min()), float(values.max())
-    return f"{lo:.{digits}f}" if round(lo, digits) == round(hi, digits) else f"{lo:.{digits}f}–{hi:.{digits}f}"
+    return (
+        f"{lo:.{digits}f}"
+        if round(lo, digits) == round(hi, digits)
+        else f"{lo:.{digits}f}–{hi:.{digits}f}"
+    )
 
 
 def runs_text(table: pd.DataFrame, sweep: Path) -> str:
     ok = table["status"] == "ok"
     with_trip = int(table.loc[ok, "t_conv"].notna().sum())
     size = sum(f.stat().st_size for f in (sweep / "runs").rglob("*") if f.is_file())
-    trips = "each with a round trip" if with_trip == len(table) else f"{with_trip} of them with a round trip"
+    trips = (
+        "each with a round trip"
+        if with_trip == len(table)
+        else f"{with_trip} of them with a round trip"
+    )
     done = f"All {len(table)} runs" if ok.all() else f"{int(ok.sum())} of the {len(table)} runs"
     return (
         f"{done} completed, {trips}; the runs' `sim.wall_s` add up to {table['sim.wall_s'].sum():.0f} s, "
@@ -146,8 +191,10 @@ def runs_text(table: pd.DataFrame, sweep: Path) -> str:
 
 
 def delay_table(summary: pd.DataFrame) -> str:
-    lines = ["| arena | N | random walk | self-guided, all | self-guided, foragers | lower bound |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| arena | N | random walk | self-guided, all | self-guided, foragers | lower bound |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for arena in ARENAS:
         part = summary[summary["scenario"] == arena]
         for n in sorted(part["swarm.n"].unique()):
@@ -167,10 +214,15 @@ def delay_claims(summary: pd.DataFrame) -> str:
     by = {}
     for arena in ARENAS:
         part = summary[summary["scenario"] == arena]
-        by[arena] = (part[part["policy"] == "random-walk"].set_index("swarm.n").sort_index(),
-                     part[part["policy"] == "self-guided"].set_index("swarm.n").sort_index())
+        by[arena] = (
+            part[part["policy"] == "random-walk"].set_index("swarm.n").sort_index(),
+            part[part["policy"] == "self-guided"].set_index("swarm.n").sort_index(),
+        )
     (rw_o, sg_o), (_, sg_b) = by["paper-open"], by["paper-obstacle"]
-    ratio = {a: rw["navigation_delay.all.mean"] / sg["navigation_delay.foragers.mean"] for a, (rw, sg) in by.items()}
+    ratio = {
+        a: rw["navigation_delay.all.mean"] / sg["navigation_delay.foragers.mean"]
+        for a, (rw, sg) in by.items()
+    }
     faster_everywhere = all((r > 1).all() for r in ratio.values())
     fo, fb = sg_o["navigation_delay.foragers.mean"], sg_b["navigation_delay.foragers.mean"]
     lines = [
@@ -192,10 +244,15 @@ def delay_claims(summary: pd.DataFrame) -> str:
         text = f"{where.capitalize()} the delay is lowest at N = {best} ({delay[best]:.1f} s)"
         if not after.empty:
             text += f" and is {_range(after, 0)} s for N > {best}"
-        text += (f"; its SD goes from {sd.iloc[0]:.1f} s at N = {sd.index[0]} to {sd.iloc[-1]:.1f} s at "
-                 f"N = {sd.index[-1]}, lowest ({sd.min():.1f} s) at N = {int(sd.idxmin())}.")
+        text += (
+            f"; its SD goes from {sd.iloc[0]:.1f} s at N = {sd.index[0]} to {sd.iloc[-1]:.1f} s at "
+            f"N = {sd.index[-1]}, lowest ({sd.min():.1f} s) at N = {int(sd.idxmin())}."
+        )
         parts.append(text)
-    rw_up = {a: int((rw["navigation_delay.all.mean"].diff().dropna() > 0).sum()) for a, (rw, _) in by.items()}
+    rw_up = {
+        a: int((rw["navigation_delay.all.mean"].diff().dropna() > 0).sum())
+        for a, (rw, _) in by.items()
+    }
     steps = len(rw_o) - 1
     rw_text = (
         "The random walk itself gets slower with every step in N in both arenas, which is also a sign of crowding."
@@ -217,10 +274,15 @@ def delay_claims(summary: pd.DataFrame) -> str:
 
 
 def entropy_table(entropy: pd.DataFrame) -> str:
-    lines = ["| arena | N | policy | peak | at t [s] | at T |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| arena | N | policy | peak | at t [s] | at T |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for _, r in entropy.iterrows():
-        lines.append(f"| {r['scenario']} | {r['swarm.n']} | {r['policy']} | {r['peak']:.2f} | {r['peak_t']:.0f} "
-                     f"| {r['final']:.2f} |")
+        lines.append(
+            f"| {r['scenario']} | {r['swarm.n']} | {r['policy']} | {r['peak']:.2f} | {r['peak_t']:.0f} "
+            f"| {r['final']:.2f} |"
+        )
     return "\n".join(lines)
 
 
@@ -231,11 +293,15 @@ def entropy_claims(entropy: pd.DataFrame) -> str:
     ns = [n for n in open_.index if n in obst.index]
     higher = [n for n in ns if round(obst.loc[n, "final"], 2) > round(open_.loc[n, "final"], 2)]
     if len(higher) == len(ns):
-        settle = "As in the paper, the entropy settles higher with the obstacle than without it, at each of the " \
-                 f"{len(ns)} sizes"
+        settle = (
+            "As in the paper, the entropy settles higher with the obstacle than without it, at each of the "
+            f"{len(ns)} sizes"
+        )
     elif higher:
-        settle = ("Unlike the paper, the entropy settles higher with the obstacle only at N = "
-                  + ", ".join(str(n) for n in higher))
+        settle = (
+            "Unlike the paper, the entropy settles higher with the obstacle only at N = "
+            + ", ".join(str(n) for n in higher)
+        )
     else:
         settle = "Unlike the paper, the entropy does not settle higher with the obstacle at any of the sizes"
     finals = ", ".join(f"{obst.loc[n, 'final']:.2f}" for n in ns)
@@ -254,9 +320,15 @@ def entropy_claims(entropy: pd.DataFrame) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep", type=Path, help="directory of a sweep of scenarios/paper-study.toml")
-    ap.add_argument("--docs", type=Path, default=ROOT / "docs", help="where img/ and data/ go [docs]")
-    ap.add_argument("--markdown", type=Path, default=ROOT / "docs" / "studies.md",
-                    help="the file whose paper-* blocks get the tables and claims [docs/studies.md]")
+    ap.add_argument(
+        "--docs", type=Path, default=ROOT / "docs", help="where img/ and data/ go [docs]"
+    )
+    ap.add_argument(
+        "--markdown",
+        type=Path,
+        default=ROOT / "docs" / "studies.md",
+        help="the file whose paper-* blocks get the tables and claims [docs/studies.md]",
+    )
     args = ap.parse_args()
     table = pd.read_parquet(args.sweep / "results.parquet")
     (args.docs / "img").mkdir(parents=True, exist_ok=True)
@@ -279,8 +351,10 @@ def main() -> None:
         print(f"\n{text}")
         replace_block(args.markdown, name, text)
     print(f"\nswarm state: {state_run} (simulated again: same metrics)")
-    print(f"wrote {args.docs}/img/paper-navigation-delay.png, paper-entropy.png, paper-state.png, "
-          f"data/paper-study.csv and the blocks {', '.join(blocks)} of {args.markdown}")
+    print(
+        f"wrote {args.docs}/img/paper-navigation-delay.png, paper-entropy.png, paper-state.png, "
+        f"data/paper-study.csv and the blocks {', '.join(blocks)} of {args.markdown}"
+    )
 
 
 if __name__ == "__main__":

@@ -76,7 +76,9 @@ def main() -> None:
         query = best_of(queries, pos, grid, q) / len(q)
         build = best_of(builds, pos, ids, 50) / 50
         shared = query + build / (n * 0.05)
-        lines.append(f"| {n} | {scan * 1e6:.2f} | {query * 1e6:.2f} | {build * 1e6:.1f} | {shared * 1e6:.2f} |")
+        lines.append(
+            f"| {n} | {scan * 1e6:.2f} | {query * 1e6:.2f} | {build * 1e6:.1f} | {shared * 1e6:.2f} |"
+        )
     print("\n".join(lines))
     if args.markdown:
         replace_block(args.markdown, "range-queries", "\n".join(lines))

@@ -31,22 +31,28 @@ SAME_RATIO = 0.04
 
 def robustness_table(runs: pd.DataFrame) -> pd.DataFrame:
     """Means per grid point, as in the pandas example of docs/studies.md."""
-    runs = runs.assign(collision_rate=runs["radio.collided"] / runs["radio.in_range"],
-                       capped_rate=runs["radio.capped"] / runs["radio.in_range"])
-    return runs.groupby(["grid", "radio.loss", "radio.airtime"]).agg(
-        delivery_ratio=("radio.delivery_ratio", "mean"),
-        collision_rate=("collision_rate", "mean"),
-        capped_rate=("capped_rate", "mean"),
-        delay_foragers=("navigation_delay.foragers", "mean"),
-        delay_foragers_sd=("navigation_delay.foragers", "std"),
-        delay_all=("navigation_delay.all", "mean"),
-        beacons=("beacons.final", "mean"),
-        spurious=("beacons.spurious", "mean"),
-        with_round_trip=("t_conv", "count"),
-        runs=("seed", "count"),
-        n=("n", "first"),
-        duration=("duration", "first"),
-    ).reset_index()
+    runs = runs.assign(
+        collision_rate=runs["radio.collided"] / runs["radio.in_range"],
+        capped_rate=runs["radio.capped"] / runs["radio.in_range"],
+    )
+    return (
+        runs.groupby(["grid", "radio.loss", "radio.airtime"])
+        .agg(
+            delivery_ratio=("radio.delivery_ratio", "mean"),
+            collision_rate=("collision_rate", "mean"),
+            capped_rate=("capped_rate", "mean"),
+            delay_foragers=("navigation_delay.foragers", "mean"),
+            delay_foragers_sd=("navigation_delay.foragers", "std"),
+            delay_all=("navigation_delay.all", "mean"),
+            beacons=("beacons.final", "mean"),
+            spurious=("beacons.spurious", "mean"),
+            with_round_trip=("t_conv", "count"),
+            runs=("seed", "count"),
+            n=("n", "first"),
+            duration=("duration", "first"),
+        )
+        .reset_index()
+    )
 
 
 def _label(row: pd.Series) -> str:
@@ -68,7 +74,9 @@ def table_text(table: pd.DataFrame) -> str:
         "| beacons | spurious | runs with a round trip |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for _, r in table.sort_values(["grid", "radio.loss", "radio.airtime"], ascending=[False, True, True]).iterrows():
+    for _, r in table.sort_values(
+        ["grid", "radio.loss", "radio.airtime"], ascending=[False, True, True]
+    ).iterrows():
         collision = "0" if r["collision_rate"] == 0 else f"{r['collision_rate']:.3f}"
         lines.append(
             f"| {_label(r)} | {r['delivery_ratio']:.3f} | {collision} | {_delay(r['delay_foragers'])} "
@@ -93,17 +101,22 @@ def claims_text(table: pd.DataFrame) -> str:
     dense = table.sort_values("delivery_ratio").iloc[:2]
     size = int(ideal["n"])
     beacons = [int(round(b)) for b in dense["beacons"]]
-    beacons_text = (f"all {size} robots are" if beacons == [size, size]
-                    else " and ".join(str(b) for b in beacons) + f" of the {size} robots are")
+    beacons_text = (
+        f"all {size} robots are"
+        if beacons == [size, size]
+        else " and ".join(str(b) for b in beacons) + f" of the {size} robots are"
+    )
     trips = int(worst["with_round_trip"])
     runs = int(worst["runs"])
     trips_text = (
-        "no run completes a round trip" if trips == 0
-        else f"{trips} of the {runs} runs complete a round trip" if trips < runs
+        "no run completes a round trip"
+        if trips == 0
+        else f"{trips} of the {runs} runs complete a round trip"
+        if trips < runs
         else "every run still completes a round trip"
     )
     paras.append(
-        "The rule \"no beacon heard, so become a beacon\" is where a real channel hurts. Every lost beacon "
+        'The rule "no beacon heard, so become a beacon" is where a real channel hurts. Every lost beacon '
         f"packet is a chance to create a needless beacon. Ten percent loss already adds about {extra:.0f} "
         f"beacons out of {size} robots. Those robots stop foraging, so the whole-swarm delay is "
         f"{all_ratio:.1f} times that of the ideal channel, while the foragers that are left are about "
@@ -116,8 +129,10 @@ def claims_text(table: pd.DataFrame) -> str:
     )
     matched = air[(air["delivery_ratio"] - mild["delivery_ratio"]).abs() < SAME_RATIO]
     if matched.empty:
-        paras.append(f"No airtime gives a delivery ratio within {SAME_RATIO} of that of 10 % loss, so the "
-                     "two kinds of impairment are not compared at the same delivery ratio.")
+        paras.append(
+            f"No airtime gives a delivery ratio within {SAME_RATIO} of that of 10 % loss, so the "
+            "two kinds of impairment are not compared at the same delivery ratio."
+        )
     else:
         fewer = bool((matched["spurious"] < mild["spurious"]).all())
         faster = bool((matched["delay_foragers"] < mild["delay_foragers"]).all())
@@ -125,27 +140,35 @@ def claims_text(table: pd.DataFrame) -> str:
         spur = " and ".join(f"{v:.0f}" for v in matched["spurious"])
         delay = " and ".join(f"{v:.0f}" for v in matched["delay_foragers"])
         base = (
-            "airtimes of " + " and ".join(f"{a * 1000:g}" for a in matched.index)
+            "airtimes of "
+            + " and ".join(f"{a * 1000:g}" for a in matched.index)
             + f" ms give {spur} spurious beacons against {mild['spurious']:.0f} with 10 % loss, and a forager "
             f"delay of {delay} s against {mild['delay_foragers']:.0f} s."
         )
         if fewer and faster:
             text = (
-                f"At the same delivery ratio, collisions hurt less than independent loss. At {ratios}, " + base
+                f"At the same delivery ratio, collisions hurt less than independent loss. At {ratios}, "
+                + base
                 + " A likely reason is that collisions are concentrated where robots are dense, around the nest "
                 "and on the busy path. Beacons are created at the sparse edge of the covered area, and there "
                 "the channel is almost clean. Independent loss strikes everywhere alike."
             )
         else:
-            text = (f"At about the same delivery ratio ({ratios}), " + base
-                    + " With 3 seeds, this does not show that one kind of impairment hurts less than the other.")
+            text = (
+                f"At about the same delivery ratio ({ratios}), "
+                + base
+                + " With 3 seeds, this does not show that one kind of impairment hurts less than the other."
+            )
         paras.append(text)
     return "\n\n".join(paras)
 
 
 def size_text(sweep: Path, runs: pd.DataFrame) -> str:
     """The mean size of a run directory without pictures or snapshots."""
-    sizes = [sum(f.stat().st_size for f in (sweep / d).rglob("*") if f.is_file()) for d in runs["run_dir"]]
+    sizes = [
+        sum(f.stat().st_size for f in (sweep / d).rglob("*") if f.is_file())
+        for d in runs["run_dir"]
+    ]
     kb = sum(sizes) / len(sizes) / 1e3
     return (
         f"Without them, a run directory of the robustness study (N = {runs['n'].iloc[0]}, "
@@ -155,21 +178,36 @@ def size_text(sweep: Path, runs: pd.DataFrame) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("sweep", type=Path, help="directory of a sweep of scenarios/robustness-study.toml")
-    ap.add_argument("--markdown", type=Path, default=ROOT / "docs" / "communication.md",
-                    help="the file whose robustness blocks get the table and claims [docs/communication.md]")
-    ap.add_argument("--studies", type=Path, default=ROOT / "docs" / "studies.md",
-                    help="the file whose run-size block gets the size of a run directory [docs/studies.md]")
+    ap.add_argument(
+        "sweep", type=Path, help="directory of a sweep of scenarios/robustness-study.toml"
+    )
+    ap.add_argument(
+        "--markdown",
+        type=Path,
+        default=ROOT / "docs" / "communication.md",
+        help="the file whose robustness blocks get the table and claims [docs/communication.md]",
+    )
+    ap.add_argument(
+        "--studies",
+        type=Path,
+        default=ROOT / "docs" / "studies.md",
+        help="the file whose run-size block gets the size of a run directory [docs/studies.md]",
+    )
     args = ap.parse_args()
     runs = pd.read_parquet(args.sweep / "results.parquet")
     table = robustness_table(runs)
     size = size_text(args.sweep, runs)
     print(f"{size}\n")
     replace_block(args.studies, "run-size", size)
-    for name, text in (("robustness", table_text(table)), ("robustness-claims", claims_text(table))):
+    for name, text in (
+        ("robustness", table_text(table)),
+        ("robustness-claims", claims_text(table)),
+    ):
         print(f"{text}\n")
         replace_block(args.markdown, name, text)
-    print(f"wrote the blocks robustness, robustness-claims of {args.markdown} and run-size of {args.studies}")
+    print(
+        f"wrote the blocks robustness, robustness-claims of {args.markdown} and run-size of {args.studies}"
+    )
 
 
 if __name__ == "__main__":

@@ -56,7 +56,9 @@ def table() -> str:
         for g in dataclasses.fields(cls):
             value = getattr(instance, g.name)
             if g.name == "obstacles":
-                rows.append(f"| `[[{f.name}.obstacles]] polygon` | none | list of `[x, y]` vertices of a simple polygon [m], one table per obstacle |")
+                rows.append(
+                    f"| `[[{f.name}.obstacles]] polygon` | none | list of `[x, y]` vertices of a simple polygon [m], one table per obstacle |"
+                )
                 continue
             default = _toml(value)
             meaning = section.get(g.name, ("", ""))[1].replace("|", "\\|")

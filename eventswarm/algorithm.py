@@ -169,7 +169,9 @@ def noisy_velocity(v: Vec, mu: float) -> Vec:
     return (mu * v[0], mu * v[1])
 
 
-def guidance(weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float) -> Vec | None:
+def guidance(
+    weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float
+) -> Vec | None:
     r"""Guidance vector v̂^s_f(k) (the equation before ``eq:prv``).
 
     .. math:: \hat{\mathbf v}^s_f(k) = v_0 \left\langle \sum_{b\in\mathcal B_f(k)} \tilde\omega^{\bar s}_b(k,\sigma)\, \mathbf u^{\bar s}_b(k) \right\rangle

@@ -32,7 +32,11 @@ from .states import BEACON, F1, F2  # noqa: E402
 
 __all__ = ["animate_run"]
 
-_COLOURS: dict[int, tuple[float, float, float, float]] = {BEACON: (0.0, 0.0, 0.0, 1.0), F1: (0.12, 0.47, 0.71, 1.0), F2: (1.0, 0.5, 0.05, 1.0)}
+_COLOURS: dict[int, tuple[float, float, float, float]] = {
+    BEACON: (0.0, 0.0, 0.0, 1.0),
+    F1: (0.12, 0.47, 0.71, 1.0),
+    F2: (1.0, 0.5, 0.05, 1.0),
+}
 _HIDDEN = (0.0, 0.0, 0.0, 0.0)
 
 
@@ -68,13 +72,22 @@ class _Frames:
         # Guide vectors as segments from each beacon: a quiver would build an
         # arrow for every robot in every frame, and costs several times more.
         self.guides = [
-            LineCollection([], colors=c, linewidths=1.0, zorder=2, animated=True) for c in ("tab:green", "tab:red")
+            LineCollection([], colors=c, linewidths=1.0, zorder=2, animated=True)
+            for c in ("tab:green", "tab:red")
         ]
         for lines in self.guides:
             ax.add_collection(lines)
         self.dots = ax.scatter(zero, zero, s=zero, zorder=3, animated=True)
-        self.clock = ax.text(1.0, 1.01, "", transform=ax.transAxes, ha="right", va="bottom",
-                             fontsize=9, animated=True)
+        self.clock = ax.text(
+            1.0,
+            1.01,
+            "",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=9,
+            animated=True,
+        )
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.fig.bbox)
 
@@ -169,23 +182,48 @@ def _palette(frames: _Frames, count: int) -> Image.Image:
     return Image.fromarray(sample).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
 
 
-def _write_gif(frames: _Frames, count: int, out: Path, fps: float, progress: Callable[[int], None] | None) -> None:
+def _write_gif(
+    frames: _Frames, count: int, out: Path, fps: float, progress: Callable[[int], None] | None
+) -> None:
     palette = _palette(frames, count)
     images: list[Image.Image] = []
     for k in range(count):
-        images.append(Image.fromarray(frames.draw(k)).quantize(palette=palette, dither=Image.Dither.NONE))
+        images.append(
+            Image.fromarray(frames.draw(k)).quantize(palette=palette, dither=Image.Dither.NONE)
+        )
         if progress is not None:
             progress(k + 1)
-    images[0].save(out, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
+    images[0].save(
+        out, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0
+    )
 
 
-def _write_mp4(frames: _Frames, count: int, out: Path, fps: float, progress: Callable[[int], None] | None) -> None:
+def _write_mp4(
+    frames: _Frames, count: int, out: Path, fps: float, progress: Callable[[int], None] | None
+) -> None:
     first = frames.draw(0)
     height, width = first.shape[:2]
     # Raw RGB frames on ffmpeg's standard input; H.264 wants even sizes.
     cmd = [
-        "ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
-        "-r", f"{fps:g}", "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", str(out),
+        "ffmpeg",
+        "-loglevel",
+        "error",
+        "-y",
+        "-f",
+        "rawvideo",
+        "-pix_fmt",
+        "rgb24",
+        "-s",
+        f"{width}x{height}",
+        "-r",
+        f"{fps:g}",
+        "-i",
+        "-",
+        "-vf",
+        "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+        "-pix_fmt",
+        "yuv420p",
+        str(out),
     ]
     with subprocess.Popen(cmd, stdin=subprocess.PIPE) as proc:
         assert proc.stdin is not None

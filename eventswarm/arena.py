@@ -158,7 +158,9 @@ class Arena:
             self.obstacles.append(poly)
 
         self._obstacle_bounds = (
-            tuple(shapely.union_all(self.obstacles).bounds) if self.obstacles else (0.0, 0.0, 0.0, 0.0)
+            tuple(shapely.union_all(self.obstacles).bounds)
+            if self.obstacles
+            else (0.0, 0.0, 0.0, 0.0)
         )
         self._grid: tuple[np.ndarray, float, float, float, float] | None = None
         self._obstacle_union = shapely.union_all(self.obstacles) if self.obstacles else None
@@ -173,7 +175,9 @@ class Arena:
         self._boundary = self.free.boundary
         # Obstacle edges inside the arena (the parts of the free boundary that
         # are not on the walls).
-        self._obstacle_boundary = self._boundary.difference(self._box.boundary) if self.obstacles else None
+        self._obstacle_boundary = (
+            self._boundary.difference(self._box.boundary) if self.obstacles else None
+        )
         shapely.prepare(self.free)
 
         # Spacing of floats at the arena's scale: erosions below it are no-ops.
@@ -201,7 +205,11 @@ class Arena:
             edges.append(np.column_stack((c, np.roll(c, -1, axis=0))))
             starts.append(starts[-1] + len(c))
         boxes = np.array([poly.bounds for poly in self.obstacles], dtype=float).reshape(-1, 4)
-        return np.ascontiguousarray(np.concatenate(edges)), np.asarray(starts, dtype=np.int64), boxes
+        return (
+            np.ascontiguousarray(np.concatenate(edges)),
+            np.asarray(starts, dtype=np.int64),
+            boxes,
+        )
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> Arena:

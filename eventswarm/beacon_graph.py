@@ -93,7 +93,11 @@ def load_run(path: str | Path) -> RunResult:
         If ``path`` is not a run directory, has no snapshots or no beacon record.
     """
     path = Path(path)
-    if not path.is_dir() or not (path / "config.toml").is_file() or not (path / "metrics.json").is_file():
+    if (
+        not path.is_dir()
+        or not (path / "config.toml").is_file()
+        or not (path / "metrics.json").is_file()
+    ):
         raise RunInputError(f"{path} is not a run directory (no config.toml and metrics.json)")
     if not (path / "snapshots.npz").is_file():
         raise RunInputError(f"{path} has no snapshots (snapshots.npz is missing)")
@@ -104,10 +108,16 @@ def load_run(path: str | Path) -> RunResult:
 
 def check_run(run: RunResult, name: str = "the run") -> None:
     """Raise :class:`RunInputError` if ``run`` has no snapshots or no beacon record."""
-    if run.snapshots.get("t") is None or len(run.snapshots["t"]) == 0 or "state" not in run.snapshots:
+    if (
+        run.snapshots.get("t") is None
+        or len(run.snapshots["t"]) == 0
+        or "state" not in run.snapshots
+    ):
         raise RunInputError(f"{name} has no snapshots")
     if run.beacons is None:
-        raise RunInputError(f"{name} has no beacon record (beacons.parquet): rerun it with this version")
+        raise RunInputError(
+            f"{name} has no beacon record (beacons.parquet): rerun it with this version"
+        )
 
 
 def _as_run(run: RunResult | str | Path) -> RunResult:
@@ -142,8 +152,12 @@ def beacons_at(record: pd.DataFrame, t: float) -> pd.DataFrame:
     rows = record[record["t"] <= t + _T_EPS]
     live: dict[int, tuple[float, float, float]] = {}
     for time, robot, kind, x, y in zip(
-        rows["t"].tolist(), rows["robot"].tolist(), rows["kind"].astype(str).tolist(),
-        rows["x"].tolist(), rows["y"].tolist(), strict=True,
+        rows["t"].tolist(),
+        rows["robot"].tolist(),
+        rows["kind"].astype(str).tolist(),
+        rows["x"].tolist(),
+        rows["y"].tolist(),
+        strict=True,
     ):
         if kind == "created":
             live[robot] = (x, y, time)
@@ -153,7 +167,11 @@ def beacons_at(record: pd.DataFrame, t: float) -> pd.DataFrame:
             live.pop(robot, None)
     ids = sorted(live)
     return pd.DataFrame(
-        {"x": [live[i][0] for i in ids], "y": [live[i][1] for i in ids], "created": [live[i][2] for i in ids]},
+        {
+            "x": [live[i][0] for i in ids],
+            "y": [live[i][1] for i in ids],
+            "created": [live[i][2] for i in ids],
+        },
         index=pd.Index(ids, name="robot", dtype=np.int64),
     )
 
@@ -191,11 +209,15 @@ def _check_time(run: RunResult, t: float | None) -> float:
     if t is None:
         return float(times[-1])
     if not (math.isfinite(t) and float(times[0]) - _T_EPS <= t <= end + _T_EPS):
-        raise RunInputError(f"--at {t:g} is outside the run: choose a time in [{float(times[0]):g}, {end:g}] s")
+        raise RunInputError(
+            f"--at {t:g} is outside the run: choose a time in [{float(times[0]):g}, {end:g}] s"
+        )
     return float(t)
 
 
-def beacon_graph(run: RunResult | str | Path, t: float | None = None, reach: float = 1.0) -> nx.Graph:
+def beacon_graph(
+    run: RunResult | str | Path, t: float | None = None, reach: float = 1.0
+) -> nx.Graph:
     """Build the beacon graph of a run at time ``t``.
 
     Parameters
@@ -237,10 +259,18 @@ def beacon_graph(run: RunResult | str | Path, t: float | None = None, reach: flo
     sc = run.scenario
     delta = float(sc.radio.range)
     graph = nx.Graph(
-        t=t, snapshot_t=float(snaps["t"][k]), range=delta, reach=float(reach), v0=float(sc.motion.v0),
-        tau=float(sc.clock.tau), w_min=float(sc.algorithm.w_min),
-        nest_x=float(sc.nest.center[0]), nest_y=float(sc.nest.center[1]), nest_r=float(sc.nest.radius),
-        target_x=float(sc.target.center[0]), target_y=float(sc.target.center[1]),
+        t=t,
+        snapshot_t=float(snaps["t"][k]),
+        range=delta,
+        reach=float(reach),
+        v0=float(sc.motion.v0),
+        tau=float(sc.clock.tau),
+        w_min=float(sc.algorithm.w_min),
+        nest_x=float(sc.nest.center[0]),
+        nest_y=float(sc.nest.center[1]),
+        nest_r=float(sc.nest.radius),
+        target_x=float(sc.target.center[0]),
+        target_y=float(sc.target.center[1]),
         target_r=float(sc.target.radius),
     )
     ids = live.index.to_numpy()
@@ -251,10 +281,18 @@ def beacon_graph(run: RunResult | str | Path, t: float | None = None, reach: flo
     d_target = np.hypot(*(xy - np.asarray(sc.target.center)).T) if len(ids) else np.empty(0)
     for j, i in enumerate(ids.tolist()):
         graph.add_node(
-            i, x=float(xy[j, 0]), y=float(xy[j, 1]), w1=float(w[j, 0]), w2=float(w[j, 1]),
-            u1x=float(u[j, 0, 0]), u1y=float(u[j, 0, 1]), u2x=float(u[j, 1, 0]), u2y=float(u[j, 1, 1]),
+            i,
+            x=float(xy[j, 0]),
+            y=float(xy[j, 1]),
+            w1=float(w[j, 0]),
+            w2=float(w[j, 1]),
+            u1x=float(u[j, 0, 0]),
+            u1y=float(u[j, 0, 1]),
+            u2x=float(u[j, 1, 0]),
+            u2y=float(u[j, 1, 1]),
             created=float(live["created"].iloc[j]),
-            in_nest=bool(d_nest[j] <= sc.nest.radius), in_target=bool(d_target[j] <= sc.target.radius),
+            in_nest=bool(d_nest[j] <= sc.nest.radius),
+            in_target=bool(d_target[j] <= sc.target.radius),
             covers_nest=bool(d_nest[j] <= sc.nest.radius + delta),
             covers_target=bool(d_target[j] <= sc.target.radius + delta),
         )
@@ -330,8 +368,12 @@ def summary(
     snaps = run.snapshots
     upto = snapshot_index(snaps["t"], graph.graph["t"]) + 1
     conv = ga.convergence(
-        snaps["t"][:upto], snaps["state"][:upto] == BEACON, snaps["weights"][:upto], snaps["guides"][:upto],
-        tol_w, tol_u,
+        snaps["t"][:upto],
+        snaps["state"][:upto] == BEACON,
+        snaps["weights"][:upto],
+        snaps["guides"][:upto],
+        tol_w,
+        tol_u,
     )
     out: dict[str, Any] = {
         "t": graph.graph["t"],

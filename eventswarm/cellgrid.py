@@ -33,7 +33,9 @@ def _warm_positions() -> tuple[np.ndarray, np.ndarray]:
 
 
 @kernel(warm=lambda: (*_warm_positions(), 0.2))
-def build_grid(pos: np.ndarray, ids: np.ndarray, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def build_grid(
+    pos: np.ndarray, ids: np.ndarray, r: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sort the bodies ``ids`` into cells of side ≥ ``r``.
 
     Returns
@@ -123,7 +125,9 @@ def grid_neighbours(
 
 
 @kernel(warm=lambda: (_warm_positions()[0], np.ones(3, dtype=np.bool_), 0, 0.2))
-def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tuple[np.ndarray, np.ndarray]:
+def scan_neighbours(
+    pos: np.ndarray, active: np.ndarray, i: int, r: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all."""
     n = pos.shape[0]
     px, py = pos[i, 0], pos[i, 1]
@@ -142,7 +146,9 @@ def scan_neighbours(pos: np.ndarray, active: np.ndarray, i: int, r: float) -> tu
 
 
 @kernel()
-def close_pairs(pos: np.ndarray, ids: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def close_pairs(
+    pos: np.ndarray, ids: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance."""
     start, order, frame = build_grid(pos, ids, reach)
     x0, y0, cell = frame[0], frame[1], frame[2]

@@ -22,8 +22,13 @@ EPS = 1e-9
 def _warm() -> tuple[object, ...]:
     n = 3
     return (
-        np.arange(n, dtype=np.int64), 0, 1.0, np.zeros(n, dtype=np.int64), np.zeros(n),
-        np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64),
+        np.arange(n, dtype=np.int64),
+        0,
+        1.0,
+        np.zeros(n, dtype=np.int64),
+        np.zeros(n),
+        np.zeros(n, dtype=np.bool_),
+        np.zeros(n, dtype=np.int64),
     )
 
 

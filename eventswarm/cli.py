@@ -43,11 +43,21 @@ def cli() -> None:
 
 @cli.command()
 @click.argument("scenario", type=click.Path(dir_okay=False))
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of every random stream.")
+@click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seed of every random stream.",
+)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
-@click.option("--out", type=click.Path(file_okay=False), default=None, help="Run directory [runs/NAME-seedN].")
+@click.option(
+    "--out", type=click.Path(file_okay=False), default=None, help="Run directory [runs/NAME-seedN]."
+)
 @click.option("--picture/--no-picture", default=True, show_default=True, help="Draw final.png.")
-@click.option("--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal].")
+@click.option(
+    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
+)
 def run(
     scenario: str,
     seed: int,
@@ -63,7 +73,11 @@ def run(
 
     show = sys.stderr.isatty() if progress is None else progress
     with tqdm(
-        total=sc.run.duration, unit="sim s", disable=not show, leave=False, desc=sc.name,
+        total=sc.run.duration,
+        unit="sim s",
+        disable=not show,
+        leave=False,
+        desc=sc.name,
         bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]",
     ) as bar:
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
@@ -109,22 +123,47 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
         click.echo(f"{scenario}: ok (study of {len(runs)} runs)")
         return
     sc = _load(scenario, overrides)
-    click.echo(f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)")
+    click.echo(
+        f"{scenario}: ok ({sc.name}, policy {sc.policy}, {sc.swarm.n} robots, {sc.run.duration:g} s)"
+    )
 
 
 @cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path())
-@click.option("--at", "at", type=float, default=None, help="Time [s] of the graph [the end of the run].")
-@click.option("--reach", type=click.FloatRange(min=0.0, min_open=True), default=1.0, show_default=True,
-              help="Edges join beacons within REACH times the range δ.")
+@click.option(
+    "--at", "at", type=float, default=None, help="Time [s] of the graph [the end of the run]."
+)
+@click.option(
+    "--reach",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="Edges join beacons within REACH times the range δ.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with dotted keys.")
-@click.option("--export", type=click.Path(dir_okay=False), default=None,
-              help="Write the graph as GraphML (.graphml) or node-link JSON (.json).")
-@click.option("--picture", type=click.Path(dir_okay=False), default=None, help="Draw the graph as a PNG.")
-@click.option("--colour", type=click.Choice(["f1", "f2"]), default="f1", show_default=True,
-              help="Colour beacons in the picture by ω^F1 or ω^F2.")
+@click.option(
+    "--export",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the graph as GraphML (.graphml) or node-link JSON (.json).",
+)
+@click.option(
+    "--picture", type=click.Path(dir_okay=False), default=None, help="Draw the graph as a PNG."
+)
+@click.option(
+    "--colour",
+    type=click.Choice(["f1", "f2"]),
+    default="f1",
+    show_default=True,
+    help="Colour beacons in the picture by ω^F1 or ω^F2.",
+)
 def graph(
-    run_dir: str, at: float | None, reach: float, as_json: bool, export: str | None, picture: str | None,
+    run_dir: str,
+    at: float | None,
+    reach: float,
+    as_json: bool,
+    export: str | None,
+    picture: str | None,
     colour: str,
 ) -> None:
     """Analyse the beacon graph of RUN_DIR at one time: gradient, encoded path, convergence."""
@@ -168,25 +207,51 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
             f" ω^F2 ~ hops from T {_fmt(m['gradient.spearman_f2'], '', 2)} | falling edges"
             f" {_fmt(m['gradient.falling_share_f1'], '', 2)}, {_fmt(m['gradient.falling_share_f2'], '', 2)}",
             "  encoded path S→T: "
-            + path(m["path.reaches_target"], m["path.end"], m["path.length"], m["path.length_ratio"])
+            + path(
+                m["path.reaches_target"], m["path.end"], m["path.length"], m["path.length_ratio"]
+            )
             + " | T→S: "
-            + path(m["path.reaches_nest"], m["path.return_end"], m["path.return_length"],
-                   m["path.return_length_ratio"]),
-            "  convergence: " + (f"settled from {settled:g} s" if settled is not None else "not settled"),
+            + path(
+                m["path.reaches_nest"],
+                m["path.return_end"],
+                m["path.return_length"],
+                m["path.return_length_ratio"],
+            ),
+            "  convergence: "
+            + (f"settled from {settled:g} s" if settled is not None else "not settled"),
         ]
     )
 
 
 @cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path())
-@click.option("--out", required=True, type=click.Path(dir_okay=False), help="Animation file (.gif, or .mp4 with ffmpeg).")
+@click.option(
+    "--out",
+    required=True,
+    type=click.Path(dir_okay=False),
+    help="Animation file (.gif, or .mp4 with ffmpeg).",
+)
 @click.option("--edges", is_flag=True, help="Draw the beacon graph's edges.")
-@click.option("--reach", type=click.FloatRange(min=0.0, min_open=True), default=1.0, show_default=True,
-              help="Edges join beacons within REACH times the range δ.")
-@click.option("--fps", type=click.FloatRange(min=0.0, min_open=True), default=8.0, show_default=True,
-              help="Frames (snapshots) per second.")
-@click.option("--dpi", type=click.FloatRange(min=10.0), default=80.0, show_default=True, help="Resolution.")
-@click.option("--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal].")
+@click.option(
+    "--reach",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="Edges join beacons within REACH times the range δ.",
+)
+@click.option(
+    "--fps",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=8.0,
+    show_default=True,
+    help="Frames (snapshots) per second.",
+)
+@click.option(
+    "--dpi", type=click.FloatRange(min=10.0), default=80.0, show_default=True, help="Resolution."
+)
+@click.option(
+    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
+)
 def animate(
     run_dir: str, out: str, edges: bool, reach: float, fps: float, dpi: float, progress: bool | None
 ) -> None:
@@ -227,7 +292,9 @@ def _resolve_study(
 
     if studies.is_study_file(path):
         if grids:
-            raise click.UsageError("--grid cannot be combined with a study file; edit its [[study.grid]] tables")
+            raise click.UsageError(
+                "--grid cannot be combined with a study file; edit its [[study.grid]] tables"
+            )
         st = studies.load_study(path)
         st = dataclasses.replace(
             st,
@@ -245,16 +312,61 @@ def _resolve_study(
 @cli.command()
 @click.argument("study", metavar="SCENARIO", type=click.Path(dir_okay=False))
 @click.option("--out", type=click.Path(file_okay=False), required=True, help="Sweep directory.")
-@click.option("--grid", "grids", multiple=True, metavar="KEY=V1,V2,...", help="Values of a key (repeatable: the product).")
-@click.option("--seeds", default=None, metavar="K|S1,S2,...", help="Seeds 0..K-1, or a list [1, or the study file's].")
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Override a key in every run (repeatable).")
-@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [every core].")
-@click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on the Dask cluster of this scheduler.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=10.0, show_default=True, help="Seconds to reach the scheduler.")
-@click.option("--pictures/--no-pictures", default=False, show_default=True, help="Draw final.png of every run.")
-@click.option("--snapshots/--no-snapshots", default=False, show_default=True, help="Write snapshots.npz of every run.")
+@click.option(
+    "--grid",
+    "grids",
+    multiple=True,
+    metavar="KEY=V1,V2,...",
+    help="Values of a key (repeatable: the product).",
+)
+@click.option(
+    "--seeds",
+    default=None,
+    metavar="K|S1,S2,...",
+    help="Seeds 0..K-1, or a list [1, or the study file's].",
+)
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a key in every run (repeatable).",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Local worker processes [every core].",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Run on the Dask cluster of this scheduler.",
+)
+@click.option(
+    "--timeout",
+    type=click.FloatRange(min=0, min_open=True),
+    default=10.0,
+    show_default=True,
+    help="Seconds to reach the scheduler.",
+)
+@click.option(
+    "--pictures/--no-pictures",
+    default=False,
+    show_default=True,
+    help="Draw final.png of every run.",
+)
+@click.option(
+    "--snapshots/--no-snapshots",
+    default=False,
+    show_default=True,
+    help="Write snapshots.npz of every run.",
+)
 @click.option("--retry-failed", is_flag=True, help="Run again the runs that failed before.")
-@click.option("--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal].")
+@click.option(
+    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
+)
 def sweep(
     study: str,
     out: str,
@@ -283,7 +395,16 @@ def sweep(
 
     def started(total: int, todo: int) -> None:
         # Runs done by an earlier sweep count as done; the time left is that of this one.
-        bars.append(tqdm(total=total, initial=total - todo, unit="run", disable=not show, desc="sweep", leave=False))
+        bars.append(
+            tqdm(
+                total=total,
+                initial=total - todo,
+                unit="run",
+                disable=not show,
+                desc="sweep",
+                leave=False,
+            )
+        )
 
     def finished(run_id: str, status: str) -> None:
         nonlocal failed
@@ -293,8 +414,15 @@ def sweep(
 
     try:
         summary = run_sweep(
-            st, runs, out, executor, pictures=pictures, snapshots=snapshots,
-            retry_failed=retry_failed, progress=finished, on_start=started,
+            st,
+            runs,
+            out,
+            executor,
+            pictures=pictures,
+            snapshots=snapshots,
+            retry_failed=retry_failed,
+            progress=finished,
+            on_start=started,
         )
     finally:
         for bar in bars:
@@ -304,18 +432,42 @@ def sweep(
         f"{summary.failed} failed; wrote {summary.table}"
     )
     if summary.failed:
-        _fail(f"{summary.failed} of {summary.total} runs failed (status and error in {summary.table})", status=1)
+        _fail(
+            f"{summary.failed} of {summary.total} runs failed (status and error in {summary.table})",
+            status=1,
+        )
 
 
 @cli.command()
 @click.argument("directory", metavar="DIR", type=click.Path(file_okay=False, exists=True))
 @click.option("--x", "x", default=None, metavar="KEY", help="Grid key (or metric) on the x axis.")
-@click.option("--y", "ys", multiple=True, metavar="METRIC", help="Metric on the y axis (repeatable: one panel each).")
+@click.option(
+    "--y",
+    "ys",
+    multiple=True,
+    metavar="METRIC",
+    help="Metric on the y axis (repeatable: one panel each).",
+)
 @click.option("--hue", default=None, metavar="KEY", help="One series per value of this column.")
-@click.option("--col", default=None, metavar="KEY", help="One column of panels per value of this column.")
-@click.option("--out", "out", type=click.Path(dir_okay=False), default=None, help="Figure file [DIR/<y>-vs-<x>.png].")
-@click.option("--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True)
-@click.option("--table", type=click.Path(dir_okay=False), default=None, help="CSV of the plotted means [beside the figure].")
+@click.option(
+    "--col", default=None, metavar="KEY", help="One column of panels per value of this column."
+)
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Figure file [DIR/<y>-vs-<x>.png].",
+)
+@click.option(
+    "--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True
+)
+@click.option(
+    "--table",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="CSV of the plotted means [beside the figure].",
+)
 def plot(
     directory: str,
     x: str | None,
@@ -329,14 +481,20 @@ def plot(
     """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
     from .study_plots import plot_study
 
-    fig, csv = plot_study(directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table)
+    fig, csv = plot_study(
+        directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table
+    )
     click.echo(f"wrote {fig} and {csv}")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``eventswarm`` console script."""
     try:
-        cli.main(args=list(argv) if argv is not None else None, prog_name="eventswarm", standalone_mode=False)
+        cli.main(
+            args=list(argv) if argv is not None else None,
+            prog_name="eventswarm",
+            standalone_mode=False,
+        )
     except (ScenarioError, PlacementError, StudyError, SweepError) as exc:
         _fail(str(exc))
     except click.exceptions.Abort:

@@ -70,9 +70,7 @@ class Blackouts:
     """
 
     def __init__(self, faults: list[FaultParams], pos: NDArray[np.float64]) -> None:
-        self._windows = [
-            (f.at, f.until, Polygon(f.polygon) if f.polygon else None) for f in faults
-        ]
+        self._windows = [(f.at, f.until, Polygon(f.polygon) if f.polygon else None) for f in faults]
         for _, _, region in self._windows:
             if region is not None:
                 shapely.prepare(region)
@@ -126,7 +124,9 @@ class Faults:
             elif fault.kind == "move-target":
                 world.process(self._move_target(fault))
 
-    def _kill_beacons(self, k: int, fault: FaultParams, rng: np.random.Generator) -> Generator[simpy.Event, None, None]:
+    def _kill_beacons(
+        self, k: int, fault: FaultParams, rng: np.random.Generator
+    ) -> Generator[simpy.Event, None, None]:
         world = self.world
         yield world.timeout(fault.at - world.now)
         beacons = [r for r in world.robots if r.alive and r.state == BEACON]
@@ -136,12 +136,16 @@ class Faults:
             victims = [r for r, hit in zip(beacons, inside.tolist(), strict=True) if hit]
         else:
             m = int(round(fault.share * len(beacons)))
-            victims = [beacons[j] for j in sorted(rng.choice(len(beacons), m, replace=False).tolist())]
+            victims = [
+                beacons[j] for j in sorted(rng.choice(len(beacons), m, replace=False).tolist())
+            ]
         for robot in victims:
             kill(world, robot, world.now)
         self.killed[k] += len(victims)
 
-    def _failures(self, k: int, fault: FaultParams, rng: np.random.Generator) -> Generator[simpy.Event, None, None]:
+    def _failures(
+        self, k: int, fault: FaultParams, rng: np.random.Generator
+    ) -> Generator[simpy.Event, None, None]:
         world = self.world
         robots = world.robots
         n = len(robots)
@@ -166,4 +170,3 @@ class Faults:
         yield world.timeout(fault.at - world.now)
         radius = fault.radius or world.arena.target_radius
         world.move_target((fault.center[0], fault.center[1]), radius)
-

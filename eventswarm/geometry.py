@@ -31,7 +31,9 @@ __all__ = ["contains", "nearest_boundary", "point_in_polygon", "segment_point", 
 
 
 @kernel()
-def segment_point(px: float, py: float, x0: float, y0: float, x1: float, y1: float) -> tuple[float, float, float]:
+def segment_point(
+    px: float, py: float, x0: float, y0: float, x1: float, y1: float
+) -> tuple[float, float, float]:
     """Nearest point ``(qx, qy)`` of the segment (x0, y0)–(x1, y1) to (px, py), and its distance."""
     dx, dy = x1 - x0, y1 - y0
     den = dx * dx + dy * dy
@@ -72,7 +74,12 @@ def contains(
     if not (px >= c and px <= width - c and py >= c and py <= height - c):
         return False
     for p in range(boxes.shape[0]):
-        if px < boxes[p, 0] - c or px > boxes[p, 2] + c or py < boxes[p, 1] - c or py > boxes[p, 3] + c:
+        if (
+            px < boxes[p, 0] - c
+            or px > boxes[p, 2] + c
+            or py < boxes[p, 1] - c
+            or py > boxes[p, 3] + c
+        ):
             continue
         dmin = math.inf
         for k in range(starts[p], starts[p + 1]):
@@ -126,7 +133,9 @@ def segments_touch(
     d2 = _orient(cx, cy, dx, dy, bx, by)
     d3 = _orient(ax, ay, bx, by, cx, cy)
     d4 = _orient(ax, ay, bx, by, dx, dy)
-    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
+    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and (
+        (d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)
+    ):
         return True
     if d1 == 0.0 and _on_segment(cx, cy, dx, dy, ax, ay):
         return True

@@ -249,9 +249,19 @@ def encoded_path(
     w = [float(data[n]["w" + s]) for n in nodes]
     u = [(float(data[n][f"u{s}x"]), float(data[n][f"u{s}y"])) for n in nodes]
     if start == "nest":
-        c0, r0, c1, r1 = arena.nest_center, arena.nest_radius, arena.target_center, arena.target_radius
+        c0, r0, c1, r1 = (
+            arena.nest_center,
+            arena.nest_radius,
+            arena.target_center,
+            arena.target_radius,
+        )
     else:
-        c0, r0, c1, r1 = arena.target_center, arena.target_radius, arena.nest_center, arena.nest_radius
+        c0, r0, c1, r1 = (
+            arena.target_center,
+            arena.target_radius,
+            arena.nest_center,
+            arena.nest_radius,
+        )
     shortest = arena.shortest_path()[0]
     if max_steps is None:
         max_steps = math.ceil(10.0 * (shortest + r0 + r1) / step)
@@ -321,7 +331,9 @@ def _clipped_length(
     if j == len(points) - 1:
         # Ended in both regions at once: they overlap there.
         return 0.0, math.nan
-    exit_pt = _crossing(points[j], points[j + 1], c0, r0, leaving=True) if inside.size else points[0]
+    exit_pt = (
+        _crossing(points[j], points[j + 1], c0, r0, leaving=True) if inside.size else points[0]
+    )
     entry = _crossing(points[-2], points[-1], c1, r1, leaving=False)
     if j + 1 == len(points) - 1:
         length = float(np.hypot(*(entry - exit_pt)))
@@ -434,7 +446,9 @@ def convergence(
     delta_w, delta_u = np.asarray(dw, dtype=float), np.asarray(du, dtype=float)
     # One series that is below 1 exactly where both are below their tolerances.
     both_ok = np.maximum(delta_w / tol_w, delta_u / tol_u)
-    return Convergence(np.asarray(t[1:], dtype=float), delta_w, delta_u, settle_time(t, both_ok, 1.0))
+    return Convergence(
+        np.asarray(t[1:], dtype=float), delta_w, delta_u, settle_time(t, both_ok, 1.0)
+    )
 
 
 def coverage(graph: nx.Graph, arena: Arena) -> float:
@@ -507,5 +521,7 @@ def write_graph(graph: nx.Graph, path: str | Path) -> Path:
             json.dump(nx.node_link_data(graph, edges="edges"), fh, indent=1)
             fh.write("\n")
     else:
-        raise ValueError(f"{path}: cannot tell the format from the suffix {suffix or '(none)'!r}; use .graphml or .json")
+        raise ValueError(
+            f"{path}: cannot tell the format from the suffix {suffix or '(none)'!r}; use .graphml or .json"
+        )
     return path

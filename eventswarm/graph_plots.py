@@ -60,19 +60,48 @@ def draw_beacon_graph(
     """
     draw_arena(ax, scenario)
     nodes = sorted(graph.nodes)
-    xy = np.array([(graph.nodes[n]["x"], graph.nodes[n]["y"]) for n in nodes], dtype=float).reshape(-1, 2)
+    xy = np.array([(graph.nodes[n]["x"], graph.nodes[n]["y"]) for n in nodes], dtype=float).reshape(
+        -1, 2
+    )
     where = {n: k for k, n in enumerate(nodes)}
     segs = [(xy[where[a]], xy[where[b]]) for a, b in graph.edges()]
     ax.add_collection(LineCollection(segs, colors="0.35", linewidths=0.8, zorder=2))
     w = np.array([graph.nodes[n][weight] for n in nodes], dtype=float)
     top = vmax if vmax is not None else (float(w.max()) if w.size and w.max() > 0 else 1.0)
-    dots = ax.scatter(xy[:, 0], xy[:, 1], c=w, cmap="viridis", vmin=0.0, vmax=top, s=28,
-                      edgecolors="black", linewidths=0.4, zorder=3)
+    dots = ax.scatter(
+        xy[:, 0],
+        xy[:, 1],
+        c=w,
+        cmap="viridis",
+        vmin=0.0,
+        vmax=top,
+        s=28,
+        edgecolors="black",
+        linewidths=0.4,
+        zorder=3,
+    )
     if shortest is not None:
-        ax.plot(shortest[:, 0], shortest[:, 1], ":", color="black", lw=1.5, zorder=4, label="shortest path")
+        ax.plot(
+            shortest[:, 0],
+            shortest[:, 1],
+            ":",
+            color="black",
+            lw=1.5,
+            zorder=4,
+            label="shortest path",
+        )
     for path, colour, label in paths:
-        ax.plot(path.points[:, 0], path.points[:, 1], "-", marker=".", ms=4, color=colour, lw=1.5,
-                zorder=5, label=f"{label} ({path.end})")
+        ax.plot(
+            path.points[:, 0],
+            path.points[:, 1],
+            "-",
+            marker=".",
+            ms=4,
+            color=colour,
+            lw=1.5,
+            zorder=5,
+            label=f"{label} ({path.end})",
+        )
     return dots
 
 
@@ -105,6 +134,8 @@ def plot_beacon_graph(
     ]
     dots = draw_beacon_graph(ax, graph, scenario, weight, paths, arena.shortest_path()[1])
     fig.colorbar(dots, ax=ax, shrink=0.8, label=_WEIGHT_LABEL.get(weight, weight))
-    ax.set_title(f"{scenario.name}: beacon graph at t = {graph.graph['t']:g} s "
-                 f"(edges ≤ {graph.graph['reach']:g}δ)")
+    ax.set_title(
+        f"{scenario.name}: beacon graph at t = {graph.graph['t']:g} s "
+        f"(edges ≤ {graph.graph['reach']:g}δ)"
+    )
     return save_with_legend(fig, ax, path)

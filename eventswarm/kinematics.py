@@ -79,8 +79,20 @@ def _warm_step() -> tuple[object, ...]:
     starts = np.array([0, 4], dtype=np.int64)
     boxes = np.array([[0.7, 0.7, 0.8, 0.8]])
     return (
-        pos, np.zeros(4), np.full(4, 0.25), np.ones(4, dtype=np.bool_), 0.05, 0.02, 0.02, 0.04,
-        True, 1.0, 1.0, edges, starts, boxes,
+        pos,
+        np.zeros(4),
+        np.full(4, 0.25),
+        np.ones(4, dtype=np.bool_),
+        0.05,
+        0.02,
+        0.02,
+        0.04,
+        True,
+        1.0,
+        1.0,
+        edges,
+        starts,
+        boxes,
     )
 
 

@@ -60,7 +60,9 @@ CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capp
 _HD, _NL, _COLL, _LOST, _CAP = 1, 2, 4, 8, 16
 _FLAG_CAUSE = {0: 0}
 for _flags in range(1, 32):
-    _FLAG_CAUSE[_flags] = next(c for c, bit in enumerate((_HD, _NL, _COLL, _LOST, _CAP), 1) if _flags & bit)
+    _FLAG_CAUSE[_flags] = next(
+        c for c, bit in enumerate((_HD, _NL, _COLL, _LOST, _CAP), 1) if _flags & bit
+    )
 _CAUSE_OF = np.array([_FLAG_CAUSE[f] for f in range(32)], dtype=np.intp)
 
 #: Packet kinds: a beacon sends (ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}), six scalars;
@@ -184,7 +186,8 @@ class Medium:
         self._duty_cycled = False
         self._lossy = params.loss_model != "bernoulli" or params.loss > 0.0
         self._sealed = {
-            kind: air == 0.0 or not (params.collisions or params.half_duplex) for kind, air in self._airtime.items()
+            kind: air == 0.0 or not (params.collisions or params.half_duplex)
+            for kind, air in self._airtime.items()
         }
         # The last two distinct send times of a beacon packet that each robot
         # was within range of, whatever became of the reception ([latest, the
@@ -224,7 +227,9 @@ class Medium:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
         return bool(self.rx_busy_until[i] > t)
 
-    def _loss(self, sender: int, receivers: NDArray[np.intp], dist: NDArray[np.float64]) -> NDArray[np.bool_]:
+    def _loss(
+        self, sender: int, receivers: NDArray[np.intp], dist: NDArray[np.float64]
+    ) -> NDArray[np.bool_]:
         p = self.params
         m = receivers.size
         if p.loss_model == "bernoulli":
@@ -289,7 +294,12 @@ class Medium:
             self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
         # Each rule costs a few numpy calls per packet: skip those that
         # cannot fire under this configuration (the ideal channel pays none).
-        flagged = (p.half_duplex and self._any_airtime) or self._duty_cycled or self._lossy or self.blackout is not None
+        flagged = (
+            (p.half_duplex and self._any_airtime)
+            or self._duty_cycled
+            or self._lossy
+            or self.blackout is not None
+        )
         if self._sealed[kind] and not flagged:
             # Every reception succeeds and nothing later can change that:
             # settle at once those that will never be read (a beacon hearing
@@ -305,12 +315,17 @@ class Medium:
                 picked = np.flatnonzero(read)
             else:
                 # One compiled pass: who reads it, and the others settled.
-                picked = sort_sealed(receivers, kind, end, self.wants, self.next_cycle, self.keep_all, self._unread)
+                picked = sort_sealed(
+                    receivers, kind, end, self.wants, self.next_cycle, self.keep_all, self._unread
+                )
                 self._delivered += m - picked.size
             if picked.size:
                 buffers = self.buffers
                 for j, mu_k, d_k in zip(
-                    receivers[picked].tolist(), mu[picked].tolist(), dist[picked].tolist(), strict=True
+                    receivers[picked].tolist(),
+                    mu[picked].tolist(),
+                    dist[picked].tolist(),
+                    strict=True,
                 ):
                     buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
             return packet
@@ -326,7 +341,9 @@ class Medium:
             until = self.listen_until[receivers]
             due = self.next_cycle[receivers] <= t0 + _EPS
             if due.any():
-                until = np.where(due, self.next_cycle[receivers] + self.listen_len[receivers], until)
+                until = np.where(
+                    due, self.next_cycle[receivers] + self.listen_len[receivers], until
+                )
             flags[end > until] |= _NL
         if self._lossy:
             flags[self._loss(sender, receivers, dist)] |= _LOST
@@ -356,7 +373,12 @@ class Medium:
         collisions = p.collisions
         buffers, on_air = self.buffers, self.on_air
         for j, f, b, mu_k, d_k in zip(
-            receivers.tolist(), flags.tolist(), busy.tolist(), mu.tolist(), dist.tolist(), strict=True
+            receivers.tolist(),
+            flags.tolist(),
+            busy.tolist(),
+            mu.tolist(),
+            dist.tolist(),
+            strict=True,
         ):
             rec = Reception(packet, j, mu_k, d_k, f)
             buffers[j].append(rec)
@@ -402,7 +424,14 @@ class Medium:
             if causes is None:
                 causes = np.zeros(receivers.size, dtype=np.intp)
             self._link_chunks.append(
-                np.column_stack((np.full(receivers.size, t0), np.full(receivers.size, sender), receivers, causes))
+                np.column_stack(
+                    (
+                        np.full(receivers.size, t0),
+                        np.full(receivers.size, sender),
+                        receivers,
+                        causes,
+                    )
+                )
             )
 
     def _collide(self, current: Reception, new: Reception) -> None:
@@ -422,7 +451,9 @@ class Medium:
             current.flags |= _COLL
             new.flags |= _COLL
 
-    def drain(self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random") -> list[Reception]:
+    def drain(
+        self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random"
+    ) -> list[Reception]:
         """Hand robot ``i`` the packets of ``kind`` it received in the window ending at ``t``.
 
         Every reception that ended before ``t`` is settled and counted:

@@ -149,7 +149,9 @@ class RegionParams:
 class ExtensionParams:
     """The extensions of the paper's Section VI (see ``docs/extensions.md``)."""
 
-    retire_after: float = math.inf  # a beacon without forager updates for this long turns forager [s]; inf = never
+    retire_after: float = (
+        math.inf
+    )  # a beacon without forager updates for this long turns forager [s]; inf = never
     move_gain: float = 0.0  # k, beacon velocity k(û^{F₁} + û^{F₂}) [m/s]; 0 = static beacons
     move_speed_max: float = 0.05  # cap on the speed of a moving beacon [m/s]
 
@@ -162,7 +164,9 @@ class FaultParams:
     at: float  # time the fault strikes [s]
     until: float = math.inf  # failures, blackout: end of the fault [s]; inf = end of the run
     share: float = 0.0  # kill-beacons: share of the beacons killed, in (0, 1]; 0 = use polygon
-    polygon: tuple[tuple[float, float], ...] = ()  # kill-beacons, blackout: region [m]; empty = everywhere
+    polygon: tuple[
+        tuple[float, float], ...
+    ] = ()  # kill-beacons, blackout: region [m]; empty = everywhere
     rate: float = 0.0  # failures: failure rate per robot [1/s]
     center: tuple[float, ...] = ()  # move-target: new centre [x, y] of 𝒯 [m]
     radius: float = 0.0  # move-target: new radius of 𝒯 [m]; 0 = unchanged

@@ -29,11 +29,15 @@ __all__ = ["draw_arena", "plot_state", "save_with_legend"]
 def draw_arena(ax: Axes, scenario: Scenario) -> None:
     """Draw the walls, the obstacles, 𝒮 (green) and 𝒯 (red) on ``ax``, with metre axes."""
     a = scenario.arena
-    ax.add_patch(Polygon([(0, 0), (a.width, 0), (a.width, a.height), (0, a.height)], fill=False, lw=1.5))
+    ax.add_patch(
+        Polygon([(0, 0), (a.width, 0), (a.width, a.height), (0, a.height)], fill=False, lw=1.5)
+    )
     for ob in a.obstacles:
         ax.add_patch(Polygon(ob.polygon, closed=True, color="0.55"))
     ax.add_patch(Circle(scenario.nest.center, scenario.nest.radius, color="tab:green", alpha=0.25))
-    ax.add_patch(Circle(scenario.target.center, scenario.target.radius, color="tab:red", alpha=0.25))
+    ax.add_patch(
+        Circle(scenario.target.center, scenario.target.radius, color="tab:red", alpha=0.25)
+    )
     ax.set_xlim(-0.05, a.width + 0.05)
     ax.set_ylim(-0.05, a.height + 0.05)
     ax.set_aspect("equal")
@@ -51,7 +55,9 @@ def save_with_legend(fig: Figure, ax: Axes, path: str | Path) -> Path:
     return path
 
 
-def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int, path: str | Path) -> Path:
+def plot_state(
+    scenario: Scenario, snapshots: dict[str, np.ndarray], index: int, path: str | Path
+) -> Path:
     """Draw snapshot ``index`` of ``snapshots`` and save it as a PNG at ``path``.
 
     Parameters
@@ -84,10 +90,21 @@ def plot_state(scenario: Scenario, snapshots: dict[str, np.ndarray], index: int,
         scale = 0.15 / max(float(np.abs(guides[b]).max()), 1e-12)
         for s, colour in ((0, "tab:green"), (1, "tab:red")):
             ax.quiver(
-                pos[b, 0], pos[b, 1], guides[b, s, 0] * scale, guides[b, s, 1] * scale,
-                color=colour, angles="xy", scale_units="xy", scale=1.0, width=0.003, zorder=2,
+                pos[b, 0],
+                pos[b, 1],
+                guides[b, s, 0] * scale,
+                guides[b, s, 1] * scale,
+                color=colour,
+                angles="xy",
+                scale_units="xy",
+                scale=1.0,
+                width=0.003,
+                zorder=2,
             )
-    for code, colour, label in ((F1, "tab:blue", "forager F1 (to T)"), (F2, "tab:orange", "forager F2 (to S)")):
+    for code, colour, label in (
+        (F1, "tab:blue", "forager F1 (to T)"),
+        (F2, "tab:orange", "forager F2 (to S)"),
+    ):
         f = state == code
         if f.any():
             ax.scatter(pos[f, 0], pos[f, 1], s=14, c=colour, zorder=4, label=label)

@@ -141,13 +141,21 @@ def random_walk(world: SwarmEnv, robot: Robot, t: float) -> Packet:
         motion.heading[i] = alg.turnaround(alpha)
         world.switch(robot, new, t)
     else:
-        motion.heading[i] = alg.exploration_heading(alpha, a.turn_std * world.policy_stream.normal())
+        motion.heading[i] = alg.exploration_heading(
+            alpha, a.turn_std * world.policy_stream.normal()
+        )
     return None
 
 
 def static(world: SwarmEnv, robot: Robot, t: float) -> Packet:
     """One cycle of a static robot: settle what was heard, broadcast, stay put."""
-    world.medium.drain(robot.i, t, KIND_BEACON, world.scenario.algorithm.max_signals, world.scenario.algorithm.cap_policy)
+    world.medium.drain(
+        robot.i,
+        t,
+        KIND_BEACON,
+        world.scenario.algorithm.max_signals,
+        world.scenario.algorithm.cap_policy,
+    )
     return _beacon_payload(robot)
 
 

@@ -159,7 +159,10 @@ class Recorder:
             # counts were sampled before it.
             arena, rng = self.world.arena, self.world.streams.generator(f"entropy/{n}")
             self._norm[n] = metrics.entropy_normaliser(
-                lambda m: arena.sample_free(rng, m), n, self.world.scenario.run.entropy_samples, self.h_min
+                lambda m: arena.sample_free(rng, m),
+                n,
+                self.world.scenario.run.entropy_samples,
+                self.h_min,
             )
         return self._norm[n]
 

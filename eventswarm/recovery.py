@@ -40,7 +40,9 @@ from .states import F1, F2
 __all__ = ["fault_metrics", "leg_times", "rate_before", "recovery_time", "trip_rate"]
 
 
-def leg_times(times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike) -> NDArray[np.float64]:
+def leg_times(
+    times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike
+) -> NDArray[np.float64]:
     """Return the times of the forager switches F₁ ↔ F₂ of a trip log, sorted."""
     t = np.asarray(times, dtype=float)
     fs, ts = np.asarray(from_states), np.asarray(to_states)
@@ -112,7 +114,9 @@ def recovery_time(
     need = math.ceil(share * level * 2.0 * window - 1e-9)
 
     def count(ends: NDArray[np.float64]) -> NDArray[np.intp]:
-        return np.searchsorted(t, ends, side="right") - np.searchsorted(t, ends - window, side="right")
+        return np.searchsorted(t, ends, side="right") - np.searchsorted(
+            t, ends - window, side="right"
+        )
 
     first = at + window
     if first > horizon:
@@ -127,7 +131,9 @@ def recovery_time(
     return float(rises[back[0]] - at) if back.size else None
 
 
-def fault_metrics(faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike], horizon: float) -> dict[str, Any]:
+def fault_metrics(
+    faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike], horizon: float
+) -> dict[str, Any]:
     """Return the ``faults.<i>.*`` keys of ``metrics.json`` for the faults of a run.
 
     Parameters
@@ -154,7 +160,9 @@ def fault_metrics(faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike],
         level = rate_before(legs, f.at, f.window)
         if f.kind == "move-target":
             after = t > f.at
-            first = metrics.t_conv(t[after], np.asarray(trips["robot"])[after], fs[after], ts[after])
+            first = metrics.t_conv(
+                t[after], np.asarray(trips["robot"])[after], fs[after], ts[after]
+            )
             recovery = None if first is None else first - f.at
         else:
             recovery = recovery_time(legs, f.at, f.window, f.recover, level, horizon)

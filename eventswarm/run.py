@@ -238,13 +238,17 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.spurious_motion": world.spurious_motion,
         "beacons.spurious_other": world.spurious_other,
         "beacons.retired": 0 if world.extensions is None else world.extensions.retired,
-        "beacons.moved_distance": 0.0 if world.extensions is None else world.extensions.moved_distance,
+        "beacons.moved_distance": 0.0
+        if world.extensions is None
+        else world.extensions.moved_distance,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
         **counters,
         "radio.delivery_ratio": (
-            counters["radio.delivered"] / counters["radio.in_range"] if counters["radio.in_range"] else None
+            counters["radio.delivered"] / counters["radio.in_range"]
+            if counters["radio.in_range"]
+            else None
         ),
         "sim.cycles": world.cycles,
         "sim.wall_s": 0.0,
@@ -262,7 +266,9 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
                 "t": table[:, 0],
                 "sender": table[:, 1].astype(np.int64),
                 "receiver": table[:, 2].astype(np.int64),
-                "cause": pd.Categorical.from_codes(table[:, 3].astype(np.int64), categories=list(CAUSES)),
+                "cause": pd.Categorical.from_codes(
+                    table[:, 3].astype(np.int64), categories=list(CAUSES)
+                ),
             }
         )
     return RunResult(
@@ -282,7 +288,9 @@ def _finite_or_none(x: float | None) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
 
 
-def write_run(result: RunResult, out: str | Path, picture: bool = True, snapshots: bool = True) -> Path:
+def write_run(
+    result: RunResult, out: str | Path, picture: bool = True, snapshots: bool = True
+) -> Path:
     """Write ``result`` as a run directory ``out`` (created if needed) and return its path.
 
     ``picture`` and ``snapshots`` write ``final.png`` and ``snapshots.npz``;

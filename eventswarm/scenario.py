@@ -560,16 +560,21 @@ def _check_fault(scenario: Scenario, fault: FaultParams, key: str) -> None:
     if fault.window <= 0.0:
         raise ScenarioError(f"{key}.window: must be > 0, got {fault.window!r}", key=f"{key}.window")
     if not 0.0 < fault.recover <= 1.0:
-        raise ScenarioError(f"{key}.recover: must be in (0, 1], got {fault.recover!r}", key=f"{key}.recover")
+        raise ScenarioError(
+            f"{key}.recover: must be in (0, 1], got {fault.recover!r}", key=f"{key}.recover"
+        )
     arena = box(0.0, 0.0, scenario.arena.width, scenario.arena.height)
     if fault.polygon:
         _polygon(fault.polygon, key, arena, "fault region")
     if kind == "kill-beacons":
         if fault.polygon and fault.share:
-            raise ScenarioError(f"{key}.share: give a share or a polygon, not both", key=f"{key}.share")
+            raise ScenarioError(
+                f"{key}.share: give a share or a polygon, not both", key=f"{key}.share"
+            )
         if not fault.polygon and not 0.0 < fault.share <= 1.0:
             raise ScenarioError(
-                f"{key}.share: must be in (0, 1] (or give a polygon), got {fault.share!r}", key=f"{key}.share"
+                f"{key}.share: must be in (0, 1] (or give a polygon), got {fault.share!r}",
+                key=f"{key}.share",
             )
     elif kind == "failures" and fault.rate <= 0.0:
         raise ScenarioError(f"{key}.rate: must be > 0, got {fault.rate!r}", key=f"{key}.rate")
@@ -584,7 +589,9 @@ def _check_new_target(scenario: Scenario, fault: FaultParams, key: str) -> None:
             key=f"{key}.center",
         )
     if fault.radius < 0.0:
-        raise ScenarioError(f"{key}.radius: must be >= 0, got {fault.radius!r}", key=f"{key}.radius")
+        raise ScenarioError(
+            f"{key}.radius: must be >= 0, got {fault.radius!r}", key=f"{key}.radius"
+        )
     (cx, cy), r = fault.center, fault.radius or scenario.target.radius
     width, height = scenario.arena.width, scenario.arena.height
     if not r <= cx <= width - r or not r <= cy <= height - r:
@@ -602,7 +609,9 @@ def _check_new_target(scenario: Scenario, fault: FaultParams, key: str) -> None:
                 key=f"{key}.center",
             )
     if math.dist(fault.center, scenario.nest.center) < r + scenario.nest.radius:
-        raise ScenarioError(f"{key}.center: the new target disc overlaps the nest disc", key=f"{key}.center")
+        raise ScenarioError(
+            f"{key}.center: the new target disc overlaps the nest disc", key=f"{key}.center"
+        )
 
 
 # --------------------------------------------------------------------------- #

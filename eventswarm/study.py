@@ -196,7 +196,9 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
             else:
                 seeds = tuple(range(int(text)))
         except ValueError:
-            raise StudyError(f"seeds: expected a count K or a list like 3,7,11, got {spec!r}") from None
+            raise StudyError(
+                f"seeds: expected a count K or a list like 3,7,11, got {spec!r}"
+            ) from None
     elif isinstance(spec, bool):
         raise StudyError(f"seeds: expected a count or a list of integers, got {spec!r}")
     elif isinstance(spec, int):
@@ -228,7 +230,9 @@ def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 def _check_key(key: str, where: str) -> None:
     keys = flat_keys()
     if key == "scenario":
-        raise StudyError(f"{where}: 'scenario' is not a grid key; list several scenario files instead")
+        raise StudyError(
+            f"{where}: 'scenario' is not a grid key; list several scenario files instead"
+        )
     if key not in keys:
         close = [k for k in keys if k.split(".")[-1] == key.split(".")[-1]]
         hint = f" (did you mean '{close[0]}'?)" if close else ""

@@ -32,7 +32,9 @@ _BOOKKEEPING = ("grid", "seed", "status", "error", "run_dir")
 def _study_table(directory: Path) -> tuple[pd.DataFrame, dict[str, Any], list[str]]:
     path = directory / "results.parquet"
     if not path.exists():
-        raise StudyError(f"{directory}: no results.parquet; run eventswarm sweep --out {directory} first")
+        raise StudyError(
+            f"{directory}: no results.parquet; run eventswarm sweep --out {directory} first"
+        )
     table = pd.read_parquet(path)
     try:
         study = tomllib.loads((directory / "study.toml").read_text(encoding="utf-8"))["study"]
@@ -152,7 +154,9 @@ def plot_study(
     for name, what in [(x, "--x"), *((y, "--y") for y in ys), (hue, "--hue"), (col, "--col")]:
         if name is not None and name not in results:
             known = ", ".join(c for c in results.columns if c not in _BOOKKEEPING[2:])
-            raise StudyError(f"{what} {name}: not a column of {directory}/results.parquet (columns: {known})")
+            raise StudyError(
+                f"{what} {name}: not a column of {directory}/results.parquet (columns: {known})"
+            )
     x_is_key = x in keys or x in ("seed", "grid")
     # Group by every grid key that varies, so a metric on x is averaged over seeds only.
     by = list(dict.fromkeys([k for k in (col, hue) if k] + varying + ([x] if x_is_key else [])))
@@ -173,7 +177,7 @@ def plot_study(
         nrows, ncols = len(ys), len(cols)
         place = {(i, j): (i, j) for i in range(len(ys)) for j in range(len(cols))}
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.8 * ncols, 3.4 * nrows), squeeze=False)
-    for ax in axes.flat[len(place):]:
+    for ax in axes.flat[len(place) :]:
         ax.set_visible(False)
     hues = sorted(ok[hue].dropna().unique()) if hue else [None]
     for j, cval in enumerate(cols):
@@ -188,16 +192,32 @@ def plot_study(
                 if x_is_key:
                     s = s.sort_values(x)
                     xs = s[x]
-                    ax.plot(xs, s[f"{y}.mean"], "o-", color=colour, label=None if hval is None else str(hval))
+                    ax.plot(
+                        xs,
+                        s[f"{y}.mean"],
+                        "o-",
+                        color=colour,
+                        label=None if hval is None else str(hval),
+                    )
                     ax.fill_between(
-                        xs, s[f"{y}.mean"] - s[f"{y}.std"], s[f"{y}.mean"] + s[f"{y}.std"],
-                        color=colour, alpha=0.2, linewidth=0,
+                        xs,
+                        s[f"{y}.mean"] - s[f"{y}.std"],
+                        s[f"{y}.mean"] + s[f"{y}.std"],
+                        color=colour,
+                        alpha=0.2,
+                        linewidth=0,
                     )
                 else:
                     s = s.sort_values(f"{x}.mean")
                     ax.errorbar(
-                        s[f"{x}.mean"], s[f"{y}.mean"], xerr=s[f"{x}.std"], yerr=s[f"{y}.std"],
-                        fmt="o-", color=colour, capsize=2, label=None if hval is None else str(hval),
+                        s[f"{x}.mean"],
+                        s[f"{y}.mean"],
+                        xerr=s[f"{x}.std"],
+                        yerr=s[f"{y}.std"],
+                        fmt="o-",
+                        color=colour,
+                        capsize=2,
+                        label=None if hval is None else str(hval),
                     )
                 ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
             ax.set_ylabel(y)

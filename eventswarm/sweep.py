@@ -205,7 +205,9 @@ def local_executor(workers: int | None = None) -> Executor:
                 for fut in as_completed(futures):
                     yield fut.result()
             except BrokenProcessPool as exc:
-                raise SweepError(f"a worker process died ({exc}); start the sweep again to resume") from None
+                raise SweepError(
+                    f"a worker process died ({exc}); start the sweep again to resume"
+                ) from None
             finally:
                 for fut in futures:
                     fut.cancel()
@@ -234,7 +236,9 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
         try:
             return Client(address, timeout=f"{timeout}s")
         except Exception as exc:  # any failure to connect: bad address, TLS, refused, timeout
-            raise SweepError(f"cannot reach the Dask scheduler at {address}: {type(exc).__name__}: {exc}") from None
+            raise SweepError(
+                f"cannot reach the Dask scheduler at {address}: {type(exc).__name__}: {exc}"
+            ) from None
 
     # Fail before the sweep writes anything into its directory.
     connect().close()
@@ -245,13 +249,17 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
         client = connect()
         try:
             futures = [
-                client.submit(run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False)
+                client.submit(
+                    run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False
+                )
                 for r in runs
             ]
             for fut in dask_completed(futures):
                 try:
                     result = fut.result()
-                except Exception as exc:  # a lost worker, not a failing run (run_task catches those)
+                except (
+                    Exception
+                ) as exc:  # a lost worker, not a failing run (run_task catches those)
                     raise SweepError(
                         f"the Dask cluster lost run {fut.key}: {type(exc).__name__}: {exc}; "
                         "start the sweep again to resume"
@@ -383,4 +391,3 @@ def write_results(runs: Sequence[Run], out: str | Path) -> Path:
     table.to_parquet(tmp, index=False)
     os.replace(tmp, path)
     return path
-

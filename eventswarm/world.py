@@ -33,6 +33,7 @@ __all__ = ["PlacementError", "SwarmEnv"]
 class PlacementError(ValueError):
     """The robots of a scenario do not fit where they must be placed."""
 
+
 #: Attempts to find a free spot in the nest for one robot before the release
 #: of the rest of its batch is put off to the next release time.
 _PLACEMENT_TRIES = 64
@@ -176,7 +177,9 @@ class SwarmEnv(simpy.Environment):
         for i in range(n):
             for _ in range(_PLACEMENT_TRIES * 16):
                 xy = self.arena.sample_free(rng, 1, self.motion.radius)[0]
-                if not self.motion.disc or np.all(np.hypot(*(pts[:i] - xy).T) >= self.scenario.motion.diameter):
+                if not self.motion.disc or np.all(
+                    np.hypot(*(pts[:i] - xy).T) >= self.scenario.motion.diameter
+                ):
                     break
             else:
                 raise PlacementError(
@@ -280,7 +283,6 @@ class SwarmEnv(simpy.Environment):
         self.medium.flush()
         if self.extensions is not None:
             self.extensions.finish(self.now)
-
 
 
 def _disc(center: np.ndarray, radius: float) -> tuple[float, float, float]:

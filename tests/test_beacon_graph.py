@@ -44,8 +44,17 @@ def _graph(beacons, edges=(), **attrs) -> nx.Graph:
     for i, x, y, w1, w2, u1, u2 in beacons:
         dn, dt = math.hypot(x - 0.45, y - 1.25), math.hypot(x - 2.55, y - 1.25)
         g.add_node(
-            i, x=x, y=y, w1=w1, w2=w2, u1x=u1[0], u1y=u1[1], u2x=u2[0], u2y=u2[1],
-            covers_nest=dn <= 0.3 + DELTA, covers_target=dt <= 0.3 + DELTA,
+            i,
+            x=x,
+            y=y,
+            w1=w1,
+            w2=w2,
+            u1x=u1[0],
+            u1y=u1[1],
+            u2x=u2[0],
+            u2y=u2[1],
+            covers_nest=dn <= 0.3 + DELTA,
+            covers_target=dt <= 0.3 + DELTA,
         )
     g.add_edges_from(edges)
     return g
@@ -108,7 +117,9 @@ def test_graph_of_a_run_has_the_snapshot_beacons_and_edges_within_reach(run_dir)
                     assert g.has_edge(a, b) == (np.hypot(*(pos[a] - pos[b])) <= reach * DELTA)
     history = graph_history(run)
     assert [h.graph["t"] for h in history] == snaps["t"].tolist()
-    assert [h.number_of_nodes() for h in history] == np.count_nonzero(snaps["state"] == BEACON, axis=1).tolist()
+    assert [h.number_of_nodes() for h in history] == np.count_nonzero(
+        snaps["state"] == BEACON, axis=1
+    ).tolist()
 
 
 # -- gradient ------------------------------------------------------------------------------
@@ -171,7 +182,15 @@ def test_path_that_turns_is_longer_than_the_shortest():
     # Guide vectors pointing 45° up, then 45° down: a detour.
     xs = np.arange(0.45, 2.6, 0.3)
     beacons = [
-        (i, x, 1.25 + min(x - 0.45, 2.55 - x), 1.0, 1.0, (0, 0), (1.0, 1.0) if x < 1.5 else (1.0, -1.0))
+        (
+            i,
+            x,
+            1.25 + min(x - 0.45, 2.55 - x),
+            1.0,
+            1.0,
+            (0, 0),
+            (1.0, 1.0) if x < 1.5 else (1.0, -1.0),
+        )
         for i, x in enumerate(xs)
     ]
     path = ga.encoded_path(_graph(beacons), arena, "nest")
@@ -185,7 +204,9 @@ def test_dead_end_loop_undefined_step_limit_and_blocked():
     arena = _open_arena()
     dead = ga.encoded_path(_corridor(np.arange(0.45, 1.6, 0.35)), arena, "nest")
     assert not dead.reached and dead.end == "no_beacon" and math.isnan(dead.length)
-    loop = _graph([(0, 0.45, 1.25, 1.0, 1.0, (0, 0), (1, 0)), (1, 1.3, 1.25, 1.0, 1.0, (0, 0), (-1, 0))])
+    loop = _graph(
+        [(0, 0.45, 1.25, 1.0, 1.0, (0, 0), (1, 0)), (1, 1.3, 1.25, 1.0, 1.0, (0, 0), (-1, 0))]
+    )
     looped = ga.encoded_path(loop, arena, "nest")
     assert looped.end == "loop" and not looped.reached
     np.testing.assert_allclose(looped.points[:, 0], [0.45, 0.7, 0.95, 0.7])
@@ -194,7 +215,9 @@ def test_dead_end_loop_undefined_step_limit_and_blocked():
     short = ga.encoded_path(_corridor(np.arange(0.45, 2.6, 0.35)), arena, "nest", max_steps=3)
     assert short.end == "step_limit" and len(short.points) == 4
     # Head-on into the central obstacle (its face at x = 1.3): nothing to slide along.
-    blocked = ga.encoded_path(_corridor(np.arange(0.45, 2.6, 0.35)), _open_arena(obstacle=True), "nest")
+    blocked = ga.encoded_path(
+        _corridor(np.arange(0.45, 2.6, 0.35)), _open_arena(obstacle=True), "nest"
+    )
     assert blocked.end == "blocked"
     assert blocked.points[-1, 0] <= 1.3
 
@@ -265,7 +288,9 @@ def test_coverage_of_discs():
     one = _graph([(0, 1.5, 1.25, 0, 0, (0, 0), (0, 0))], t=0.0)
     assert ga.coverage(one, arena) == pytest.approx(math.pi * DELTA**2 / 7.5, rel=2e-3)
     # Two coincident discs cover as much as one; a disc at a corner covers a quarter.
-    two = _graph([(0, 1.5, 1.25, 0, 0, (0, 0), (0, 0)), (1, 1.5, 1.25, 0, 0, (0, 0), (0, 0))], t=1.0)
+    two = _graph(
+        [(0, 1.5, 1.25, 0, 0, (0, 0), (0, 0)), (1, 1.5, 1.25, 0, 0, (0, 0), (0, 0))], t=1.0
+    )
     assert ga.coverage(two, arena) == pytest.approx(ga.coverage(one, arena))
     corner = _graph([(0, 0.0, 0.0, 0, 0, (0, 0), (0, 0))])
     assert ga.coverage(corner, arena) == pytest.approx(math.pi * DELTA**2 / 4 / 7.5, rel=2e-3)
@@ -285,9 +310,9 @@ def test_export_round_trip(run_dir, tmp_path, suffix):
 
         back = nx.node_link_graph(json.loads(path.read_text()), edges="edges")
     assert sorted(back.nodes(data=True)) == sorted(g.nodes(data=True))
-    assert sorted((min(a, b), max(a, b), d["length"]) for a, b, d in back.edges(data=True)) == sorted(
-        (min(a, b), max(a, b), d["length"]) for a, b, d in g.edges(data=True)
-    )
+    assert sorted(
+        (min(a, b), max(a, b), d["length"]) for a, b, d in back.edges(data=True)
+    ) == sorted((min(a, b), max(a, b), d["length"]) for a, b, d in g.edges(data=True))
     # GraphML adds empty default-attribute maps.
     assert {k: v for k, v in back.graph.items() if not k.endswith("_default")} == g.graph
     with pytest.raises(ValueError, match="suffix"):

@@ -20,11 +20,28 @@ def _call(capsys, *argv: str) -> tuple[int, str, str]:
 def test_run_writes_a_run_directory(capsys, tmp_path):
     out_dir = tmp_path / "r"
     code, out, err = _call(
-        capsys, "run", str(SCENARIOS / "paper-obstacle.toml"), "--seed", "3", "--set", "swarm.n=20",
-        "--set", "run.duration=20", "--out", str(out_dir), "--no-progress",
+        capsys,
+        "run",
+        str(SCENARIOS / "paper-obstacle.toml"),
+        "--seed",
+        "3",
+        "--set",
+        "swarm.n=20",
+        "--set",
+        "run.duration=20",
+        "--out",
+        str(out_dir),
+        "--no-progress",
     )
     assert code == 0, err
-    for name in ("config.toml", "metrics.json", "timeseries.parquet", "trips.parquet", "snapshots.npz", "final.png"):
+    for name in (
+        "config.toml",
+        "metrics.json",
+        "timeseries.parquet",
+        "trips.parquet",
+        "snapshots.npz",
+        "final.png",
+    ):
         assert (out_dir / name).exists(), name
     m = json.loads((out_dir / "metrics.json").read_text())
     assert m["seed"] == 3 and m["n"] == 20 and m["duration"] == 20.0
@@ -89,8 +106,17 @@ def test_unknown_key_in_file(capsys, tmp_path):
 
 def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
     code, _, err = _call(
-        capsys, "run", str(SCENARIOS / "real-robots.toml"), "--set", 'policy="static"',
-        "--set", "swarm.n=1400", "--set", "run.duration=1", "--out", str(tmp_path / "x"),
+        capsys,
+        "run",
+        str(SCENARIOS / "real-robots.toml"),
+        "--set",
+        'policy="static"',
+        "--set",
+        "swarm.n=1400",
+        "--set",
+        "run.duration=1",
+        "--out",
+        str(tmp_path / "x"),
     )
     assert code == 2
     assert "error: no room for robot" in err and "Traceback" not in err
@@ -109,7 +135,15 @@ def test_scenarios_lists_every_shipped_file_with_a_line(capsys, monkeypatch, tmp
 def test_a_built_in_scenario_runs_by_name_from_any_directory(capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
     code, out, err = _call(
-        capsys, "run", "paper-open", "--set", "swarm.n=10", "--set", "run.duration=5", "--no-picture", "--no-progress"
+        capsys,
+        "run",
+        "paper-open",
+        "--set",
+        "swarm.n=10",
+        "--set",
+        "run.duration=5",
+        "--no-picture",
+        "--no-progress",
     )
     assert code == 0, err
     assert (tmp_path / "runs" / "paper-open-seed0" / "metrics.json").exists()
@@ -139,4 +173,8 @@ def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
 
     installed = list(catalog.builtin_scenarios())
     monkeypatch.setattr(catalog, "files", missing)
-    assert list(catalog.builtin_scenarios()) == installed == sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+    assert (
+        list(catalog.builtin_scenarios())
+        == installed
+        == sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+    )

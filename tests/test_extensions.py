@@ -56,7 +56,10 @@ def test_a_beacon_retires_exactly_retire_after_its_last_update():
     # is the forager's packet sent at 9, read by the beacon at its cycle at 10:
     # it retires at 10 + 3 = 13, and not before.
     sc = scenario(
-        "paper-open", *PAIR, "motion.v0=0.001", "extensions.retire_after=3.0",
+        "paper-open",
+        *PAIR,
+        "motion.v0=0.001",
+        "extensions.retire_after=3.0",
         'faults=[{kind = "blackout", at = 10.0}]',
     )
     res = simulate(sc, 0)
@@ -100,13 +103,17 @@ def _drive(sets, u, until):
 @pytest.mark.parametrize(("gain", "vmax"), [(0.02, 0.05), (0.1, 0.05)])
 def test_a_moving_beacon_moves_along_the_bisector_with_the_gain(gain, vmax):
     u = [(2.0, 0.0), (0.0, 0.3)]  # bisector (1, 1)/√2
-    world, start, track = _drive([f"extensions.move_gain={gain}", f"extensions.move_speed_max={vmax}"], u, 6.0)
+    world, start, track = _drive(
+        [f"extensions.move_gain={gain}", f"extensions.move_speed_max={vmax}"], u, 6.0
+    )
     speed = min(gain * math.sqrt(2.0), vmax)
     # Every motion step after its cycle at 1.0 moves it by speed·dt along (1, 1)/√2.
     steps = np.diff(np.vstack([start, track]), axis=0)
     moving = np.flatnonzero(np.hypot(*steps.T) > 0.0)
     assert 99 <= moving.size <= 101 and moving[-1] == len(steps) - 1
-    assert steps[moving] == pytest.approx(np.tile(speed * 0.05 / math.sqrt(2.0), (moving.size, 2)), abs=1e-12)
+    assert steps[moving] == pytest.approx(
+        np.tile(speed * 0.05 / math.sqrt(2.0), (moving.size, 2)), abs=1e-12
+    )
     rows = world.recorder.beacons()
     mine = rows[(rows["robot"] == 0) & (rows["kind"] == "moved")]
     moves = list(zip(mine["t"], mine["x"], mine["y"], strict=True))
@@ -116,7 +123,9 @@ def test_a_moving_beacon_moves_along_the_bisector_with_the_gain(gain, vmax):
         assert (x, y) == pytest.approx(tuple(track[round((t - 0.5) / 0.05) - 1]), abs=1e-12)
     world.finish()
     assert world.recorder.beacons()["kind"].iloc[-1] == "moved"
-    assert world.extensions.moved_distance == pytest.approx(np.hypot(*(world.motion.pos[0] - start)), abs=1e-12)
+    assert world.extensions.moved_distance == pytest.approx(
+        np.hypot(*(world.motion.pos[0] - start)), abs=1e-12
+    )
 
 
 def test_a_moving_beacon_stays_in_free_space_against_a_wall():
@@ -130,8 +139,13 @@ def test_a_moving_beacon_stays_in_free_space_against_a_wall():
 @pytest.mark.parametrize(("body", "seed"), [("particle", 0), ("particle", 1), ("disc", 0)])
 def test_moving_beacons_in_a_swarm_never_leave_free_space(body, seed):
     sc = scenario(
-        "paper-obstacle", f"motion.body={body}", "swarm.n=60", "run.duration=100",
-        "run.snapshot_every=1.0", "extensions.move_gain=0.05", "extensions.retire_after=20",
+        "paper-obstacle",
+        f"motion.body={body}",
+        "swarm.n=60",
+        "run.duration=100",
+        "run.snapshot_every=1.0",
+        "extensions.move_gain=0.05",
+        "extensions.retire_after=20",
     )
     res = simulate(sc, seed)
     assert res.metrics["beacons.moved_distance"] > 0.0
@@ -165,13 +179,18 @@ def test_the_shipped_extension_studies_hold_the_variants_their_analysis_compares
     for arena in ("paper-open", "paper-obstacle"):
         variants = {
             (r.config["extensions"]["retire_after"], r.config["extensions"]["move_gain"])
-            for r in runs if r.point["scenario"] == arena
+            for r in runs
+            if r.point["scenario"] == arena
         }
         assert {(math.inf, 0.0), (60.0, 0.0), (math.inf, 0.05), (60.0, 0.05)} <= variants
         for retire, gain in variants:
-            assert {r.seed for r in runs if r.point["scenario"] == arena
-                    and (r.config["extensions"]["retire_after"], r.config["extensions"]["move_gain"]) == (retire, gain)
-                    } == seeds
+            assert {
+                r.seed
+                for r in runs
+                if r.point["scenario"] == arena
+                and (r.config["extensions"]["retire_after"], r.config["extensions"]["move_gain"])
+                == (retire, gain)
+            } == seeds
     faults, _ = expand(load_study(ROOT / "scenarios" / "faults-study.toml"))
     kinds = [tuple(f["kind"] for f in r.config.get("faults", [])) for r in faults]
     assert () in kinds and ("kill-beacons",) in kinds
@@ -185,7 +204,11 @@ def test_the_shipped_extension_studies_hold_the_variants_their_analysis_compares
 
 def test_forager_time_counts_retired_beacons_and_stops_at_a_failure():
     sc = scenario(
-        "paper-open", "motion.body=particle", "swarm.n=40", "run.duration=150", "extensions.retire_after=15",
+        "paper-open",
+        "motion.body=particle",
+        "swarm.n=40",
+        "run.duration=150",
+        "extensions.retire_after=15",
         'faults=[{kind = "failures", at = 60.0, rate = 0.01}]',
     )
     res = simulate(sc, 0)

@@ -13,7 +13,13 @@ from eventswarm.scenario import ScenarioError
 from eventswarm.states import BEACON, INACTIVE
 from eventswarm.world import SwarmEnv
 
-BASE = ("motion.body=particle", "swarm.n=40", "run.duration=80", "run.sample_every=1.0", "run.snapshot_every=2.0")
+BASE = (
+    "motion.body=particle",
+    "swarm.n=40",
+    "run.duration=80",
+    "run.sample_every=1.0",
+    "run.snapshot_every=2.0",
+)
 AT = 40.0
 FAULTS = {
     "kill-beacons": f'{{kind = "kill-beacons", at = {AT}, share = 0.5}}',
@@ -67,7 +73,10 @@ def test_kill_beacons_stops_that_share_of_the_beacons_at_its_time(plain):
     assert not res.trips[(res.trips.t > AT) & res.trips.robot.isin(killed.robot)].size
     links = _run(FAULTS["kill-beacons"], 0, "run.log_links=true").links
     after = links[links.t > AT]
-    assert len(after) and not (after.sender.isin(killed.robot) | after.receiver.isin(killed.robot)).any()
+    assert (
+        len(after)
+        and not (after.sender.isin(killed.robot) | after.receiver.isin(killed.robot)).any()
+    )
 
 
 def test_kill_region_stops_exactly_the_beacons_inside_it():
@@ -114,8 +123,13 @@ def test_a_regional_blackout_stops_exactly_the_receptions_with_an_end_inside_it(
     region = "[[1.0, 0.0], [2.0, 0.0], [2.0, 2.5], [1.0, 2.5]]"
     fault = f'{{kind = "blackout", at = 3.0, until = 6.0, polygon = {region}}}'
     sc = scenario(
-        "paper-open", "policy=static", "swarm.n=40", "run.duration=8", "run.log_links=true",
-        "algorithm.max_signals=0", f"faults=[{fault}]",
+        "paper-open",
+        "policy=static",
+        "swarm.n=40",
+        "run.duration=8",
+        "run.log_links=true",
+        "algorithm.max_signals=0",
+        f"faults=[{fault}]",
     )
     res = simulate(sc, 0)
     x = res.snapshots["pos"][0][:, 0]
@@ -175,8 +189,11 @@ def test_bad_fault_tables_are_refused_with_a_one_line_error_naming_the_key(capsy
 
 @pytest.mark.parametrize(
     ("ext", "key"),
-    [("retire_after=0", "extensions.retire_after"), ("move_gain=-1", "extensions.move_gain"),
-     ("move_speed_max=0", "extensions.move_speed_max")],
+    [
+        ("retire_after=0", "extensions.retire_after"),
+        ("move_gain=-1", "extensions.move_gain"),
+        ("move_speed_max=0", "extensions.move_speed_max"),
+    ],
 )
 def test_bad_extension_values_are_refused(ext, key):
     with pytest.raises(ScenarioError, match=f"^{key}"):

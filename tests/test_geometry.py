@@ -21,11 +21,22 @@ from eventswarm.params import ArenaParams, Obstacle, RegionParams
 NEST = RegionParams(center=(0.1, 0.1), radius=0.05)
 TARGET = RegionParams(center=(0.4, 0.4), radius=0.05)
 U_SHAPE = Obstacle(
-    ((0.55, 0.3), (1.0, 0.3), (1.0, 0.8), (0.9, 0.8), (0.9, 0.45), (0.65, 0.45), (0.65, 0.8), (0.55, 0.8))
+    (
+        (0.55, 0.3),
+        (1.0, 0.3),
+        (1.0, 0.8),
+        (0.9, 0.8),
+        (0.9, 0.45),
+        (0.65, 0.45),
+        (0.65, 0.8),
+        (0.55, 0.8),
+    )
 )
 TRIANGLE = Obstacle(((0.1, 0.6), (0.4, 0.95), (0.2, 0.95)))
 HANGING = Obstacle(((0.3, 0.85), (0.42, 0.85), (0.42, 1.1), (0.3, 1.1)))  # crosses the top wall
-ARENA = Arena(ArenaParams(width=1.2, height=1.0, obstacles=(U_SHAPE, TRIANGLE, HANGING)), NEST, TARGET)
+ARENA = Arena(
+    ArenaParams(width=1.2, height=1.0, obstacles=(U_SHAPE, TRIANGLE, HANGING)), NEST, TARGET
+)
 EDGES, STARTS, BOXES = ARENA.edge_arrays()
 W, H = ARENA.width, ARENA.height
 POLYS = [Polygon(o.polygon) for o in (U_SHAPE, TRIANGLE, HANGING)]
@@ -51,7 +62,12 @@ def test_contains_matches_exact_distances(seed: int) -> None:
         if abs(d - c) < TOL:
             continue
         want = d >= c
-        assert contains(float(x), float(y), float(c), W, H, EDGES, STARTS, BOXES) == want, (x, y, c, d)
+        assert contains(float(x), float(y), float(c), W, H, EDGES, STARTS, BOXES) == want, (
+            x,
+            y,
+            c,
+            d,
+        )
         checked += 1
     assert checked > 2900
 
@@ -74,7 +90,13 @@ def test_nearest_boundary_matches_shapely(seed: int) -> None:
         assert d == pytest.approx(want, abs=1e-12)
         assert math.hypot(qx - x, qy - y) == pytest.approx(d, abs=1e-12)
         # The point found is on the boundary of free space (or of an obstacle beyond a wall).
-        assert min(boundary.distance(Point(qx, qy)), *(poly.exterior.distance(Point(qx, qy)) for poly in POLYS)) < 1e-9
+        assert (
+            min(
+                boundary.distance(Point(qx, qy)),
+                *(poly.exterior.distance(Point(qx, qy)) for poly in POLYS),
+            )
+            < 1e-9
+        )
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -83,7 +105,11 @@ def test_segments_touch_matches_shapely(seed: int) -> None:
     for _ in range(2000):
         # Coordinates on a coarse grid, so that collinear and touching cases occur.
         a, b, c, d = (rng.integers(0, 6, 2) / 4.0 for _ in range(4))
-        want = LineString([a, b]).intersects(LineString([c, d])) if (a != b).any() and (c != d).any() else None
+        want = (
+            LineString([a, b]).intersects(LineString([c, d]))
+            if (a != b).any() and (c != d).any()
+            else None
+        )
         if want is None:
             continue
         got = segments_touch(*a, *b, *c, *d)

@@ -49,7 +49,9 @@ def test_every_graph_key_is_documented():
 
 def test_graph_export_and_picture(capsys, run_dir, tmp_path):
     gml, png = tmp_path / "g.graphml", tmp_path / "g.png"
-    code, out, err = _call(capsys, "graph", run_dir, "--reach", "2", "--json", "--export", gml, "--picture", png)
+    code, out, err = _call(
+        capsys, "graph", run_dir, "--reach", "2", "--json", "--export", gml, "--picture", png
+    )
     assert code == 0, err
     g = nx.read_graphml(gml, node_type=int)
     assert g.number_of_nodes() == json.loads(out)["beacons"]
@@ -89,7 +91,12 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     norecord = tmp_path / "norecord"
     shutil.copytree(run_dir, norecord)
     (norecord / "beacons.parquet").unlink()
-    subs = {"{run}": str(run_dir), "{tmp}": str(tmp_path), "{nosnap}": str(nosnap), "{norecord}": str(norecord)}
+    subs = {
+        "{run}": str(run_dir),
+        "{tmp}": str(tmp_path),
+        "{nosnap}": str(nosnap),
+        "{norecord}": str(norecord),
+    }
     for k, v in subs.items():
         args = [a.replace(k, v) for a in args]
     code, _, err = _call(capsys, *args)

@@ -430,7 +430,13 @@ def test_noise_has_mean_one_and_variance_sigma2(seed: int, sigma2: float) -> Non
     rows = []
     for p in range(packets):
         medium.broadcast(0, 0.001 * p, KIND_BEACON, ())
-        rows.append([r.mu for j in range(1, k + 1) for r in medium.drain(j, 0.001 * p + 0.0005, KIND_BEACON)])
+        rows.append(
+            [
+                r.mu
+                for j in range(1, k + 1)
+                for r in medium.drain(j, 0.001 * p + 0.0005, KIND_BEACON)
+            ]
+        )
     # grid[p, j]: the μ of packet p at receiver j + 1.
     grid = np.array(rows)
     assert grid.shape == (packets, k)

@@ -467,4 +467,6 @@ def test_social_entropy_of_degenerate_layouts_matches_single_linkage(
     line = np.column_stack((np.linspace(0.0, 1.0, 9) ** 2, np.zeros(9)))
     repeated = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.5]])
     for pts in (line, repeated):
-        assert social_entropy(pts, h_min=0.0) == pytest.approx(_entropy_by_linkage(pts, 0.0), rel=1e-9)
+        assert social_entropy(pts, h_min=0.0) == pytest.approx(
+            _entropy_by_linkage(pts, 0.0), rel=1e-9
+        )

@@ -54,7 +54,10 @@ def test_poisson_senders_follow_pure_aloha(G):
     around a listener that never transmits; three seeds of 4000 airtimes.
     Tolerance: 8 % of the theoretical S.
     """
-    results = [poisson_throughput(G, airtime=0.01, senders=20, horizon=40.0, seed=seed) for seed in range(3)]
+    results = [
+        poisson_throughput(G, airtime=0.01, senders=20, horizon=40.0, seed=seed)
+        for seed in range(3)
+    ]
     theory = G * math.exp(-2.0 * G)
     assert abs(np.mean(results) - theory) <= 0.08 * theory, (results, theory)
 
@@ -69,7 +72,9 @@ def test_capture(margin_db, near_survives):
     The near one survives when the margin is at most 9.54 dB; otherwise both
     are lost. The far one is always lost.
     """
-    radio = RadioParams(range=1.0, airtime=0.01, collisions=True, capture=margin_db, path_loss_exponent=2.0)
+    radio = RadioParams(
+        range=1.0, airtime=0.01, collisions=True, capture=margin_db, path_loss_exponent=2.0
+    )
     env, _, medium = _bench(3, radio, [(5.0, 5.0), (5.1, 5.0), (5.3, 5.0)])
     medium.wants[1:] = -1  # only the receiver reads
     medium.broadcast(2, 0.0, KIND_BEACON, (2.0,) * 6)  # far first
@@ -119,8 +124,15 @@ def test_gilbert_elliott_loss_and_bursts():
     rates, bursts = [], []
     for seed in range(3):
         sc = channel_scenario(
-            2, 0.0, 20000.0, collisions=False, loss_model="gilbert-elliott",
-            ge_p_good_bad=p_gb, ge_p_bad_good=p_bg, ge_loss_good=0.0, ge_loss_bad=1.0,
+            2,
+            0.0,
+            20000.0,
+            collisions=False,
+            loss_model="gilbert-elliott",
+            ge_p_good_bad=p_gb,
+            ge_p_bad_good=p_bg,
+            ge_loss_good=0.0,
+            ge_loss_bad=1.0,
         )
         sc = replace(sc, run=replace(sc.run, log_links=True))
         links = simulate(sc, seed).links
@@ -149,10 +161,13 @@ def test_distance_loss_rises_to_the_edge_of_range():
 
 def test_carrier_sense_lowers_collisions():
     """Same load (10 robots, a/τ = 0.05), with and without listen-before-talk; three seeds."""
+
     def collided(csma: bool) -> float:
         out = []
         for seed in range(3):
-            m = simulate(channel_scenario(10, 0.05, 300.0, csma=csma, backoff=0.2, max_retries=5), seed).metrics
+            m = simulate(
+                channel_scenario(10, 0.05, 300.0, csma=csma, backoff=0.2, max_retries=5), seed
+            ).metrics
             out.append(m["radio.collided"] / m["radio.in_range"])
         return float(np.mean(out))
 
@@ -162,7 +177,10 @@ def test_carrier_sense_lowers_collisions():
 
 def test_carrier_sense_drop_fallback_counts_dropped_packets():
     m = simulate(
-        channel_scenario(15, 0.2, 100.0, csma=True, backoff=0.01, max_retries=0, csma_fallback="drop"), 0
+        channel_scenario(
+            15, 0.2, 100.0, csma=True, backoff=0.01, max_retries=0, csma_fallback="drop"
+        ),
+        0,
     ).metrics
     assert m["radio.csma_dropped"] > 0
     assert m["radio.sent"] + m["radio.csma_dropped"] == m["sim.cycles"]
@@ -172,8 +190,12 @@ def test_radio_off_changes_nothing_with_sync_clocks():
     """Airtime without collisions, loss or half-duplex leaves a sync run exactly as on the ideal channel."""
     base = scenario("real-robots", "run.duration=80.0")
     radio = scenario(
-        "real-robots", "run.duration=80.0", "radio.airtime=0.02", "radio.collisions=false",
-        "radio.half_duplex=false", "radio.loss=0.0",
+        "real-robots",
+        "run.duration=80.0",
+        "radio.airtime=0.02",
+        "radio.collisions=false",
+        "radio.half_duplex=false",
+        "radio.loss=0.0",
     )
     a, b = simulate(base, 3), simulate(radio, 3)
     pd.testing.assert_frame_equal(a.trips, b.trips)
@@ -183,7 +205,9 @@ def test_radio_off_changes_nothing_with_sync_clocks():
 
 def test_a_lossy_channel_makes_spurious_beacons():
     ideal = simulate(scenario("paper-open", "swarm.n=60", "run.duration=100.0"), 1).metrics
-    lossy = simulate(scenario("paper-open", "swarm.n=60", "run.duration=100.0", "radio.loss=0.7"), 1).metrics
+    lossy = simulate(
+        scenario("paper-open", "swarm.n=60", "run.duration=100.0", "radio.loss=0.7"), 1
+    ).metrics
     assert lossy["beacons.spurious"] > ideal["beacons.spurious"] + 5
     assert lossy["radio.lost"] > 0 and ideal["radio.lost"] == 0
 
@@ -193,7 +217,9 @@ def test_listen_window_duty_cycle():
     a, ell = 0.01, 0.5
     ratios = []
     for seed in range(3):
-        m = simulate(channel_scenario(4, a, 400.0, collisions=False, half_duplex=False), seed).metrics
+        m = simulate(
+            channel_scenario(4, a, 400.0, collisions=False, half_duplex=False), seed
+        ).metrics
         assert m["radio.not_listening"] == 0
         sc = channel_scenario(4, a, 400.0, collisions=False, half_duplex=False)
         sc = replace(sc, clock=replace(sc.clock, listen=ell))

@@ -32,7 +32,9 @@ def test_normaliser_is_exact_up_to_the_limit() -> None:
 
 
 @pytest.mark.parametrize("n", [64, 75, 130, 211])
-def test_normaliser_above_the_limit_is_interpolated_closely(n: int, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_normaliser_above_the_limit_is_interpolated_closely(
+    n: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setattr(recorder_module, "_EXACT_MAX", 50)
     rec = _world().recorder
     value = rec.normaliser(n)

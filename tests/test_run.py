@@ -34,8 +34,13 @@ def test_twin_runs_are_identical(small_obstacle):
 
 def test_twin_runs_identical_with_a_lossy_colliding_channel():
     sc = scenario(
-        "paper-obstacle", "swarm.n=30", "run.duration=40.0", "radio.loss=0.2",
-        "radio.airtime=0.01", "radio.collisions=true", "run.log_links=true",
+        "paper-obstacle",
+        "swarm.n=30",
+        "run.duration=40.0",
+        "radio.loss=0.2",
+        "radio.airtime=0.01",
+        "radio.collisions=true",
+        "run.log_links=true",
     )
     a, b = simulate(sc, 3), simulate(sc, 3)
     _same(a, b)
@@ -83,7 +88,9 @@ def test_metrics_follow_from_the_trip_log():
     switches = pd.Series(robot[in_window]).value_counts()
     trips_i = switches[switches >= 2] / 2.0
     assert m["navigation_delay.per_agent_count"] == len(trips_i) > 0
-    assert m["navigation_delay.per_agent"] == pytest.approx(float(np.mean((horizon - tc) / trips_i)))
+    assert m["navigation_delay.per_agent"] == pytest.approx(
+        float(np.mean((horizon - tc) / trips_i))
+    )
 
 
 def test_trip_log_is_consistent():
@@ -93,7 +100,14 @@ def test_trip_log_is_consistent():
     state = {}
     for t, i, old, new in trips.itertuples(index=False):
         assert state.get(i, INACTIVE) == old, f"robot {i} at {t}: log says {old}"
-        assert (old, new) in {(INACTIVE, BEACON), (INACTIVE, F1), (F1, F2), (F2, F1), (F1, BEACON), (F2, BEACON)}
+        assert (old, new) in {
+            (INACTIVE, BEACON),
+            (INACTIVE, F1),
+            (F1, F2),
+            (F2, F1),
+            (F1, BEACON),
+            (F2, BEACON),
+        }
         state[i] = new
     final = result.snapshots["state"][-1]
     for i, s in state.items():
@@ -101,7 +115,13 @@ def test_trip_log_is_consistent():
 
 
 def test_one_initial_beacon_and_batch_release():
-    sc = scenario("paper-obstacle", "swarm.n=21", "run.duration=30.0", "swarm.release_batch=5", "swarm.release_every=2.0")
+    sc = scenario(
+        "paper-obstacle",
+        "swarm.n=21",
+        "run.duration=30.0",
+        "swarm.release_batch=5",
+        "swarm.release_every=2.0",
+    )
     trips = simulate(sc, 0).trips
     releases = trips[trips["from"] == INACTIVE]
     assert len(releases) == 21
@@ -166,7 +186,14 @@ def test_static_robots_stay_and_broadcast():
 def test_run_directory_round_trip(small_obstacle, tmp_path):
     result = simulate(small_obstacle, 0)
     out = write_run(result, tmp_path / "run")
-    for name in ("config.toml", "metrics.json", "timeseries.parquet", "trips.parquet", "snapshots.npz", "final.png"):
+    for name in (
+        "config.toml",
+        "metrics.json",
+        "timeseries.parquet",
+        "trips.parquet",
+        "snapshots.npz",
+        "final.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     back = read_run(out)
     assert back.scenario == result.scenario
@@ -199,7 +226,9 @@ def test_clock_drift_and_phase_are_drawn_per_robot():
     periods = np.array([r.period for r in world.robots])
     assert np.all(np.abs(periods - 1.0) <= 0.02)
     assert periods.std() > 0.005  # U(−0.02, 0.02) has std 0.0115
-    sync = SwarmEnv(scenario("paper-open", "swarm.n=50", 'clock.mode="sync"', "clock.drift=0.02"), 0)
+    sync = SwarmEnv(
+        scenario("paper-open", "swarm.n=50", 'clock.mode="sync"', "clock.drift=0.02"), 0
+    )
     assert all(r.period == 1.0 for r in sync.robots)
 
 
@@ -235,7 +264,9 @@ def test_reported_velocity_is_a_velocity():
     assert 0.2 < max(speeds) <= 0.25 * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("extra", ["radio.loss=1e-15", "clock.listen=0.999999999", "run.sample_every=7.0"])
+@pytest.mark.parametrize(
+    "extra", ["radio.loss=1e-15", "clock.listen=0.999999999", "run.sample_every=7.0"]
+)
 def test_an_inert_option_does_not_shift_the_run(extra):
     """Turning on a feature that changes nothing leaves every draw of the others in place."""
     base = simulate(scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0"), 0)

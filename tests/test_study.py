@@ -27,8 +27,14 @@ def _cell(run, dotted):
 def test_grid_values_are_parsed_as_toml_or_bare_strings():
     assert parse_grid("swarm.n=10,20") == ("swarm.n", [10, 20])
     assert parse_grid("radio.loss=0, 0.5") == ("radio.loss", [0, 0.5])
-    assert parse_grid("policy=self-guided,random-walk") == ("policy", ["self-guided", "random-walk"])
-    assert parse_grid("nest.center=[0.5, 1.0],[0.6, 1.2]") == ("nest.center", [[0.5, 1.0], [0.6, 1.2]])
+    assert parse_grid("policy=self-guided,random-walk") == (
+        "policy",
+        ["self-guided", "random-walk"],
+    )
+    assert parse_grid("nest.center=[0.5, 1.0],[0.6, 1.2]") == (
+        "nest.center",
+        [[0.5, 1.0], [0.6, 1.2]],
+    )
     assert parse_grid("radio.collisions=true,false") == ("radio.collisions", [True, False])
 
 
@@ -44,7 +50,9 @@ def test_seeds_are_a_count_or_a_list():
 
 
 def test_command_line_grids_are_a_product_with_the_same_seeds_at_every_point():
-    study = study_from_args(OPEN, ["swarm.n=10,20,30", "policy=self-guided,random-walk"], "3,5", ["radio.loss=0.2"])
+    study = study_from_args(
+        OPEN, ["swarm.n=10,20,30", "policy=self-guided,random-walk"], "3,5", ["radio.loss=0.2"]
+    )
     runs, _ = expand(study)
     assert len(runs) == 3 * 2 * 2
     points = {(r.point["swarm.n"], r.point["policy"]) for r in runs}
@@ -66,7 +74,9 @@ def test_command_line_grids_are_a_product_with_the_same_seeds_at_every_point():
 
 
 def test_a_grid_value_wins_over_set_like_a_later_override():
-    runs, _ = expand(study_from_args(OPEN, ["radio.loss=0.1,0.3"], 1, ["radio.loss=0.9", "swarm.n=12"]))
+    runs, _ = expand(
+        study_from_args(OPEN, ["radio.loss=0.1,0.3"], 1, ["radio.loss=0.9", "swarm.n=12"])
+    )
     assert sorted(_cell(r, "radio.loss") for r in runs) == [0.1, 0.3]
     assert all(_cell(r, "swarm.n") == 12 for r in runs)
 
@@ -113,7 +123,10 @@ radio.collisions = [true]
     air = [r for r in runs if r.grid == "airtime"]
     assert sorted({_cell(r, "radio.loss") for r in loss}) == [0.0, 0.1, 0.3]
     assert all(_cell(r, "radio.collisions") is False for r in loss)
-    assert {(_cell(r, "radio.airtime"), _cell(r, "radio.collisions")) for r in air} == {(0.001, True), (0.01, True)}
+    assert {(_cell(r, "radio.airtime"), _cell(r, "radio.collisions")) for r in air} == {
+        (0.001, True),
+        (0.01, True),
+    }
     assert all(_cell(r, "swarm.n") == 14 and _cell(r, "run.duration") == 30.0 for r in runs)
 
 
@@ -122,7 +135,7 @@ def test_several_scenarios_are_a_scenario_axis(tmp_path):
     study_file.write_text(
         f"""
 [study]
-scenario = ["{OPEN}", "{SCENARIOS / 'paper-obstacle.toml'}"]
+scenario = ["{OPEN}", "{SCENARIOS / "paper-obstacle.toml"}"]
 seeds = 1
 [[study.grid]]
 "swarm.n" = [10, 20]
@@ -184,7 +197,13 @@ def test_bad_sweeps_get_a_one_line_error_and_status_2(capsys, tmp_path, args, ne
 
 def test_a_study_file_rejects_grids_on_the_command_line(capsys, tmp_path):
     code, _, err = _call(
-        capsys, "sweep", str(SCENARIOS / "robustness-study.toml"), "--out", str(tmp_path / "d"), "--grid", "swarm.n=1,2"
+        capsys,
+        "sweep",
+        str(SCENARIOS / "robustness-study.toml"),
+        "--out",
+        str(tmp_path / "d"),
+        "--grid",
+        "swarm.n=1,2",
     )
     assert code == 2 and "--grid" in err
 
@@ -194,8 +213,14 @@ def test_a_study_file_rejects_grids_on_the_command_line(capsys, tmp_path):
     [
         ('[study]\nscenario = "paper-open.toml"\n', "seeds"),
         ("[study]\nseeds = 2\n", "scenario"),
-        ('[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.n" = []\n', "empty"),
-        ('[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.nn" = [1]\n', "swarm.nn"),
+        (
+            '[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.n" = []\n',
+            "empty",
+        ),
+        (
+            '[study]\nscenario = "paper-open.toml"\nseeds = 2\n[[study.grid]]\n"swarm.nn" = [1]\n',
+            "swarm.nn",
+        ),
         ('[study]\nscenario = "paper-open.toml"\nseeds = 2\nextra = 1\n', "study.extra"),
         ('[study]\nscenario = "nowhere.toml"\nseeds = 2\n', "nowhere.toml"),
     ],
@@ -211,7 +236,9 @@ def test_bad_study_files(tmp_path, body, needle):
 def test_validate_checks_every_run_of_a_study_file(capsys):
     code, out, _ = _call(capsys, "validate", str(SCENARIOS / "paper-study.toml"))
     assert code == 0 and "ok (study of 480 runs)" in out
-    code, _, err = _call(capsys, "validate", str(SCENARIOS / "robustness-study.toml"), "--set", "swarm.n=-3")
+    code, _, err = _call(
+        capsys, "validate", str(SCENARIOS / "robustness-study.toml"), "--set", "swarm.n=-3"
+    )
     assert code == 2 and "swarm.n" in err
 
 
@@ -224,7 +251,12 @@ def test_a_point_that_two_grids_share_is_run_once(tmp_path):
     )
     runs, _ = expand(load_study(path))
     assert [(r.grid, r.point["radio.loss"], r.seed) for r in runs] == [
-        ("a", 0.0, 0), ("a", 0.0, 1), ("a", 0.1, 0), ("a", 0.1, 1), ("b", 0.3, 0), ("b", 0.3, 1)
+        ("a", 0.0, 0),
+        ("a", 0.0, 1),
+        ("a", 0.1, 0),
+        ("a", 0.1, 1),
+        ("b", 0.3, 0),
+        ("b", 0.3, 1),
     ]
 
 
@@ -244,7 +276,9 @@ def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypat
     assert [p.name for p in load_study("paper-study").scenarios] == ["x.toml"]
 
 
-@pytest.mark.parametrize("name", ["paper-study", "robustness-study", "extensions-study", "faults-study"])
+@pytest.mark.parametrize(
+    "name", ["paper-study", "robustness-study", "extensions-study", "faults-study"]
+)
 def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
     from eventswarm.study import expand, flatten, load_study
 
@@ -265,7 +299,14 @@ def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
 @pytest.mark.parametrize(
     "value",
     [
-        [{"kind": "blackout", "at": 200.0, "until": 220.0, "polygon": [[1.0, 0.0], [2.0, 0.0], [2.0, 2.5]]}],
+        [
+            {
+                "kind": "blackout",
+                "at": 200.0,
+                "until": 220.0,
+                "polygon": [[1.0, 0.0], [2.0, 0.0], [2.0, 2.5]],
+            }
+        ],
         [],
         [0.5, 1.25],
         "two words",

@@ -16,6 +16,7 @@ def test_self_guided_beats_random_walk_on_paper_obstacle():
     paper-obstacle, N = 100, T = 400 s, seeds 0–4. The paper's Fig. 3a shows
     self-guided foragers several times faster than random walkers at N ≈ 100.
     """
+
     def delays(policy: str) -> list[float]:
         sc = scenario("paper-obstacle", "swarm.n=100", f'policy="{policy}"')
         out = []

@@ -18,7 +18,14 @@ from eventswarm.cli import main
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 #: Small runs that make round trips (random walk) and that do not (self-guided, too short).
-SMALL = ["--set", "run.duration=40", "--grid", "swarm.n=8,12", "--grid", "policy=random-walk,self-guided"]
+SMALL = [
+    "--set",
+    "run.duration=40",
+    "--grid",
+    "swarm.n=8,12",
+    "--grid",
+    "policy=random-walk,self-guided",
+]
 EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
 
 
@@ -39,7 +46,19 @@ def _runs(path: Path) -> list[str]:
 
 def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
     out = tmp_path / "sweep"
-    code, text, err = _call(capsys, "sweep", OPEN, *SMALL, "--seeds", "2,5", "--out", str(out), "--workers", "2", "--no-progress")
+    code, text, err = _call(
+        capsys,
+        "sweep",
+        OPEN,
+        *SMALL,
+        "--seeds",
+        "2,5",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+    )
     assert code == 0, err
     assert "8 runs" in text and "0 failed" in text
     table = pd.read_parquet(out / "results.parquet")
@@ -49,8 +68,21 @@ def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
     for n, policy, seed in ((12, "random-walk", 5), (8, "self-guided", 2)):
         single = tmp_path / f"single-{n}-{policy}-{seed}"
         code, _, err = _call(
-            capsys, "run", OPEN, "--seed", str(seed), "--set", "run.duration=40", "--set", f"swarm.n={n}",
-            "--set", f"policy={policy}", "--out", str(single), "--no-progress", "--no-picture",
+            capsys,
+            "run",
+            OPEN,
+            "--seed",
+            str(seed),
+            "--set",
+            "run.duration=40",
+            "--set",
+            f"swarm.n={n}",
+            "--set",
+            f"policy={policy}",
+            "--out",
+            str(single),
+            "--no-progress",
+            "--no-picture",
         )
         assert code == 0, err
         run_dir = out / "runs" / f"swarm.n={n}_policy={policy}_seed={seed}"
@@ -61,7 +93,9 @@ def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
         assert ours == theirs
         assert (run_dir / "config.toml").read_text() == (single / "config.toml").read_text()
         for name in ("timeseries.parquet", "trips.parquet", "robots.parquet"):
-            pd.testing.assert_frame_equal(pd.read_parquet(run_dir / name), pd.read_parquet(single / name))
+            pd.testing.assert_frame_equal(
+                pd.read_parquet(run_dir / name), pd.read_parquet(single / name)
+            )
         # The table row is the run's metrics.json, with its grid values.
         row = table[table["run_dir"] == f"runs/{run_dir.name}"].iloc[0]
         assert row["swarm.n"] == n and row["policy"] == policy and row["seed"] == seed
@@ -74,20 +108,55 @@ def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
 def test_pictures_and_snapshots_on_request(capsys, tmp_path):
     out = tmp_path / "sweep"
     code, _, err = _call(
-        capsys, "sweep", OPEN, "--set", "run.duration=5", "--set", "swarm.n=6", "--seeds", "2",
-        "--out", str(out), "--workers", "1", "--pictures", "--snapshots", "--no-progress",
+        capsys,
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=5",
+        "--set",
+        "swarm.n=6",
+        "--seeds",
+        "2",
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--pictures",
+        "--snapshots",
+        "--no-progress",
     )
     assert code == 0, err
-    assert len(list(out.glob("runs/*/final.png"))) == 2 and len(list(out.glob("runs/*/snapshots.npz"))) == 2
+    assert (
+        len(list(out.glob("runs/*/final.png"))) == 2
+        and len(list(out.glob("runs/*/snapshots.npz"))) == 2
+    )
 
 
 def test_a_failing_run_becomes_a_failed_row_and_the_rest_finish(capsys, tmp_path):
     out = tmp_path / "sweep"
     # 200 static bodies of 20 cm do not fit the arena: the scenario validates, but placement raises.
-    args = ["--set", "policy=static", "--set", "run.duration=5", "--set", "motion.diameter=0.2", "--grid", "swarm.n=5,200,7"]
+    args = [
+        "--set",
+        "policy=static",
+        "--set",
+        "run.duration=5",
+        "--set",
+        "motion.diameter=0.2",
+        "--grid",
+        "swarm.n=5,200,7",
+    ]
     code, text, err = _call(
-        capsys, "sweep", OPEN, *args,
-        "--seeds", "2", "--out", str(out), "--workers", "2", "--no-progress",
+        capsys,
+        "sweep",
+        OPEN,
+        *args,
+        "--seeds",
+        "2",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
     )
     assert code == 1
     assert "2 of 6 runs failed" in err and "Traceback" not in err
@@ -104,22 +173,49 @@ def test_a_failing_run_becomes_a_failed_row_and_the_rest_finish(capsys, tmp_path
     # A failed run keeps its configuration, to be run again by hand.
     assert (out / "runs" / "swarm.n=200_seed=0" / "config.toml").exists()
     # Resuming does not run failed runs again unless asked.
-    code, text, _ = _call(capsys, "sweep", OPEN, *args, "--seeds", "2", "--out", str(out), "--no-progress")
+    code, text, _ = _call(
+        capsys, "sweep", OPEN, *args, "--seeds", "2", "--out", str(out), "--no-progress"
+    )
     assert code == 1 and "6 already done, 0 run now" in text
-    code, text, _ = _call(capsys, "sweep", OPEN, *args, "--seeds", "2", "--out", str(out), "--no-progress",
-                          "--retry-failed", "--workers", "1")
+    code, text, _ = _call(
+        capsys,
+        "sweep",
+        OPEN,
+        *args,
+        "--seeds",
+        "2",
+        "--out",
+        str(out),
+        "--no-progress",
+        "--retry-failed",
+        "--workers",
+        "1",
+    )
     assert code == 1 and "4 already done, 2 run now" in text
 
 
 def test_a_different_study_into_the_same_directory_is_refused(capsys, tmp_path):
     out = tmp_path / "sweep"
-    args = ["sweep", OPEN, "--set", "run.duration=5", "--grid", "swarm.n=5,6", "--out", str(out), "--no-progress"]
+    args = [
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=5",
+        "--grid",
+        "swarm.n=5,6",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert _call(capsys, *args, "--workers", "1")[0] == 0
     before = {p: p.stat().st_mtime_ns for p in out.rglob("*")}
     for change in (["--seeds", "2"], ["--set", "radio.loss=0.1"], ["--grid", "policy=random-walk"]):
         code, _, err = _call(capsys, *args, *change)
         assert code == 2, change
-        assert "different study" in err and err.count("\n") == len([x for x in err.splitlines() if "warning" in x]) + 1
+        assert (
+            "different study" in err
+            and err.count("\n") == len([x for x in err.splitlines() if "warning" in x]) + 1
+        )
     assert {p: p.stat().st_mtime_ns for p in out.rglob("*")} == before
     # The same study again is a resume with nothing to do.
     code, text, _ = _call(capsys, *args)
@@ -138,7 +234,17 @@ def _runs_or_none(path: Path) -> list[str] | None:
 
 def test_the_table_is_rebuilt_from_the_run_directories(capsys, tmp_path):
     out = tmp_path / "sweep"
-    args = ["sweep", OPEN, "--set", "run.duration=5", "--grid", "swarm.n=5,6,7", "--out", str(out), "--no-progress"]
+    args = [
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=5",
+        "--grid",
+        "swarm.n=5,6,7",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert _call(capsys, *args, "--workers", "1")[0] == 0
     first = _table(out)
     (out / "results.parquet").unlink()
@@ -152,8 +258,19 @@ def test_the_table_is_rebuilt_from_the_run_directories(capsys, tmp_path):
 
 
 def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path):
-    args = ["sweep", OPEN, "--set", "run.duration=60", "--set", "policy=random-walk",
-            "--grid", "swarm.n=10,12,14,16,18", "--seeds", "2", "--no-progress"]
+    args = [
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=60",
+        "--set",
+        "policy=random-walk",
+        "--grid",
+        "swarm.n=10,12,14,16,18",
+        "--seeds",
+        "2",
+        "--no-progress",
+    ]
     whole = tmp_path / "whole"
     assert _call(capsys, *args, "--out", str(whole), "--workers", "2")[0] == 0
     expected = _runs(whole)
@@ -162,12 +279,18 @@ def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path)
     out = tmp_path / "killed"
     proc = subprocess.Popen(
         [*EVENTSWARM, *args, "--out", str(out), "--workers", "1"],
-        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
-            done = [p for p in (out / "runs").glob("*") if not p.name.startswith(".")] if (out / "runs").exists() else []
+            done = (
+                [p for p in (out / "runs").glob("*") if not p.name.startswith(".")]
+                if (out / "runs").exists()
+                else []
+            )
             if len(done) >= 2:
                 break
             time.sleep(0.05)
@@ -188,10 +311,32 @@ def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path)
 
 def test_plot_draws_means_over_seeds(capsys, tmp_path):
     out = tmp_path / "sweep"
-    args = ["sweep", OPEN, *SMALL, "--seeds", "3", "--out", str(out), "--workers", "2", "--no-progress"]
+    args = [
+        "sweep",
+        OPEN,
+        *SMALL,
+        "--seeds",
+        "3",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+    ]
     assert _call(capsys, *args)[0] == 0
-    code, text, err = _call(capsys, "plot", str(out), "--x", "swarm.n", "--y", "radio.sent", "--hue", "policy",
-                            "--format", "svg")
+    code, text, err = _call(
+        capsys,
+        "plot",
+        str(out),
+        "--x",
+        "swarm.n",
+        "--y",
+        "radio.sent",
+        "--hue",
+        "policy",
+        "--format",
+        "svg",
+    )
     assert code == 0, err
     figure = out / "radio.sent-vs-swarm.n.svg"
     assert figure.exists() and figure.stat().st_size > 1000
@@ -200,7 +345,14 @@ def test_plot_draws_means_over_seeds(capsys, tmp_path):
     # Oracle: the means straight from the runs' metrics.json files.
     for _, row in summary.iterrows():
         sent = [
-            json.loads((out / "runs" / f"swarm.n={row['swarm.n']}_policy={row['policy']}_seed={s}" / "metrics.json").read_text())["radio.sent"]
+            json.loads(
+                (
+                    out
+                    / "runs"
+                    / f"swarm.n={row['swarm.n']}_policy={row['policy']}_seed={s}"
+                    / "metrics.json"
+                ).read_text()
+            )["radio.sent"]
             for s in range(3)
         ]
         assert row["radio.sent.mean"] == pytest.approx(sum(sent) / 3)
@@ -214,8 +366,20 @@ def test_plot_draws_means_over_seeds(capsys, tmp_path):
 def test_an_unreachable_scheduler_fails_quickly_with_status_2(capsys, tmp_path):
     pytest.importorskip("distributed")
     start = time.monotonic()
-    code, _, err = _call(capsys, "sweep", OPEN, "--set", "run.duration=5", "--out", str(tmp_path / "d"),
-                         "--scheduler", "tcp://127.0.0.1:9", "--timeout", "2", "--no-progress")
+    code, _, err = _call(
+        capsys,
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=5",
+        "--out",
+        str(tmp_path / "d"),
+        "--scheduler",
+        "tcp://127.0.0.1:9",
+        "--timeout",
+        "2",
+        "--no-progress",
+    )
     assert code == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in err
     assert len([line for line in err.splitlines() if "warning" not in line]) == 1
     assert time.monotonic() - start < 30
@@ -230,8 +394,20 @@ def dask_cluster(tmp_path):
     dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
     procs = [
         subprocess.Popen(
-            [*dask, "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
+            [
+                *dask,
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            start_new_session=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            cwd=tmp_path,
         )
     ]
     try:
@@ -242,9 +418,24 @@ def dask_cluster(tmp_path):
         assert address.startswith("tcp://127.0.0.1:")
         procs.append(
             subprocess.Popen(
-                [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host", "127.0.0.1",
-                 "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--no-nanny"],
-                start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--host",
+                    "127.0.0.1",
+                    "--nworkers",
+                    "1",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--no-nanny",
+                ],
+                start_new_session=True,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                cwd=tmp_path,
             )
         )
         yield address
@@ -265,7 +456,9 @@ def test_a_dask_cluster_gives_the_local_table_row_for_row(capsys, tmp_path, dask
     local = tmp_path / "local"
     assert _call(capsys, *args, "--out", str(local), "--workers", "2")[0] == 0
     remote = tmp_path / "dask"
-    code, text, err = _call(capsys, *args, "--out", str(remote), "--scheduler", dask_cluster, "--timeout", "30")
+    code, text, err = _call(
+        capsys, *args, "--out", str(remote), "--scheduler", dask_cluster, "--timeout", "30"
+    )
     assert code == 0, err
     assert "8 runs" in text
     assert _runs(remote) == _runs(local)
@@ -273,7 +466,18 @@ def test_a_dask_cluster_gives_the_local_table_row_for_row(capsys, tmp_path, dask
 
 
 def test_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
-    args = ["sweep", OPEN, "--set", "run.duration=5", "--set", "swarm.n=6", "--seeds", "2", "--workers", "1"]
+    args = [
+        "sweep",
+        OPEN,
+        "--set",
+        "run.duration=5",
+        "--set",
+        "swarm.n=6",
+        "--seeds",
+        "2",
+        "--workers",
+        "1",
+    ]
     # Under pytest standard error is not a terminal: quiet by default.
     code, _, err = _call(capsys, *args, "--out", str(tmp_path / "quiet"))
     assert code == 0 and "run/s" not in err and "/2 [" not in err
@@ -289,12 +493,31 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
         '[study.plot]\nx = "radio.loss"\ny = ["radio.sent"]\n'
     )
     out = tmp_path / "sweep"
-    code, text, err = _call(capsys, "sweep", str(study), "--seeds", "3,5", "--set", "run.duration=5",
-                            "--out", str(out), "--workers", "1", "--no-progress")
+    code, text, err = _call(
+        capsys,
+        "sweep",
+        str(study),
+        "--seeds",
+        "3,5",
+        "--set",
+        "run.duration=5",
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+    )
     assert code == 0, err
-    assert _runs(out) == ["radio.loss=0.0_seed=3", "radio.loss=0.0_seed=5", "radio.loss=0.2_seed=3", "radio.loss=0.2_seed=5"]
+    assert _runs(out) == [
+        "radio.loss=0.0_seed=3",
+        "radio.loss=0.0_seed=5",
+        "radio.loss=0.2_seed=3",
+        "radio.loss=0.2_seed=5",
+    ]
     table = pd.read_parquet(out / "results.parquet")
-    assert (table["n"] == 6).all() and (table["duration"] == 5.0).all() and set(table["grid"]) == {"g"}
+    assert (
+        (table["n"] == 6).all() and (table["duration"] == 5.0).all() and set(table["grid"]) == {"g"}
+    )
     # `eventswarm plot DIR` takes the study file's [study.plot] defaults.
     code, text, err = _call(capsys, "plot", str(out))
     assert code == 0, err

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
-from conftest import SCENARIOS
+from conftest import ROOT, SCENARIOS
 
 from eventswarm.cli import main
 
@@ -167,6 +168,9 @@ def test_an_unknown_name_is_a_one_line_error(capsys, monkeypatch, tmp_path):
 def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
     # Imported from a source tree, eventswarm.scenarios is not a package.
     from eventswarm import catalog
+
+    if not Path(catalog.__file__).resolve().is_relative_to(ROOT):
+        pytest.skip("eventswarm is imported from an installed copy, not from this checkout")
 
     def missing(name):
         raise ModuleNotFoundError(name)

@@ -169,7 +169,7 @@ def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
     # Imported from a source tree, eventswarm.scenarios is not a package.
     from eventswarm import catalog
 
-    if not Path(catalog.__file__).resolve().is_relative_to(ROOT):
+    if Path(catalog.__file__).resolve().parent != ROOT / "eventswarm":
         pytest.skip("eventswarm is imported from an installed copy, not from this checkout")
 
     def missing(name):

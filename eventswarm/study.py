@@ -268,7 +268,7 @@ def study_from_args(
             raise StudyError(f"grid {key}: given twice")
         grid[key] = values
     return Study(
-        scenarios=(Path(scenario).resolve(),),
+        scenarios=(locate(scenario).resolve(),),
         seeds=parse_seeds(seeds),
         overrides=tuple(overrides),
         grids=(_check_grid(grid, "--grid"),),

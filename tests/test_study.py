@@ -320,3 +320,18 @@ def test_a_grid_value_survives_its_override_text(value):
     from eventswarm.study import _toml_text
 
     assert _parse_value(_toml_text(value)) == value
+
+
+def test_a_built_in_scenario_is_swept_by_name_from_any_directory(tmp_path, monkeypatch):
+    from eventswarm.study import expand, study_from_args
+
+    monkeypatch.chdir(tmp_path)
+    st = study_from_args("paper-open", ["swarm.n=12,14"], "2", [])
+    assert [p.name for p in st.scenarios] == ["paper-open.toml"]
+    runs, _ = expand(st)
+    assert sorted((r.point["swarm.n"], r.seed) for r in runs) == [
+        (12, 0),
+        (12, 1),
+        (14, 0),
+        (14, 1),
+    ]

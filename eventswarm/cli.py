@@ -27,6 +27,18 @@ __all__ = ["main"]
 
 _SET_HELP = "Override a scenario key, e.g. --set radio.loss=0.1 (repeatable)."
 
+# Options that several commands share, defined once.
+_progress_option = click.option(
+    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
+)
+_reach_option = click.option(
+    "--reach",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="Edges join beacons within REACH times the range δ.",
+)
+
 
 def _load(path: str, overrides: Sequence[str]) -> Any:
     scenario, warnings = load_scenario(path, overrides)
@@ -55,9 +67,7 @@ def cli() -> None:
     "--out", type=click.Path(file_okay=False), default=None, help="Run directory [runs/NAME-seedN]."
 )
 @click.option("--picture/--no-picture", default=True, show_default=True, help="Draw final.png.")
-@click.option(
-    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
-)
+@_progress_option
 def run(
     scenario: str,
     seed: int,
@@ -133,13 +143,7 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
 @click.option(
     "--at", "at", type=float, default=None, help="Time [s] of the graph [the end of the run]."
 )
-@click.option(
-    "--reach",
-    type=click.FloatRange(min=0.0, min_open=True),
-    default=1.0,
-    show_default=True,
-    help="Edges join beacons within REACH times the range δ.",
-)
+@_reach_option
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object with dotted keys.")
 @click.option(
     "--export",
@@ -232,13 +236,7 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
     help="Animation file (.gif, or .mp4 with ffmpeg).",
 )
 @click.option("--edges", is_flag=True, help="Draw the beacon graph's edges.")
-@click.option(
-    "--reach",
-    type=click.FloatRange(min=0.0, min_open=True),
-    default=1.0,
-    show_default=True,
-    help="Edges join beacons within REACH times the range δ.",
-)
+@_reach_option
 @click.option(
     "--fps",
     type=click.FloatRange(min=0.0, min_open=True),
@@ -249,9 +247,7 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
 @click.option(
     "--dpi", type=click.FloatRange(min=10.0), default=80.0, show_default=True, help="Resolution."
 )
-@click.option(
-    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
-)
+@_progress_option
 def animate(
     run_dir: str, out: str, edges: bool, reach: float, fps: float, dpi: float, progress: bool | None
 ) -> None:
@@ -364,9 +360,7 @@ def _resolve_study(
     help="Write snapshots.npz of every run.",
 )
 @click.option("--retry-failed", is_flag=True, help="Run again the runs that failed before.")
-@click.option(
-    "--progress/--no-progress", default=None, help="Progress bar [on when stderr is a terminal]."
-)
+@_progress_option
 def sweep(
     study: str,
     out: str,

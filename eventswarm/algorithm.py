@@ -7,6 +7,10 @@ given in its docstring. Nothing here knows about SimPy, the radio or
 geometry: arguments are plain numbers and sequences, so every equation can
 be checked against the paper's formula in isolation (``tests/test_algorithm.py``).
 
+The same functions are compiled into the robot's event (:mod:`eventswarm.event`):
+their bodies use only what numba compiles (loops, indexing, ``math``), and a
+sequence argument may be a list or a numpy array.
+
 Each function handles one state s at a time; state codes come from
 :mod:`eventswarm.states`.
 """
@@ -14,14 +18,16 @@ Each function handles one state s at a time; state codes come from
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
+from .jit import jitable
 from .states import BEACON, F1, F2
 
 __all__ = [
     "beacon_velocity",
     "exploration_heading",
     "guidance",
+    "guidance_vector",
     "guide_update",
     "noisy_velocity",
     "noisy_weight",
@@ -38,6 +44,7 @@ __all__ = [
 Vec = tuple[float, float]
 
 
+@jitable
 def transition(state: int, heard_beacon: bool, in_nest: bool, in_target: bool) -> int:
     r"""Next state s_a(k+1) of a robot (``eq:statetrans``).
 
@@ -77,6 +84,7 @@ def transition(state: int, heard_beacon: bool, in_nest: bool, in_target: bool) -
     return state
 
 
+@jitable
 def reward_gamma(state: int, in_nest: bool, in_target: bool, r: float) -> float:
     r"""Immediate reward γ^s_f(k) (the equation after ``eq:rew``).
 
@@ -88,8 +96,9 @@ def reward_gamma(state: int, in_nest: bool, in_target: bool, r: float) -> float:
     return 0.0
 
 
+@jitable
 def reward(
-    state: int, in_nest: bool, in_target: bool, heard_weights: Iterable[float], lam: float, r: float
+    state: int, in_nest: bool, in_target: bool, heard_weights: Sequence[float], lam: float, r: float
 ) -> float:
     r"""Reward Δ^s_f(k) a forager broadcasts (``eq:rew``).
 
@@ -101,7 +110,7 @@ def reward(
         s = s_f(k), ``F1`` or ``F2``.
     in_nest, in_target : bool
         Whether the forager is in 𝒮 / 𝒯.
-    heard_weights : iterable of float
+    heard_weights : sequence of float
         The noisy weights ω̃^s_b of the state s received from the beacons heard.
     lam : float
         λ, the discount factor.
@@ -113,9 +122,14 @@ def reward(
     float
         Δ^s_f(k). With no beacon heard the max term is taken as 0.
     """
-    return reward_gamma(state, in_nest, in_target, r) + lam * max(heard_weights, default=0.0)
+    top = 0.0
+    for k in range(len(heard_weights)):
+        if k == 0 or heard_weights[k] > top:
+            top = heard_weights[k]
+    return reward_gamma(state, in_nest, in_target, r) + lam * top
 
 
+@jitable
 def weight_update(w: float, deltas: Sequence[float], rho: float) -> float:
     r"""Beacon weight update ω^s_b(k+1) (``eq:wupdate``).
 
@@ -123,11 +137,16 @@ def weight_update(w: float, deltas: Sequence[float], rho: float) -> float:
 
     With no forager of state s heard (``deltas`` empty) the weight is kept.
     """
-    if not deltas:
+    m = len(deltas)
+    if m == 0:
         return w
-    return (1.0 - rho) * w + rho * (sum(deltas) / len(deltas))
+    total = 0.0
+    for k in range(m):
+        total += deltas[k]
+    return (1.0 - rho) * w + rho * (total / m)
 
 
+@jitable
 def guide_update(u: Vec, velocities: Sequence[Vec], rho: float) -> Vec:
     r"""Beacon guide-vector update u^s_b(k+1) (``eq:nupdate``).
 
@@ -148,11 +167,16 @@ def guide_update(u: Vec, velocities: Sequence[Vec], rho: float) -> Vec:
     m = len(velocities)
     if m == 0:
         return u
-    sx = sum(v[0] for v in velocities) / m
-    sy = sum(v[1] for v in velocities) / m
+    sx = sy = 0.0
+    for k in range(m):
+        sx += velocities[k][0]
+        sy += velocities[k][1]
+    sx /= m
+    sy /= m
     return ((1.0 - rho) * u[0] - rho * sx, (1.0 - rho) * u[1] - rho * sy)
 
 
+@jitable
 def noisy_weight(w: float, mu: float) -> float:
     r"""Disturbed weight ω̃^s_b(k, σ) = |μ_k| ω^s_b(k), μ_k ~ N(1, σ²).
 
@@ -161,6 +185,7 @@ def noisy_weight(w: float, mu: float) -> float:
     return abs(mu) * w
 
 
+@jitable
 def noisy_velocity(v: Vec, mu: float) -> Vec:
     r"""Disturbed velocity ṽ_f(k, σ) = D(μ_k, μ_k) v_f(k), μ_k ~ N(1, σ²).
 
@@ -169,9 +194,10 @@ def noisy_velocity(v: Vec, mu: float) -> Vec:
     return (mu * v[0], mu * v[1])
 
 
-def guidance(
+@jitable
+def guidance_vector(
     weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float
-) -> Vec | None:
+) -> Vec:
     r"""Guidance vector v̂^s_f(k) (the equation before ``eq:prv``).
 
     .. math:: \hat{\mathbf v}^s_f(k) = v_0 \left\langle \sum_{b\in\mathcal B_f(k)} \tilde\omega^{\bar s}_b(k,\sigma)\, \mathbf u^{\bar s}_b(k) \right\rangle
@@ -181,7 +207,7 @@ def guidance(
     weights : sequence of float
         ω̃^{s̄}_b of the beacons heard, for the opposite state s̄.
     guides : sequence of (float, float)
-        u^{s̄}_b of the same beacons.
+        u^{s̄}_b of the same beacons (as many as ``weights``).
     v0 : float
         v₀, the speed.
     w_min : float
@@ -194,23 +220,38 @@ def guidance(
     -------
     (float, float) or None
     """
-    top = max(weights, default=0.0)
-    if not weights or top < w_min or top <= 0.0:
-        return None
+    m = len(weights)
+    top = 0.0
+    for k in range(m):
+        if k == 0 or weights[k] > top:
+            top = weights[k]
+    if m == 0 or top < w_min or top <= 0.0:
+        return (math.nan, math.nan)
     # Weights relative to the largest: the direction is the same, and the
     # products stay out of the subnormal range whatever the scale.
-    tx = sum((w / top) * g[0] for w, g in zip(weights, guides, strict=True))
-    ty = sum((w / top) * g[1] for w, g in zip(weights, guides, strict=True))
+    tx = ty = 0.0
+    for k in range(m):
+        tx += (weights[k] / top) * guides[k][0]
+        ty += (weights[k] / top) * guides[k][1]
     # Divide by the larger component first: for tiny (subnormal) sums,
     # hypot alone loses the precision the unit vector needs.
     big = max(abs(tx), abs(ty))
     if big == 0.0:
-        return None
+        return (math.nan, math.nan)
     tx, ty = tx / big, ty / big
     norm = math.hypot(tx, ty)
     return (v0 * (tx / norm), v0 * (ty / norm))
 
 
+def guidance(
+    weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float
+) -> Vec | None:
+    """Guidance vector v̂^s_f(k) of :func:`guidance_vector`, or None where it is undefined."""
+    g = guidance_vector(weights, guides, v0, w_min)
+    return None if math.isnan(g[0]) else g
+
+
+@jitable
 def wrap_angle(alpha: float) -> float:
     """Wrap an angle to [−π, π)."""
     wrapped = (alpha + math.pi) % (2.0 * math.pi) - math.pi
@@ -218,6 +259,7 @@ def wrap_angle(alpha: float) -> float:
     return -math.pi if wrapped >= math.pi else wrapped
 
 
+@jitable
 def exploration_heading(alpha: float, alpha_u: float) -> float:
     r"""Heading of an exploration move, α̃ = α + α_u (``eq:prv``).
 
@@ -228,11 +270,13 @@ def exploration_heading(alpha: float, alpha_u: float) -> float:
     return wrap_angle(alpha + alpha_u)
 
 
+@jitable
 def turnaround(alpha: float) -> float:
     r"""Heading after a change of foraging state, v(k+1) = −v(k) (``eq:v2``)."""
     return wrap_angle(alpha + math.pi)
 
 
+@jitable
 def beacon_velocity(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
     r"""Velocity of a moving beacon, v_b = k (û^{F₁} + û^{F₂}), its speed capped at ``v_max``.
 

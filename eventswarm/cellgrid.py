@@ -21,7 +21,14 @@ import numpy as np
 
 from .jit import kernel
 
-__all__ = ["build_grid", "close_pairs", "grid_neighbours", "scan_neighbours"]
+__all__ = [
+    "build_grid",
+    "close_pairs",
+    "grid_neighbours",
+    "grid_query",
+    "scan_neighbours",
+    "scan_query",
+]
 
 #: Cells along the longer side of the grid at most.
 MAX_SIDE = 1024
@@ -96,19 +103,24 @@ def _warm_query() -> tuple[np.ndarray, int, float, np.ndarray, np.ndarray, np.nd
     return pos, 0, 0.2, start, order, frame
 
 
-@kernel(warm=_warm_query)
-def grid_neighbours(
-    pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances."""
+@kernel()
+def grid_query(
+    pos: np.ndarray,
+    i: int,
+    r: float,
+    start: np.ndarray,
+    order: np.ndarray,
+    frame: np.ndarray,
+    found: np.ndarray,
+    dist: np.ndarray,
+) -> int:
+    """Write into ``found`` and ``dist`` the bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``, by id; return how many."""
     x0, y0, cell = frame[0], frame[1], frame[2]
     ncx, ncy = int(frame[3]), int(frame[4])
     px, py = pos[i, 0], pos[i, 1]
     cx = int(math.floor((px - x0) / cell))
     cy = int(math.floor((py - y0) / cell))
     reach = max(1, int(math.ceil(r / cell)))
-    found = np.empty(order.size, dtype=np.int64)
-    dist = np.empty(order.size)
     m = 0
     for gy in range(max(0, cy - reach), min(ncy - 1, cy + reach) + 1):
         for gx in range(max(0, cx - reach), min(ncx - 1, cx + reach) + 1):
@@ -120,19 +132,40 @@ def grid_neighbours(
                     found[m] = j
                     dist[m] = d
                     m += 1
-    idx = np.argsort(found[:m])
-    return found[:m][idx], dist[:m][idx]
+    _sort_by_id(found, dist, m)
+    return m
 
 
-@kernel(warm=lambda: (_warm_positions()[0], np.ones(3, dtype=np.bool_), 0, 0.2))
-def scan_neighbours(
-    pos: np.ndarray, active: np.ndarray, i: int, r: float
+@kernel()
+def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
+    # Insertion sort: a query finds a few dozen bodies, nearly in order.
+    for a in range(1, m):
+        j, d = found[a], dist[a]
+        b = a - 1
+        while b >= 0 and found[b] > j:
+            found[b + 1], dist[b + 1] = found[b], dist[b]
+            b -= 1
+        found[b + 1], dist[b + 1] = j, d
+
+
+@kernel(warm=_warm_query)
+def grid_neighbours(
+    pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all."""
+    """Bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances."""
+    found = np.empty(order.size, dtype=np.int64)
+    dist = np.empty(order.size)
+    m = grid_query(pos, i, r, start, order, frame, found, dist)
+    return found[:m].copy(), dist[:m].copy()
+
+
+@kernel()
+def scan_query(
+    pos: np.ndarray, active: np.ndarray, i: int, r: float, found: np.ndarray, dist: np.ndarray
+) -> int:
+    """Write into ``found`` and ``dist`` the active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all; return how many."""
     n = pos.shape[0]
     px, py = pos[i, 0], pos[i, 1]
-    found = np.empty(n, dtype=np.int64)
-    dist = np.empty(n)
     m = 0
     for j in range(n):
         if j == i or not active[j]:
@@ -142,6 +175,18 @@ def scan_neighbours(
             found[m] = j
             dist[m] = d
             m += 1
+    return m
+
+
+@kernel(warm=lambda: (_warm_positions()[0], np.ones(3, dtype=np.bool_), 0, 0.2))
+def scan_neighbours(
+    pos: np.ndarray, active: np.ndarray, i: int, r: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all."""
+    n = pos.shape[0]
+    found = np.empty(n, dtype=np.int64)
+    dist = np.empty(n)
+    m = scan_query(pos, active, i, r, found, dist)
     return found[:m].copy(), dist[:m].copy()
 
 

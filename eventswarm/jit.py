@@ -30,7 +30,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "kernel", "warm_up"]
+__all__ = ["cache_dir", "jitable", "kernel", "warm_up"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -101,6 +101,15 @@ def kernel(warm: Callable[[], tuple[Any, ...]] | None = None) -> Callable[[F], F
         return cast(F, compiled)
 
     return wrap
+
+
+def jitable(fn: F) -> F:
+    """Let compiled kernels call the plain Python function ``fn`` (``numba.extending.register_jitable``).
+
+    ``fn`` stays a Python function for Python callers; a kernel that calls it
+    compiles the same source into itself.
+    """
+    return cast(F, numba.extending.register_jitable(fn))
 
 
 def _cached(dispatcher: Any) -> bool:

@@ -31,24 +31,24 @@ the run (:meth:`Medium.flush`), so that afterwards
 The multiplicative noise of the paper, μ ~ N(1, σ²), is drawn once per
 reception here and applied by the receiver to what it reads.
 
-Radio state (transmitting-until, busy-until) lives in numpy arrays and the
-receivers of a packet are handled vectorised; only the bookkeeping of each
-reception in its receiver's buffer is per receiver.
+The rules are compiled kernels (:mod:`eventswarm.radio`) over the run's
+arrays (:mod:`eventswarm.store`); :class:`Medium` is their Python face.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .channel import sort_sealed
+from . import radio, store
 from .params import RadioParams
-from .randomness import BufferedStream
+from .randomness import Pools
+from .store import Store
 
 if TYPE_CHECKING:
     from .motion import Motion
@@ -57,13 +57,6 @@ __all__ = ["CAUSES", "KIND_BEACON", "KIND_FORAGER", "Medium", "Packet", "Recepti
 
 #: Outcomes of a reception, in the order used to pick one cause.
 CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capped")
-_HD, _NL, _COLL, _LOST, _CAP = 1, 2, 4, 8, 16
-_FLAG_CAUSE = {0: 0}
-for _flags in range(1, 32):
-    _FLAG_CAUSE[_flags] = next(
-        c for c, bit in enumerate((_HD, _NL, _COLL, _LOST, _CAP), 1) if _flags & bit
-    )
-_CAUSE_OF = np.array([_FLAG_CAUSE[f] for f in range(32)], dtype=np.intp)
 
 #: Packet kinds: a beacon sends (ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}), six scalars;
 #: a forager sends (s, Δ^s, ṽ), four scalars.
@@ -71,10 +64,9 @@ KIND_BEACON = 0
 KIND_FORAGER = 1
 _SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
 
-#: A drain takes the receptions that ended at least this long before it:
-#: in ``sync`` mode a packet sent at the very instant of a cycle belongs to
-#: the next cycle (the paper's lock-step), whatever the rounding of clocks.
-_EPS = 1e-9
+#: A drain takes the receptions that ended at least this long before it.
+_EPS = radio.EPS
+_NO_LOSS = np.zeros(0, dtype=np.bool_)
 
 
 @dataclass(slots=True, eq=False)
@@ -90,7 +82,7 @@ class Packet:
 
 @dataclass(slots=True, eq=False)
 class Reception:
-    """One packet at one receiver; ``flags`` collects what went wrong."""
+    """One packet at one receiver, as read from the medium; ``flags`` collect what went wrong."""
 
     packet: Packet
     receiver: int
@@ -117,7 +109,10 @@ class Medium:
     sigma2 : float
         σ², the variance of μ.
     log_links : bool
-        Keep one row per ended reception in :attr:`links`.
+        Keep one row per settled reception (:meth:`link_table`).
+    arrays : Store, optional
+        The run's arrays, when the medium shares them with the robots'
+        compiled event; a new store otherwise.
     """
 
     def __init__(
@@ -129,86 +124,150 @@ class Medium:
         noise_rng: np.random.Generator,
         sigma2: float,
         log_links: bool = False,
+        arrays: Store | None = None,
     ) -> None:
         self.params = params
         self.motion = motion
         self.n = n
         self.rng = rng
-        self.noise_rng = noise_rng
         self.sigma = math.sqrt(sigma2)
-        self.tx_until = np.full(n, -math.inf)
-        self.rx_busy_until = np.full(n, -math.inf)
-        self.listen_until = np.full(n, math.inf)
-        self.listen_len = np.full(n, math.inf)
-        #: Time of each robot's next cycle, kept up to date by the robots.
-        self.next_cycle = np.full(n, math.inf)
-        #: Receptions that may still be on the air at each robot (collisions only).
-        self.on_air: list[list[Reception]] = [[] for _ in range(n)]
-        self.buffers: list[list[Reception]] = [[] for _ in range(n)]
-        self.sent = 0
-        self.in_range = 0
+        if arrays is None:
+            arrays = store.new_store(
+                n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
+            )
+        self.store = arrays
         self.backoffs = 0
         self.csma_dropped = 0
-        # Counters are kept where they are cheapest to bump from the hot
-        # paths (Python ints and lists, arrays of received ids); the public
-        # ``counts``, ``heard_by`` and ``sent_by`` add them up.
-        self._counts = np.zeros(len(CAUSES), dtype=np.int64)
-        self._delivered = 0
-        self._sent_by = [0] * n
-        self._delivered_by = [0] * n
-        self._unread_chunks: list[NDArray[np.intp]] = []
-        self._heard_by = np.zeros((n, len(CAUSES)), dtype=np.int64)
-        # Deliveries settled at once, kept apart: a 1-D scatter is cheaper.
-        self._unread = np.zeros(n, dtype=np.int64)
-        self.log_links = log_links
-        self.links: list[tuple[float, int, int, int]] = []
-        self._link_chunks: list[NDArray[np.float64]] = []
-        #: The packet kind each robot reads (−1: none); kept up to date by the
-        #: world as robots change role.
-        self.wants = np.full(n, -1, dtype=np.int64)
-        #: Robots whose role can still change: a reception that ends after
-        #: their next cycle is kept, whatever its kind, as they may read it
-        #: in a new role.
-        self.keep_all = np.zeros(n, dtype=bool)
         self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
+        pf, pi = arrays.pf, arrays.pi
+        pf[store.RANGE] = params.range
+        pf[store.AIRTIME + KIND_BEACON] = self._airtime[KIND_BEACON]
+        pf[store.AIRTIME + KIND_FORAGER] = self._airtime[KIND_FORAGER]
         # Capture needs d_far / d_near ≥ 10^(margin / (10 n)); a ratio beyond
         # any float is no capture at all (inf never satisfies the test).
         exponent = params.capture / (10.0 * params.path_loss_exponent)
-        self._capture_ratio = 10.0**exponent if exponent < 300.0 else math.inf
+        pf[store.CAPTURE_RATIO] = 10.0**exponent if exponent < 300.0 else math.inf
+        pf[store.LOSS] = params.loss
+        onset = params.distance_loss_onset * params.range
+        pf[store.LOSS_ONSET] = onset
+        pf[store.LOSS_SPAN] = max(params.range - onset, 1e-12)
+        pf[store.SIGMA] = self.sigma
+        pi[store.HALF_DUPLEX] = params.half_duplex
+        pi[store.COLLISIONS] = params.collisions
+        if params.loss_model == "bernoulli":
+            pi[store.LOSS_MODEL] = store.LOSS_BERNOULLI if params.loss > 0.0 else store.LOSS_NONE
+        elif params.loss_model == "distance":
+            pi[store.LOSS_MODEL] = store.LOSS_DISTANCE
+        else:
+            pi[store.LOSS_MODEL] = store.LOSS_EXTERNAL
+        pi[store.LOG_LINKS] = log_links
         #: Faults that stop deliveries: called with (t0, sender, receivers),
         #: returns which receptions are lost (see :mod:`eventswarm.faults`).
-        self.blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
+        self._blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
         self._ge_bad: dict[tuple[int, int], bool] = {}
-        self._pool = np.empty(0)
-        self._cap_stream = BufferedStream(np.random.default_rng(rng.integers(2**63)))
-        self._pool_at = 0
-        self._any_airtime = any(air > 0.0 for air in self._airtime.values())
-        self._duty_cycled = False
-        self._lossy = params.loss_model != "bernoulli" or params.loss > 0.0
-        self._sealed = {
-            kind: air == 0.0 or not (params.collisions or params.half_duplex)
-            for kind, air in self._airtime.items()
-        }
-        # The last two distinct send times of a beacon packet that each robot
-        # was within range of, whatever became of the reception ([latest, the
-        # one before]), and of those it sent: they tell a beacon missed on the
-        # channel from one that was out of range (beacon_near_before). Plain
-        # lists: a few receivers per packet cost less in Python than in numpy.
-        self._beacon_near = [[-math.inf, -math.inf] for _ in range(n)]
-        self._beacon_sent = [[-math.inf, -math.inf] for _ in range(n)]
+        self.pools = Pools(arrays.rand, arrays.pi[store.POOL_AT : store.POOL_AT + store.POOLS])
+        # Each pool its own generator: how much one pool draws never shifts another.
+        cap_rng = np.random.default_rng(rng.integers(2**63))
+        loss_rng = np.random.default_rng(rng.integers(2**63))
+        if self.sigma > 0.0:
+            sigma = self.sigma
+            self.pools.attach(
+                store.POOL_MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m)
+            )
+        else:
+            arrays.rand[store.POOL_MU] = 1.0
+            self.pools.attach(store.POOL_MU, np.ones)
+        self.pools.attach(store.POOL_CAP, cap_rng.random)
+        if pi[store.LOSS_MODEL] in (store.LOSS_BERNOULLI, store.LOSS_DISTANCE):
+            self.pools.attach(store.POOL_LOSS, loss_rng.random)
+        #: The motion's version the store's range-query grid is from.
+        self.grid_version = -1
+        self.ready()
 
-    # -- physics ----------------------------------------------------------------
+    # -- the arrays ---------------------------------------------------------------
 
-    def _mu(self, m: int) -> NDArray[np.float64]:
-        """Return ``m`` draws of the noise μ ~ N(1, σ²), taken from a pre-drawn pool."""
-        if self.sigma == 0.0:
-            return np.ones(m)
-        if self._pool_at + m > self._pool.size:
-            self._pool = 1.0 + self.sigma * self.noise_rng.standard_normal(max(8192, m))
-            self._pool_at = 0
-        out = self._pool[self._pool_at : self._pool_at + m]
-        self._pool_at += m
-        return out
+    @property
+    def wants(self) -> NDArray[np.int64]:
+        """The packet kind each robot reads (−1: none), kept up to date by the world."""
+        return self.store.ri[:, store.WANTS]
+
+    @property
+    def keep_all(self) -> NDArray[np.int64]:
+        """1 for robots whose role may still change to one that reads other packets."""
+        return self.store.ri[:, store.KEEP_ALL]
+
+    @property
+    def next_cycle(self) -> NDArray[np.float64]:
+        """Time of each robot's next cycle, kept up to date by the robots."""
+        return self.store.rf[:, store.NEXT_CYCLE]
+
+    @property
+    def tx_until(self) -> NDArray[np.float64]:
+        """End of each robot's latest transmission."""
+        return self.store.rf[:, store.TX_UNTIL]
+
+    @property
+    def log_links(self) -> bool:
+        """Whether every settled reception is kept for :meth:`link_table`."""
+        return bool(self.store.pi[store.LOG_LINKS])
+
+    @log_links.setter
+    def log_links(self, on: bool) -> None:
+        self.store.pi[store.LOG_LINKS] = on
+        self.ready()
+
+    @property
+    def blackout(self) -> Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None:
+        """Faults that stop deliveries (see :mod:`eventswarm.faults`), or None."""
+        return self._blackout
+
+    @blackout.setter
+    def blackout(self, fn: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None) -> None:
+        self._blackout = fn
+        if self.sends_in_python():
+            self.store.pi[store.SEND_IN_PYTHON] = 1
+
+    def sends_in_python(self) -> bool:
+        """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
+        return self._blackout is not None or self.store.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
+
+    def ready(self) -> Store:
+        """Bring the store up to date for a kernel call: the range-query grid, room in every pool."""
+        s = self.store
+        need = self.n + 2
+        if self.pools.low(need):
+            self.pools.top_up(need)
+        rows = s.qf.shape[0]
+        used = int(s.pi[store.RECEPTIONS])
+        if rows - used < need:
+            s = self._grow_receptions(max(2 * rows, used + 2 * need))
+        if s.pi[store.LOG_LINKS] and s.links.shape[0] - s.pi[store.LINKS_USED] < used + need:
+            links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
+            links[: s.links.shape[0]] = s.links
+            s = s._replace(links=links)
+        motion = self.motion
+        if motion.version != self.grid_version:
+            self.grid_version = motion.version
+            grid = motion.grid(self.params.range)
+            if grid is not None:
+                start, order, frame = grid
+                s = s._replace(grid_start=start, grid_order=order, grid_frame=frame)
+        self.store = s
+        return s
+
+    def _grow_receptions(self, rows: int) -> Store:
+        s = self.store
+        old = s.qf.shape[0]
+        qf = np.zeros((rows, store.QF_COLUMNS))
+        qi = np.zeros((rows, store.QI_COLUMNS), dtype=np.int64)
+        qf[:old], qi[:old] = s.qf, s.qi
+        # The new rows head the free list.
+        qi[old:, store.Q_NEXT] = np.arange(old + 1, rows + 1)
+        qi[-1, store.Q_NEXT] = s.pi[store.FREE]
+        s.pi[store.FREE] = old
+        return s._replace(qf=qf, qi=qi)
+
+    # -- physics ------------------------------------------------------------------
 
     def airtime(self, kind: int) -> float:
         """Time a packet of ``kind`` occupies the air [s].
@@ -225,372 +284,153 @@ class Medium:
 
     def channel_busy(self, i: int, t: float) -> bool:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
-        return bool(self.rx_busy_until[i] > t)
+        return bool(self.store.rf[i, store.RX_BUSY] > t)
 
-    def _loss(
-        self, sender: int, receivers: NDArray[np.intp], dist: NDArray[np.float64]
-    ) -> NDArray[np.bool_]:
+    def _external_loss(self, t0: float, sender: int, receivers: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """Receptions lost to what is decided in Python: Gilbert–Elliott links and blackouts."""
         p = self.params
         m = receivers.size
-        if p.loss_model == "bernoulli":
-            if p.loss <= 0.0:
-                return np.zeros(m, dtype=bool)
-            return self.rng.random(m) < p.loss
-        if p.loss_model == "distance":
-            # Loss rises linearly from 0 at onset·δ to 1 at δ.
-            onset = p.distance_loss_onset * p.range
-            span = max(p.range - onset, 1e-12)
-            prob = np.clip((dist - onset) / span, 0.0, 1.0)
-            return self.rng.random(m) < prob
-        # Gilbert–Elliott: each directed link steps its two-state chain once
-        # per packet on it, then loses the packet with its state's probability.
-        u = self.rng.random((m, 2))
         lost = np.zeros(m, dtype=bool)
-        for k, j in enumerate(receivers.tolist()):
-            key = (sender, j)
-            bad = self._ge_bad.get(key, False)
-            bad = (u[k, 0] >= p.ge_p_bad_good) if bad else (u[k, 0] < p.ge_p_good_bad)
-            self._ge_bad[key] = bool(bad)
-            lost[k] = u[k, 1] < (p.ge_loss_bad if bad else p.ge_loss_good)
+        if p.loss_model == "gilbert-elliott" and m:
+            # Each directed link steps its two-state chain once per packet on
+            # it, then loses the packet with its state's probability.
+            u = self.rng.random((m, 2))
+            for k, j in enumerate(receivers.tolist()):
+                key = (sender, j)
+                bad = self._ge_bad.get(key, False)
+                bad = (u[k, 0] >= p.ge_p_bad_good) if bad else (u[k, 0] < p.ge_p_good_bad)
+                self._ge_bad[key] = bool(bad)
+                lost[k] = u[k, 1] < (p.ge_loss_bad if bad else p.ge_loss_good)
+        if self._blackout is not None and m:
+            lost |= self._blackout(t0, sender, receivers)
         return lost
 
     # -- sending ------------------------------------------------------------------
 
     def broadcast(self, sender: int, t0: float, kind: int, payload: tuple[float, ...]) -> Packet:
-        """Put a packet of ``sender`` on the air at ``t0``.
+        """Put a packet of ``sender`` on the air at ``t0`` (see :func:`eventswarm.radio.send`)."""
+        s = self.ready()
+        m = radio.neighbours(s, sender)
+        lost = _NO_LOSS
+        if self.sends_in_python():
+            lost = self._external_loss(t0, sender, s.found[:m].copy())
+        values = np.asarray(payload, dtype=float)
+        radio.send(s, sender, t0, kind, values, m, lost)
+        return Packet(sender, t0, t0 + self._airtime[kind], kind, tuple(values.tolist()))
 
-        Works out every in-range reception: which start already doomed
-        (receiver transmitting, not listening, busy with another reception,
-        lost), and what this transmission does to receptions in progress (at
-        the sender, half-duplex; at the receivers, collisions).
-        """
-        p = self.params
-        end = t0 + self._airtime[kind]
-        packet = Packet(sender, t0, end, kind, payload)
-        self.sent += 1
-        self._sent_by[sender] += 1
-
-        if end > t0:
-            if p.half_duplex:
-                # The sender cannot go on receiving what is on the air now.
-                for rec in self.buffers[sender]:
-                    if rec.packet.end > t0:
-                        rec.flags |= _HD
-            self.tx_until[sender] = max(self.tx_until[sender], end)
-
-        receivers, dist = self.motion.neighbours(sender, p.range)
-        m = receivers.size
-        if kind == KIND_BEACON:
-            _stamp(self._beacon_sent, (sender,), t0)
-            if m:
-                _stamp(self._beacon_near, receivers.tolist(), t0)
-        if m == 0:
-            return packet
-        self.in_range += m
-        airborne = end > t0
-        if airborne:
-            busy = self.rx_busy_until[receivers] > t0
-            # Receivers are distinct, so plain fancy indexing is a safe scatter.
-            self.rx_busy_until[receivers] = np.maximum(self.rx_busy_until[receivers], end)
-        # Each rule costs a few numpy calls per packet: skip those that
-        # cannot fire under this configuration (the ideal channel pays none).
-        flagged = (
-            (p.half_duplex and self._any_airtime)
-            or self._duty_cycled
-            or self._lossy
-            or self.blackout is not None
-        )
-        if self._sealed[kind] and not flagged:
-            # Every reception succeeds and nothing later can change that:
-            # settle at once those that will never be read (a beacon hearing
-            # a beacon), buffer the others. μ is drawn for every reception,
-            # read or not, so that the noise stream does not depend on which
-            # path a packet takes.
-            mu = self._mu(m)
-            if self.log_links:
-                read = self.wants[receivers] == kind
-                self._may_switch(receivers, end, read)
-                if not read.all():
-                    self._settle(t0, sender, receivers[~read], None)
-                picked = np.flatnonzero(read)
-            else:
-                # One compiled pass: who reads it, and the others settled.
-                picked = sort_sealed(
-                    receivers, kind, end, self.wants, self.next_cycle, self.keep_all, self._unread
-                )
-                self._delivered += m - picked.size
-            if picked.size:
-                buffers = self.buffers
-                for j, mu_k, d_k in zip(
-                    receivers[picked].tolist(),
-                    mu[picked].tolist(),
-                    dist[picked].tolist(),
-                    strict=True,
-                ):
-                    buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
-            return packet
-
-        flags = np.zeros(m, dtype=np.int64)
-        if p.half_duplex and self._any_airtime:
-            flags[self.tx_until[receivers] > t0] |= _HD
-        if self._duty_cycled:
-            # A receiver whose next cycle is due now has not opened its new
-            # window yet when SimPy runs this sender first: judge the
-            # reception against that window, so that the order of robots at
-            # one instant does not matter.
-            until = self.listen_until[receivers]
-            due = self.next_cycle[receivers] <= t0 + _EPS
-            if due.any():
-                until = np.where(
-                    due, self.next_cycle[receivers] + self.listen_len[receivers], until
-                )
-            flags[end > until] |= _NL
-        if self._lossy:
-            flags[self._loss(sender, receivers, dist)] |= _LOST
-        if self.blackout is not None:
-            flags[self.blackout(t0, sender, receivers)] |= _LOST
-        mu = self._mu(m)
-        if not airborne:
-            busy = np.zeros(m, dtype=bool)
-
-        if self._sealed[kind]:
-            # Nothing that happens later can change these receptions (no
-            # airtime, or neither collisions nor half-duplex): settle now
-            # all but the successful ones the receiver will read.
-            read = self.wants[receivers] == kind
-            self._may_switch(receivers, end, read)
-            read &= flags == 0
-            settle = ~read
-            if settle.any():
-                self._settle(t0, sender, receivers[settle], _CAUSE_OF[flags[settle]])
-            buffers = self.buffers
-            for j, mu_k, d_k in zip(
-                receivers[read].tolist(), mu[read].tolist(), dist[read].tolist(), strict=True
-            ):
-                buffers[j].append(Reception(packet, j, mu_k, d_k, 0))
-            return packet
-
-        collisions = p.collisions
-        buffers, on_air = self.buffers, self.on_air
-        for j, f, b, mu_k, d_k in zip(
-            receivers.tolist(),
-            flags.tolist(),
-            busy.tolist(),
-            mu.tolist(),
-            dist.tolist(),
-            strict=True,
-        ):
-            rec = Reception(packet, j, mu_k, d_k, f)
-            buffers[j].append(rec)
-            if not collisions:
-                continue
-            if b:
-                # Every reception still on the air at j overlaps this one.
-                live = [o for o in on_air[j] if o.packet.end > t0]
-                for o in live:
-                    self._collide(o, rec)
-                live.append(rec)
-                on_air[j] = live
-            else:
-                on_air[j] = [rec]
-        return packet
-
-    def _may_switch(self, receivers: NDArray[np.intp], end: float, read: NDArray[np.bool_]) -> None:
-        """Mark in ``read`` the receivers that may change role before this reception is theirs to read.
-
-        A robot whose role can change (``keep_all``) and whose next cycle
-        comes before the reception ends may read it in its new role: in sync
-        mode, a forager that becomes a beacon at the very instant a forager
-        packet is sent reads it in its first window as a beacon, whichever of
-        the two robots SimPy runs first.
-        """
-        due = self.next_cycle[receivers] <= end + _EPS
-        if due.any():
-            read |= due & self.keep_all[receivers]
-
-    def _settle(
-        self, t0: float, sender: int, receivers: NDArray[np.intp], causes: NDArray[np.intp] | None
+    def deliver(
+        self,
+        receiver: int,
+        sender: int,
+        t0: float,
+        end: float,
+        kind: int,
+        payload: tuple[float, ...],
+        mu: float = 1.0,
+        dist: float = 0.0,
     ) -> None:
-        """Count receptions of one packet with their causes (None: all delivered), vectorised."""
-        if causes is None:
-            self._delivered += receivers.size
-            self._unread_chunks.append(receivers)
-            if len(self._unread_chunks) > 4096:
-                self._fold_unread()
-        else:
-            self._counts += np.bincount(causes, minlength=len(CAUSES))
-            self._heard_by[receivers, causes] += 1
-        if self.log_links:
-            if causes is None:
-                causes = np.zeros(receivers.size, dtype=np.intp)
-            self._link_chunks.append(
-                np.column_stack(
-                    (
-                        np.full(receivers.size, t0),
-                        np.full(receivers.size, sender),
-                        receivers,
-                        causes,
-                    )
-                )
-            )
+        """Put a successful reception straight into the buffer of ``receiver`` (for set-ups by hand)."""
+        s = self.ready()
+        s.pi[store.IN_RANGE] += 1
+        radio.receive(
+            s, receiver, sender, t0, end, kind, np.asarray(payload, dtype=float), mu, dist, 0
+        )
 
-    def _collide(self, current: Reception, new: Reception) -> None:
-        """Two receptions overlap at one receiver: decide who survives.
-
-        Both are lost, unless one is stronger than the other by the capture
-        margin; capture is judged pair by pair against every overlapping
-        reception.
-        """
-        ratio = self._capture_ratio
-        # Power ∝ d^−n: the nearer sender is the stronger one.
-        if new.dist * ratio <= current.dist:
-            current.flags |= _COLL
-        elif current.dist * ratio <= new.dist:
-            new.flags |= _COLL
-        else:
-            current.flags |= _COLL
-            new.flags |= _COLL
+    # -- receiving ----------------------------------------------------------------
 
     def drain(
         self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random"
     ) -> list[Reception]:
         """Hand robot ``i`` the packets of ``kind`` it received in the window ending at ``t``.
 
-        Every reception that ended before ``t`` is settled and counted:
-        failures under their cause, successful ones of another kind (a beacon
-        hearing a beacon) as delivered, and successful ones of ``kind`` as
-        delivered up to ``max_signals`` (0 = no cap) and capped beyond. Of
-        several packets from one sender only the latest is handed over (the
-        others count as delivered); the cap then applies to senders. The cap
-        keeps a uniform random subset when ``policy`` is ``"random"`` (as the
-        authors' code did) and the earliest receptions when it is ``"first"``.
-        Receptions still on the air stay in the buffer for the next window.
+        See :func:`eventswarm.radio.drain`: the cap keeps a uniform random
+        subset when ``policy`` is ``"random"`` (as the authors' code did) and
+        the earliest receptions when it is ``"first"``.
         """
-        buf = self.buffers[i]
-        if not buf:
-            return []
-        limit = t - _EPS
-        wanted: list[Reception] = []
-        keep: list[Reception] = []
-        settled: list[Reception] = []
-        for rec in buf:
-            if rec.packet.end > limit:
-                keep.append(rec)
-            elif rec.flags == 0 and rec.packet.kind == kind:
-                wanted.append(rec)
-            else:
-                settled.append(rec)
-        self.buffers[i] = keep
-        if len(wanted) > 1:
-            # 𝓑_f(k) and 𝓕_b(k) are sets of robots: a robot heard twice in
-            # one window (drifting clocks) counts once, with its latest values.
-            latest = {rec.packet.sender: rec for rec in wanted}
-            if len(latest) < len(wanted):
-                self._delivered += len(wanted) - len(latest)
-                self._delivered_by[i] += len(wanted) - len(latest)
-                if self.log_links:
-                    for rec in wanted:
-                        if latest[rec.packet.sender] is not rec:
-                            self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
-                wanted = [rec for rec in wanted if latest[rec.packet.sender] is rec]
-        if 0 < max_signals < len(wanted):
-            if policy == "random":
-                # A partial Fisher–Yates shuffle on pre-drawn uniforms: a
-                # uniform random subset, far cheaper than Generator.choice
-                # for the handful of signals of one window.
-                slots = list(range(len(wanted)))
-                for k in range(max_signals):
-                    r = k + int(self._cap_stream.uniform() * (len(slots) - k))
-                    slots[k], slots[r] = slots[r], slots[k]
-                pick = sorted(slots[:max_signals])
-            else:
-                pick = list(range(max_signals))
-            chosen = set(pick)
-            for k, rec in enumerate(wanted):
-                if k not in chosen:
-                    rec.flags = _CAP
-                    settled.append(rec)
-            wanted = [wanted[k] for k in pick]
-        if settled:
-            for rec in settled:
-                self._count(rec, _FLAG_CAUSE[rec.flags])
-        if wanted:
-            self._delivered += len(wanted)
-            self._delivered_by[i] += len(wanted)
-            if self.log_links:
-                for rec in wanted:
-                    self.links.append((rec.packet.t0, rec.packet.sender, i, 0))
-        return wanted
+        s = self.ready()
+        rows = radio.drain(s, i, t, kind, max_signals, policy == "first")
+        out = [self._reception(int(q)) for q in rows]
+        for q in rows:
+            radio.release(s, int(q))
+        return out
 
-    def _count(self, rec: Reception, cause: int) -> None:
-        if cause:
-            self._counts[cause] += 1
-            self._heard_by[rec.receiver, cause] += 1
-        else:
-            self._delivered += 1
-            self._delivered_by[rec.receiver] += 1
-        if self.log_links:
-            self.links.append((rec.packet.t0, rec.packet.sender, rec.receiver, cause))
+    def _reception(self, q: int) -> Reception:
+        s = self.store
+        f, k = s.qf[q], s.qi[q]
+        payload = tuple(f[store.Q_PAYLOAD : store.Q_PAYLOAD + k[store.Q_LEN]].tolist())
+        packet = Packet(
+            int(k[store.Q_SENDER]), float(f[store.Q_T0]), float(f[store.Q_END]), int(k[store.Q_KIND]), payload
+        )
+        return Reception(packet, int(k[store.Q_RECEIVER]), float(f[store.Q_MU]), float(f[store.Q_DIST]), int(k[store.Q_FLAGS]))
+
+    @property
+    def buffers(self) -> list[list[Reception]]:
+        """What each robot holds, in the order it arrived (a copy)."""
+        s = self.store
+        out: list[list[Reception]] = []
+        for i in range(self.n):
+            recs = []
+            q = int(s.ri[i, store.HEAD])
+            while q >= 0:
+                recs.append(self._reception(q))
+                q = int(s.qi[q, store.Q_NEXT])
+            out.append(recs)
+        return out
 
     def beacon_near_before(self, i: int, t: float) -> float:
         """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
-        return _before(self._beacon_near[i], t)
+        return _before(self.store.rf[i, store.NEAR0 : store.NEAR0 + 2], t)
 
     def beacon_sent_before(self, i: int, t: float) -> float:
         """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
-        return _before(self._beacon_sent[i], t)
+        return _before(self.store.rf[i, store.SENT0 : store.SENT0 + 2], t)
 
     def set_listen_window(self, i: int, start: float, length: float) -> None:
         """Robot ``i`` listens from ``start`` for ``length`` seconds."""
-        self.listen_until[i] = start + length
-        self.listen_len[i] = length
-        self._duty_cycled = True
+        s = self.store
+        s.rf[i, store.LISTEN_UNTIL] = start + length
+        s.rf[i, store.LISTEN_LEN] = length
+        s.pi[store.DUTY_CYCLED] = 1
 
     def retire(self, i: int) -> None:
         """Robot ``i`` leaves: what it was receiving is counted as not received."""
-        for rec in self.buffers[i]:
-            self._count(rec, _FLAG_CAUSE[rec.flags | _NL])
-        self.buffers[i] = []
-        self.on_air[i] = []
+        radio.retire(self.ready(), i)
 
     def flush(self) -> None:
         """At the end of a run, count what is left in buffers by its state then."""
-        for i in range(self.n):
-            for rec in self.buffers[i]:
-                self._count(rec, _FLAG_CAUSE[rec.flags])
-            self.buffers[i] = []
+        radio.flush(self.ready())
 
     # -- results ------------------------------------------------------------------
 
-    def _fold_unread(self) -> None:
-        if self._unread_chunks:
-            self._unread += np.bincount(np.concatenate(self._unread_chunks), minlength=self.n)
-            self._unread_chunks = []
+    @property
+    def sent(self) -> int:
+        """Packets sent."""
+        return int(self.store.pi[store.SENT])
+
+    @property
+    def in_range(self) -> int:
+        """Receptions: (packet, receiver in range) pairs."""
+        return int(self.store.pi[store.IN_RANGE])
 
     @property
     def counts(self) -> NDArray[np.int64]:
         """Receptions settled so far by outcome, in CAUSES order."""
-        out = self._counts.copy()
-        out[0] += self._delivered
-        return out
+        return self.store.pi[store.COUNTS : store.COUNTS + len(CAUSES)].copy()
 
     @property
     def sent_by(self) -> NDArray[np.int64]:
         """Packets sent by each robot."""
-        return np.asarray(self._sent_by, dtype=np.int64)
+        return self.store.ri[:, store.SENT_BY].copy()
 
     @property
     def heard_by(self) -> NDArray[np.int64]:
         """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
-        self._fold_unread()
-        out = self._heard_by.copy()
-        out[:, 0] += self._unread + np.asarray(self._delivered_by, dtype=np.int64)
-        return out
+        return self.store.ri[:, store.HEARD : store.HEARD + len(CAUSES)].copy()
 
     def link_table(self) -> NDArray[np.float64]:
         """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""
-        rows = [np.asarray(self.links, dtype=float).reshape(-1, 4), *self._link_chunks]
-        table = np.concatenate(rows)
+        s = self.store
+        table = s.links[: s.pi[store.LINKS_USED]].copy()
         order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
         return table[order]
 
@@ -604,16 +444,7 @@ class Medium:
         return out
 
 
-def _stamp(times: list[list[float]], robots: Iterable[int], t0: float) -> None:
-    """Record ``t0`` as the latest time of ``robots``, keeping the previous distinct one."""
-    for j in robots:
-        pair = times[j]
-        if pair[0] != t0:
-            pair[1] = pair[0]
-            pair[0] = t0
-
-
-def _before(pair: list[float], t: float) -> float:
+def _before(pair: NDArray[np.float64], t: float) -> float:
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
-    return pair[0] if pair[0] < t - _EPS else pair[1]
+    return float(pair[0] if pair[0] < t - _EPS else pair[1])

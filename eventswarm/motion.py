@@ -94,13 +94,25 @@ class Motion:
         self.speed = np.zeros(n)
         self.active = np.zeros(n, dtype=bool)
         self.steps = 0
-        #: Time the positions are from: the last motion step.
-        self.t_pos = 0.0
+        #: The time the positions are from (:attr:`t_pos`), as an array the
+        #: compiled robot event reads.
+        self.clock = np.zeros(1)
         self._edges, self._starts, self._boxes = arena.edge_arrays()
-        # The range-query grid, and the (step, radius) it was built for.
+        #: Changes whenever a body moves, arrives or leaves.
+        self.version = 0
+        # The range-query grid, and the (version, radius) it was built for.
         self._grid: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None
         self._grid_key: tuple[int, float] | None = None
         env.process(self._run())
+
+    @property
+    def t_pos(self) -> float:
+        """Time the positions are from: the last motion step [s]."""
+        return float(self.clock[0])
+
+    @t_pos.setter
+    def t_pos(self, t: float) -> None:
+        self.clock[0] = t
 
     # -- bodies ---------------------------------------------------------------
 
@@ -110,13 +122,13 @@ class Motion:
         self.heading[i] = heading
         self.speed[i] = speed
         self.active[i] = True
-        self._grid_key = None
+        self.version += 1
 
     def remove(self, i: int) -> None:
         """Take body ``i`` out of the arena (a failed robot)."""
         self.active[i] = False
         self.speed[i] = 0.0
-        self._grid_key = None
+        self.version += 1
 
     def fits(self, xy: NDArray[np.float64]) -> bool:
         """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
@@ -137,16 +149,25 @@ class Motion:
         Cost: O(n) with a compiled scan up to ``_SCAN_MAX`` bodies, O(neighbours)
         above (plus one O(n) grid build per motion step).
         """
-        if self.n <= _SCAN_MAX:
+        grid = self.grid(r)
+        if grid is None:
             return scan_neighbours(self.pos, self.active, i, float(r))
-        key = (self.steps, float(r))
+        start, order, frame = grid
+        return grid_neighbours(self.pos, i, float(r), start, order, frame)
+
+    def grid(
+        self, r: float
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None:
+        """Return the cell grid of the bodies for queries of radius ``r``, or None when a scan is cheaper."""
+        if self.n <= _SCAN_MAX:
+            return None
+        key = (self.version, float(r))
         if self._grid is None or self._grid_key != key:
             # Positions change only at motion steps: one grid serves every
             # query made between two steps.
             self._grid = build_grid(self.pos, np.flatnonzero(self.active), float(r))
             self._grid_key = key
-        start, order, frame = self._grid
-        return grid_neighbours(self.pos, i, float(r), start, order, frame)
+        return self._grid
 
     # -- the process ------------------------------------------------------------
 
@@ -163,6 +184,7 @@ class Motion:
     def step(self, dt: float) -> None:
         """Advance every moving body by one step of ``dt`` seconds (see :mod:`eventswarm.kinematics`)."""
         self.steps += 1
+        self.version += 1
         p = self.params
         motion_step(
             self.pos,

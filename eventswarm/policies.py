@@ -3,13 +3,14 @@
 Each law is a function ``law(world, robot, t)`` that drains the robot's
 buffer, updates its state and heading, and returns the packet to broadcast as
 ``(kind, payload)``, or ``None`` to stay silent. The equations themselves are
-in :mod:`eventswarm.algorithm`; this module wires them to the robot's
-sensing (is it in 𝒮 or 𝒯?), its radio and its body.
+in :mod:`eventswarm.algorithm`. The law of the paper's swarm is compiled, in
+:mod:`eventswarm.event`; the baselines here are plain Python.
 
 Policies (scenario key ``policy``):
 
 ``self-guided``
-    The paper's swarm: beacons and foragers (Section III, Algorithms 1 and 2).
+    The paper's swarm: beacons and foragers (Section III, Algorithms 1 and 2),
+    :func:`eventswarm.event.robot_event`.
 ``random-walk``
     The paper's baseline: every robot is a forager that turns by
     α_u ~ N(0, ``algorithm.turn_std``²) every cycle; no beacons, no radio.
@@ -20,7 +21,6 @@ Policies (scenario key ``policy``):
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from .robot import Robot
     from .world import SwarmEnv
 
-__all__ = ["LAWS", "MUTABLE", "READS", "Packet", "random_walk", "self_guided", "static"]
+__all__ = ["COMPILED", "LAWS", "MUTABLE", "READS", "Packet", "random_walk", "static"]
 
 #: What a law asks the robot to broadcast: (packet kind, payload), or None.
 Packet = tuple[int, tuple[float, ...]] | None
@@ -42,90 +42,6 @@ Law = Callable[["SwarmEnv", "Robot", float], Packet]
 def _beacon_payload(robot: Robot) -> tuple[int, tuple[float, ...]]:
     (u1x, u1y), (u2x, u2y) = robot.u
     return KIND_BEACON, (robot.w[0], robot.w[1], u1x, u1y, u2x, u2y)
-
-
-def self_guided(world: SwarmEnv, robot: Robot, t: float) -> Packet:
-    """One cycle of the self-guided swarm (Algorithms 1 and 2 of the paper)."""
-    if robot.state == BEACON:
-        return _beacon_cycle(world, robot, t)
-    return _forager_cycle(world, robot, t)
-
-
-def _beacon_cycle(world: SwarmEnv, robot: Robot, t: float) -> Packet:
-    """Algorithm 1: update ω^s and u^s from the foragers heard, then broadcast them."""
-    a = world.scenario.algorithm
-    heard = world.medium.drain(robot.i, t, KIND_FORAGER, a.max_signals, a.cap_policy)
-    if heard:
-        for s in (F1, F2):
-            deltas = []
-            velocities = []
-            for rec in heard:
-                payload = rec.packet.payload
-                if payload[0] == s:
-                    deltas.append(payload[1])
-                    velocities.append(alg.noisy_velocity((payload[2], payload[3]), rec.mu))
-            if deltas:
-                robot.w[s - 1] = alg.weight_update(robot.w[s - 1], deltas, a.rho)
-                robot.u[s - 1] = alg.guide_update(robot.u[s - 1], velocities, a.rho)
-    if world.extensions is not None and world.extensions.beacon_cycle(robot, t, bool(heard)):
-        return None
-    return _beacon_payload(robot)
-
-
-def _forager_cycle(world: SwarmEnv, robot: Robot, t: float) -> Packet:
-    """Algorithm 2: reward, transition and velocity of a forager."""
-    a = world.scenario.algorithm
-    v0 = world.scenario.motion.v0
-    i = robot.i
-    heard = world.medium.drain(i, t, KIND_BEACON)
-    motion = world.motion
-    x, y = motion.pos[i].tolist()
-    s = robot.state
-
-    if not heard:
-        # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
-        world.become_beacon(robot, t)
-        return _beacon_payload(robot)
-
-    in_nest, in_target = world.in_nest(x, y), world.in_target(x, y)
-    k_own, k_opp = s - 1, 2 - s  # payload slots of ω^s and ω^{s̄}
-    own = []
-    opp = []
-    guides = []
-    for rec in heard:
-        p = rec.packet.payload
-        own.append(alg.noisy_weight(p[k_own], rec.mu))
-        opp.append(alg.noisy_weight(p[k_opp], rec.mu))
-        guides.append((p[2 + 2 * k_opp], p[3 + 2 * k_opp]))
-    delta = alg.reward(s, in_nest, in_target, own, a.lam, a.r)
-
-    alpha = float(motion.heading[i])
-    if a.velocity_signal == "heading":
-        speed = float(motion.speed[i])
-        vx, vy = speed * math.cos(alpha), speed * math.sin(alpha)
-    else:
-        # The average velocity since the previous cycle (or the release),
-        # over the time between the motion steps the two positions come from.
-        elapsed = motion.t_pos - robot.last_t
-        if elapsed > 0.0:
-            vx, vy = (x - robot.last_xy[0]) / elapsed, (y - robot.last_xy[1]) / elapsed
-        else:
-            vx = vy = 0.0
-    robot.last_xy = (x, y)
-    robot.last_t = motion.t_pos
-
-    new = alg.transition(s, True, in_nest, in_target)
-    if new != s:
-        motion.heading[i] = alg.turnaround(alpha)
-        world.switch(robot, new, t)
-    else:
-        rng = world.policy_stream
-        guide = None if rng.uniform() < a.eps else alg.guidance(opp, guides, v0, a.w_min)
-        if guide is None:
-            motion.heading[i] = alg.exploration_heading(alpha, a.turn_std * rng.normal())
-        else:
-            motion.heading[i] = math.atan2(guide[1], guide[0])
-    return KIND_FORAGER, (float(s), delta, vx, vy)
 
 
 def random_walk(world: SwarmEnv, robot: Robot, t: float) -> Packet:
@@ -159,8 +75,10 @@ def static(world: SwarmEnv, robot: Robot, t: float) -> Packet:
     return _beacon_payload(robot)
 
 
-#: The law of each policy.
-LAWS: dict[str, Law] = {"self-guided": self_guided, "random-walk": random_walk, "static": static}
+#: The law of each policy run in Python.
+LAWS: dict[str, Law] = {"random-walk": random_walk, "static": static}
+#: Policies whose robots run the compiled event.
+COMPILED = frozenset({"self-guided"})
 
 #: The packet kind a robot reads in each state, by policy (−1: none). The
 #: medium uses it to settle at once the receptions nobody will read.

@@ -11,10 +11,11 @@ switching one feature on never shifts the draws of another. The global
 from __future__ import annotations
 
 import zlib
+from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["BufferedStream", "Streams"]
+__all__ = ["BufferedStream", "PoolStream", "Pools", "Streams"]
 
 
 class BufferedStream:
@@ -88,3 +89,71 @@ class Streams:
     def buffered(self, name: str, block: int = 4096) -> BufferedStream:
         """Return a :class:`BufferedStream` on stream ``name``."""
         return BufferedStream(self.generator(name), block)
+
+
+class Pools:
+    """Pre-drawn random numbers that the compiled robot event reads (the rows of ``Store.rand``).
+
+    Pool ``k`` is read forward from ``pi[POOL_AT + k]``; :meth:`top_up` moves
+    what is left to the front and draws the rest, so the numbers a pool hands
+    out are, in order, those its generator draws: a pure function of the
+    seed, whenever the top-ups happen.
+
+    Parameters
+    ----------
+    rand : ndarray, shape (pools, width)
+        The pools.
+    at : ndarray of int64
+        Read position of each pool (a view of the store's counters).
+    """
+
+    def __init__(self, rand: np.ndarray, at: np.ndarray) -> None:
+        self.rand = rand
+        self.at = at
+        self._fill: dict[int, Callable[[int], np.ndarray]] = {}
+
+    def attach(self, k: int, fill: Callable[[int], np.ndarray]) -> None:
+        """Draw pool ``k`` from ``fill(size)`` from now on, and fill it."""
+        self._fill[k] = fill
+        self.at[k] = self.rand.shape[1]
+        self.top_up(self.rand.shape[1])
+
+    def low(self, need: int) -> bool:
+        """Whether some pool has fewer than ``need`` numbers left."""
+        return bool(self.rand.shape[1] - self.at.max(initial=0) < need)
+
+    def top_up(self, need: int) -> None:
+        """Refill every pool with fewer than ``need`` numbers left."""
+        width = self.rand.shape[1]
+        for k, fill in self._fill.items():
+            at = int(self.at[k])
+            if width - at < need:
+                left = width - at
+                self.rand[k, :left] = self.rand[k, at:]
+                self.rand[k, left:] = fill(width - left)
+                self.at[k] = 0
+
+    def draw(self, k: int) -> float:
+        """Hand out the next number of pool ``k`` (from Python)."""
+        if self.at[k] >= self.rand.shape[1]:
+            self.top_up(1)
+        at = int(self.at[k])
+        self.at[k] = at + 1
+        return float(self.rand[k, at])
+
+
+class PoolStream:
+    """The uniform and normal draws of a policy, read from two pools (what Python laws draw from)."""
+
+    def __init__(self, pools: Pools, uniform: int, normal: int) -> None:
+        self._pools = pools
+        self._u = uniform
+        self._n = normal
+
+    def uniform(self) -> float:
+        """Return a draw from U[0, 1)."""
+        return self._pools.draw(self._u)
+
+    def normal(self) -> float:
+        """Return a draw from N(0, 1)."""
+        return self._pools.draw(self._n)

@@ -13,8 +13,11 @@ and, in ``async`` mode, a phase drawn uniformly in [0, τ) at release. Cycle
 not accumulate. In ``sync`` mode every clock is the same grid ``k τ``, as in
 the paper's lock-step simulator.
 
-The hot path is one ``timeout`` per robot per cycle; receptions are pushed into
-the robot's buffer by the medium, so the robot never waits on another event.
+The hot path is one ``timeout`` per robot per cycle and one call of the
+compiled event (:mod:`eventswarm.event`); receptions are pushed into the
+robot's buffer by the medium, so the robot never waits on another event.
+The robot's values live in the run's arrays (:mod:`eventswarm.store`); the
+attributes below read and write them.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from typing import TYPE_CHECKING
 
 import simpy
 
-from .states import INACTIVE
+from . import store as st
 
 if TYPE_CHECKING:
     from .world import SwarmEnv
@@ -33,7 +36,7 @@ __all__ = ["Robot"]
 
 
 class Robot:
-    """State and process of one robot.
+    """Process of one robot, and a view of its values in the run's arrays.
 
     Parameters
     ----------
@@ -44,29 +47,70 @@ class Robot:
 
     Attributes
     ----------
-    state : int
-        s_i, a code of :mod:`eventswarm.states`.
-    w : list of float
-        (ω^{F₁}, ω^{F₂}), the weights stored as a beacon (zero otherwise).
-    u : list of (float, float)
-        (u^{F₁}, u^{F₂}), the guide vectors stored as a beacon.
-    period : float
-        τ_i [s].
+    alive : bool
+        Whether its process runs (False before its release and after a failure).
     """
 
-    __slots__ = ("world", "i", "state", "w", "u", "period", "t0", "last_xy", "last_t", "alive")
+    __slots__ = ("world", "i", "t0", "alive")
 
     def __init__(self, world: SwarmEnv, i: int) -> None:
         self.world = world
         self.i = i
-        self.state = INACTIVE
-        self.w = [0.0, 0.0]
-        self.u: list[tuple[float, float]] = [(0.0, 0.0), (0.0, 0.0)]
-        self.period = world.scenario.clock.tau
         self.t0 = 0.0
-        self.last_xy = (0.0, 0.0)
-        self.last_t = 0.0
         self.alive = False
+
+    @property
+    def state(self) -> int:
+        """s_i, a code of :mod:`eventswarm.states`."""
+        return int(self.world.medium.store.ri[self.i, st.STATE])
+
+    @property
+    def w(self) -> list[float]:
+        """(ω^{F₁}, ω^{F₂}), the weights stored as a beacon (zero otherwise)."""
+        return self.world.medium.store.rf[self.i, st.W1 : st.W1 + 2].tolist()
+
+    @w.setter
+    def w(self, value: list[float]) -> None:
+        self.world.medium.store.rf[self.i, st.W1 : st.W1 + 2] = value
+
+    @property
+    def u(self) -> list[tuple[float, float]]:
+        """(u^{F₁}, u^{F₂}), the guide vectors stored as a beacon."""
+        v = self.world.medium.store.rf[self.i, st.U1X : st.U1X + 4].tolist()
+        return [(v[0], v[1]), (v[2], v[3])]
+
+    @u.setter
+    def u(self, value: list[tuple[float, float]]) -> None:
+        (ax, ay), (bx, by) = value
+        self.world.medium.store.rf[self.i, st.U1X : st.U1X + 4] = (ax, ay, bx, by)
+
+    @property
+    def period(self) -> float:
+        """τ_i, the period of the robot's clock [s]."""
+        return float(self.world.medium.store.rf[self.i, st.PERIOD])
+
+    @period.setter
+    def period(self, value: float) -> None:
+        self.world.medium.store.rf[self.i, st.PERIOD] = value
+
+    @property
+    def last_xy(self) -> tuple[float, float]:
+        """Position at the robot's previous cycle (the start of its velocity signal)."""
+        x, y = self.world.medium.store.rf[self.i, st.LAST_X : st.LAST_Y + 1].tolist()
+        return x, y
+
+    @last_xy.setter
+    def last_xy(self, xy: tuple[float, float]) -> None:
+        self.world.medium.store.rf[self.i, st.LAST_X : st.LAST_Y + 1] = xy
+
+    @property
+    def last_t(self) -> float:
+        """Time :attr:`last_xy` is from [s]."""
+        return float(self.world.medium.store.rf[self.i, st.LAST_T])
+
+    @last_t.setter
+    def last_t(self, t: float) -> None:
+        self.world.medium.store.rf[self.i, st.LAST_T] = t
 
     def start(self, first: float) -> None:
         """Start the robot's process; its first cycle is at time ``first``."""
@@ -81,36 +125,32 @@ class Robot:
         world = self.world
         clock = world.scenario.clock
         jitter_rng = world.jitter_stream if clock.jitter > 0.0 else None
-        cycle = world.cycle
         csma = world.scenario.radio.csma
-        listen = clock.listen
+        period = self.period
         # Cycle times are computed from the start, never accumulated. On the
         # sync grid they are whole multiples k·τ, so that equal clocks stay
         # equal to the last bit.
         if clock.mode == "sync":
-            origin, first = 0.0, round(self.t0 / self.period)
+            origin, first = 0.0, round(self.t0 / period)
         else:
             origin, first = self.t0, 0
 
         def instant(k: int) -> float:
-            t = origin + (first + k) * self.period
+            t = origin + (first + k) * period
             if jitter_rng is not None:
-                bound = 0.45 * self.period
+                bound = 0.45 * period
                 t += min(bound, max(-bound, clock.jitter * jitter_rng.normal()))
             return t
 
         medium = world.medium
+        event = world.event
         medium.next_cycle[self.i] = self.t0
         yield world.timeout(self.t0 - world.now)
         k = 1
         nxt = instant(k)
         while self.alive:
             now = world.now
-            medium.next_cycle[self.i] = nxt
-            if listen < 1.0:
-                # Duty cycling: this cycle's window closes after listen·τ_i.
-                medium.set_listen_window(self.i, now, listen * self.period)
-            packet = cycle(world, self, now)
+            packet = event(self, now, nxt)
             world.cycles += 1
             if packet is not None and csma:
                 yield from world.send_csma(self, packet)

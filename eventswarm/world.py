@@ -15,17 +15,19 @@ from collections.abc import Generator
 import numpy as np
 import simpy
 
+from . import store as st
 from .arena import Arena
+from .event import robot_event
 from .extensions import Extensions
 from .faults import Faults
-from .medium import Medium
+from .medium import KIND_BEACON, Medium
 from .motion import Motion
 from .params import Scenario
-from .policies import LAWS, MUTABLE, READS, Packet
-from .randomness import Streams
+from .policies import COMPILED, LAWS, MUTABLE, READS, Packet
+from .randomness import PoolStream, Streams
 from .recorder import Recorder
 from .robot import Robot
-from .states import BEACON, F1
+from .states import BEACON, F1, INACTIVE
 
 __all__ = ["PlacementError", "SwarmEnv"]
 
@@ -37,9 +39,6 @@ class PlacementError(ValueError):
 #: Attempts to find a free spot in the nest for one robot before the release
 #: of the rest of its batch is put off to the next release time.
 _PLACEMENT_TRIES = 64
-#: Slack on the start of a forager's window: on the sync grid the previous
-#: cycle is at exactly t − τ, up to rounding.
-_WINDOW_EPS = 1e-9
 
 
 class SwarmEnv(simpy.Environment):
@@ -62,8 +61,8 @@ class SwarmEnv(simpy.Environment):
         Foragers that became beacons although a beacon was within range δ
         when they decided, because they heard none in their last window.
     spurious_channel, spurious_motion, spurious_other : int
-        The same, by cause (see :meth:`_count_spurious`); they add up to
-        ``spurious``.
+        The same, by cause (see :func:`eventswarm.event._become_beacon`);
+        they add up to ``spurious``.
     """
 
     def __init__(self, scenario: Scenario, seed: int) -> None:
@@ -82,28 +81,49 @@ class SwarmEnv(simpy.Environment):
             scenario.algorithm.sigma2,
             scenario.run.log_links,
         )
-        self.policy_stream = self.streams.buffered("policy")
+        pools = self.medium.pools
+        pools.attach(st.POOL_UNIFORM, self.streams.generator("policy").random)
+        pools.attach(st.POOL_NORMAL, self.streams.generator("policy/normal").standard_normal)
+        self.policy_stream = PoolStream(pools, st.POOL_UNIFORM, st.POOL_NORMAL)
         self.jitter_stream = self.streams.buffered("jitter")
         self._csma_stream = self.streams.buffered("csma")
-        self.cycle = LAWS[scenario.policy]
+        self.cycle = LAWS.get(scenario.policy)
+        self._compiled = scenario.policy in COMPILED
         #: The packet kind a robot reads in each state, under this policy.
         self._reads = READS[scenario.policy]
         self._mutable = MUTABLE[scenario.policy]
         self.robots = [Robot(self, i) for i in range(n)]
         self._draw_clocks()
         self.recorder = Recorder(self)
-        self.spurious = 0
-        self.spurious_channel = 0
-        self.spurious_motion = 0
-        self.spurious_other = 0
         self.cycles = 0
         self._nest = _disc(self.arena.nest_center, self.arena.nest_radius)
         self._target = _disc(self.arena.target_center, self.arena.target_radius)
         self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
+        self._set_parameters()
         self.process(self._release())
         self.faults = Faults(self) if scenario.faults else None
 
     # -- set-up -----------------------------------------------------------------
+
+    def _set_parameters(self) -> None:
+        """Write what the compiled event needs to know of the scenario into the run's arrays."""
+        sc = self.scenario
+        a = sc.algorithm
+        s = self.medium.store
+        pf, pi = s.pf, s.pi
+        pf[st.RHO], pf[st.LAM], pf[st.REWARD], pf[st.EPSILON] = a.rho, a.lam, a.r, a.eps
+        pf[st.V0], pf[st.W_MIN], pf[st.TURN_STD] = sc.motion.v0, a.w_min, a.turn_std
+        pf[st.NEST : st.NEST + 3] = self._nest
+        pf[st.TARGET : st.TARGET + 3] = self._target
+        pf[st.LISTEN] = sc.clock.listen
+        pi[st.MAX_SIGNALS] = a.max_signals
+        pi[st.CAP_FIRST] = a.cap_policy == "first"
+        pi[st.HEADING_SIGNAL] = a.velocity_signal == "heading"
+        pi[st.BEACON_HOOK] = self.extensions is not None
+        pi[st.SEND_IN_PYTHON] = sc.radio.csma or self.medium.sends_in_python()
+        for state in (INACTIVE, BEACON, F1, F1 + 1):
+            pi[st.READS + state + 1] = self._reads[state]
+            pi[st.MUTABLE + state + 1] = state in self._mutable
 
     def _draw_clocks(self) -> None:
         clock = self.scenario.clock
@@ -115,8 +135,7 @@ class SwarmEnv(simpy.Environment):
         else:
             drift = np.zeros(n)
             self._phase = np.zeros(n)
-        for robot, d in zip(self.robots, drift.tolist(), strict=True):
-            robot.period = clock.tau * (1.0 + d)
+        self.medium.store.rf[:, st.PERIOD] = clock.tau * (1.0 + drift)
 
     def _first_cycle(self, i: int, t: float) -> float:
         """Time of the first cycle of a robot released at ``t``.
@@ -206,48 +225,90 @@ class SwarmEnv(simpy.Environment):
 
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
-        self.recorder.switch(t, robot.i, robot.state, new)
+        i = robot.i
+        old = robot.state
+        ri = self.medium.store.ri
+        ri[i, st.STATE] = new
+        ri[i, st.WANTS] = self._reads[new]
+        ri[i, st.KEEP_ALL] = new in self._mutable
+        self._log_switch(t, i, old, new)
+
+    def _log_switch(self, t: float, i: int, old: int, new: int) -> None:
+        self.recorder.switch(t, i, old, new)
         # The recorder logs the new beacon in the beacon record.
         if new == BEACON and self.extensions is not None:
-            self.extensions.became_beacon(robot.i, t)
-        robot.state = new
-        self.medium.wants[robot.i] = self._reads[new]
-        self.medium.keep_all[robot.i] = new in self._mutable
+            self.extensions.became_beacon(i, t)
 
     def move_target(self, center: tuple[float, float], radius: float) -> None:
         """Move the target 𝒯 to the disc of ``center`` and ``radius``: the robots test it from now on."""
         self._target = (float(center[0]), float(center[1]), float(radius) ** 2)
+        self.medium.store.pf[st.TARGET : st.TARGET + 3] = self._target
 
-    def become_beacon(self, robot: Robot, t: float) -> None:
-        """Turn a forager into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``)."""
-        ids, _ = self.motion.neighbours(robot.i, self.scenario.radio.range)
-        beacons = [j for j in ids.tolist() if self.robots[j].state == BEACON]
-        if beacons:
-            self._count_spurious(robot, beacons, t)
-        self.motion.speed[robot.i] = 0.0
-        robot.w = [0.0, 0.0]
-        robot.u = [(0.0, 0.0), (0.0, 0.0)]
-        self.switch(robot, BEACON, t)
+    def event(self, robot: Robot, t: float, nxt: float) -> Packet:
+        """Run the cycle of ``robot`` at time ``t`` (its next one is at ``nxt``).
 
-    def _count_spurious(self, robot: Robot, beacons: list[int], t: float) -> None:
-        """Count a spurious beacon under its cause.
-
-        The window is the forager's last period (t − τ_i, t). ``channel``: it
-        was within range of a beacon packet sent in the window, and lost it
-        (lost, collided, capped, not listening, still on the air). ``motion``:
-        a beacon in range now sent in the window while the forager was out
-        of its range. ``other``: no beacon in range now sent in the window
-        (e.g. it has only just become one).
+        Returns the packet still to be sent from Python, or None: under the
+        ``self-guided`` policy the compiled event (:mod:`eventswarm.event`)
+        sends its packet itself unless it must go through CSMA, a loss model
+        or fault decided in Python, or the beacon extensions.
         """
-        self.spurious += 1
         medium = self.medium
-        start = t - robot.period - _WINDOW_EPS
-        if medium.beacon_near_before(robot.i, t) >= start:
-            self.spurious_channel += 1
-        elif any(medium.beacon_sent_before(j, t) >= start for j in beacons):
-            self.spurious_motion += 1
-        else:
-            self.spurious_other += 1
+        i = robot.i
+        if not self._compiled:
+            medium.next_cycle[i] = nxt
+            listen = self.scenario.clock.listen
+            if listen < 1.0:
+                # Duty cycling: this cycle's window closes after listen·τ_i.
+                medium.set_listen_window(i, t, listen * robot.period)
+            assert self.cycle is not None
+            return self.cycle(self, robot, t)
+        if self.motion.version != medium.grid_version:
+            medium.ready()
+        code = robot_event(medium.store, i, t, nxt)
+        if code == st.DONE:
+            return None
+        return self._after(robot, code, t)
+
+    def _after(self, robot: Robot, code: int, t: float) -> Packet:
+        """Do, in Python, what a compiled event left to do (its ``code``)."""
+        i = robot.i
+        s = self.medium.store
+        if code & st.REFILL:
+            s = self.medium.ready()
+        old = (code >> st.OLD_STATE_SHIFT) - 1
+        if code & st.BECAME_BEACON:
+            self._log_switch(t, i, old, BEACON)
+        elif code & st.SWITCHED:
+            self._log_switch(t, i, old, robot.state)
+        if code & st.BEACON_HOOK_DUE:
+            assert self.extensions is not None
+            if self.extensions.beacon_cycle(robot, t, bool(code & st.UPDATED)):
+                return None
+            return KIND_BEACON, tuple(s.rf[i, st.W1 : st.W1 + 6].tolist())
+        if code & st.SEND_DUE:
+            kind = int(s.out[0])
+            return kind, tuple(s.out[1 : 1 + (6 if kind == KIND_BEACON else 4)].tolist())
+        return None
+
+    @property
+    def spurious_channel(self) -> int:
+        """Spurious beacons that lost, on the channel, a beacon packet of their window."""
+        return int(self.medium.store.pi[st.SPURIOUS])
+
+    @property
+    def spurious_motion(self) -> int:
+        """Spurious beacons that were out of range of the beacons in range now when those sent."""
+        return int(self.medium.store.pi[st.SPURIOUS + 1])
+
+    @property
+    def spurious_other(self) -> int:
+        """Spurious beacons with no beacon in range now that sent in their window."""
+        return int(self.medium.store.pi[st.SPURIOUS + 2])
+
+    @property
+    def spurious(self) -> int:
+        """Foragers that became beacons although a beacon was within range δ when they decided."""
+        return self.spurious_channel + self.spurious_motion + self.spurious_other
 
     def send_csma(self, robot: Robot, packet: Packet) -> Generator[simpy.Event, None, None]:
         """Listen before talk: back off while the channel is busy, then send or drop.
@@ -276,7 +337,7 @@ class SwarmEnv(simpy.Environment):
 
     def states(self) -> np.ndarray:
         """Return the current state code of every robot."""
-        return np.fromiter((r.state for r in self.robots), dtype=np.int8, count=len(self.robots))
+        return self.medium.store.ri[:, st.STATE].astype(np.int8)
 
     def finish(self) -> None:
         """Settle the radio's books and log the beacons' last moves at the end of the run."""

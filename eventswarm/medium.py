@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -136,6 +136,8 @@ class Medium:
                 n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
             )
         self.store = arrays
+        #: The same arrays as the kernels take them (:func:`eventswarm.store.compiled`).
+        self.kernel_store: object = None
         self.backoffs = 0
         self.csma_dropped = 0
         self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
@@ -231,8 +233,8 @@ class Medium:
         """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
         return self._blackout is not None or self.store.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
 
-    def ready(self) -> Store:
-        """Bring the store up to date for a kernel call: the range-query grid, room in every pool."""
+    def ready(self) -> Any:
+        """Bring the store up to date for a kernel call (the range-query grid, room in every pool); return it as kernels take it."""
         s = self.store
         need = self.n + 2
         if self.pools.low(need):
@@ -252,8 +254,10 @@ class Medium:
             if grid is not None:
                 start, order, frame = grid
                 s = s._replace(grid_start=start, grid_order=order, grid_frame=frame)
-        self.store = s
-        return s
+        if s is not self.store or self.kernel_store is None:
+            self.store = s
+            self.kernel_store = store.compiled(s)
+        return self.kernel_store
 
     def _grow_receptions(self, rows: int) -> Store:
         s = self.store
@@ -313,7 +317,7 @@ class Medium:
         m = radio.neighbours(s, sender)
         lost = _NO_LOSS
         if self.sends_in_python():
-            lost = self._external_loss(t0, sender, s.found[:m].copy())
+            lost = self._external_loss(t0, sender, self.store.found[:m].copy())
         values = np.asarray(payload, dtype=float)
         radio.send(s, sender, t0, kind, values, m, lost)
         return Packet(sender, t0, t0 + self._airtime[kind], kind, tuple(values.tolist()))
@@ -331,7 +335,7 @@ class Medium:
     ) -> None:
         """Put a successful reception straight into the buffer of ``receiver`` (for set-ups by hand)."""
         s = self.ready()
-        s.pi[store.IN_RANGE] += 1
+        self.store.pi[store.IN_RANGE] += 1
         radio.receive(
             s, receiver, sender, t0, end, kind, np.asarray(payload, dtype=float), mu, dist, 0
         )

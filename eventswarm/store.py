@@ -15,11 +15,16 @@ receiver, in the order they arrived.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
+import numba
 import numpy as np
+from numba.core import types
+from numba.experimental import structref
 
-__all__ = ["Store", "new_store"]
+from .jit import kernel
+
+__all__ = ["Store", "compiled", "new_store"]
 
 # -- per robot, floats (Store.rf) -------------------------------------------------
 TX_UNTIL = 0  #: end of its latest transmission [s]
@@ -189,7 +194,7 @@ def new_store(
     qi[-1, Q_NEXT] = -1
     pi = np.zeros(PI_SIZE, dtype=np.int64)
     pi[FREE] = 0
-    pi[POOL_AT : POOL_AT + POOLS] = pool_width(n)
+    # Pools not attached are never read: they count as full.
     return Store(
         rf=rf,
         ri=ri,
@@ -211,3 +216,89 @@ def new_store(
         grid_order=np.zeros(0, dtype=np.int64),
         grid_frame=np.zeros(5),
     )
+
+
+# -- the store as kernels see it -----------------------------------------------------
+# A numba structure holding the same arrays: a kernel call then passes one
+# pointer, where a tuple of arrays costs microseconds to type and copy.
+
+
+@structref.register
+class _StoreType(types.StructRef):
+    def preprocess_fields(self, fields: Any) -> Any:
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class _CompiledStore(structref.StructRefProxy):
+    """The store as kernels see it (built by :func:`compiled`)."""
+
+
+structref.define_proxy(_CompiledStore, _StoreType, list(Store._fields))
+
+_F1, _F2 = types.float64[::1], types.float64[:, ::1]
+_I1, _I2 = types.int64[::1], types.int64[:, ::1]
+_TYPE = _StoreType(
+    fields=[
+        ("rf", _F2),
+        ("ri", _I2),
+        ("qf", _F2),
+        ("qi", _I2),
+        ("pf", _F1),
+        ("pi", _I1),
+        ("rand", _F2),
+        ("links", _F2),
+        ("out", _F1),
+        ("found", _I1),
+        ("dist", _F1),
+        ("pos", _F2),
+        ("heading", _F1),
+        ("speed", _F1),
+        ("active", types.bool_[::1]),
+        ("motion_time", _F1),
+        ("grid_start", _I1),
+        ("grid_order", _I1),
+        ("grid_frame", _F1),
+    ]
+)
+
+
+@kernel()
+def _make(
+    rf: np.ndarray,
+    ri: np.ndarray,
+    qf: np.ndarray,
+    qi: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    rand: np.ndarray,
+    links: np.ndarray,
+    out: np.ndarray,
+    found: np.ndarray,
+    dist: np.ndarray,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    active: np.ndarray,
+    motion_time: np.ndarray,
+    grid_start: np.ndarray,
+    grid_order: np.ndarray,
+    grid_frame: np.ndarray,
+) -> Any:
+    s = structref.new(_TYPE)
+    s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
+    s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
+    s.found, s.dist = found, dist
+    s.pos, s.heading, s.speed, s.active, s.motion_time = pos, heading, speed, active, motion_time
+    s.grid_start, s.grid_order, s.grid_frame = grid_start, grid_order, grid_frame
+    return s
+
+
+def compiled(s: Store) -> Any:
+    """Return the store as the kernels take it: the same arrays, in one numba structure.
+
+    With ``NUMBA_DISABLE_JIT=1`` the kernels are plain Python and take the
+    store itself.
+    """
+    if numba.config.DISABLE_JIT:
+        return s
+    return _make(*s)

@@ -264,7 +264,7 @@ class SwarmEnv(simpy.Environment):
             return self.cycle(self, robot, t)
         if self.motion.version != medium.grid_version:
             medium.ready()
-        code = robot_event(medium.store, i, t, nxt)
+        code = robot_event(medium.kernel_store, i, t, nxt)
         if code == st.DONE:
             return None
         return self._after(robot, code, t)
@@ -274,7 +274,8 @@ class SwarmEnv(simpy.Environment):
         i = robot.i
         s = self.medium.store
         if code & st.REFILL:
-            s = self.medium.ready()
+            self.medium.ready()
+            s = self.medium.store
         old = (code >> st.OLD_STATE_SHIFT) - 1
         if code & st.BECAME_BEACON:
             self._log_switch(t, i, old, BEACON)

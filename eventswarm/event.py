@@ -24,7 +24,7 @@ import numpy as np
 
 from . import algorithm as alg
 from .jit import kernel
-from .radio import EPS, drain, draw, neighbours, release, send
+from .radio import EPS, drain, draw, neighbours, release, send, warm_store
 from .states import BEACON, F1, F2
 from .store import (
     BEACON_HOOK,
@@ -126,10 +126,13 @@ def _beacon_payload(s: Store, i: int) -> np.ndarray:
 
 @kernel()
 def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, code: int) -> int:
-    """Broadcast the packet of the event (or leave it to Python), and say whether a top-up is due."""
+    """Broadcast the packet of the event (or leave it to Python), and say whether a top-up is due.
+
+    The packet is left in ``s.out`` either way.
+    """
+    s.out[0] = kind
+    s.out[1 : 1 + payload.size] = payload
     if s.pi[SEND_IN_PYTHON]:
-        s.out[0] = kind
-        s.out[1 : 1 + payload.size] = payload
         code |= SEND_DUE
     else:
         if m < 0:
@@ -178,6 +181,7 @@ def _beacon_cycle(s: Store, i: int, t: float) -> int:
             release(s, rows[a])
     if s.pi[BEACON_HOOK]:
         # The extensions decide, in Python, whether it retires or moves before it sends.
+        s.out[0] = -1
         return BEACON_HOOK_DUE | (UPDATED if m else 0)
     return _finish(s, i, t, KIND_BEACON, _beacon_payload(s, i), -1, DONE)
 
@@ -283,7 +287,7 @@ def _forager_cycle(s: Store, i: int, t: float) -> int:
     return _finish(s, i, t, KIND_FORAGER, payload, -1, code)
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
 def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code."""
     s.rf[i, NEXT_CYCLE] = nxt

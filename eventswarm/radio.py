@@ -69,9 +69,11 @@ from .store import (
     TX_UNTIL,
     WANTS,
     Store,
+    compiled,
+    new_store,
 )
 
-__all__ = ["drain", "flush", "neighbours", "receive", "release", "retire", "send"]
+__all__ = ["drain", "flush", "neighbours", "receive", "release", "retire", "send", "warm_store"]
 
 #: Flags of a reception, one per outcome other than ``delivered``.
 HD, NL, COLL, LOST, CAP = 1, 2, 4, 8, 16
@@ -81,6 +83,14 @@ DELIVERED, CAPPED = 0, 5
 #: in ``sync`` mode a packet sent at the very instant of a cycle belongs to
 #: the next cycle (the paper's lock-step), whatever the rounding of clocks.
 EPS = 1e-9
+
+
+def warm_store() -> object:
+    """Return a store of two robots, for warm-up calls."""
+    n = 2
+    return compiled(
+        new_store(n, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(1))
+    )
 
 
 @kernel()
@@ -100,7 +110,7 @@ def draw(s: Store, pool: int) -> float:
     return s.rand[pool, at]
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0))
 def neighbours(s: Store, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
     if s.grid_start.size == 0:
@@ -132,7 +142,7 @@ def _settle_row(s: Store, q: int, cause: int) -> None:
     _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0))
 def release(s: Store, q: int) -> None:
     """Give reception row ``q`` back to the pool."""
     s.qi[q, Q_NEXT] = s.pi[FREE]
@@ -140,7 +150,11 @@ def release(s: Store, q: int) -> None:
     s.pi[RECEPTIONS] -= 1
 
 
-@kernel()
+def _warm_receive() -> tuple[object, ...]:
+    return (warm_store(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
+
+
+@kernel(warm=_warm_receive)
 def receive(
     s: Store,
     j: int,
@@ -217,7 +231,7 @@ def _collide(s: Store, current: int, new: int) -> None:
         s.qi[new, Q_FLAGS] |= COLL
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0, 0.0, 0, np.zeros(6), 0, np.zeros(0, dtype=np.bool_)))
 def send(
     s: Store, sender: int, t0: float, kind: int, payload: np.ndarray, m: int, lost: np.ndarray
 ) -> None:
@@ -310,7 +324,7 @@ def send(
 # -- receiving --------------------------------------------------------------------
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0, 1.0, 0, 0, False))
 def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bool) -> np.ndarray:
     """Hand robot ``i`` the receptions of ``kind`` of the window ending at ``t``; return their rows.
 
@@ -399,7 +413,7 @@ def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bo
     return wanted[:nw]
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(), 0))
 def retire(s: Store, i: int) -> None:
     """Robot ``i`` leaves: what it was receiving is counted as not received."""
     q = s.ri[i, HEAD]
@@ -412,7 +426,7 @@ def retire(s: Store, i: int) -> None:
     s.ri[i, TAIL] = -1
 
 
-@kernel()
+@kernel(warm=lambda: (warm_store(),))
 def flush(s: Store) -> None:
     """Count what is left in every buffer by its state now, and empty the buffers."""
     for i in range(s.ri.shape[0]):

@@ -200,8 +200,8 @@ class Recorder:
                 "pos": w.motion.pos.copy(),
                 "heading": w.motion.heading.copy(),
                 "state": w.states(),
-                "weights": np.array([r.w for r in w.robots], dtype=float),
-                "guides": np.array([r.u for r in w.robots], dtype=float),
+                "weights": w.weights(),
+                "guides": w.guides(),
             }
         )
 

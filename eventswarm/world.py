@@ -340,6 +340,14 @@ class SwarmEnv(simpy.Environment):
         """Return the current state code of every robot."""
         return self.medium.store.ri[:, st.STATE].astype(np.int8)
 
+    def weights(self) -> np.ndarray:
+        """Return (ω^{F₁}, ω^{F₂}) of every robot, shape (n, 2)."""
+        return self.medium.store.rf[:, st.W1 : st.W1 + 2].copy()
+
+    def guides(self) -> np.ndarray:
+        """Return (u^{F₁}, u^{F₂}) of every robot, shape (n, 2, 2)."""
+        return self.medium.store.rf[:, st.U1X : st.U1X + 4].reshape(-1, 2, 2).copy()
+
     def finish(self) -> None:
         """Settle the radio's books and log the beacons' last moves at the end of the run."""
         self.medium.flush()

@@ -13,13 +13,16 @@ the μ of their reception, and one robot event is run at a given time.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from conftest import scenario
 
-from eventswarm.medium import KIND_BEACON, KIND_FORAGER, Packet, Reception
+import numpy as np
+
+from eventswarm.medium import KIND_BEACON, KIND_FORAGER
 from eventswarm.states import BEACON, F1, F2
+from eventswarm.store import POOL_NORMAL, POOL_UNIFORM
 from eventswarm.world import SwarmEnv
 
 __all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
@@ -27,22 +30,26 @@ __all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
 Vec = tuple[float, float]
 
 
-class ControlledStream:
-    """A policy stream whose uniform and normal draws are given by the test."""
+class ControlledDraws:
+    """The policy's uniform and normal draws, set by the test (NaN once they run out)."""
 
-    def __init__(self, uniforms: Iterable[float], normals: Iterable[float]) -> None:
-        self._u = list(uniforms)
-        self._n = list(normals)
-        self.used_u = 0
-        self.used_n = 0
+    def __init__(self, world: SwarmEnv) -> None:
+        self._pools = world.medium.pools
+        self.set((), ())
 
-    def uniform(self) -> float:
-        self.used_u += 1
-        return self._u.pop(0)
+    def set(self, uniforms: Sequence[float], normals: Sequence[float]) -> None:
+        for k, values in ((POOL_UNIFORM, uniforms), (POOL_NORMAL, normals)):
+            self._pools.rand[k] = np.nan
+            self._pools.rand[k, : len(values)] = values
+            self._pools.at[k] = 0
 
-    def normal(self) -> float:
-        self.used_n += 1
-        return self._n.pop(0)
+    @property
+    def used_u(self) -> int:
+        return int(self._pools.at[POOL_UNIFORM])
+
+    @property
+    def used_n(self) -> int:
+        return int(self._pools.at[POOL_NORMAL])
 
 
 @dataclass(frozen=True)
@@ -81,8 +88,7 @@ class Cycle:
         sc = scenario("paper-open", f'policy="{policy}"', f"swarm.n={n}", *overrides)
         self.scenario = sc
         self.world = SwarmEnv(sc, seed=0)
-        self.stream = ControlledStream([], [])
-        self.world.policy_stream = self.stream  # type: ignore[assignment]
+        self.stream = ControlledDraws(self.world)
         self._t0 = 0.0
 
     # -- geometry of the arena ----------------------------------------------------
@@ -134,14 +140,12 @@ class Cycle:
         self, uniforms: Sequence[float] = (), normals: Sequence[float] = ()
     ) -> None:
         """The policy stream hands out exactly these draws, in this order."""
-        self.stream = ControlledStream(uniforms, normals)
-        self.world.policy_stream = self.stream  # type: ignore[assignment]
+        self.stream.set(uniforms, normals)
 
     def _deliver(
         self, i: int, sender: int, kind: int, payload: tuple[float, ...], mu: float, at: float
     ) -> None:
-        packet = Packet(sender, at, at, kind, payload)
-        self.world.medium.buffers[i].append(Reception(packet, i, mu, 0.1, 0))
+        self.world.medium.deliver(i, sender, at, at, kind, payload, mu, 0.1)
 
     def hear_beacon(
         self, i: int, sender: int, w: Vec, u: tuple[Vec, Vec], mu: float = 1.0, at: float = 0.5
@@ -187,7 +191,14 @@ class Cycle:
         world = self.world
         robot = world.robots[i]
         u0, n0 = self.stream.used_u, self.stream.used_n
-        packet = world.cycle(world, robot, t)
+        world.medium.store.out[0] = -1
+        packet = world.event(robot, t, t + robot.period)
+        if packet is None:
+            # The compiled event sent its packet itself; it is left in the store.
+            out = world.medium.store.out
+            if out[0] >= 0:
+                size = 6 if out[0] == KIND_BEACON else 4
+                packet = (int(out[0]), tuple(out[1 : 1 + size].tolist()))
         kind = (
             None if packet is None else {KIND_BEACON: "beacon", KIND_FORAGER: "forager"}[packet[0]]
         )

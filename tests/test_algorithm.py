@@ -10,6 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -157,8 +158,8 @@ class TestReward:
         assert reward(F1, False, False, [], 0.9, 1.5) == 0.0
         assert reward(F2, False, True, [], 0.9, 1.5) == 1.5
 
-    def test_accepts_generator(self):
-        assert reward(F1, False, False, (x for x in [1.0, 2.0]), 0.5, 1.0) == pytest.approx(1.0)
+    def test_accepts_an_array(self):
+        assert reward(F1, False, False, np.array([1.0, 2.0]), 0.5, 1.0) == pytest.approx(1.0)
 
     def test_lambda_zero_gives_gamma(self):
         assert reward(F2, False, True, [5.0, 9.0], 0.0, 1.0) == 1.0

@@ -257,7 +257,12 @@ def test_reported_velocity_is_a_velocity():
 
     Medium.broadcast = spy
     try:
-        simulate(scenario("paper-open", "swarm.n=30", "run.duration=60.0", "clock.jitter=0.2"), 0)
+        # Listen before talk on a channel without airtime is never busy: it
+        # changes nothing but sends every packet through Medium.broadcast.
+        sc = scenario(
+            "paper-open", "swarm.n=30", "run.duration=60.0", "clock.jitter=0.2", "radio.csma=true"
+        )
+        simulate(sc, 0)
     finally:
         Medium.broadcast = original
     assert len(speeds) > 100

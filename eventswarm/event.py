@@ -97,7 +97,7 @@ exploration_heading = alg.exploration_heading
 turnaround = alg.turnaround
 
 
-@kernel()
+@kernel(inline=True)
 def set_role(s: Store, i: int, state: int) -> None:
     """Give robot ``i`` the state ``state``, and the packet kind it reads in it."""
     s.ri[i, STATE] = state
@@ -105,13 +105,13 @@ def set_role(s: Store, i: int, state: int) -> None:
     s.ri[i, KEEP_ALL] = s.pi[MUTABLE + state + 1]
 
 
-@kernel()
+@kernel(inline=True)
 def _in_disc(s: Store, at: int, x: float, y: float) -> bool:
     dx, dy = x - s.pf[at], y - s.pf[at + 1]
     return dx * dx + dy * dy <= s.pf[at + 2]
 
 
-@kernel()
+@kernel(inline=True)
 def _before(s: Store, j: int, col: int, t: float) -> float:
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
@@ -119,7 +119,7 @@ def _before(s: Store, j: int, col: int, t: float) -> float:
     return latest if latest < t - EPS else s.rf[j, col + 1]
 
 
-@kernel()
+@kernel(inline=True)
 def _beacon_payload(s: Store, i: int) -> np.ndarray:
     return s.rf[i, W1 : W1 + 6].copy()
 

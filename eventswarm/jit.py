@@ -4,11 +4,16 @@ Every compiled kernel of the package is declared with :func:`kernel`, which is
 ``numba.njit(cache=True)``: the first run after an install compiles the kernels
 and stores the machine code; every later run loads it. Where the cache goes:
 
-* next to the package (``eventswarm/__pycache__``) when that directory is
-  writable, as for an editable install;
+* next to the package (``eventswarm/__pycache__/numba``) when that directory
+  is writable, as for an editable install;
 * otherwise (a read-only site-packages) in a user cache directory,
   ``$XDG_CACHE_HOME/eventswarm/numba`` (``~/.cache/eventswarm/numba`` by
   default). ``NUMBA_CACHE_DIR`` set by the user wins over both.
+
+Either directory has one subdirectory per version of the package's sources
+(a digest of every module): numba checks only the file of the kernel it
+loads, while kernels compile in functions of other modules (the equations of
+:mod:`eventswarm.algorithm`), so a change to any module starts a new cache.
 
 The cache directory must be chosen before numba reads its configuration, so
 this module decides it when it is imported, before it imports numba.
@@ -23,6 +28,7 @@ same code then runs, slowly, under a Python debugger.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 import time
@@ -30,7 +36,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "jitable", "kernel", "warm_up"]
+__all__ = ["cache_dir", "jitable", "kernel", "source_digest", "warm_up"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -39,11 +45,21 @@ def _writable(path: Path) -> bool:
     return os.access(path, os.W_OK)
 
 
+def source_digest(package: Path = _PACKAGE) -> str:
+    """Return a digest of the package's modules (the version of its sources the cache is for)."""
+    h = hashlib.sha256()
+    for path in sorted(package.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def cache_dir(
     package: Path = _PACKAGE,
     env: dict[str, str] | None = None,
     writable: Callable[[Path], bool] = _writable,
-) -> str | None:
+    digest: str | None = None,
+) -> str:
     """Return the directory compiled kernels are cached in, or None for numba's own choice.
 
     Parameters
@@ -54,27 +70,29 @@ def cache_dir(
         The environment to read (``os.environ`` by default).
     writable : callable, optional
         Tells whether a directory is writable (``os.access`` by default).
+    digest : str, optional
+        The version of the sources (:func:`source_digest` by default).
 
     Returns
     -------
-    str or None
-        ``NUMBA_CACHE_DIR`` if set; None when the package's ``__pycache__`` is
-        writable (numba caches there); otherwise the user cache directory.
+    str
+        ``NUMBA_CACHE_DIR`` if set; otherwise ``numba/<digest>`` in the
+        package's ``__pycache__`` when that is writable, or in the user cache
+        directory.
     """
     env = dict(os.environ) if env is None else env
     if env.get("NUMBA_CACHE_DIR"):
         return env["NUMBA_CACHE_DIR"]
+    digest = source_digest(package) if digest is None else digest
     pycache = package / "__pycache__"
     target = pycache if pycache.exists() else package
     if writable(target):
-        return None
+        return str(pycache / "numba" / digest)
     base = env.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return str(Path(base) / "eventswarm" / "numba")
+    return str(Path(base) / "eventswarm" / "numba" / digest)
 
 
-_DIR = cache_dir()
-if _DIR is not None:
-    os.environ.setdefault("NUMBA_CACHE_DIR", _DIR)
+os.environ.setdefault("NUMBA_CACHE_DIR", cache_dir())
 
 import numba  # noqa: E402  (after the cache directory is decided)
 
@@ -84,7 +102,9 @@ F = TypeVar("F", bound=Callable[..., Any])
 _KERNELS: list[tuple[Any, Callable[[], tuple[Any, ...]]]] = []
 
 
-def kernel(warm: Callable[[], tuple[Any, ...]] | None = None) -> Callable[[F], F]:
+def kernel(
+    warm: Callable[[], tuple[Any, ...]] | None = None, inline: bool = False
+) -> Callable[[F], F]:
     """Declare a compiled kernel: ``numba.njit(cache=True)``, registered for :func:`warm_up`.
 
     Parameters
@@ -92,10 +112,14 @@ def kernel(warm: Callable[[], tuple[Any, ...]] | None = None) -> Callable[[F], F
     warm : callable, optional
         Returns the arguments of one cheap call of the kernel that exercises
         its types; kernels only called by other kernels need none.
+    inline : bool
+        Compile the kernel into each kernel that calls it (``inline="always"``):
+        for the small helpers of a hot loop, whose call would cost more than
+        their work.
     """
 
     def wrap(fn: F) -> F:
-        compiled = numba.njit(cache=True)(fn)
+        compiled = numba.njit(cache=True, inline="always" if inline else "never")(fn)
         if warm is not None:
             _KERNELS.append((compiled, warm))
         return cast(F, compiled)

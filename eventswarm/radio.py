@@ -93,7 +93,7 @@ def warm_store() -> object:
     )
 
 
-@kernel()
+@kernel(inline=True)
 def cause_of(flags: int) -> int:
     """Outcome of a reception with ``flags``: the first that applies, in ``CAUSES`` order."""
     for k in range(5):
@@ -102,7 +102,7 @@ def cause_of(flags: int) -> int:
     return DELIVERED
 
 
-@kernel()
+@kernel(inline=True)
 def draw(s: Store, pool: int) -> float:
     """Next number of random pool ``pool`` (topped up by Python before it can run out)."""
     at = s.pi[POOL_AT + pool]
@@ -123,7 +123,7 @@ def neighbours(s: Store, i: int) -> int:
 # -- the reception pool -------------------------------------------------------------
 
 
-@kernel()
+@kernel(inline=True)
 def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
     """Count one reception at ``j`` under ``cause``."""
     s.pi[COUNTS + cause] += 1
@@ -137,12 +137,12 @@ def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
         s.pi[LINKS_USED] = k + 1
 
 
-@kernel()
+@kernel(inline=True)
 def _settle_row(s: Store, q: int, cause: int) -> None:
     _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
 
 
-@kernel(warm=lambda: (warm_store(), 0))
+@kernel(warm=lambda: (warm_store(), 0), inline=True)
 def release(s: Store, q: int) -> None:
     """Give reception row ``q`` back to the pool."""
     s.qi[q, Q_NEXT] = s.pi[FREE]
@@ -154,7 +154,7 @@ def _warm_receive() -> tuple[object, ...]:
     return (warm_store(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
 
 
-@kernel(warm=_warm_receive)
+@kernel(warm=_warm_receive, inline=True)
 def receive(
     s: Store,
     j: int,
@@ -195,7 +195,7 @@ def receive(
 # -- sending ----------------------------------------------------------------------
 
 
-@kernel()
+@kernel(inline=True)
 def _stamp(s: Store, j: int, col: int, t0: float) -> None:
     """Record ``t0`` as the latest time in columns (col, col + 1) of robot ``j``, keeping the previous distinct one."""
     if s.rf[j, col] != t0:
@@ -203,7 +203,7 @@ def _stamp(s: Store, j: int, col: int, t0: float) -> None:
         s.rf[j, col] = t0
 
 
-@kernel()
+@kernel(inline=True)
 def _reads(s: Store, j: int, kind: int, end: float) -> bool:
     """Whether receiver ``j`` may read a packet of ``kind`` that ends at ``end``.
 
@@ -217,7 +217,7 @@ def _reads(s: Store, j: int, kind: int, end: float) -> bool:
     )
 
 
-@kernel()
+@kernel(inline=True)
 def _collide(s: Store, current: int, new: int) -> None:
     """Two receptions overlap at one receiver: both are lost, unless one is stronger by the capture margin."""
     ratio = s.pf[CAPTURE_RATIO]

@@ -26,15 +26,29 @@ print(json.dumps(m, sort_keys=True))
 
 
 def test_cache_goes_next_to_a_writable_package(tmp_path: Path) -> None:
-    assert cache_dir(tmp_path, env={}, writable=lambda p: True) is None
+    got = cache_dir(tmp_path, env={}, writable=lambda p: True, digest="abc")
+    assert got == str(tmp_path / "__pycache__" / "numba" / "abc")
 
 
 def test_cache_falls_back_to_the_user_cache_for_a_read_only_package(tmp_path: Path) -> None:
     env = {"XDG_CACHE_HOME": str(tmp_path / "xdg")}
-    got = cache_dir(tmp_path / "site-packages" / "eventswarm", env=env, writable=lambda p: False)
-    assert got == str(tmp_path / "xdg" / "eventswarm" / "numba")
-    home = cache_dir(tmp_path, env={}, writable=lambda p: False)
-    assert home == str(Path.home() / ".cache" / "eventswarm" / "numba")
+    package = tmp_path / "site-packages" / "eventswarm"
+    got = cache_dir(package, env=env, writable=lambda p: False, digest="abc")
+    assert got == str(tmp_path / "xdg" / "eventswarm" / "numba" / "abc")
+    home = cache_dir(tmp_path, env={}, writable=lambda p: False, digest="abc")
+    assert home == str(Path.home() / ".cache" / "eventswarm" / "numba" / "abc")
+
+
+def test_a_change_to_any_module_starts_a_new_cache(tmp_path: Path) -> None:
+    # Kernels compile in the equations of another module: numba alone would
+    # not see a change there.
+    (tmp_path / "algorithm.py").write_text("x = 1\n")
+    (tmp_path / "event.py").write_text("y = 2\n")
+    before = cache_dir(tmp_path, env={}, writable=lambda p: True)
+    (tmp_path / "algorithm.py").write_text("x = 2\n")
+    after = cache_dir(tmp_path, env={}, writable=lambda p: True)
+    assert before != after
+    assert cache_dir(tmp_path, env={}, writable=lambda p: True) == after
 
 
 def test_numba_cache_dir_set_by_the_user_wins(tmp_path: Path) -> None:

@@ -86,7 +86,7 @@ def build_grid(
     return start, order, frame
 
 
-@kernel()
+@kernel(inline=True)
 def _distance_within(pos: np.ndarray, j: int, px: float, py: float, r: float) -> float:
     """Distance from body ``j`` to (px, py) if it is at most ``r``, else −1."""
     dx, dy = pos[j, 0] - px, pos[j, 1] - py
@@ -103,7 +103,7 @@ def _warm_query() -> tuple[np.ndarray, int, float, np.ndarray, np.ndarray, np.nd
     return pos, 0, 0.2, start, order, frame
 
 
-@kernel()
+@kernel(inline=True)
 def grid_query(
     pos: np.ndarray,
     i: int,
@@ -136,7 +136,7 @@ def grid_query(
     return m
 
 
-@kernel()
+@kernel(inline=True)
 def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     # Insertion sort: a query finds a few dozen bodies, nearly in order.
     for a in range(1, m):
@@ -159,7 +159,7 @@ def grid_neighbours(
     return found[:m].copy(), dist[:m].copy()
 
 
-@kernel()
+@kernel(inline=True)
 def scan_query(
     pos: np.ndarray, active: np.ndarray, i: int, r: float, found: np.ndarray, dist: np.ndarray
 ) -> int:

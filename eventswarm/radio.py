@@ -110,7 +110,7 @@ def draw(s: Store, pool: int) -> float:
     return s.rand[pool, at]
 
 
-@kernel(warm=lambda: (warm_store(), 0))
+@kernel(warm=lambda: (warm_store(), 0), inline=True)
 def neighbours(s: Store, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
     if s.grid_start.size == 0:

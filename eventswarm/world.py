@@ -10,7 +10,7 @@ Recording goes through :class:`~eventswarm.recorder.Recorder`.
 from __future__ import annotations
 
 import math
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 
 import numpy as np
 import simpy
@@ -100,6 +100,12 @@ class SwarmEnv(simpy.Environment):
         self._target = _disc(self.arena.target_center, self.arena.target_radius)
         self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
         self._set_parameters()
+        #: Run the cycle of a robot at time t (its next one at nxt): event(robot, t, nxt).
+        #: Returns the packet still to be sent from Python, or None: under the
+        #: ``self-guided`` policy the compiled event (:mod:`eventswarm.event`)
+        #: sends its packet itself unless it must go through CSMA, a loss model
+        #: or fault decided in Python, or the beacon extensions.
+        self.event = self._event_function()
         self.process(self._release())
         self.faults = Faults(self) if scenario.faults else None
 
@@ -244,30 +250,31 @@ class SwarmEnv(simpy.Environment):
         self._target = (float(center[0]), float(center[1]), float(radius) ** 2)
         self.medium.store.pf[st.TARGET : st.TARGET + 3] = self._target
 
-    def event(self, robot: Robot, t: float, nxt: float) -> Packet:
-        """Run the cycle of ``robot`` at time ``t`` (its next one is at ``nxt``).
-
-        Returns the packet still to be sent from Python, or None: under the
-        ``self-guided`` policy the compiled event (:mod:`eventswarm.event`)
-        sends its packet itself unless it must go through CSMA, a loss model
-        or fault decided in Python, or the beacon extensions.
-        """
-        medium = self.medium
-        i = robot.i
+    def _event_function(self) -> Callable[[Robot, float, float], Packet]:
+        """Return :attr:`event`, with what it uses bound once (it runs at every cycle of every robot)."""
+        medium, motion = self.medium, self.motion
         if not self._compiled:
-            medium.next_cycle[i] = nxt
+            law = self.cycle
+            assert law is not None
             listen = self.scenario.clock.listen
-            if listen < 1.0:
-                # Duty cycling: this cycle's window closes after listen·τ_i.
-                medium.set_listen_window(i, t, listen * robot.period)
-            assert self.cycle is not None
-            return self.cycle(self, robot, t)
-        if self.motion.version != medium.grid_version:
-            medium.ready()
-        code = robot_event(medium.kernel_store, i, t, nxt)
-        if code == st.DONE:
-            return None
-        return self._after(robot, code, t)
+
+            def python_event(robot: Robot, t: float, nxt: float) -> Packet:
+                medium.next_cycle[robot.i] = nxt
+                if listen < 1.0:
+                    # Duty cycling: this cycle's window closes after listen·τ_i.
+                    medium.set_listen_window(robot.i, t, listen * robot.period)
+                return law(self, robot, t)
+
+            return python_event
+        after = self._after
+
+        def compiled_event(robot: Robot, t: float, nxt: float) -> Packet:
+            if motion.version != medium.grid_version:
+                medium.ready()
+            code = robot_event(medium.kernel_store, robot.i, t, nxt)
+            return after(robot, code, t) if code else None
+
+        return compiled_event
 
     def _after(self, robot: Robot, code: int, t: float) -> Packet:
         """Do, in Python, what a compiled event left to do (its ``code``)."""

@@ -163,7 +163,12 @@ def test_moving_beacons_in_a_swarm_never_leave_free_space(body, seed):
 
 
 def test_default_runs_are_unchanged():
-    """Extensions off and no faults: every metric of recorded runs of the code before them."""
+    """Extensions off and no faults: every metric of recorded runs.
+
+    The runs were recorded from the code before the extensions, and recorded
+    again when the robot event was compiled, which draws its random numbers in
+    another order (docs/performance.md).
+    """
     for case in json.loads((ROOT / "tests" / "data" / "baseline_metrics.json").read_text()):
         res = simulate(scenario(case["scenario"], *case["set"]), case["seed"])
         got = {k: v for k, v in res.metrics.items() if k in case["metrics"]}

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Union
 
 from .jit import jitable
 from .states import BEACON, F1, F2
@@ -39,9 +40,16 @@ __all__ = [
     "wrap_angle",
 ]
 
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
 #: A 2-D vector as a pair of floats; the hot path of a robot's cycle works on
 #: a handful of values, where plain floats are several times faster than numpy.
 Vec = tuple[float, float]
+#: Numbers of the signals heard: a sequence, or a numpy array in the kernels.
+Floats = Union[Sequence[float], "NDArray"]
+#: Vectors of the signals heard: pairs, or the rows of an (m, 2) array.
+Vecs = Union[Sequence[Vec], "NDArray"]
 
 
 @jitable
@@ -98,7 +106,7 @@ def reward_gamma(state: int, in_nest: bool, in_target: bool, r: float) -> float:
 
 @jitable
 def reward(
-    state: int, in_nest: bool, in_target: bool, heard_weights: Sequence[float], lam: float, r: float
+    state: int, in_nest: bool, in_target: bool, heard_weights: Floats, lam: float, r: float
 ) -> float:
     r"""Reward Δ^s_f(k) a forager broadcasts (``eq:rew``).
 
@@ -130,7 +138,7 @@ def reward(
 
 
 @jitable
-def weight_update(w: float, deltas: Sequence[float], rho: float) -> float:
+def weight_update(w: float, deltas: Floats, rho: float) -> float:
     r"""Beacon weight update ω^s_b(k+1) (``eq:wupdate``).
 
     .. math:: \omega^s_b(k+1) = (1-\rho)\,\omega^s_b(k) + \rho\,\frac{1}{|\mathcal{F}^s_b|}\sum_{f} \Delta^s_f(k)
@@ -147,7 +155,7 @@ def weight_update(w: float, deltas: Sequence[float], rho: float) -> float:
 
 
 @jitable
-def guide_update(u: Vec, velocities: Sequence[Vec], rho: float) -> Vec:
+def guide_update(u: Vec, velocities: Vecs, rho: float) -> Vec:
     r"""Beacon guide-vector update u^s_b(k+1) (``eq:nupdate``).
 
     .. math:: \mathbf u^s_b(k+1) = (1-\rho)\,\mathbf u^s_b(k) - \rho\,\frac{1}{|\mathcal{F}^s_b|}\sum_f \tilde{\mathbf v}_f(k,\sigma)
@@ -195,9 +203,7 @@ def noisy_velocity(v: Vec, mu: float) -> Vec:
 
 
 @jitable
-def guidance_vector(
-    weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float
-) -> Vec:
+def guidance_vector(weights: Floats, guides: Vecs, v0: float, w_min: float) -> Vec:
     r"""Guidance vector v̂^s_f(k) (the equation before ``eq:prv``).
 
     .. math:: \hat{\mathbf v}^s_f(k) = v_0 \left\langle \sum_{b\in\mathcal B_f(k)} \tilde\omega^{\bar s}_b(k,\sigma)\, \mathbf u^{\bar s}_b(k) \right\rangle
@@ -243,9 +249,7 @@ def guidance_vector(
     return (v0 * (tx / norm), v0 * (ty / norm))
 
 
-def guidance(
-    weights: Sequence[float], guides: Sequence[Vec], v0: float, w_min: float
-) -> Vec | None:
+def guidance(weights: Floats, guides: Vecs, v0: float, w_min: float) -> Vec | None:
     """Guidance vector v̂^s_f(k) of :func:`guidance_vector`, or None where it is undefined."""
     g = guidance_vector(weights, guides, v0, w_min)
     return None if math.isnan(g[0]) else g

@@ -137,7 +137,7 @@ class Medium:
             )
         self.store = arrays
         #: The same arrays as the kernels take them (:func:`eventswarm.store.compiled`).
-        self.kernel_store: object = None
+        self.kernel_store: Any = None
         self.backoffs = 0
         self.csma_dropped = 0
         self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
@@ -173,9 +173,7 @@ class Medium:
         loss_rng = np.random.default_rng(rng.integers(2**63))
         if self.sigma > 0.0:
             sigma = self.sigma
-            self.pools.attach(
-                store.POOL_MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m)
-            )
+            self.pools.attach(store.POOL_MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
         else:
             arrays.rand[store.POOL_MU] = 1.0
             self.pools.attach(store.POOL_MU, np.ones)
@@ -224,7 +222,9 @@ class Medium:
         return self._blackout
 
     @blackout.setter
-    def blackout(self, fn: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None) -> None:
+    def blackout(
+        self, fn: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None
+    ) -> None:
         self._blackout = fn
         if self.sends_in_python():
             self.store.pi[store.SEND_IN_PYTHON] = 1
@@ -290,7 +290,9 @@ class Medium:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
         return bool(self.store.rf[i, store.RX_BUSY] > t)
 
-    def _external_loss(self, t0: float, sender: int, receivers: NDArray[np.intp]) -> NDArray[np.bool_]:
+    def _external_loss(
+        self, t0: float, sender: int, receivers: NDArray[np.intp]
+    ) -> NDArray[np.bool_]:
         """Receptions lost to what is decided in Python: Gilbert–Elliott links and blackouts."""
         p = self.params
         m = receivers.size
@@ -363,9 +365,19 @@ class Medium:
         f, k = s.qf[q], s.qi[q]
         payload = tuple(f[store.Q_PAYLOAD : store.Q_PAYLOAD + k[store.Q_LEN]].tolist())
         packet = Packet(
-            int(k[store.Q_SENDER]), float(f[store.Q_T0]), float(f[store.Q_END]), int(k[store.Q_KIND]), payload
+            int(k[store.Q_SENDER]),
+            float(f[store.Q_T0]),
+            float(f[store.Q_END]),
+            int(k[store.Q_KIND]),
+            payload,
         )
-        return Reception(packet, int(k[store.Q_RECEIVER]), float(f[store.Q_MU]), float(f[store.Q_DIST]), int(k[store.Q_FLAGS]))
+        return Reception(
+            packet,
+            int(k[store.Q_RECEIVER]),
+            float(f[store.Q_MU]),
+            float(f[store.Q_DIST]),
+            int(k[store.Q_FLAGS]),
+        )
 
     @property
     def buffers(self) -> list[list[Reception]]:

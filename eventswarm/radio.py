@@ -212,9 +212,7 @@ def _reads(s: Store, j: int, kind: int, end: float) -> bool:
     becomes a beacon at the very instant a forager packet is sent reads it in
     its first window as a beacon, whichever of the two robots runs first.
     """
-    return s.ri[j, WANTS] == kind or (
-        s.ri[j, KEEP_ALL] != 0 and s.rf[j, NEXT_CYCLE] <= end + EPS
-    )
+    return s.ri[j, WANTS] == kind or (s.ri[j, KEEP_ALL] != 0 and s.rf[j, NEXT_CYCLE] <= end + EPS)
 
 
 @kernel(inline=True)

@@ -143,14 +143,14 @@ class Robot:
             return t
 
         medium = world.medium
-        event = world.event
+        cycle = world.robot_cycle
         medium.next_cycle[self.i] = self.t0
         yield world.timeout(self.t0 - world.now)
         k = 1
         nxt = instant(k)
         while self.alive:
             now = world.now
-            packet = event(self, now, nxt)
+            packet = cycle(self, now, nxt)
             world.cycles += 1
             if packet is not None and csma:
                 yield from world.send_csma(self, packet)

@@ -52,7 +52,14 @@ RI_COLUMNS = 12
 # -- per reception (Store.qf, Store.qi) ---------------------------------------------
 Q_T0, Q_END, Q_MU, Q_DIST, Q_PAYLOAD = 0, 1, 2, 3, 4  #: payload: six columns from Q_PAYLOAD
 QF_COLUMNS = 10
-Q_SENDER, Q_KIND, Q_FLAGS, Q_NEXT, Q_RECEIVER, Q_LEN = 0, 1, 2, 3, 4, 5  #: Q_LEN: scalars in the payload
+Q_SENDER, Q_KIND, Q_FLAGS, Q_NEXT, Q_RECEIVER, Q_LEN = (
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+)  #: Q_LEN: scalars in the payload
 QI_COLUMNS = 6
 
 # -- parameters, floats (Store.pf) ---------------------------------------------------
@@ -284,7 +291,7 @@ def _make(
     grid_order: np.ndarray,
     grid_frame: np.ndarray,
 ) -> Any:
-    s = structref.new(_TYPE)
+    s: Any = structref.new(_TYPE)  # type: ignore[call-arg]
     s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
     s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
     s.found, s.dist = found, dist
@@ -299,6 +306,6 @@ def compiled(s: Store) -> Any:
     With ``NUMBA_DISABLE_JIT=1`` the kernels are plain Python and take the
     store itself.
     """
-    if numba.config.DISABLE_JIT:
+    if getattr(numba.config, "DISABLE_JIT", False):
         return s
     return _make(*s)

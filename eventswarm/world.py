@@ -100,12 +100,12 @@ class SwarmEnv(simpy.Environment):
         self._target = _disc(self.arena.target_center, self.arena.target_radius)
         self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
         self._set_parameters()
-        #: Run the cycle of a robot at time t (its next one at nxt): event(robot, t, nxt).
+        #: Run the cycle of a robot at time t (its next one at nxt): robot_cycle(robot, t, nxt).
         #: Returns the packet still to be sent from Python, or None: under the
         #: ``self-guided`` policy the compiled event (:mod:`eventswarm.event`)
         #: sends its packet itself unless it must go through CSMA, a loss model
         #: or fault decided in Python, or the beacon extensions.
-        self.event = self._event_function()
+        self.robot_cycle = self._cycle_function()
         self.process(self._release())
         self.faults = Faults(self) if scenario.faults else None
 
@@ -250,31 +250,31 @@ class SwarmEnv(simpy.Environment):
         self._target = (float(center[0]), float(center[1]), float(radius) ** 2)
         self.medium.store.pf[st.TARGET : st.TARGET + 3] = self._target
 
-    def _event_function(self) -> Callable[[Robot, float, float], Packet]:
-        """Return :attr:`event`, with what it uses bound once (it runs at every cycle of every robot)."""
+    def _cycle_function(self) -> Callable[[Robot, float, float], Packet]:
+        """Return :attr:`robot_cycle`, with what it uses bound once (it runs at every cycle of every robot)."""
         medium, motion = self.medium, self.motion
         if not self._compiled:
             law = self.cycle
             assert law is not None
             listen = self.scenario.clock.listen
 
-            def python_event(robot: Robot, t: float, nxt: float) -> Packet:
+            def python_cycle(robot: Robot, t: float, nxt: float) -> Packet:
                 medium.next_cycle[robot.i] = nxt
                 if listen < 1.0:
                     # Duty cycling: this cycle's window closes after listen·τ_i.
                     medium.set_listen_window(robot.i, t, listen * robot.period)
                 return law(self, robot, t)
 
-            return python_event
+            return python_cycle
         after = self._after
 
-        def compiled_event(robot: Robot, t: float, nxt: float) -> Packet:
+        def compiled_cycle(robot: Robot, t: float, nxt: float) -> Packet:
             if motion.version != medium.grid_version:
                 medium.ready()
             code = robot_event(medium.kernel_store, robot.i, t, nxt)
             return after(robot, code, t) if code else None
 
-        return compiled_event
+        return compiled_cycle
 
     def _after(self, robot: Robot, code: int, t: float) -> Packet:
         """Do, in Python, what a compiled event left to do (its ``code``)."""

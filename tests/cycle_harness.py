@@ -16,9 +16,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from conftest import scenario
-
 import numpy as np
+from conftest import scenario
 
 from eventswarm.medium import KIND_BEACON, KIND_FORAGER
 from eventswarm.states import BEACON, F1, F2
@@ -192,7 +191,7 @@ class Cycle:
         robot = world.robots[i]
         u0, n0 = self.stream.used_u, self.stream.used_n
         world.medium.store.out[0] = -1
-        packet = world.event(robot, t, t + robot.period)
+        packet = world.robot_cycle(robot, t, t + robot.period)
         if packet is None:
             # The compiled event sent its packet itself; it is left in the store.
             out = world.medium.store.out

@@ -144,24 +144,28 @@ class Robot:
 
         medium = world.medium
         cycle = world.robot_cycle
+        timeout = world.timeout
         medium.next_cycle[self.i] = self.t0
-        yield world.timeout(self.t0 - world.now)
+        yield timeout(self.t0 - world.now)
         k = 1
         nxt = instant(k)
         while self.alive:
             now = world.now
             packet = cycle(self, now, nxt)
             world.cycles += 1
-            if packet is not None and csma:
-                yield from world.send_csma(self, packet)
-            elif packet is not None:
-                medium.broadcast(self.i, now, packet[0], packet[1])
-            # A backoff longer than the period misses the cycles it overran:
-            # the clock goes on at its next instant, it does not catch up.
-            while nxt < world.now:
-                k += 1
-                nxt = instant(k)
-                medium.next_cycle[self.i] = nxt
-            yield world.timeout(nxt - world.now)
+            if packet is not None:
+                if csma:
+                    yield from world.send_csma(self, packet)
+                    now = world.now
+                    # A backoff longer than the period misses the cycles it
+                    # overran: the clock goes on at its next instant, it does
+                    # not catch up.
+                    while nxt < now:
+                        k += 1
+                        nxt = instant(k)
+                        medium.next_cycle[self.i] = nxt
+                else:
+                    medium.broadcast(self.i, now, packet[0], packet[1])
+            yield timeout(nxt - now)
             k += 1
             nxt = instant(k)

@@ -21,7 +21,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Union
 
-from .jit import jitable
+from .jit import hypot, jitable
 from .states import BEACON, F1, F2
 
 __all__ = [
@@ -245,7 +245,7 @@ def guidance_vector(weights: Floats, guides: Vecs, v0: float, w_min: float) -> V
     if big == 0.0:
         return (math.nan, math.nan)
     tx, ty = tx / big, ty / big
-    norm = math.hypot(tx, ty)
+    norm = hypot(tx, ty)
     return (v0 * (tx / norm), v0 * (ty / norm))
 
 
@@ -292,12 +292,12 @@ def beacon_velocity(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
     """
     bx = by = 0.0
     for ux, uy in (u1, u2):
-        norm = math.hypot(ux, uy)
+        norm = hypot(ux, uy)
         if norm > 0.0:
             bx += ux / norm
             by += uy / norm
     vx, vy = k * bx, k * by
-    speed = math.hypot(vx, vy)
+    speed = hypot(vx, vy)
     if speed > v_max:
         vx, vy = vx * v_max / speed, vy * v_max / speed
     return vx, vy

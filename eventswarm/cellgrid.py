@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .jit import kernel
+from .jit import hypot, kernel
 
 __all__ = [
     "build_grid",
@@ -93,7 +93,7 @@ def _distance_within(pos: np.ndarray, j: int, px: float, py: float, r: float) ->
     # The box test first: hypot is the costly part of a query.
     if abs(dx) > r or abs(dy) > r:
         return -1.0
-    d = math.hypot(dx, dy)
+    d = hypot(dx, dy)
     return d if d <= r else -1.0
 
 
@@ -213,7 +213,7 @@ def close_pairs(
                     b = order[k]
                     if b <= a:
                         continue
-                    d = math.hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1])
+                    d = hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1])
                     if d <= reach:
                         if m == cap:
                             # Dense crowds: grow the pair arrays.

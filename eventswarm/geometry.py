@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from .jit import kernel
+from .jit import hypot, kernel
 
 __all__ = ["contains", "nearest_boundary", "point_in_polygon", "segment_point", "segments_touch"]
 
@@ -42,7 +42,7 @@ def segment_point(
         t = ((px - x0) * dx + (py - y0) * dy) / den
         t = min(1.0, max(0.0, t))
     qx, qy = x0 + t * dx, y0 + t * dy
-    return qx, qy, math.hypot(px - qx, py - qy)
+    return qx, qy, hypot(px - qx, py - qy)
 
 
 @kernel()

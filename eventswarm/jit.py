@@ -29,6 +29,7 @@ same code then runs, slowly, under a Python debugger.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import sys
 import time
@@ -36,7 +37,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "jitable", "kernel", "source_digest", "warm_up"]
+__all__ = ["cache_dir", "hypot", "jitable", "kernel", "source_digest", "warm_up"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -134,6 +135,18 @@ def jitable(fn: F) -> F:
     compiles the same source into itself.
     """
     return cast(F, numba.extending.register_jitable(fn))
+
+
+@jitable
+def hypot(x: float, y: float) -> float:
+    """Return √(x² + y²), rounded the same in Python and in compiled code.
+
+    ``math.hypot`` is CPython's own algorithm in Python and the C library's in
+    numba; the two differ in the last bit now and then, and one bit of a
+    heading is enough for two runs to part. ``sqrt`` is correctly rounded in
+    both. The kernels work on lengths far from overflow and underflow.
+    """
+    return math.sqrt(x * x + y * y)
 
 
 def _cached(dispatcher: Any) -> bool:

@@ -26,7 +26,7 @@ import numpy as np
 
 from .cellgrid import close_pairs
 from .geometry import contains, nearest_boundary, segments_touch
-from .jit import kernel
+from .jit import hypot, kernel
 
 __all__ = ["motion_step"]
 
@@ -149,7 +149,7 @@ def motion_step(
     moved = np.zeros(n, dtype=np.bool_)
     longest = 0.0
     for i in movers:
-        length = math.hypot(nx[i], ny[i])
+        length = hypot(nx[i], ny[i])
         if length > 0.0:
             ux, uy = nx[i] / length, ny[i] / length
             ex, ey = math.cos(heading[i]), math.sin(heading[i])

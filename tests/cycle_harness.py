@@ -183,6 +183,13 @@ class Cycle:
         payload = (robot.w[0], robot.w[1], *robot.u[0], *robot.u[1])
         self.world.medium.broadcast(j, at, KIND_BEACON, tuple(float(x) for x in payload))
 
+    def forager_broadcast(
+        self, j: int, at: float, state: int, delta: float, v: Vec = (0.0, 0.0)
+    ) -> None:
+        """Forager ``j`` broadcasts (s, Δ, ṽ) at time ``at``, through the scenario's channel."""
+        payload = (float(state), float(delta), float(v[0]), float(v[1]))
+        self.world.medium.broadcast(j, at, KIND_FORAGER, payload)
+
     # -- running one event ----------------------------------------------------------
 
     def step(self, i: int, t: float = 1.0) -> Outcome:

@@ -211,6 +211,30 @@ def test_the_region_left_behind_does_not_turn_the_forager(state, region):
     assert angle_diff(out.heading, 0.4 + TURN) < 1e-12
 
 
+@pytest.mark.parametrize(("state", "region", "new"), [(F1, "target", F2), (F2, "nest", F1)])
+def test_a_forager_that_turned_around_may_still_become_a_beacon_and_read_forager_packets(
+    state, region, new
+):
+    """After its switch, a forager still keeps forager packets that end at its next cycle.
+
+    In sync mode a forager that becomes a beacon at the very instant a forager packet is
+    sent reads that packet in its first window as a beacon, whichever robot runs first.
+    """
+    probe = world()
+    xy = probe.nest if region == "nest" else probe.target
+    c = forager_hearing(state, xy, 0.4)
+    c.place(2, (xy[0] + 0.1, xy[1]), new, 0.0)
+    c.controlled_draws(uniforms=[0.9], normals=[])
+    assert c.step(0, t=1.0).state == new
+    period = c.world.robots[0].period
+    # Its next cycle is at 1 + τ: a packet sent then belongs to the window after it.
+    c.forager_broadcast(2, at=1.0 + period, state=F1, delta=0.5)
+    assert c.step(0, t=1.0 + period).state == BEACON  # no beacon heard
+    out = c.step(0, t=1.0 + 2 * period)
+    assert out.w[0] == pytest.approx(RHO * 0.5, rel=1e-12)
+    assert out.w[1] == 0.0
+
+
 # -- becoming a beacon ---------------------------------------------------------------------
 
 

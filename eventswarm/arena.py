@@ -183,6 +183,8 @@ class Arena:
         # Spacing of floats at the arena's scale: erosions below it are no-ops.
         self._resolution = float(np.spacing(max(self.width, self.height)))
         self._eroded: dict[float, BaseGeometry] = {0.0: self.free}
+        # Area of free space (at a clearance) in a disc, by (x, y, radius, clearance).
+        self._disc_area: dict[tuple[float, float, float, float], float] = {}
         self._path: tuple[float, np.ndarray] | None = None
 
     def edge_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -575,9 +577,7 @@ class Arena:
             return np.empty((0, 2))
         if not radius > 0.0:
             raise ValueError(f"radius must be > 0, got {radius}")
-        geom = self._free_eroded(clearance)
-        # The polygonal disc only sizes batches; proposals use the exact disc.
-        overlap = geom.intersection(Point(c).buffer(radius, quad_segs=_QUAD_SEGS)).area
+        overlap = self._disc_free_area(c, float(radius), float(clearance))
         if overlap <= 0.0:
             raise ValueError(f"disc at {tuple(c)} of radius {radius} has no free space")
         rate = min(1.0, overlap / (math.pi * radius**2))
@@ -589,6 +589,21 @@ class Arena:
             return c + np.column_stack((r * np.cos(t), r * np.sin(t)))
 
         return self._rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
+
+    def _disc_free_area(self, center: np.ndarray, radius: float, clearance: float) -> float:
+        """Area of free space at ``clearance`` inside the disc, cached.
+
+        Releases draw one robot at a time from the same nest disc: the GEOS
+        buffer and intersection that size the batches are made once per disc.
+        """
+        key = (float(center[0]), float(center[1]), radius, clearance)
+        area = self._disc_area.get(key)
+        if area is None:
+            geom = self._free_eroded(clearance)
+            # The polygonal disc only sizes batches; proposals use the exact disc.
+            disc = Point(center).buffer(radius, quad_segs=_QUAD_SEGS)
+            area = self._disc_area[key] = float(geom.intersection(disc).area)
+        return area
 
     # ------------------------------------------------------------ path bound
 

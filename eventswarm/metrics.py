@@ -41,7 +41,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.cluster.hierarchy import linkage
-from scipy.spatial import Delaunay, QhullError
+from scipy.spatial import Delaunay, QhullError, cKDTree
 from scipy.spatial.distance import pdist
 
 from eventswarm.jit import kernel
@@ -138,6 +138,11 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     1.0
 
     """
+    return _social_entropy(points, h_min, _merges)
+
+
+def _social_entropy(points: ArrayLike, h_min: float, merges: _Merger) -> float:
+    """:func:`social_entropy` with the merges found by ``merges``."""
     h_min = float(h_min)
     if not math.isfinite(h_min) or h_min < 0.0:
         raise ValueError(f"h_min must be finite and >= 0, got {h_min}")
@@ -152,7 +157,7 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     if n <= 1:
         return 0.0
 
-    heights, a, b = _merges(x)
+    heights, a, b = merges(x)
     gain = _xlog2x(a + b) - _xlog2x(a) - _xlog2x(b)  # increase of Σ c log2 c per merge
     log2n = math.log2(n)
     # H_{k-1}: entropy just before merge k (k = 0 .. n-2), i.e. on [d_{k-1}, d_k).
@@ -166,6 +171,14 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
 #: From this many points on, merges come from the Delaunay triangulation; below,
 #: scipy's O(n²) single linkage is faster (both give the same merges).
 _DELAUNAY_MIN = 600
+
+#: Margin of the link radius of uniform layouts over their connectivity
+#: threshold, in units of the mean number of points in a disc of that radius:
+#: with it the threshold graph of a uniform layout is connected in about 96 %
+#: of layouts of this package's arenas, and each point has ~log n + 8 links.
+_LINK_MARGIN = 8.0
+
+_Merger = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -193,6 +206,36 @@ def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     z = linkage(pdist(x), method="single")  # rows (i, j, height, size), heights non-decreasing
     sizes = np.concatenate([np.ones(n), z[:, 3]])  # size of every cluster id 0 .. 2n-2
     return z[:, 2], sizes[z[:, 0].astype(np.intp)], sizes[z[:, 1].astype(np.intp)]
+
+
+def _uniform_merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Return the merges of :func:`_merges`, found faster for points spread uniformly.
+
+    If the graph of the pairs within a radius r is connected, every edge of
+    the Euclidean minimum spanning tree is at most r long (the longest one is
+    the smallest radius that connects the points), so the minimum spanning
+    tree of that graph is the Euclidean one and Kruskal over its edges gives
+    the same merges. For n uniform points of density λ the threshold graph
+    is connected once :math:`\pi r^2 \lambda \approx \log n` (Penrose
+    1997); r is taken :data:`_LINK_MARGIN` above it, from the density of the
+    bounding box (which is at most the true one, so r errs on the large
+    side), and the pairs come from a k-d tree: about 2-3 times faster than
+    the Delaunay triangulation. When the graph is not connected (an unlucky
+    layout, or points that are not uniform) this falls back to
+    :func:`_merges`.
+    """
+    n = x.shape[0]
+    if x.shape[1] != 2 or n < _DELAUNAY_MIN:
+        return _merges(x)
+    area = float(np.prod(x.max(axis=0) - x.min(axis=0)))
+    r = math.sqrt((math.log(n) + _LINK_MARGIN) * area / (math.pi * n))
+    pairs = cKDTree(x).query_pairs(r, output_type="ndarray").astype(np.int64)
+    if pairs.shape[0] < n - 1:
+        return _merges(x)
+    d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
+    order = np.argsort(d, kind="stable")
+    merges = _kruskal(pairs[order], d[order], n)
+    return merges if merges[0].size == n - 1 else _merges(x)
 
 
 @kernel(warm=lambda: (np.array([[0, 1], [1, 2]], dtype=np.int64), np.array([1.0, 2.0]), 3))
@@ -263,6 +306,10 @@ def entropy_normaliser(
     Notes
     -----
     Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n \log n)`.
+    The layouts being uniform, their merges come from the pairs of points within a radius
+    slightly above the connectivity threshold (a k-d tree), which gives the same merges as
+    the Delaunay edges whenever those pairs connect the layout, and the Delaunay edges
+    otherwise.
 
     References
     ----------
@@ -278,7 +325,8 @@ def entropy_normaliser(
         pts = np.asarray(sampler(n), dtype=float)
         if n > 0 and (pts.ndim != 2 or pts.shape[0] != n):
             raise ValueError(f"sampler({n}) returned shape {pts.shape}, expected ({n}, 2)")
-        total += social_entropy(pts, h_min=h_min)
+        # The layouts are uniform: the merges of their threshold graph are exact and cheaper.
+        total += _social_entropy(pts, h_min, _uniform_merges)
     return total / samples
 
 

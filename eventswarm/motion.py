@@ -120,8 +120,10 @@ class Motion:
 
     def fits(self, xy: NDArray[np.float64]) -> bool:
         """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
-        if not bool(self.arena.contains(xy[None, :], self.radius)[0]):
-            return False
+        return bool(self.arena.contains(xy[None, :], self.radius)[0]) and self.clear_of_bodies(xy)
+
+    def clear_of_bodies(self, xy: NDArray[np.float64]) -> bool:
+        """Whether a new body at ``xy`` would overlap no body in the arena (always, for particles)."""
         if not self.disc:
             return True
         d = self.pos[self.active] - xy

@@ -32,7 +32,7 @@ BEACON_KINDS = ("created", "moved", "retired", "killed")
 #: Forager counts up to which the entropy normaliser is computed exactly.
 _EXACT_MAX = 1000
 #: Ratio of two neighbouring counts of the interpolation grid above it.
-_GRID_STEP = 1.02
+_GRID_STEP = 1.25
 
 
 class Recorder:
@@ -138,10 +138,13 @@ class Recorder:
 
         Up to ``_EXACT_MAX`` foragers it is computed for ``n`` itself. Above,
         the forager count changes at almost every sample of a large swarm, so
-        it is interpolated linearly between counts on a grid 2 % apart: the
-        normaliser is a smooth function of ``n`` and the interpolation error
-        is far below the spread of its ``run.entropy_samples`` layouts, while
-        the recorder's cost stays bounded by the number of grid counts.
+        it is interpolated between counts on a grid 25 % apart, linearly in
+        log(value) against log(n): the normaliser of a fixed arena falls
+        almost as a power of ``n``, so the interpolation error is several
+        times below the spread of the mean of its ``run.entropy_samples``
+        layouts (both measured by ``analysis/normaliser_grid.py``, in
+        ``docs/performance.md``), while the recorder computes about ten grid
+        counts per tenfold growth of the swarm.
         """
         if n <= _EXACT_MAX:
             return self._exact_normaliser(n)
@@ -150,8 +153,11 @@ class Recorder:
         hi = round(_EXACT_MAX * _GRID_STEP ** math.ceil(k))
         if hi <= lo:
             return self._exact_normaliser(lo)
-        f = (n - lo) / (hi - lo)
-        return (1.0 - f) * self._exact_normaliser(lo) + f * self._exact_normaliser(hi)
+        s_lo, s_hi = self._exact_normaliser(lo), self._exact_normaliser(hi)
+        f = math.log(n / lo) / math.log(hi / lo)
+        if s_lo <= 0.0 or s_hi <= 0.0:
+            return (1.0 - f) * s_lo + f * s_hi
+        return math.exp((1.0 - f) * math.log(s_lo) + f * math.log(s_hi))
 
     def _exact_normaliser(self, n: int) -> float:
         if n not in self._norm:

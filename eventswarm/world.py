@@ -167,8 +167,10 @@ class SwarmEnv(simpy.Environment):
     def _nest_spot(self, rng: np.random.Generator) -> np.ndarray | None:
         a = self.arena
         for _ in range(_PLACEMENT_TRIES):
+            # The draw is in free space at the body's clearance already:
+            # only the other bodies are left to check.
             xy = a.sample_disc(rng, a.nest_center, a.nest_radius, 1, self.motion.radius)[0]
-            if self.motion.fits(xy):
+            if self.motion.clear_of_bodies(xy):
                 return xy
         return None
 

@@ -470,3 +470,53 @@ def test_social_entropy_of_degenerate_layouts_matches_single_linkage(
         assert social_entropy(pts, h_min=0.0) == pytest.approx(
             _entropy_by_linkage(pts, 0.0), rel=1e-9
         )
+
+
+def _linkage_heights(pts: np.ndarray) -> np.ndarray:
+    """Independent oracle: scipy's single-linkage merge heights."""
+    from scipy.cluster.hierarchy import linkage
+    from scipy.spatial.distance import pdist
+
+    return linkage(pdist(pts), method="single")[:, 2]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_merges_of_uniform_layouts_by_threshold_graph_equal_single_linkage(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    rng = np.random.default_rng(seed)
+    # A rectangle with a hole, as the arenas with an obstacle.
+    pts = rng.uniform(0.0, [6.0, 3.0], size=(4000, 2))
+    pts = pts[~((np.abs(pts[:, 0] - 3.0) < 0.5) & (pts[:, 1] > 1.0))][:1500]
+    fallbacks: list[int] = []
+    delaunay = metrics_module._merges
+    monkeypatch.setattr(
+        metrics_module, "_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
+    )
+    heights, a, b = metrics_module._uniform_merges(pts)
+    assert fallbacks == [], "a uniform layout should not need the Delaunay edges"
+    np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
+    assert np.all(np.diff(heights) >= 0.0)
+    # The last merge joins every point into one cluster.
+    assert a[-1] + b[-1] == len(pts)
+    # The same merges as the Delaunay path, whose entropy is checked against single linkage.
+    for x, y in zip((heights, a, b), delaunay(pts), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_merges_of_clustered_points_fall_back_to_delaunay() -> None:
+    rng = np.random.default_rng(5)
+    # Two far clumps: no radius from the bounding box's density links them.
+    pts = np.concatenate((rng.normal(0.0, 0.05, (400, 2)), rng.normal(10.0, 0.05, (400, 2))))
+    heights, _, _ = metrics_module._uniform_merges(pts)
+    np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
+
+
+def test_entropy_normaliser_of_large_layouts_equals_linkage_entropy() -> None:
+    rng = np.random.default_rng(11)
+    layouts = [rng.uniform(0.0, [5.0, 4.0], size=(700, 2)) for _ in range(2)]
+    it = iter(layouts)
+    expected = np.mean([_entropy_by_linkage(p, 0.04) for p in layouts])
+    assert entropy_normaliser(lambda n: next(it), 700, samples=2) == pytest.approx(
+        expected, rel=1e-9
+    )

@@ -45,5 +45,6 @@ def test_normaliser_above_the_limit_is_interpolated_closely(
     rng = np.random.default_rng(n)
     exact = entropy_normaliser(lambda m: rec.world.arena.sample_free(rng, m), n, 64, rec.h_min)
     assert value == pytest.approx(exact, rel=0.03)
-    # Only counts of the 2 % grid are ever computed above the limit.
-    assert all(m <= 50 or m in {round(50 * 1.02**k) for k in range(200)} for m in computed)
+    # Only counts of the grid are ever computed above the limit.
+    step = recorder_module._GRID_STEP
+    assert all(m <= 50 or m in {round(50 * step**k) for k in range(60)} for m in computed)

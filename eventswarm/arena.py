@@ -461,6 +461,24 @@ class Arena:
     # --------------------------------------------------------------- sampling
 
     @staticmethod
+    def proposals(wanted: int, rate: float) -> int:
+        """Return how many proposals one rejection round draws for ``wanted`` points.
+
+        Parameters
+        ----------
+        wanted : int
+            Points still wanted.
+        rate : float
+            Expected acceptance probability.
+
+        Returns
+        -------
+        int
+            A little more than ``wanted / rate``, so that one round usually suffices.
+        """
+        return int(math.ceil(wanted / rate * 1.1)) + 16
+
+    @staticmethod
     def _rejection_sample(
         n: int,
         propose: Callable[[int], np.ndarray],
@@ -490,9 +508,7 @@ class Arena:
         for _ in range(_MAX_ROUNDS):
             if have >= n:
                 return out
-            # Oversample a little so one round usually suffices.
-            m = int(math.ceil((n - have) / rate * 1.1)) + 16
-            cand = propose(m)
+            cand = propose(Arena.proposals(n - have, rate))
             good = cand[accept(cand)]
             take = min(len(good), n - have)
             out[have : have + take] = good[:take]
@@ -575,20 +591,68 @@ class Arena:
         c = np.asarray(center, dtype=float).reshape(2)
         if n <= 0:
             return np.empty((0, 2))
-        if not radius > 0.0:
-            raise ValueError(f"radius must be > 0, got {radius}")
-        overlap = self._disc_free_area(c, float(radius), float(clearance))
-        if overlap <= 0.0:
-            raise ValueError(f"disc at {tuple(c)} of radius {radius} has no free space")
-        rate = min(1.0, overlap / (math.pi * radius**2))
+        rate = self.disc_rate(c, radius, clearance)
 
         def propose(m: int) -> np.ndarray:
-            # sqrt of a uniform radius makes the density uniform in area.
-            r = radius * np.sqrt(rng.uniform(0.0, 1.0, m))
-            t = rng.uniform(0.0, 2.0 * math.pi, m)
-            return c + np.column_stack((r * np.cos(t), r * np.sin(t)))
+            u = rng.uniform(0.0, 1.0, m)
+            return self.disc_points(c, radius, u, rng.uniform(0.0, 2.0 * math.pi, m))
 
         return self._rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
+
+    @staticmethod
+    def disc_points(
+        center: np.ndarray, radius: float, u: np.ndarray, angle: np.ndarray
+    ) -> np.ndarray:
+        """Map uniform draws to points of a disc, uniform in area.
+
+        Parameters
+        ----------
+        center : numpy.ndarray
+            Disc centre, shape ``(2,)`` [m].
+        radius : float
+            Disc radius [m].
+        u : numpy.ndarray
+            Draws from U[0, 1), shape ``(m,)``: the square of the relative distance from the centre.
+        angle : numpy.ndarray
+            Draws from U[0, 2π), shape ``(m,)`` [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            Points, shape ``(m, 2)``.
+        """
+        # sqrt of a uniform radius makes the density uniform in area.
+        r = radius * np.sqrt(u)
+        return center + np.column_stack((r * np.cos(angle), r * np.sin(angle)))
+
+    def disc_rate(self, center: np.ndarray, radius: float, clearance: float = 0.0) -> float:
+        """Return the share of a disc's area that is free space at ``clearance``.
+
+        Parameters
+        ----------
+        center : numpy.ndarray
+            Disc centre, shape ``(2,)`` [m].
+        radius : float
+            Disc radius [m].
+        clearance : float, optional
+            Minimum distance to every wall and obstacle [m], default 0.
+
+        Returns
+        -------
+        float
+            In ``(0, 1]``; the acceptance rate of :meth:`sample_disc`'s proposals.
+
+        Raises
+        ------
+        ValueError
+            If the radius is not positive or the disc does not meet free space.
+        """
+        if not radius > 0.0:
+            raise ValueError(f"radius must be > 0, got {radius}")
+        overlap = self._disc_free_area(center, float(radius), float(clearance))
+        if overlap <= 0.0:
+            raise ValueError(f"disc at {tuple(center)} of radius {radius} has no free space")
+        return min(1.0, overlap / (math.pi * radius**2))
 
     def _disc_free_area(self, center: np.ndarray, radius: float, clearance: float) -> float:
         """Area of free space at ``clearance`` inside the disc, cached.

@@ -21,6 +21,7 @@ from .faults import Faults
 from .medium import Medium
 from .motion import Motion
 from .params import Scenario
+from .placement import NestSpots
 from .policies import LAWS, MUTABLE, READS, Packet
 from .randomness import Streams
 from .recorder import Recorder
@@ -152,27 +153,18 @@ class SwarmEnv(simpy.Environment):
             self._activate(0, self.arena.nest_center.copy(), 0.0, BEACON, speed=0.0)
             pending = pending[1:]
         batch = sc.swarm.release_batch or n
+        spots = NestSpots(self.arena, self.motion, rng, _PLACEMENT_TRIES)
         while pending:
             placed = 0
             for i in pending[:batch]:
-                xy = self._nest_spot(rng)
-                if xy is None:
+                drawn = spots.draw(min(batch, len(pending)) - placed)
+                if drawn is None:
                     break
-                self._activate(i, xy, float(rng.uniform(-math.pi, math.pi)), F1, speed=sc.motion.v0)
+                self._activate(i, drawn[0], drawn[1], F1, speed=sc.motion.v0)
                 placed += 1
             pending = pending[placed:]
             if pending:
                 yield self.timeout(sc.swarm.release_every)
-
-    def _nest_spot(self, rng: np.random.Generator) -> np.ndarray | None:
-        a = self.arena
-        for _ in range(_PLACEMENT_TRIES):
-            # The draw is in free space at the body's clearance already:
-            # only the other bodies are left to check.
-            xy = a.sample_disc(rng, a.nest_center, a.nest_radius, 1, self.motion.radius)[0]
-            if self.motion.clear_of_bodies(xy):
-                return xy
-        return None
 
     def _scatter(self, rng: np.random.Generator, n: int) -> np.ndarray:
         pts = np.empty((n, 2))

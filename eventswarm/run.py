@@ -29,10 +29,12 @@ stable contract documented in ``docs/outputs.md``:
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -152,6 +154,35 @@ def simulate(
     """
     # Compiled kernels are loaded (or, once per install, compiled) before the clock starts.
     jit.warm_up()
+    with _fewer_collections():
+        return _simulate(scenario, seed, progress, chunk)
+
+
+#: Allocations between two collections of the cyclic garbage collector's
+#: youngest generation during a run (CPython's default is 700).
+_GC_YOUNG = 50_000
+
+
+@contextmanager
+def _fewer_collections() -> Iterator[None]:
+    """Let the cyclic garbage collector run less often, for the length of a run.
+
+    A run allocates millions of short-lived objects, almost all freed by
+    reference counting; at CPython's default threshold the collector still
+    runs every few hundred allocations and keeps traversing the live state of
+    the swarm (its processes, buffers and logs), a cost that grows with N
+    (``analysis/outside_costs.py`` measures it). Cycles are still collected,
+    only in larger batches.
+    """
+    old = gc.get_threshold()
+    gc.set_threshold(_GC_YOUNG, *old[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+
+
+def _simulate(scenario: Scenario, seed: int, progress: Progress | None, chunk: float) -> RunResult:
     wall = time.perf_counter()
     world = SwarmEnv(scenario, seed)
     horizon = scenario.run.duration

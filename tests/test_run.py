@@ -273,3 +273,21 @@ def test_an_inert_option_does_not_shift_the_run(extra):
     other = simulate(scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0", extra), 0)
     pd.testing.assert_frame_equal(base.trips, other.trips)
     assert base.metrics["entropy.final_normalised"] == other.metrics["entropy.final_normalised"]
+
+
+def test_the_collector_runs_less_often_during_a_run_only() -> None:
+    import gc
+
+    sc = scenario("paper-open", "swarm.n=10", "run.duration=2.0")
+    before = gc.get_threshold()
+    seen: list[tuple[int, ...]] = []
+    simulate(sc, 0, progress=lambda t: seen.append(gc.get_threshold()), chunk=1.0)
+    assert seen and all(s[0] > 10 * before[0] and s[1:] == before[1:] for s in seen)
+    assert gc.get_threshold() == before
+
+    def fail(t: float) -> None:
+        raise RuntimeError("stop")
+
+    with pytest.raises(RuntimeError):
+        simulate(sc, 0, progress=fail, chunk=1.0)
+    assert gc.get_threshold() == before, "a run that raises must restore the collector"

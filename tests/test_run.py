@@ -291,3 +291,15 @@ def test_the_collector_runs_less_often_during_a_run_only() -> None:
     with pytest.raises(RuntimeError):
         simulate(sc, 0, progress=fail, chunk=1.0)
     assert gc.get_threshold() == before, "a run that raises must restore the collector"
+
+
+def test_results_do_not_depend_on_the_collector(
+    small_obstacle, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from eventswarm import run as run_module
+
+    ours = simulate(small_obstacle, 4).metrics
+    monkeypatch.setattr(run_module, "_GC_YOUNG", 700)  # CPython's default
+    default = simulate(small_obstacle, 4).metrics
+    ours.pop("sim.wall_s"), default.pop("sim.wall_s")
+    assert json.dumps(ours, sort_keys=True) == json.dumps(default, sort_keys=True)

@@ -228,6 +228,9 @@ def _uniform_merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if x.shape[1] != 2 or n < _DELAUNAY_MIN:
         return _merges(x)
     area = float(np.prod(x.max(axis=0) - x.min(axis=0)))
+    if not area > 0.0:
+        # Points on a line or all at one spot: no density to size the radius by.
+        return _merges(x)
     r = math.sqrt((math.log(n) + _LINK_MARGIN) * area / (math.pi * n))
     pairs = cKDTree(x).query_pairs(r, output_type="ndarray").astype(np.int64)
     if pairs.shape[0] < n - 1:

@@ -520,3 +520,19 @@ def test_entropy_normaliser_of_large_layouts_equals_linkage_entropy() -> None:
     assert entropy_normaliser(lambda n: next(it), 700, samples=2) == pytest.approx(
         expected, rel=1e-9
     )
+
+
+def test_merges_of_degenerate_large_layouts_equal_single_linkage(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # All pairs of coincident points are within any radius: such layouts must not
+    # reach the threshold graph at all.
+    def no_tree(x: np.ndarray) -> None:
+        raise AssertionError("a degenerate layout reached the k-d tree")
+
+    monkeypatch.setattr(metrics_module, "cKDTree", no_tree)
+    line = np.column_stack((np.linspace(0.0, 1.0, 700) ** 2, np.zeros(700)))
+    heights, _, _ = metrics_module._uniform_merges(line)
+    np.testing.assert_allclose(heights, _linkage_heights(line), rtol=1e-12)
+    heights, a, b = metrics_module._uniform_merges(np.zeros((700, 2)))
+    assert np.all(heights == 0.0) and a[-1] + b[-1] == 700

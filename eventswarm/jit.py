@@ -15,8 +15,9 @@ Either directory has one subdirectory per version of the package's sources
 loads, while kernels compile in functions of other modules (the equations of
 :mod:`eventswarm.algorithm`), so a change to any module starts a new cache.
 
-The cache directory must be chosen before numba reads its configuration, so
-this module decides it when it is imported, before it imports numba.
+The cache directory must be chosen before any kernel is declared: this module
+decides it when it is imported, and sets it in numba's configuration, even
+if numba was imported first.
 
 :func:`warm_up` runs every registered kernel once on tiny inputs, so that
 compilation (or loading from the cache) happens before a run's clock starts;
@@ -96,6 +97,12 @@ def cache_dir(
 os.environ.setdefault("NUMBA_CACHE_DIR", cache_dir())
 
 import numba  # noqa: E402  (after the cache directory is decided)
+
+# numba reads its configuration once, when it is first imported: if that
+# happened before this module (another module or package imported numba
+# first), it would cache where the sources' version is not known. Kernels
+# look the directory up when they are declared, after this.
+numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 

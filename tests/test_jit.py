@@ -51,6 +51,24 @@ def test_a_change_to_any_module_starts_a_new_cache(tmp_path: Path) -> None:
     assert cache_dir(tmp_path, env={}, writable=lambda p: True) == after
 
 
+def test_kernels_cache_by_version_even_when_numba_was_imported_first() -> None:
+    # numba reads its configuration when first imported: an earlier import must
+    # not send the kernels to a cache that does not know the sources' version.
+    code = (
+        "import numba\n"
+        "import eventswarm.world\n"
+        "from eventswarm import jit, radio\n"
+        "print(radio.send._cache._cache_file._index_path)\n"
+        "print(jit.source_digest())\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    ).stdout.split()
+    index, digest = out
+    assert f"{os.sep}{digest}{os.sep}" in index
+
+
 def test_numba_cache_dir_set_by_the_user_wins(tmp_path: Path) -> None:
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "mine"), "XDG_CACHE_HOME": str(tmp_path)}
     assert cache_dir(tmp_path, env=env, writable=lambda p: False) == str(tmp_path / "mine")

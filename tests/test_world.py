@@ -15,7 +15,8 @@ from eventswarm.world import SwarmEnv
 ROOT = Path(__file__).resolve().parent.parent
 #: Release logs of `_release_log` for both bodies (and for discs in batches too
 #: large for the nest, key "disc-crowded"), recorded on the code of commit
-#: 350ccb9, before releases were drawn a batch at a time.
+#: 3ae7356 (the compiled robot event), before releases were drawn a batch at
+#: a time: the robots already out move, and discs must keep clear of them.
 REFERENCE = ROOT / "tests" / "data" / "release_reference.npz"
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import types as nt
 
 from . import algorithm as alg
 from .jit import kernel
@@ -67,6 +68,7 @@ from .store import (
     SENT0,
     SPURIOUS,
     STATE,
+    STORE_TYPE,
     SWITCHED,
     TARGET,
     TURN_STD,
@@ -124,7 +126,12 @@ def _beacon_payload(s: Store, i: int) -> np.ndarray:
     return s.rf[i, W1 : W1 + 6].copy()
 
 
-@kernel()
+@kernel(
+    signature=nt.int64(
+        STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.int64
+    ),
+    internal=True,
+)
 def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, code: int) -> int:
     """Broadcast the packet of the event (or leave it to Python), and say whether a top-up is due.
 
@@ -150,7 +157,7 @@ def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, 
     return code
 
 
-@kernel()
+@kernel(internal=True)
 def _beacon_cycle(s: Store, i: int, t: float) -> int:
     """Algorithm 1: update ω^s and u^s from the foragers heard, then broadcast them."""
     rows = drain(s, i, t, KIND_FORAGER, s.pi[MAX_SIGNALS], s.pi[CAP_FIRST] != 0)
@@ -186,7 +193,7 @@ def _beacon_cycle(s: Store, i: int, t: float) -> int:
     return _finish(s, i, t, KIND_BEACON, _beacon_payload(s, i), -1, DONE)
 
 
-@kernel()
+@kernel(internal=True)
 def _become_beacon(s: Store, i: int, t: float) -> int:
     """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
 
@@ -220,7 +227,7 @@ def _become_beacon(s: Store, i: int, t: float) -> int:
     return m
 
 
-@kernel()
+@kernel(internal=True)
 def _forager_cycle(s: Store, i: int, t: float) -> int:
     """Algorithm 2: reward, transition and velocity of a forager."""
     rows = drain(s, i, t, KIND_BEACON, 0, False)

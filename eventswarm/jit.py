@@ -102,7 +102,7 @@ import numba  # noqa: E402  (after the cache directory is decided)
 # happened before this module (another module or package imported numba
 # first), it would cache where the sources' version is not known. Kernels
 # look the directory up when they are declared, after this.
-numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
+numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]  # type: ignore[attr-defined]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -111,7 +111,10 @@ _KERNELS: list[tuple[Any, Callable[[], tuple[Any, ...]]]] = []
 
 
 def kernel(
-    warm: Callable[[], tuple[Any, ...]] | None = None, inline: bool = False
+    warm: Callable[[], tuple[Any, ...]] | None = None,
+    inline: bool = False,
+    signature: Any = None,
+    internal: bool = False,
 ) -> Callable[[F], F]:
     """Declare a compiled kernel: ``numba.njit(cache=True)``, registered for :func:`warm_up`.
 
@@ -124,10 +127,25 @@ def kernel(
         Compile the kernel into each kernel that calls it (``inline="always"``):
         for the small helpers of a hot loop, whose call would cost more than
         their work.
+    signature : numba signature, optional
+        The one signature of the kernel, compiled (or loaded) when it is
+        declared. Without it numba compiles one version per distinct call,
+        constants included: a kernel called with a packet kind of 0 in one
+        place and 1 in another would be compiled twice.
+    internal : bool
+        The kernel is only called by other kernels: no wrapper for calls from
+        Python is compiled (it would unbox every array of the store).
     """
 
     def wrap(fn: F) -> F:
-        compiled = numba.njit(cache=True, inline="always" if inline else "never")(fn)
+        options: dict[str, Any] = {"cache": True, "inline": "always" if inline else "never"}
+        if internal:
+            options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+        if signature is not None:
+            _announce()
+            compiled = numba.njit(signature, **options)(fn)
+        else:
+            compiled = numba.njit(**options)(fn)
         if warm is not None:
             _KERNELS.append((compiled, warm))
         return cast(F, compiled)
@@ -165,6 +183,21 @@ def _cached(dispatcher: Any) -> bool:
 
 
 _warm = False
+_announced = False
+#: Whether this version of the sources had no cache yet when the package was imported.
+_FRESH = not os.path.isdir(os.environ["NUMBA_CACHE_DIR"])
+
+
+def _announce(force: bool = False) -> None:
+    """Say once, on stderr, that kernels are being compiled (when they are)."""
+    global _announced
+    if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
+        return
+    _announced = True
+    print(
+        "eventswarm: compiling the simulation kernels (once per install, a few seconds)",
+        file=sys.stderr,
+    )
 
 
 def warm_up() -> float:
@@ -177,11 +210,8 @@ def warm_up() -> float:
     if _warm:
         return 0.0
     t = time.perf_counter()
-    if not all(_cached(k) for k, _ in _KERNELS) and not getattr(numba.config, "DISABLE_JIT", False):
-        print(
-            "eventswarm: compiling the simulation kernels (once per install, a few seconds)",
-            file=sys.stderr,
-        )
+    if not all(_cached(k) for k, _ in _KERNELS):
+        _announce(force=True)
     for k, args in _KERNELS:
         k(*args())
     _warm = True

@@ -17,6 +17,7 @@ will never read it.
 from __future__ import annotations
 
 import numpy as np
+from numba import types as nt
 
 from .cellgrid import grid_query, scan_query
 from .jit import kernel
@@ -65,6 +66,7 @@ from .store import (
     SENT,
     SENT0,
     SENT_BY,
+    STORE_TYPE,
     TAIL,
     TX_UNTIL,
     WANTS,
@@ -110,7 +112,7 @@ def draw(s: Store, pool: int) -> float:
     return s.rand[pool, at]
 
 
-@kernel(warm=lambda: (warm_store(), 0), inline=True)
+@kernel(signature=nt.int64(STORE_TYPE, nt.int64))
 def neighbours(s: Store, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
     if s.grid_start.size == 0:
@@ -123,7 +125,7 @@ def neighbours(s: Store, i: int) -> int:
 # -- the reception pool -------------------------------------------------------------
 
 
-@kernel(inline=True)
+@kernel()
 def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
     """Count one reception at ``j`` under ``cause``."""
     s.pi[COUNTS + cause] += 1
@@ -137,7 +139,7 @@ def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
         s.pi[LINKS_USED] = k + 1
 
 
-@kernel(inline=True)
+@kernel()
 def _settle_row(s: Store, q: int, cause: int) -> None:
     _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
 
@@ -154,7 +156,7 @@ def _warm_receive() -> tuple[object, ...]:
     return (warm_store(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
 
 
-@kernel(warm=_warm_receive, inline=True)
+@kernel(warm=_warm_receive)
 def receive(
     s: Store,
     j: int,
@@ -215,7 +217,7 @@ def _reads(s: Store, j: int, kind: int, end: float) -> bool:
     return s.ri[j, WANTS] == kind or (s.ri[j, KEEP_ALL] != 0 and s.rf[j, NEXT_CYCLE] <= end + EPS)
 
 
-@kernel(inline=True)
+@kernel()
 def _collide(s: Store, current: int, new: int) -> None:
     """Two receptions overlap at one receiver: both are lost, unless one is stronger by the capture margin."""
     ratio = s.pf[CAPTURE_RATIO]
@@ -229,7 +231,11 @@ def _collide(s: Store, current: int, new: int) -> None:
         s.qi[new, Q_FLAGS] |= COLL
 
 
-@kernel(warm=lambda: (warm_store(), 0, 0.0, 0, np.zeros(6), 0, np.zeros(0, dtype=np.bool_)))
+@kernel(
+    signature=nt.void(
+        STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.boolean[::1]
+    )
+)
 def send(
     s: Store, sender: int, t0: float, kind: int, payload: np.ndarray, m: int, lost: np.ndarray
 ) -> None:
@@ -322,7 +328,7 @@ def send(
 # -- receiving --------------------------------------------------------------------
 
 
-@kernel(warm=lambda: (warm_store(), 0, 1.0, 0, 0, False))
+@kernel(signature=nt.int64[::1](STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.int64, nt.boolean))
 def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bool) -> np.ndarray:
     """Hand robot ``i`` the receptions of ``kind`` of the window ending at ``t``; return their rows.
 

@@ -24,7 +24,7 @@ from numba.experimental import structref
 
 from .jit import kernel
 
-__all__ = ["Store", "compiled", "new_store"]
+__all__ = ["STORE_TYPE", "Store", "compiled", "new_store"]
 
 # -- per robot, floats (Store.rf) -------------------------------------------------
 TX_UNTIL = 0  #: end of its latest transmission [s]
@@ -244,7 +244,8 @@ structref.define_proxy(_CompiledStore, _StoreType, list(Store._fields))
 
 _F1, _F2 = types.float64[::1], types.float64[:, ::1]
 _I1, _I2 = types.int64[::1], types.int64[:, ::1]
-_TYPE = _StoreType(
+#: The numba type of the store as kernels take it (for kernels' signatures).
+STORE_TYPE = _StoreType(
     fields=[
         ("rf", _F2),
         ("ri", _I2),
@@ -291,7 +292,7 @@ def _make(
     grid_order: np.ndarray,
     grid_frame: np.ndarray,
 ) -> Any:
-    s: Any = structref.new(_TYPE)  # type: ignore[call-arg]
+    s: Any = structref.new(STORE_TYPE)  # type: ignore[call-arg]
     s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
     s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
     s.found, s.dist = found, dist

@@ -144,11 +144,16 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
 
 
 def compile_times() -> tuple[float, float, bool]:
-    """Seconds of the kernel warm-up in a fresh process with an empty cache, then again with that cache.
+    """Seconds of importing eventswarm and warming its kernels up in a fresh process with an empty cache, then again with that cache.
 
-    Also tells whether the first run said on stderr that it compiles.
+    Some kernels compile when their module is imported (those with a
+    signature), the others at the warm-up: both are counted. Also tells
+    whether the first run said on stderr that it compiles.
     """
-    code = "from eventswarm import jit, run; print(jit.warm_up())"
+    code = (
+        "import time; t = time.perf_counter(); from eventswarm import jit, run; jit.warm_up(); "
+        "print(time.perf_counter() - t)"
+    )
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         out = [
@@ -282,8 +287,9 @@ def main() -> None:
         for k, (v, lim) in ratios.items()
     ]
     lines.append(
-        f"- first run after an install (empty kernel cache): {first:.1f} s of compilation"
-        f"{', announced on stderr' if said else ''}; every later run loads the kernels in {again:.2f} s"
+        f"- first run after an install (empty kernel cache): {first:.1f} s to import eventswarm and"
+        f" compile its kernels{', announced on stderr' if said else ''}; every later run imports"
+        f" it and loads the kernels in {again:.2f} s"
     )
     lines.append(
         f"- Python {platform.python_version()}, best of {args.repeats} (one run at N = 10,000)"

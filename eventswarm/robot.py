@@ -168,4 +168,6 @@ class Robot:
                     medium.broadcast(self.i, now, packet[0], packet[1])
             yield timeout(nxt - now)
             k += 1
-            nxt = instant(k)
+            # The instant without jitter, computed here: this loop runs once
+            # per cycle of every robot.
+            nxt = origin + (first + k) * period if jitter_rng is None else instant(k)

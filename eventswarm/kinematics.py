@@ -165,7 +165,17 @@ def motion_step(
         if ok and not disc:
             # A point can step over an obstacle thinner than its step; a disc
             # cannot (its step is shorter than its diameter).
+            x0, x1, y0, y1 = min(x, bx), max(x, bx), min(y, by), max(y, by)
             for k in range(edges.shape[0]):
+                # Segments that touch have overlapping boxes: most edges are
+                # rejected by four comparisons.
+                if (
+                    max(edges[k, 0], edges[k, 2]) < x0
+                    or min(edges[k, 0], edges[k, 2]) > x1
+                    or max(edges[k, 1], edges[k, 3]) < y0
+                    or min(edges[k, 1], edges[k, 3]) > y1
+                ):
+                    continue
                 if segments_touch(x, y, bx, by, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3]):
                     ok = False
                     break

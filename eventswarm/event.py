@@ -51,6 +51,7 @@ from .store import (
     NEAR0,
     NEST,
     NEXT_CYCLE,
+    NOT_RUN,
     OLD_STATE_SHIFT,
     PERIOD,
     POOL_AT,
@@ -60,7 +61,6 @@ from .store import (
     Q_PAYLOAD,
     READS,
     RECEPTIONS,
-    REFILL,
     REWARD,
     RHO,
     SEND_DUE,
@@ -133,10 +133,7 @@ def _beacon_payload(s: Store, i: int) -> np.ndarray:
     internal=True,
 )
 def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, code: int) -> int:
-    """Broadcast the packet of the event (or leave it to Python), and say whether a top-up is due.
-
-    The packet is left in ``s.out`` either way.
-    """
+    """Broadcast the packet of the event (or leave it to Python); the packet is left in ``s.out``."""
     s.out[0] = kind
     s.out[1 : 1 + payload.size] = payload
     if s.pi[SEND_IN_PYTHON]:
@@ -145,16 +142,24 @@ def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, 
         if m < 0:
             m = neighbours(s, i)
         send(s, i, t, kind, payload, m, np.zeros(0, dtype=np.bool_))
+    return code
+
+
+@kernel(inline=True)
+def _short(s: Store) -> bool:
+    """Whether one event could run out of a random pool, of reception rows or of link rows.
+
+    One event draws fewer numbers of each pool than there are robots (plus
+    two), and adds fewer receptions and links than that to what is held.
+    """
     need = s.ri.shape[0] + 2
     width = s.rand.shape[1]
     for k in range(s.rand.shape[0]):
         if width - s.pi[POOL_AT + k] < need:
-            code |= REFILL
+            return True
     if s.qf.shape[0] - s.pi[RECEPTIONS] < need:
-        code |= REFILL
-    if s.pi[LOG_LINKS] and s.links.shape[0] - s.pi[LINKS_USED] < s.pi[RECEPTIONS] + need:
-        code |= REFILL
-    return code
+        return True
+    return s.pi[LOG_LINKS] != 0 and s.links.shape[0] - s.pi[LINKS_USED] < s.pi[RECEPTIONS] + need
 
 
 @kernel(internal=True)
@@ -296,7 +301,14 @@ def _forager_cycle(s: Store, i: int, t: float) -> int:
 
 @kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
 def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
-    """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code."""
+    """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
+
+    An event that could run out of pre-drawn numbers or of rows does not run
+    and returns ``NOT_RUN``: Python tops the store up (``Medium.ready``) and
+    runs it again.
+    """
+    if _short(s):
+        return NOT_RUN
     s.rf[i, NEXT_CYCLE] = nxt
     listen = s.pf[LISTEN]
     if listen < 1.0:

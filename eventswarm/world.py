@@ -266,6 +266,9 @@ class SwarmEnv(simpy.Environment):
             if motion.version != medium.grid_version:
                 medium.ready()
             code = robot_event(medium.kernel_store, robot.i, t, nxt)
+            if code == st.NOT_RUN:
+                medium.ready()
+                code = robot_event(medium.kernel_store, robot.i, t, nxt)
             return after(robot, code, t) if code else None
 
         return compiled_cycle
@@ -274,9 +277,6 @@ class SwarmEnv(simpy.Environment):
         """Do, in Python, what a compiled event left to do (its ``code``)."""
         i = robot.i
         s = self.medium.store
-        if code & st.REFILL:
-            self.medium.ready()
-            s = self.medium.store
         old = (code >> st.OLD_STATE_SHIFT) - 1
         if code & st.BECAME_BEACON:
             self._log_switch(t, i, old, BEACON)

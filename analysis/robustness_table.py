@@ -98,6 +98,14 @@ def claims_text(table: pd.DataFrame) -> str:
     extra = mild["beacons"] - ideal["beacons"]
     all_ratio = mild["delay_all"] / ideal["delay_all"]
     slower = mild["delay_foragers"] / ideal["delay_foragers"] - 1
+    # Under 10 % is within the spread over a few seeds: neither slower nor faster.
+    pace = (
+        "about as fast"
+        if abs(slower) < 0.1
+        else f"about {slower * 100:.0f} % slower"
+        if slower > 0
+        else f"about {-slower * 100:.0f} % faster"
+    )
     dense = table.sort_values("delivery_ratio").iloc[:2]
     size = int(ideal["n"])
     beacons = [int(round(b)) for b in dense["beacons"]]
@@ -119,8 +127,8 @@ def claims_text(table: pd.DataFrame) -> str:
         'The rule "no beacon heard, so become a beacon" is where a real channel hurts. Every lost beacon '
         f"packet is a chance to create a needless beacon. Ten percent loss already adds about {extra:.0f} "
         f"beacons out of {size} robots. Those robots stop foraging, so the whole-swarm delay is "
-        f"{all_ratio:.1f} times that of the ideal channel, while the foragers that are left are about "
-        f"{slower * 100:.0f} % slower ({mild['delay_foragers']:.1f} s, SD {mild['delay_foragers_sd']:.1f} s "
+        f"{all_ratio:.1f} times that of the ideal channel, while the foragers that are left are "
+        f"{pace} ({mild['delay_foragers']:.1f} s, SD {mild['delay_foragers_sd']:.1f} s "
         f"over the seeds, against {ideal['delay_foragers']:.1f} s). At the lowest delivery ratios, "
         + " and ".join(f"{r['delivery_ratio']:.2f} ({_label(r)})" for _, r in dense.iterrows())
         + f", {beacons_text} beacons at T. At {worst['delivery_ratio']:.2f} with independent loss, "
@@ -157,7 +165,7 @@ def claims_text(table: pd.DataFrame) -> str:
             text = (
                 f"At about the same delivery ratio ({ratios}), "
                 + base
-                + " With 3 seeds, this does not show that one kind of impairment hurts less than the other."
+                + f" With {runs} seeds, this does not show that one kind of impairment hurts less than the other."
             )
         paras.append(text)
     return "\n\n".join(paras)

@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import types as nt
 
 from . import algorithm as alg
 from .jit import kernel
@@ -68,7 +67,6 @@ from .store import (
     SENT0,
     SPURIOUS,
     STATE,
-    STORE_TYPE,
     SWITCHED,
     TARGET,
     TURN_STD,
@@ -126,22 +124,23 @@ def _beacon_payload(s: Store, i: int) -> np.ndarray:
     return s.rf[i, W1 : W1 + 6].copy()
 
 
-@kernel(
-    signature=nt.int64(
-        STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.int64
-    ),
-    internal=True,
-)
-def _finish(s: Store, i: int, t: float, kind: int, payload: np.ndarray, m: int, code: int) -> int:
-    """Broadcast the packet of the event (or leave it to Python); the packet is left in ``s.out``."""
+@kernel(inline=True)
+def _packet(s: Store, kind: int, payload: np.ndarray) -> None:
+    """Leave the packet of the event in ``s.out``: its kind, then its payload."""
     s.out[0] = kind
     s.out[1 : 1 + payload.size] = payload
+
+
+@kernel(inline=True)
+def _finish(s: Store, i: int, t: float, m: int, code: int) -> int:
+    """Broadcast the packet left in ``s.out`` (or leave it to Python); ``m`` < 0: query the receivers."""
     if s.pi[SEND_IN_PYTHON]:
-        code |= SEND_DUE
-    else:
-        if m < 0:
-            m = neighbours(s, i)
-        send(s, i, t, kind, payload, m, np.zeros(0, dtype=np.bool_))
+        return code | SEND_DUE
+    kind = int(s.out[0])
+    size = 6 if kind == KIND_BEACON else 4
+    if m < 0:
+        m = neighbours(s, i)
+    send(s, i, t, kind, s.out[1 : 1 + size].copy(), m, np.zeros(0, dtype=np.bool_))
     return code
 
 
@@ -163,8 +162,11 @@ def _short(s: Store) -> bool:
 
 
 @kernel(internal=True)
-def _beacon_cycle(s: Store, i: int, t: float) -> int:
-    """Algorithm 1: update ω^s and u^s from the foragers heard, then broadcast them."""
+def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+    """Algorithm 1: update ω^s and u^s from the foragers heard; leave them in ``s.out``.
+
+    Returns the event's code and the receivers found (−1: not queried).
+    """
     rows = drain(s, i, t, KIND_FORAGER, s.pi[MAX_SIGNALS], s.pi[CAP_FIRST] != 0)
     m = rows.size
     if m:
@@ -194,8 +196,9 @@ def _beacon_cycle(s: Store, i: int, t: float) -> int:
     if s.pi[BEACON_HOOK]:
         # The extensions decide, in Python, whether it retires or moves before it sends.
         s.out[0] = -1
-        return BEACON_HOOK_DUE | (UPDATED if m else 0)
-    return _finish(s, i, t, KIND_BEACON, _beacon_payload(s, i), -1, DONE)
+        return BEACON_HOOK_DUE | (UPDATED if m else 0), -1
+    _packet(s, KIND_BEACON, _beacon_payload(s, i))
+    return DONE, -1
 
 
 @kernel(internal=True)
@@ -233,8 +236,11 @@ def _become_beacon(s: Store, i: int, t: float) -> int:
 
 
 @kernel(internal=True)
-def _forager_cycle(s: Store, i: int, t: float) -> int:
-    """Algorithm 2: reward, transition and velocity of a forager."""
+def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+    """Algorithm 2: reward, transition and velocity of a forager; its packet is left in ``s.out``.
+
+    Returns the event's code and the receivers found (−1: not queried).
+    """
     rows = drain(s, i, t, KIND_BEACON, 0, False)
     state = s.ri[i, STATE]
     old = (state + 1) << OLD_STATE_SHIFT
@@ -242,7 +248,8 @@ def _forager_cycle(s: Store, i: int, t: float) -> int:
     if m == 0:
         # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
         near = _become_beacon(s, i, t)
-        return _finish(s, i, t, KIND_BEACON, _beacon_payload(s, i), near, BECAME_BEACON | old)
+        _packet(s, KIND_BEACON, _beacon_payload(s, i))
+        return BECAME_BEACON | old, near
 
     x, y = s.pos[i, 0], s.pos[i, 1]
     in_nest, in_target = _in_disc(s, NEST, x, y), _in_disc(s, TARGET, x, y)
@@ -296,7 +303,8 @@ def _forager_cycle(s: Store, i: int, t: float) -> int:
     payload[1] = delta
     payload[2] = vx
     payload[3] = vy
-    return _finish(s, i, t, KIND_FORAGER, payload, -1, code)
+    _packet(s, KIND_FORAGER, payload)
+    return code, -1
 
 
 @kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
@@ -318,5 +326,9 @@ def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
         s.rf[i, LISTEN_LEN] = length
         s.pi[DUTY_CYCLED] = 1
     if s.ri[i, STATE] == BEACON:
-        return _beacon_cycle(s, i, t)
-    return _forager_cycle(s, i, t)
+        code, m = _beacon_cycle(s, i, t)
+    else:
+        code, m = _forager_cycle(s, i, t)
+    if code & BEACON_HOOK_DUE:
+        return code
+    return _finish(s, i, t, m, code)

@@ -36,6 +36,7 @@ from .store import (
     LINKS_USED,
     LISTEN_LEN,
     LISTEN_UNTIL,
+    LIVE,
     LOG_LINKS,
     LOSS,
     LOSS_BERNOULLI,
@@ -191,6 +192,24 @@ def receive(
     else:
         s.qi[tail, Q_NEXT] = q
     s.ri[j, TAIL] = q
+    if s.ri[j, LIVE] < 0:
+        s.ri[j, LIVE] = q
+    return q
+
+
+@kernel(inline=True)
+def _on_air_from(s: Store, j: int, t0: float) -> int:
+    """Return the first reception of robot ``j``'s buffer that may be on the air at ``t0`` or later.
+
+    Receptions before it ended by ``t0`` whatever their kind, as they started
+    more than the longest airtime before it: a buffer that is not drained
+    (a radio that only listens) is not walked again from its start.
+    """
+    longest = max(s.pf[AIRTIME], s.pf[AIRTIME + 1])
+    q = s.ri[j, LIVE]
+    while q >= 0 and s.qf[q, Q_T0] + longest <= t0:
+        q = s.qi[q, Q_NEXT]
+    s.ri[j, LIVE] = q
     return q
 
 
@@ -256,7 +275,7 @@ def send(
     if end > t0:
         if half_duplex:
             # The sender cannot go on receiving what is on the air now.
-            q = s.ri[sender, HEAD]
+            q = _on_air_from(s, sender, t0)
             while q >= 0:
                 if s.qf[q, Q_END] > t0:
                     s.qi[q, Q_FLAGS] |= HD
@@ -318,7 +337,7 @@ def send(
         new = receive(s, j, sender, t0, end, kind, payload, mu, d, flags)
         if collisions and busy:
             # Every reception still on the air at j overlaps this one.
-            q = s.ri[j, HEAD]
+            q = _on_air_from(s, j, t0)
             while q >= 0:
                 if q != new and s.qf[q, Q_END] > t0:
                     _collide(s, q, new)
@@ -370,6 +389,7 @@ def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bo
             release(s, q)
         q = nxt
     s.ri[i, HEAD] = head
+    s.ri[i, LIVE] = head
     s.ri[i, TAIL] = tail
     if nw > 1:
         # 𝓑_f(k) and 𝓕_b(k) are sets of robots: a robot heard twice in one
@@ -428,6 +448,7 @@ def retire(s: Store, i: int) -> None:
         q = nxt
     s.ri[i, HEAD] = -1
     s.ri[i, TAIL] = -1
+    s.ri[i, LIVE] = -1
 
 
 @kernel(warm=lambda: (warm_store(),))
@@ -442,3 +463,4 @@ def flush(s: Store) -> None:
             q = nxt
         s.ri[i, HEAD] = -1
         s.ri[i, TAIL] = -1
+        s.ri[i, LIVE] = -1

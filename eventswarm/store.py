@@ -47,7 +47,8 @@ KEEP_ALL = 2  #: 1 if its role may still change to one that reads other packets
 HEAD, TAIL = 3, 4  #: first and last reception of its buffer (−1: empty)
 SENT_BY = 5  #: packets it sent
 HEARD = 6  #: first of six columns: receptions at it by outcome (medium.CAUSES order)
-RI_COLUMNS = 12
+LIVE = 12  #: the first reception of its buffer that may still be on the air (−1: none)
+RI_COLUMNS = 13
 
 # -- per reception (Store.qf, Store.qi) ---------------------------------------------
 Q_T0, Q_END, Q_MU, Q_DIST, Q_PAYLOAD = 0, 1, 2, 3, 4  #: payload: six columns from Q_PAYLOAD
@@ -192,7 +193,7 @@ def new_store(
     rf[:, [TX_UNTIL, RX_BUSY, NEAR0, NEAR1, SENT0, SENT1]] = -np.inf
     rf[:, [LISTEN_UNTIL, LISTEN_LEN, NEXT_CYCLE]] = np.inf
     ri = np.zeros((n, RI_COLUMNS), dtype=np.int64)
-    ri[:, [WANTS, HEAD, TAIL]] = -1
+    ri[:, [WANTS, HEAD, TAIL, LIVE]] = -1
     ri[:, STATE] = -1
     rows = max(64, 8 * n)
     qf = np.zeros((rows, QF_COLUMNS))

@@ -116,7 +116,6 @@ SWITCHED = 1  #: the robot changed foraging state (F₁ ↔ F₂)
 BECAME_BEACON = 2  #: a forager became a beacon
 BEACON_HOOK_DUE = 4  #: a beacon stopped before its broadcast: run the extensions
 SEND_DUE = 8  #: the packet in Store.out is to be sent from Python
-SILENT = 16  #: nothing to send
 NOT_RUN = 32  #: the event did not run, as a pool could run out: top the pools up and run it
 UPDATED = 64  #: (with BEACON_HOOK_DUE) a forager's packet updated the beacon's weights
 #: The bits of a code from this one on carry the state before the event, plus one.

@@ -86,16 +86,6 @@ KIND_BEACON, KIND_FORAGER = 0, 1
 #: cycle is at exactly t − τ, up to rounding.
 WINDOW_EPS = 1e-9
 
-transition = alg.transition
-reward = alg.reward
-weight_update = alg.weight_update
-guide_update = alg.guide_update
-noisy_weight = alg.noisy_weight
-noisy_velocity = alg.noisy_velocity
-guidance_vector = alg.guidance_vector
-exploration_heading = alg.exploration_heading
-turnaround = alg.turnaround
-
 
 @kernel(inline=True)
 def set_role(s: Store, i: int, state: int) -> None:
@@ -120,15 +110,10 @@ def _before(s: Store, j: int, col: int, t: float) -> float:
 
 
 @kernel(inline=True)
-def _beacon_payload(s: Store, i: int) -> np.ndarray:
-    return s.rf[i, W1 : W1 + 6].copy()
-
-
-@kernel(inline=True)
-def _packet(s: Store, kind: int, payload: np.ndarray) -> None:
-    """Leave the packet of the event in ``s.out``: its kind, then its payload."""
-    s.out[0] = kind
-    s.out[1 : 1 + payload.size] = payload
+def _beacon_packet(s: Store, i: int) -> None:
+    """Leave beacon ``i``'s packet in ``s.out``: its kind, then ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}."""
+    s.out[0] = KIND_BEACON
+    s.out[1:7] = s.rf[i, W1 : W1 + 6]
 
 
 @kernel(inline=True)
@@ -140,7 +125,7 @@ def _finish(s: Store, i: int, t: float, m: int, code: int) -> int:
     size = 6 if kind == KIND_BEACON else 4
     if m < 0:
         m = neighbours(s, i)
-    send(s, i, t, kind, s.out[1 : 1 + size].copy(), m, np.zeros(0, dtype=np.bool_))
+    send(s, i, t, kind, s.out[1 : 1 + size], m, np.zeros(0, dtype=np.bool_))
     return code
 
 
@@ -180,15 +165,17 @@ def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
                 if s.qf[q, Q_PAYLOAD] == st:
                     mu = s.qf[q, Q_MU]
                     deltas[k] = s.qf[q, Q_PAYLOAD + 1]
-                    vx, vy = noisy_velocity((s.qf[q, Q_PAYLOAD + 2], s.qf[q, Q_PAYLOAD + 3]), mu)
+                    vx, vy = alg.noisy_velocity(
+                        (s.qf[q, Q_PAYLOAD + 2], s.qf[q, Q_PAYLOAD + 3]), mu
+                    )
                     velocities[k, 0] = vx
                     velocities[k, 1] = vy
                     k += 1
             if k:
                 c = W1 + st - 1
-                s.rf[i, c] = weight_update(s.rf[i, c], deltas[:k], rho)
+                s.rf[i, c] = alg.weight_update(s.rf[i, c], deltas[:k], rho)
                 cu = U1X + 2 * (st - 1)
-                ux, uy = guide_update((s.rf[i, cu], s.rf[i, cu + 1]), velocities[:k], rho)
+                ux, uy = alg.guide_update((s.rf[i, cu], s.rf[i, cu + 1]), velocities[:k], rho)
                 s.rf[i, cu] = ux
                 s.rf[i, cu + 1] = uy
         for a in range(m):
@@ -197,7 +184,7 @@ def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
         # The extensions decide, in Python, whether it retires or moves before it sends.
         s.out[0] = -1
         return BEACON_HOOK_DUE | (UPDATED if m else 0), -1
-    _packet(s, KIND_BEACON, _beacon_payload(s, i))
+    _beacon_packet(s, i)
     return DONE, -1
 
 
@@ -248,7 +235,7 @@ def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
     if m == 0:
         # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
         near = _become_beacon(s, i, t)
-        _packet(s, KIND_BEACON, _beacon_payload(s, i))
+        _beacon_packet(s, i)
         return BECAME_BEACON | old, near
 
     x, y = s.pos[i, 0], s.pos[i, 1]
@@ -260,12 +247,12 @@ def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
     for a in range(m):
         q = rows[a]
         mu = s.qf[q, Q_MU]
-        own[a] = noisy_weight(s.qf[q, Q_PAYLOAD + k_own], mu)
-        opp[a] = noisy_weight(s.qf[q, Q_PAYLOAD + k_opp], mu)
+        own[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_own], mu)
+        opp[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_opp], mu)
         guides[a, 0] = s.qf[q, Q_PAYLOAD + 2 + 2 * k_opp]
         guides[a, 1] = s.qf[q, Q_PAYLOAD + 3 + 2 * k_opp]
         release(s, q)
-    delta = reward(state, in_nest, in_target, own, s.pf[LAM], s.pf[REWARD])
+    delta = alg.reward(state, in_nest, in_target, own, s.pf[LAM], s.pf[REWARD])
 
     alpha = s.heading[i]
     if s.pi[HEADING_SIGNAL]:
@@ -284,26 +271,25 @@ def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
     s.rf[i, LAST_T] = s.motion_time[0]
 
     code = DONE
-    new = transition(state, True, in_nest, in_target)
+    new = alg.transition(state, True, in_nest, in_target)
     if new != state:
-        s.heading[i] = turnaround(alpha)
+        s.heading[i] = alg.turnaround(alpha)
         set_role(s, i, new)
         code = SWITCHED | old
     else:
         gx = gy = math.nan
         if draw(s, POOL_UNIFORM) >= s.pf[EPSILON]:
-            gx, gy = guidance_vector(opp, guides, s.pf[V0], s.pf[W_MIN])
+            gx, gy = alg.guidance_vector(opp, guides, s.pf[V0], s.pf[W_MIN])
         if math.isnan(gx):
             # Exploration (probability ε), or no guidance to follow.
-            s.heading[i] = exploration_heading(alpha, s.pf[TURN_STD] * draw(s, POOL_NORMAL))
+            s.heading[i] = alg.exploration_heading(alpha, s.pf[TURN_STD] * draw(s, POOL_NORMAL))
         else:
             s.heading[i] = math.atan2(gy, gx)
-    payload = np.empty(4)
-    payload[0] = state
-    payload[1] = delta
-    payload[2] = vx
-    payload[3] = vy
-    _packet(s, KIND_FORAGER, payload)
+    s.out[0] = KIND_FORAGER
+    s.out[1] = state
+    s.out[2] = delta
+    s.out[3] = vx
+    s.out[4] = vy
     return code, -1
 
 

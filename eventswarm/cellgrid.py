@@ -26,6 +26,7 @@ __all__ = [
     "close_pairs",
     "grid_neighbours",
     "grid_query",
+    "pairs_into",
     "scan_neighbours",
     "scan_query",
 ]
@@ -191,41 +192,66 @@ def scan_neighbours(
 
 
 @kernel()
-def close_pairs(
-    pos: np.ndarray, ids: np.ndarray, reach: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance."""
-    start, order, frame = build_grid(pos, ids, reach)
+def pairs_into(
+    pos: np.ndarray,
+    ids: np.ndarray,
+    reach: float,
+    start: np.ndarray,
+    order: np.ndarray,
+    frame: np.ndarray,
+    pa: np.ndarray,
+    pb: np.ndarray,
+    pd: np.ndarray,
+) -> int:
+    """Write every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach`` into ``pa``, ``pb``, ``pd``.
+
+    The grid (``start``, ``order``, ``frame``, from :func:`build_grid` of the
+    same ``ids``) may have cells narrower than ``reach``. Pairs come by ``a``
+    in the order of ``ids``, then by cell, then in the order of the grid, so
+    the pairs of a grid within a smaller reach keep their order among those
+    of a larger one. Returns how many pairs there are; those beyond the size
+    of the arrays are counted, not written.
+    """
     x0, y0, cell = frame[0], frame[1], frame[2]
     ncx, ncy = int(frame[3]), int(frame[4])
-    cap = 4 * ids.size + 16
-    pa = np.empty(cap, dtype=np.int64)
-    pb = np.empty(cap, dtype=np.int64)
-    pd = np.empty(cap)
+    s = max(1, int(math.ceil(reach / cell)))
+    cap = pa.size
     m = 0
     for a in ids:
         cx = min(ncx - 1, int((pos[a, 0] - x0) / cell))
         cy = min(ncy - 1, int((pos[a, 1] - y0) / cell))
-        for gy in range(max(0, cy - 1), min(ncy - 1, cy + 1) + 1):
-            for gx in range(max(0, cx - 1), min(ncx - 1, cx + 1) + 1):
-                c = gy * ncx + gx
-                for k in range(start[c], start[c + 1]):
-                    b = order[k]
-                    if b <= a:
-                        continue
-                    d = hypot(pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1])
-                    if d <= reach:
-                        if m == cap:
-                            # Dense crowds: grow the pair arrays.
-                            cap *= 2
-                            pa, pb, pd = _grow(pa, cap), _grow(pb, cap), _grow(pd, cap)
+        gx0, gx1 = max(0, cx - s), min(ncx - 1, cx + s)
+        for gy in range(max(0, cy - s), min(ncy - 1, cy + s) + 1):
+            # The cells of a row are consecutive in `order`: one run of
+            # bodies per row, in the order of a cell-by-cell visit.
+            for k in range(start[gy * ncx + gx0], start[gy * ncx + gx1 + 1]):
+                b = order[k]
+                if b <= a:
+                    continue
+                dx, dy = pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
+                if abs(dx) > reach or abs(dy) > reach:
+                    continue
+                d = hypot(dx, dy)
+                if d <= reach:
+                    if m < cap:
                         pa[m], pb[m], pd[m] = a, b, d
-                        m += 1
-    return pa[:m], pb[:m], pd[:m]
+                    m += 1
+    return m
 
 
 @kernel()
-def _grow(x: np.ndarray, size: int) -> np.ndarray:
-    out = np.empty(size, dtype=x.dtype)
-    out[: x.size] = x
-    return out
+def close_pairs(
+    pos: np.ndarray, ids: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance (see :func:`pairs_into`)."""
+    start, order, frame = build_grid(pos, ids, reach)
+    cap = 4 * ids.size + 16
+    while True:
+        pa = np.empty(cap, dtype=np.int64)
+        pb = np.empty(cap, dtype=np.int64)
+        pd = np.empty(cap)
+        m = pairs_into(pos, ids, reach, start, order, frame, pa, pb, pd)
+        if m <= cap:
+            return pa[:m], pb[:m], pd[:m]
+        # Dense crowds: room for every pair, and count again.
+        cap = m

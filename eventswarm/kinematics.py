@@ -14,8 +14,11 @@ this order, for every moving body:
 3. **disc contacts**: undo, round after round, the moves of bodies that now
    overlap another body, until no two discs are closer than a diameter.
 
-Disc contacts are found on a cell grid (:mod:`eventswarm.cellgrid`) built for
-the step. The kernel allocates only small arrays of the swarm's size.
+Disc contacts are found on a cell grid (:mod:`eventswarm.cellgrid`) built once
+for the step: one search, before the move, finds the pairs within
+``diameter + sense`` for step 1 and every pair that could overlap after the
+move (closer than a diameter plus twice the longest step) for step 3. The
+kernel allocates only small arrays of the swarm's size.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import math
 
 import numpy as np
 
-from .cellgrid import close_pairs
+from .cellgrid import build_grid, pairs_into
 from .geometry import contains, nearest_boundary, segments_touch
 from .jit import hypot, kernel
 
@@ -32,44 +35,58 @@ __all__ = ["motion_step"]
 
 
 @kernel()
-def _contact_normals(
-    pos: np.ndarray, ids: np.ndarray, reach: float, nx: np.ndarray, ny: np.ndarray
-) -> None:
-    """Add to (nx, ny) the unit normals of every pair of bodies ``ids`` with 0 < distance ≤ ``reach``."""
-    pa, pb, pd = close_pairs(pos, ids, reach)
-    for k in range(pa.size):
-        a, b, d = pa[k], pb[k], pd[k]
-        if d > 0.0:
-            ux, uy = (pos[a, 0] - pos[b, 0]) / d, (pos[a, 1] - pos[b, 1]) / d
-            nx[a] += ux
-            ny[a] += uy
-            nx[b] -= ux
-            ny[b] -= uy
+def _close_pairs(
+    pos: np.ndarray, ids: np.ndarray, cell: float, reach: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Return the pairs of ``ids`` within ``reach``, found on a grid of cells of side ``cell`` (see :func:`eventswarm.cellgrid.pairs_into`)."""
+    start, order, frame = build_grid(pos, ids, cell)
+    cap = 8 * ids.size + 16
+    while True:
+        pa = np.empty(cap, dtype=np.int64)
+        pb = np.empty(cap, dtype=np.int64)
+        pd = np.empty(cap)
+        m = pairs_into(pos, ids, reach, start, order, frame, pa, pb, pd)
+        if m <= cap:
+            return pa, pb, pd, m
+        # Dense crowds: room for every pair, and count again.
+        cap = m
 
 
 @kernel()
 def _undo_overlaps(
-    pos: np.ndarray, ids: np.ndarray, moved: np.ndarray, old: np.ndarray, limit: float
+    pos: np.ndarray,
+    pa: np.ndarray,
+    pb: np.ndarray,
+    m: int,
+    moved: np.ndarray,
+    old: np.ndarray,
+    limit: float,
 ) -> None:
     """Send moved discs that overlap another back to ``old``, until no pair is closer than ``limit``.
 
-    Every undone body goes back to where it was before the step, where it
-    overlapped nobody's old position; each round undoes at least one move,
-    so this ends.
+    ``pa[:m]``, ``pb[:m]`` must hold every pair that can come closer than
+    ``limit``. A round finds the overlapping pairs first and then undoes
+    their moves. Every undone body goes back to where it was before the
+    step, where it overlapped nobody's old position; each round undoes at
+    least one move, so this ends.
     """
+    over = np.empty(m, dtype=np.int64)
     while True:
-        pa, pb, pd = close_pairs(pos, ids, limit)
-        undone = 0
-        for k in range(pa.size):
-            if pd[k] >= limit:
-                continue
+        c = 0
+        for k in range(m):
+            a, b = pa[k], pb[k]
+            if (moved[a] or moved[b]) and hypot(
+                pos[a, 0] - pos[b, 0], pos[a, 1] - pos[b, 1]
+            ) < limit:
+                over[c] = k
+                c += 1
+        if c == 0:
+            return
+        for k in over[:c]:
             for a in (pa[k], pb[k]):
                 if moved[a]:
                     pos[a, 0], pos[a, 1] = old[a, 0], old[a, 1]
                     moved[a] = False
-                    undone += 1
-        if undone == 0:
-            return
 
 
 def _warm_step() -> tuple[object, ...]:
@@ -136,18 +153,36 @@ def motion_step(
     nx = np.zeros(n)
     ny = np.zeros(n)
     wall_reach = radius + sense
+    longest = 0.0
     for i in movers:
+        longest = max(longest, speed[i] * dt)
         qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, edges)
         if d < wall_reach and d > 0.0:
             nx[i] += (pos[i, 0] - qx) / d
             ny[i] += (pos[i, 1] - qy) / d
     ids = np.flatnonzero(active)
+    # A hair under the diameter: bodies exactly touching do not overlap, and
+    # this keeps rounding from undoing a touching move forever.
+    limit = diameter * (1.0 - 1e-9)
+    pa = pb = np.empty(0, dtype=np.int64)
+    m = 0
     if disc:
-        _contact_normals(pos, ids, diameter + sense, nx, ny)
+        # One pair search serves the contacts and the overlaps after the
+        # move: two bodies closer than `limit` after it were closer than
+        # `limit` plus two steps before (1 nm covers rounding).
+        reach = diameter + sense
+        pa, pb, pd, m = _close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + 1e-9))
+        for k in range(m):
+            a, b, d = pa[k], pb[k], pd[k]
+            if d > 0.0 and d <= reach:
+                ux, uy = (pos[a, 0] - pos[b, 0]) / d, (pos[a, 1] - pos[b, 1]) / d
+                nx[a] += ux
+                ny[a] += uy
+                nx[b] -= ux
+                ny[b] -= uy
 
     old = np.empty((n, 2))
     moved = np.zeros(n, dtype=np.bool_)
-    longest = 0.0
     for i in movers:
         length = hypot(nx[i], ny[i])
         if length > 0.0:
@@ -157,7 +192,6 @@ def motion_step(
             if dot < 0.0:
                 heading[i] = math.atan2(ey - 2.0 * dot * uy, ex - 2.0 * dot * ux)
         step = speed[i] * dt
-        longest = max(longest, step)
         x, y = pos[i, 0], pos[i, 1]
         bx = x + step * math.cos(heading[i])
         by = y + step * math.sin(heading[i])
@@ -184,7 +218,5 @@ def motion_step(
             pos[i, 0], pos[i, 1] = bx, by
             moved[i] = True
     if disc:
-        # A hair under the diameter: bodies exactly touching do not overlap,
-        # and this keeps rounding from undoing a touching move forever.
-        _undo_overlaps(pos, ids, moved, old, diameter * (1.0 - 1e-9))
+        _undo_overlaps(pos, pa, pb, m, moved, old, limit)
     return longest

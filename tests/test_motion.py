@@ -496,3 +496,56 @@ def test_particles_do_not_step_over_a_thin_obstacle() -> None:
         around = (motion.pos[:, 1] < 0.2) | (motion.pos[:, 1] > 2.3)
         assert not np.any(crossed & ~around)
         side = np.where(around, motion.pos[:, 0] < 1.5, side)
+
+
+# -- pair search ------------------------------------------------------------------------
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.sampled_from([0, 1, 2, 30, 200]),
+    cell=st.floats(0.01, 0.5),
+    wider=st.floats(1.0, 3.5),
+)
+def test_pair_search_finds_every_close_pair_in_grid_order(
+    seed: int, n: int, cell: float, wider: float
+) -> None:
+    from eventswarm.cellgrid import build_grid, pairs_into
+
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0.0, 1.5, size=(n, 2))
+    if n > 1:
+        pos[n - 1] = pos[0]
+    ids = np.sort(rng.choice(n, size=n - n // 4, replace=False)).astype(np.int64)
+    start, order, frame = build_grid(pos, ids, cell)
+    reach = cell * wider
+    size = ids.size * ids.size + 1
+    pa, pb, pd = (np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64), np.empty(size))
+    m = pairs_into(pos, ids, reach, start, order, frame, pa, pb, pd)
+    # Oracle: every pair of ids at distance <= reach, by brute force.
+    d = pdist(pos[ids]) if ids.size > 1 else np.zeros(0)
+    ia, ib = np.triu_indices(ids.size, k=1)
+    close = d <= reach
+    want = sorted(zip(ids[ia[close]].tolist(), ids[ib[close]].tolist(), strict=True))
+    got = list(zip(pa[:m].tolist(), pb[:m].tolist(), strict=True))
+    assert sorted(got) == want
+    assert all(a < b for a, b in got)
+    np.testing.assert_allclose(pd[:m], np.hypot(*(pos[pa[:m]] - pos[pb[:m]]).T), rtol=1e-15)
+    # Pairs by a, in the order of ids.
+    assert np.all(np.diff(pa[:m]) >= 0)
+    # Within a smaller reach the pairs keep their order among the larger reach's.
+    small = 0.6 * cell
+    qa, qb, qd = (np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64), np.empty(size))
+    k = pairs_into(pos, ids, small, start, order, frame, qa, qb, qd)
+    inner = pd[:m] <= small
+    assert list(zip(qa[:k].tolist(), qb[:k].tolist(), strict=True)) == [
+        p for p, ok in zip(got, inner.tolist(), strict=True) if ok
+    ]
+    # Arrays too small: every pair is still counted.
+    if m > 1:
+        short = m // 2
+        assert (
+            pairs_into(pos, ids, reach, start, order, frame, pa[:short], pb[:short], pd[:short])
+            == m
+        )

@@ -115,18 +115,23 @@ def grid_query(
     found: np.ndarray,
     dist: np.ndarray,
 ) -> int:
-    """Write into ``found`` and ``dist`` the bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``, by id; return how many."""
+    """Write into ``found`` and ``dist`` the bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``, by id; return how many.
+
+    ``found`` and ``dist`` need room for twice the bodies of the grid (the
+    second half is scratch for the sort).
+    """
     x0, y0, cell = frame[0], frame[1], frame[2]
     ncx, ncy = int(frame[3]), int(frame[4])
     px, py = pos[i, 0], pos[i, 1]
     cx = int(math.floor((px - x0) / cell))
     cy = int(math.floor((py - y0) / cell))
     reach = max(1, int(math.ceil(r / cell)))
+    gx0, gx1 = max(0, cx - reach), min(ncx - 1, cx + reach)
     m = 0
-    for gy in range(max(0, cy - reach), min(ncy - 1, cy + reach) + 1):
-        for gx in range(max(0, cx - reach), min(ncx - 1, cx + reach) + 1):
-            c = gy * ncx + gx
-            for k in range(start[c], start[c + 1]):
+    if gx0 <= gx1:
+        for gy in range(max(0, cy - reach), min(ncy - 1, cy + reach) + 1):
+            # The cells of a row are consecutive in `order`: one run per row.
+            for k in range(start[gy * ncx + gx0], start[gy * ncx + gx1 + 1]):
                 j = order[k]
                 d = _distance_within(pos, j, px, py, r)
                 if j != i and d >= 0.0:
@@ -139,14 +144,25 @@ def grid_query(
 
 @kernel(inline=True)
 def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
-    # Insertion sort: a query finds a few dozen bodies, nearly in order.
-    for a in range(1, m):
-        j, d = found[a], dist[a]
-        b = a - 1
-        while b >= 0 and found[b] > j:
-            found[b + 1], dist[b + 1] = found[b], dist[b]
-            b -= 1
-        found[b + 1], dist[b + 1] = j, d
+    """Sort ``found[:m]`` (distinct ids) and ``dist[:m]`` with it, using ``found[m:2m]`` and ``dist[m:2m]`` as scratch."""
+    if m > 256:
+        # Crowds: O(m log m).
+        by = np.argsort(found[:m])
+        found[m : 2 * m] = found[:m][by]
+        dist[m : 2 * m] = dist[:m][by]
+    else:
+        # A body's rank is the number of smaller ids: branch-free counting,
+        # which the compiler vectorises, beats comparison sorts for the few
+        # dozen bodies a query finds.
+        for a in range(m):
+            j = found[a]
+            rank = 0
+            for b in range(m):
+                rank += found[b] < j
+            found[m + rank] = j
+            dist[m + rank] = dist[a]
+    found[:m] = found[m : 2 * m]
+    dist[:m] = dist[m : 2 * m]
 
 
 @kernel(warm=_warm_query)
@@ -154,8 +170,8 @@ def grid_neighbours(
     pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances."""
-    found = np.empty(order.size, dtype=np.int64)
-    dist = np.empty(order.size)
+    found = np.empty(2 * order.size, dtype=np.int64)
+    dist = np.empty(2 * order.size)
     m = grid_query(pos, i, r, start, order, frame, found, dist)
     return found[:m].copy(), dist[:m].copy()
 

@@ -27,7 +27,14 @@ import numpy as np
 
 from .jit import hypot, kernel
 
-__all__ = ["contains", "nearest_boundary", "point_in_polygon", "segment_point", "segments_touch"]
+__all__ = [
+    "contains",
+    "may_be_near",
+    "nearest_boundary",
+    "point_in_polygon",
+    "segment_point",
+    "segments_touch",
+]
 
 
 @kernel()
@@ -90,6 +97,28 @@ def contains(
         if dmin > 0.0 and point_in_polygon(px, py, edges, starts[p], starts[p + 1]):
             return False
     return True
+
+
+@kernel()
+def may_be_near(
+    px: float, py: float, c: float, width: float, height: float, boxes: np.ndarray
+) -> bool:
+    """Whether a wall or an obstacle may be closer than ``c`` to (px, py): False means none is.
+
+    Four comparisons per polygon's bounding box: a point farther than ``c``
+    from a polygon's box is farther than ``c`` from its edges.
+    """
+    if px < c or px > width - c or py < c or py > height - c:
+        return True
+    for p in range(boxes.shape[0]):
+        if not (
+            px < boxes[p, 0] - c
+            or px > boxes[p, 2] + c
+            or py < boxes[p, 1] - c
+            or py > boxes[p, 3] + c
+        ):
+            return True
+    return False
 
 
 @kernel()

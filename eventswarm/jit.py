@@ -38,7 +38,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "hypot", "jitable", "kernel", "source_digest", "warm_up"]
+__all__ = ["cache_dir", "direct", "hypot", "jitable", "kernel", "source_digest", "warm_up"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -216,3 +216,21 @@ def warm_up() -> float:
         k(*args())
     _warm = True
     return time.perf_counter() - t
+
+
+def direct(dispatcher: F) -> F:
+    """Return the compiled function of a kernel that has one signature, to call it from Python without numba's dispatch.
+
+    A call through the dispatcher types its arguments to choose among the
+    compiled versions (about half a microsecond with a store); the one
+    version's entry point only converts them. For a kernel called once per
+    robot cycle. Call it after :func:`warm_up`; the arguments must then have
+    the types of that signature (the kernel's own or those of its warm-up
+    call). Returns ``dispatcher`` itself when there is no single compiled
+    version (for instance with ``NUMBA_DISABLE_JIT=1``).
+    """
+    overloads = getattr(dispatcher, "overloads", None)
+    if not overloads or len(overloads) != 1:
+        return dispatcher
+    (result,) = overloads.values()
+    return cast(F, result.entry_point)

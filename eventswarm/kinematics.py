@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from .cellgrid import build_grid, pairs_into
-from .geometry import contains, nearest_boundary, segments_touch
+from .geometry import contains, may_be_near, nearest_boundary, segments_touch
 from .jit import hypot, kernel
 
 __all__ = ["motion_step"]
@@ -156,6 +156,9 @@ def motion_step(
     longest = 0.0
     for i in movers:
         longest = max(longest, speed[i] * dt)
+        if not may_be_near(pos[i, 0], pos[i, 1], wall_reach, width, height, boxes):
+            # Most bodies are in the open: no edge to measure.
+            continue
         qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, edges)
         if d < wall_reach and d > 0.0:
             nx[i] += (pos[i, 0] - qx) / d

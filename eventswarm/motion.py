@@ -52,6 +52,11 @@ __all__ = ["Motion"]
 #: (measured in docs/performance.md).
 _SCAN_MAX = 400
 
+#: Cells of the range-query grid per query radius: narrower cells than the
+#: radius make a query look at less area outside its disc, for a few more
+#: rows of cells (measured in docs/performance.md).
+_CELLS_PER_RADIUS = 1
+
 
 class Motion:
     """Positions, headings and speeds of all bodies, and the process moving them.
@@ -167,7 +172,9 @@ class Motion:
         if self._grid is None or self._grid_key != key:
             # Positions change only at motion steps: one grid serves every
             # query made between two steps.
-            self._grid = build_grid(self.pos, np.flatnonzero(self.active), float(r))
+            self._grid = build_grid(
+                self.pos, np.flatnonzero(self.active), float(r) / _CELLS_PER_RADIUS
+            )
             self._grid_key = key
         return self._grid
 

@@ -139,8 +139,9 @@ class Store(NamedTuple):
         Settled receptions (t0, sender, receiver, cause) when links are logged.
     out : ndarray, shape (8,)
         The packet of an event that stopped before its broadcast: kind, then the payload.
-    found, dist : ndarray, shape (n,)
-        Scratch space of range queries: ids and distances.
+    found, dist : ndarray, shape (2 n,)
+        Scratch space of range queries: ids and distances (the second half
+        for sorting them).
     pos, heading, speed, active
         The motion's arrays (shared, not copies).
     motion_time : ndarray, shape (1,)
@@ -212,8 +213,8 @@ def new_store(
         rand=np.zeros((POOLS, pool_width(n))),
         links=np.zeros((0, 4)),
         out=np.zeros(8),
-        found=np.zeros(n, dtype=np.int64),
-        dist=np.zeros(n),
+        found=np.zeros(2 * n, dtype=np.int64),
+        dist=np.zeros(2 * n),
         pos=pos,
         heading=heading,
         speed=speed,

@@ -15,6 +15,7 @@ from collections.abc import Callable, Generator
 import numpy as np
 import simpy
 
+from . import jit
 from . import store as st
 from .arena import Arena
 from .event import robot_event
@@ -261,14 +262,17 @@ class SwarmEnv(simpy.Environment):
 
             return python_cycle
         after = self._after
+        # One call per robot cycle: skip numba's dispatch (the store's type
+        # is fixed).
+        event = jit.direct(robot_event)
 
         def compiled_cycle(robot: Robot, t: float, nxt: float) -> Packet:
             if motion.version != medium.grid_version:
                 medium.ready()
-            code = robot_event(medium.kernel_store, robot.i, t, nxt)
+            code = event(medium.kernel_store, robot.i, t, nxt)
             if code == st.NOT_RUN:
                 medium.ready()
-                code = robot_event(medium.kernel_store, robot.i, t, nxt)
+                code = event(medium.kernel_store, robot.i, t, nxt)
             return after(robot, code, t) if code else None
 
         return compiled_cycle

@@ -15,7 +15,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
 from eventswarm.arena import Arena
-from eventswarm.geometry import contains, nearest_boundary, segments_touch
+from eventswarm.geometry import contains, may_be_near, nearest_boundary, segments_touch
 from eventswarm.params import ArenaParams, Obstacle, RegionParams
 
 NEST = RegionParams(center=(0.1, 0.1), radius=0.05)
@@ -97,6 +97,23 @@ def test_nearest_boundary_matches_shapely(seed: int) -> None:
             )
             < 1e-9
         )
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_may_be_near_never_misses_a_close_wall_or_obstacle(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    free = box(0.0, 0.0, W, H).difference(shapely.union_all(POLYS))
+    boundary = free.boundary
+    far = 0
+    for x, y in ARENA.sample_free(rng, 1500):
+        c = float(rng.choice([0.02, 0.06, 0.15]))
+        d = boundary.distance(Point(x, y))
+        if d < c:
+            assert may_be_near(float(x), float(y), c, W, H, BOXES), (x, y, c, d)
+        elif not may_be_near(float(x), float(y), c, W, H, BOXES):
+            far += 1
+    # It does rule most of the open floor out, or it would save nothing.
+    assert far > 300
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -104,3 +104,41 @@ def test_first_run_compiles_once_and_says_so(tmp_path: Path) -> None:
     second, err2 = _run("disc", NUMBA_CACHE_DIR=cache)
     assert "compiling" not in err2
     assert first == second
+
+
+def test_direct_calls_the_one_compiled_version_and_gives_the_same_result() -> None:
+    import numba
+
+    from eventswarm.jit import direct
+
+    @numba.njit("float64(float64, int64)")
+    def scaled(x: float, k: int) -> float:
+        return x * k + 0.5
+
+    fast = direct(scaled)
+    assert fast is not scaled
+    assert fast(1.25, 3) == scaled(1.25, 3) == 4.25
+
+    @numba.njit
+    def twice(x: float) -> float:
+        return 2 * x
+
+    twice(1.0)
+    twice(1)
+    # Two compiled versions: which one a call needs is the dispatcher's choice.
+    assert direct(twice) is twice
+
+    def plain(x: float) -> float:
+        return x
+
+    assert direct(plain) is plain
+
+
+def test_robot_events_skip_numba_dispatch() -> None:
+    from eventswarm.event import robot_event
+    from eventswarm.jit import direct, warm_up
+
+    warm_up()
+    if not getattr(robot_event, "signatures", None):
+        pytest.skip("kernels run as Python")
+    assert direct(robot_event) is not robot_event

@@ -197,7 +197,7 @@ def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             code = np.unique(lo * n + hi)
             pairs = np.column_stack((code // n, code % n))
             d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
-            order = np.argsort(d, kind="stable")
+            order = _by_length(d)
             merges = _kruskal(pairs[order], d[order], n)
             if merges[0].size == n - 1:
                 return merges
@@ -236,9 +236,20 @@ def _uniform_merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if pairs.shape[0] < n - 1:
         return _merges(x)
     d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
-    order = np.argsort(d, kind="stable")
+    order = _by_length(d)
     merges = _kruskal(pairs[order], d[order], n)
     return merges if merges[0].size == n - 1 else _merges(x)
+
+
+def _by_length(d: np.ndarray) -> np.ndarray:
+    """Return the order of the edge lengths ``d``, ties kept in their order (a stable argsort)."""
+    # numpy's default sort is several times faster than its stable one
+    # (vectorised) and gives the same order unless two lengths are equal.
+    order = np.argsort(d)
+    ds = d[order]
+    if np.any(ds[1:] == ds[:-1]):
+        order = np.argsort(d, kind="stable")
+    return order
 
 
 @kernel(warm=lambda: (np.array([[0, 1], [1, 2]], dtype=np.int64), np.array([1.0, 2.0]), 3))

@@ -536,3 +536,14 @@ def test_merges_of_degenerate_large_layouts_equal_single_linkage(
     np.testing.assert_allclose(heights, _linkage_heights(line), rtol=1e-12)
     heights, a, b = metrics_module._uniform_merges(np.zeros((700, 2)))
     assert np.all(heights == 0.0) and a[-1] + b[-1] == 700
+
+
+def test_edges_are_ordered_as_a_stable_sort_would_order_them() -> None:
+    from eventswarm.metrics import _by_length
+
+    rng = np.random.default_rng(4)
+    distinct = rng.random(20_000)
+    np.testing.assert_array_equal(_by_length(distinct), np.argsort(distinct, kind="stable"))
+    # Equal lengths keep the order of their edges, as Kruskal's merges depend on it.
+    ties = rng.integers(0, 50, size=20_000).astype(float)
+    np.testing.assert_array_equal(_by_length(ties), np.argsort(ties, kind="stable"))

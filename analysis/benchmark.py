@@ -231,12 +231,8 @@ def main() -> None:
     )
     rows = []
     for case in cases:
-        # The large worlds take long: fewer repeats there.
-        reps = (
-            args.repeats if not case.startswith("scaled-") or int(case.split("-")[1]) < 10000 else 1
-        )
         rows.append(
-            run_case(case, reps, lockstep=case not in ("paper-obstacle", "disc+collisions"))
+            run_case(case, args.repeats, lockstep=case not in ("paper-obstacle", "disc+collisions"))
         )
         r = rows[-1]
         print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
@@ -291,9 +287,7 @@ def main() -> None:
         f" compile its kernels{', announced on stderr' if said else ''}; every later run imports"
         f" it and loads the kernels in {again:.2f} s"
     )
-    lines.append(
-        f"- Python {platform.python_version()}, best of {args.repeats} (one run at N = 10,000)"
-    )
+    lines.append(f"- Python {platform.python_version()}, best of {args.repeats}")
     print("\n".join(lines[-len(ratios) - 2 :]))
     if args.markdown:
         replace_block(args.markdown, "benchmark", "\n".join(lines))

@@ -15,8 +15,9 @@ against the relative standard error of the mean of 8 layouts (``run.entropy_samp
 the spread the recorder's exact values have anyway.
 
 It also times ``entropy_normaliser`` (8 layouts) at a few counts with the merges
-of the layouts from their threshold graph (what it does) and from the Delaunay
-triangulation (what ``social_entropy`` does), and checks that both give the same value.
+of the layouts from their threshold graph completed by nearest-neighbour queries
+(what ``social_entropy`` does) and from the Delaunay triangulation, and checks
+that both give the same value.
 """
 
 from __future__ import annotations
@@ -65,8 +66,8 @@ def interpolation_error(curve, step: float, log: bool, top: float = 10000.0) -> 
 
 def timed_normaliser(arena: Arena, n: int, merges) -> tuple[float, float]:
     """Seconds and value of one 8-layout normaliser of ``n`` points with the layouts' merges by ``merges``."""
-    saved = metrics._uniform_merges
-    metrics._uniform_merges = merges
+    saved = metrics._merges
+    metrics._merges = merges
     try:
         best, value = math.inf, 0.0
         for _ in range(3):
@@ -78,7 +79,7 @@ def timed_normaliser(arena: Arena, n: int, merges) -> tuple[float, float]:
             best = min(best, time.perf_counter() - t)
         return best, value
     finally:
-        metrics._uniform_merges = saved
+        metrics._merges = saved
 
 
 def main() -> None:
@@ -110,25 +111,24 @@ def main() -> None:
     err_log = interpolation_error(curve, step, log=True)
     err_lin = interpolation_error(curve, step, log=False)
     err_lin2 = interpolation_error(curve, 1.02, log=False)
-    connected = [0, 0]
-    fast = metrics._uniform_merges
+    # Layouts whose merges needed the Delaunay edges (too many clusters apart).
+    needed = [0, 0]
+    fast, delaunay = metrics._merges, metrics._delaunay_merges
 
-    def counting(x: np.ndarray):
-        out = fast(x)
-        connected[0] += 1
-        saved, calls = metrics._merges, []
-        metrics._merges = lambda y: calls.append(1) or saved(y)
+    def counting(x: np.ndarray) -> None:
+        calls: list[int] = []
+        metrics._delaunay_merges = lambda y: calls.append(1) or delaunay(y)
         try:
             fast(x)
         finally:
-            metrics._merges = saved
-        connected[1] += not calls
-        return out
+            metrics._delaunay_merges = delaunay
+        needed[0] += 1
+        needed[1] += bool(calls)
 
     times = []
     for n in (1000, 3000, 9000):
         t_fast, v_fast = timed_normaliser(arena, n, fast)
-        t_del, v_del = timed_normaliser(arena, n, metrics._merges)
+        t_del, v_del = timed_normaliser(arena, n, delaunay)
         times.append((n, t_fast, t_del, v_fast == v_del))
     for n in counts.astype(int):
         for _ in range(4):
@@ -146,8 +146,7 @@ def main() -> None:
         f"| largest error, log-log on the {(step - 1) * 100:.0f} % grid (the recorder's) | {err_log:.1e} |",
         f"| largest error, linear in n on the {(step - 1) * 100:.0f} % grid | {err_lin:.1e} |",
         f"| largest error, linear in n on a 2 % grid | {err_lin2:.1e} |",
-        f"| layouts linked by the pairs within the threshold radius | "
-        f"{connected[1]} of {connected[0]} |",
+        f"| layouts whose merges needed the Delaunay edges | {needed[1]} of {needed[0]} |",
         "",
         "| n | normaliser, threshold-graph merges [s] | normaliser, Delaunay merges [s] | same value |",
         "| --- | --- | --- | --- |",

@@ -122,10 +122,14 @@ def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
     with :math:`H_{-1} = \log_2 N` (all singletons) and :math:`H = 0` after the last merge.
 
     The single-linkage merge heights are the edge lengths of a Euclidean minimum spanning
-    tree, and the tree of 2-D points is a subgraph of their Delaunay triangulation: merging
-    along the Delaunay edges in increasing length (Kruskal) gives the same merges as scipy's
-    single linkage in :math:`O(n \log n)`. Points Delaunay cannot triangulate (all collinear,
-    repeated points, other dimensions) fall back to scipy's single linkage, :math:`O(n^2)`.
+    tree: merging along its edges in increasing length (Kruskal) gives the same merges as
+    scipy's single linkage. From 600 points on the tree's edges come from the pairs within a
+    radius near the connectivity threshold of the points' density (a k-d tree), the clusters
+    those pairs leave apart being joined by their shortest edges to one another
+    (nearest-neighbour queries, Borůvka's rule), or, when those clusters are too many or too
+    large, from the Delaunay triangulation, of which the tree of 2-D points is a subgraph.
+    Points Delaunay cannot triangulate (all collinear, repeated points, other dimensions)
+    fall back to scipy's single linkage, :math:`O(n^2)`.
 
     References
     ----------
@@ -172,17 +176,34 @@ def _social_entropy(points: ArrayLike, h_min: float, merges: _Merger) -> float:
 #: scipy's O(n²) single linkage is faster (both give the same merges).
 _DELAUNAY_MIN = 600
 
-#: Margin of the link radius of uniform layouts over their connectivity
-#: threshold, in units of the mean number of points in a disc of that radius:
-#: with it the threshold graph of a uniform layout is connected in about 96 %
-#: of layouts of this package's arenas, and each point has ~log n + 8 links.
-_LINK_MARGIN = 8.0
+#: Margin of the link radius of :func:`_threshold_merges` over the
+#: connectivity threshold of uniform points, in units of the mean number of
+#: points in a disc of that radius: each point of a uniform layout has about
+#: (log n + 2) / 2 links, and the few clusters left apart are joined by
+#: nearest-neighbour queries (the cheapest margin, measured in docs/performance.md).
+_LINK_MARGIN = 2.0
 
 _Merger = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Single-linkage merges of the points ``x``: heights (non-decreasing) and the sizes of the two clusters merged."""
+    """Single-linkage merges of the points ``x``: heights (non-decreasing) and the sizes of the two clusters merged.
+
+    From :data:`_DELAUNAY_MIN` points on, Kruskal's algorithm over the edges
+    of the Euclidean minimum spanning tree, found from the pairs within a
+    radius (:func:`_threshold_merges`) or, when those would cost more, from
+    the Delaunay triangulation; below, scipy's single linkage. All give the
+    same merges.
+    """
+    if x.shape[1] == 2 and x.shape[0] >= _DELAUNAY_MIN:
+        merges = _threshold_merges(x, _LINK_MARGIN)
+        if merges is not None:
+            return merges
+    return _delaunay_merges(x)
+
+
+def _delaunay_merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_merges` by Kruskal over the Delaunay edges (from :data:`_DELAUNAY_MIN` points on) or scipy's single linkage."""
     n = x.shape[0]
     if x.shape[1] == 2 and n >= _DELAUNAY_MIN:
         try:
@@ -208,39 +229,6 @@ def _merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return z[:, 2], sizes[z[:, 0].astype(np.intp)], sizes[z[:, 1].astype(np.intp)]
 
 
-def _uniform_merges(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    r"""Return the merges of :func:`_merges`, found faster for points spread uniformly.
-
-    If the graph of the pairs within a radius r is connected, every edge of
-    the Euclidean minimum spanning tree is at most r long (the longest one is
-    the smallest radius that connects the points), so the minimum spanning
-    tree of that graph is the Euclidean one and Kruskal over its edges gives
-    the same merges. For n uniform points of density λ the threshold graph
-    is connected once :math:`\pi r^2 \lambda \approx \log n` (Penrose
-    1997); r is taken :data:`_LINK_MARGIN` above it, from the density of the
-    bounding box (which is at most the true one, so r errs on the large
-    side), and the pairs come from a k-d tree: about 2-3 times faster than
-    the Delaunay triangulation. When the graph is not connected (an unlucky
-    layout, or points that are not uniform) this falls back to
-    :func:`_merges`.
-    """
-    n = x.shape[0]
-    if x.shape[1] != 2 or n < _DELAUNAY_MIN:
-        return _merges(x)
-    area = float(np.prod(x.max(axis=0) - x.min(axis=0)))
-    if not area > 0.0:
-        # Points on a line or all at one spot: no density to size the radius by.
-        return _merges(x)
-    r = math.sqrt((math.log(n) + _LINK_MARGIN) * area / (math.pi * n))
-    pairs = cKDTree(x).query_pairs(r, output_type="ndarray").astype(np.int64)
-    if pairs.shape[0] < n - 1:
-        return _merges(x)
-    d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
-    order = _by_length(d)
-    merges = _kruskal(pairs[order], d[order], n)
-    return merges if merges[0].size == n - 1 else _merges(x)
-
-
 def _by_length(d: np.ndarray) -> np.ndarray:
     """Return the order of the edge lengths ``d``, ties kept in their order (a stable argsort)."""
     # numpy's default sort is several times faster than its stable one
@@ -260,8 +248,35 @@ def _kruskal(pairs: np.ndarray, d: np.ndarray, n: int) -> tuple[np.ndarray, np.n
     heights = np.empty(n - 1)
     a = np.empty(n - 1)
     b = np.empty(n - 1)
-    k = 0
+    k = _kruskal_into(pairs, d, parent, size, heights, a, b, 0)
+    return heights[:k], a[:k], b[:k]
+
+
+def _warm_kruskal_into() -> tuple[object, ...]:
+    pairs, d = np.array([[0, 1], [1, 2]], dtype=np.int64), np.array([1.0, 2.0])
+    return pairs, d, np.arange(3), np.ones(3), np.empty(2), np.empty(2), np.empty(2), 0
+
+
+@kernel(warm=_warm_kruskal_into)
+def _kruskal_into(
+    pairs: np.ndarray,
+    d: np.ndarray,
+    parent: np.ndarray,
+    size: np.ndarray,
+    heights: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    k: int,
+) -> int:
+    """Go on merging from the union-find ``parent``/``size`` along ``pairs`` (sorted by length ``d``).
+
+    Merges are written from index ``k`` of ``heights``, ``a``, ``b`` (the
+    sizes of the two clusters merged); returns the number of merges made so far.
+    """
+    n = parent.size
     for e in range(pairs.shape[0]):
+        if k == n - 1:
+            break
         ri, rj = pairs[e, 0], pairs[e, 1]
         while parent[ri] != ri:
             parent[ri] = parent[parent[ri]]
@@ -277,9 +292,116 @@ def _kruskal(pairs: np.ndarray, d: np.ndarray, n: int) -> tuple[np.ndarray, np.n
             ri, rj = rj, ri
         parent[rj] = ri
         size[ri] += size[rj]
-        if k == n - 1:
+    return k
+
+
+@kernel(warm=lambda: (np.arange(3),))
+def _roots(parent: np.ndarray) -> np.ndarray:
+    """Return the root of every element of the union-find ``parent``."""
+    out = np.empty(parent.size, dtype=np.int64)
+    for i in range(parent.size):
+        r = i
+        while parent[r] != r:
+            r = parent[r]
+        out[i] = r
+    return out
+
+
+def _threshold_merges(
+    x: np.ndarray, margin: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    r"""Single-linkage merges of ``x`` from the pairs within a radius, completed between the clusters left; None when that would cost more than the Delaunay edges.
+
+    Kruskal over the pairs within r gives every merge up to height r (they
+    come first in Kruskal's order over all pairs). The clusters still apart
+    are joined by the remaining edges of the Euclidean minimum spanning
+    tree, all longer than r: each round, every cluster other than the
+    largest takes its shortest edge to another cluster (Borůvka; each such
+    edge is in the tree), found by nearest-neighbour queries of its points,
+    until one cluster is left; Kruskal then goes on along these edges. The
+    radius is :math:`\sqrt{(\log n + 	ext{margin})\,A / (\pi n)}` for the
+    area A of the bounding box: a little above the connectivity threshold
+    of n uniform points (Penrose 1997).
+    """
+    n = x.shape[0]
+    area = float(np.prod(x.max(axis=0) - x.min(axis=0)))
+    if not area > 0.0:
+        # Points on a line or all at one spot: no density to size the radius by.
+        return None
+    r = math.sqrt((math.log(n) + margin) * area / (math.pi * n))
+    tree = cKDTree(x)
+    pairs = tree.query_pairs(r, output_type="ndarray").astype(np.int64)
+    d = np.hypot(*(x[pairs[:, 0]] - x[pairs[:, 1]]).T)
+    order = _by_length(d)
+    parent, size = np.arange(n), np.ones(n)
+    heights, a, b = np.empty(n - 1), np.empty(n - 1), np.empty(n - 1)
+    k = _kruskal_into(pairs[order], d[order], parent, size, heights, a, b, 0)
+    if k < n - 1:
+        extra = _bridges(x, tree, _roots(parent))
+        if extra is None:
+            return None
+        d = np.hypot(*(x[extra[:, 0]] - x[extra[:, 1]]).T)
+        order = _by_length(d)
+        k = _kruskal_into(extra[order], d[order], parent, size, heights, a, b, k)
+        if k < n - 1:
+            return None
+    return heights, a, b
+
+
+#: The nearest-neighbour queries of :func:`_bridges` may return at most this
+#: many neighbours in all; beyond, the Delaunay edges are cheaper.
+_BRIDGE_BUDGET = 200_000
+
+
+def _bridges(x: np.ndarray, tree: cKDTree, labels: np.ndarray) -> np.ndarray | None:
+    """Edges of the Euclidean minimum spanning tree joining the clusters ``labels``, as rows (i, j), i < j; None if too costly."""
+    found: list[np.ndarray] = []
+    clusters = labels.size + 1
+    while True:
+        _, comp, counts = np.unique(labels, return_inverse=True, return_counts=True)
+        if counts.size == 1:
             break
-    return heights[:k], a[:k], b[:k]
+        if counts.size >= clusters:
+            # Every round joins clusters; one that does not (non-finite
+            # points) leaves the merges to the Delaunay edges.
+            return None
+        clusters = counts.size
+        big = int(np.argmax(counts))
+        outside = np.flatnonzero(comp != big)
+        # Of its k nearest points, one at least is in another cluster when k
+        # exceeds the size of the point's own cluster.
+        k = int(counts[comp[outside]].max()) + 1
+        if outside.size * k > _BRIDGE_BUDGET:
+            return None
+        _, idx = tree.query(x[outside], k=k)
+        other = comp[idx] != comp[outside][:, None]
+        first = np.argmax(other, axis=1)
+        near = idx[np.arange(outside.size), first]
+        length = np.hypot(*(x[outside] - x[near]).T)
+        # The shortest edge of each cluster other than the largest.
+        by = np.lexsort((length, comp[outside]))
+        c = comp[outside][by]
+        heads = by[np.concatenate(([True], c[1:] != c[:-1]))]
+        i, j = outside[heads], near[heads]
+        found.append(np.column_stack((np.minimum(i, j), np.maximum(i, j))))
+        # Join the clusters along these edges.
+        sub = np.arange(counts.size)
+        for p, q in zip(comp[i].tolist(), comp[j].tolist(), strict=True):
+            while sub[p] != p:
+                p = sub[p]
+            while sub[q] != q:
+                q = sub[q]
+            if p != q:
+                sub[max(p, q)] = min(p, q)
+        for g in range(counts.size):
+            h = g
+            while sub[h] != h:
+                h = sub[h]
+            sub[g] = h
+        labels = sub[comp]
+    if not found:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.unique(np.concatenate(found), axis=0).astype(np.int64)
 
 
 def entropy_normaliser(
@@ -319,11 +441,8 @@ def entropy_normaliser(
 
     Notes
     -----
-    Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n \log n)`.
-    The layouts being uniform, their merges come from the pairs of points within a radius
-    slightly above the connectivity threshold (a k-d tree), which gives the same merges as
-    the Delaunay edges whenever those pairs connect the layout, and the Delaunay edges
-    otherwise.
+    Complexity: ``samples`` calls of the sampler plus :math:`O(\text{samples}\cdot n \log n)`
+    (the merges of :func:`social_entropy`).
 
     References
     ----------
@@ -339,8 +458,7 @@ def entropy_normaliser(
         pts = np.asarray(sampler(n), dtype=float)
         if n > 0 and (pts.ndim != 2 or pts.shape[0] != n):
             raise ValueError(f"sampler({n}) returned shape {pts.shape}, expected ({n}, 2)")
-        # The layouts are uniform: the merges of their threshold graph are exact and cheaper.
-        total += _social_entropy(pts, h_min, _uniform_merges)
+        total += _social_entropy(pts, h_min, _merges)
     return total / samples
 
 

@@ -489,11 +489,11 @@ def test_merges_of_uniform_layouts_by_threshold_graph_equal_single_linkage(
     pts = rng.uniform(0.0, [6.0, 3.0], size=(4000, 2))
     pts = pts[~((np.abs(pts[:, 0] - 3.0) < 0.5) & (pts[:, 1] > 1.0))][:1500]
     fallbacks: list[int] = []
-    delaunay = metrics_module._merges
+    delaunay = metrics_module._delaunay_merges
     monkeypatch.setattr(
-        metrics_module, "_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
+        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
     )
-    heights, a, b = metrics_module._uniform_merges(pts)
+    heights, a, b = metrics_module._merges(pts)
     assert fallbacks == [], "a uniform layout should not need the Delaunay edges"
     np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
     assert np.all(np.diff(heights) >= 0.0)
@@ -504,11 +504,56 @@ def test_merges_of_uniform_layouts_by_threshold_graph_equal_single_linkage(
         np.testing.assert_array_equal(x, y)
 
 
-def test_merges_of_clustered_points_fall_back_to_delaunay() -> None:
+def _trail(rng: np.random.Generator, n: int, stragglers: int) -> np.ndarray:
+    """Points as foragers lie: dense along a path, clumps at its ends, a few far away."""
+    t = rng.random(n)
+    trail = np.column_stack((0.5 + 5.0 * t, 1.0 + 0.8 * np.sin(3.0 * t)))
+    trail += rng.normal(0.0, 0.05, size=(n, 2))
+    trail[: n // 5] = [0.5, 1.0] + rng.normal(0.0, 0.03, size=(n // 5, 2))
+    far = rng.uniform(0.0, [6.0, 3.0], size=(stragglers, 2))
+    return np.concatenate((trail, far))
+
+
+@pytest.mark.parametrize(("seed", "stragglers"), [(0, 0), (1, 5), (2, 40), (3, 150)])
+def test_merges_of_a_trail_with_stragglers_equal_single_linkage(
+    seed: int, stragglers: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pts = _trail(np.random.default_rng(seed), 1200, stragglers)
+    fallbacks: list[int] = []
+    delaunay = metrics_module._delaunay_merges
+    monkeypatch.setattr(
+        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
+    )
+    heights, a, b = metrics_module._merges(pts)
+    assert fallbacks == [], "clusters left apart by the threshold graph are joined by queries"
+    np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
+    assert a[-1] + b[-1] == len(pts)
+    for x, y in zip((heights, a, b), delaunay(pts), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_merges_of_far_clumps_are_joined_by_their_shortest_edge() -> None:
     rng = np.random.default_rng(5)
     # Two far clumps: no radius from the bounding box's density links them.
     pts = np.concatenate((rng.normal(0.0, 0.05, (400, 2)), rng.normal(10.0, 0.05, (400, 2))))
-    heights, _, _ = metrics_module._uniform_merges(pts)
+    heights, a, b = metrics_module._merges(pts)
+    np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
+    assert a[-1] == b[-1] == 400
+
+
+def test_merges_of_large_clusters_apart_fall_back_to_delaunay(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    rng = np.random.default_rng(6)
+    # Two clumps of 1,000: joining them by queries would cost ~10^6 neighbours.
+    pts = np.concatenate((rng.normal(0.0, 0.05, (1000, 2)), rng.normal(10.0, 0.05, (1000, 2))))
+    fallbacks: list[int] = []
+    delaunay = metrics_module._delaunay_merges
+    monkeypatch.setattr(
+        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
+    )
+    heights, _, _ = metrics_module._merges(pts)
+    assert fallbacks == [2000]
     np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
 
 
@@ -532,9 +577,9 @@ def test_merges_of_degenerate_large_layouts_equal_single_linkage(
 
     monkeypatch.setattr(metrics_module, "cKDTree", no_tree)
     line = np.column_stack((np.linspace(0.0, 1.0, 700) ** 2, np.zeros(700)))
-    heights, _, _ = metrics_module._uniform_merges(line)
+    heights, _, _ = metrics_module._merges(line)
     np.testing.assert_allclose(heights, _linkage_heights(line), rtol=1e-12)
-    heights, a, b = metrics_module._uniform_merges(np.zeros((700, 2)))
+    heights, a, b = metrics_module._merges(np.zeros((700, 2)))
     assert np.all(heights == 0.0) and a[-1] + b[-1] == 700
 
 

@@ -21,9 +21,11 @@ Cases (seed 0, ideal channel unless said):
 Every case runs in a fresh process (one core), so that its peak memory is the
 whole process's (``ru_maxrss``) and compiled kernels are loaded from their
 cache, not compiled in the timed run: one untimed warm-up run of a small
-scenario comes first in each process. Next to each eventswarm run the same
-world runs in ``analysis/lockstep.py`` in the same process, and the table gives
-the ratio of the two best wall times. Events are robot cycles plus motion
+scenario comes first in each process; its peak memory is taken after the first
+eventswarm run. After each eventswarm run the same world runs in
+``analysis/lockstep.py`` in the same process (the two take turns, so that a
+slow spell of the shared machine falls on both), and the table gives the ratio
+of the two best wall times. Events are robot cycles plus motion
 steps. The cost per robot-second is the wall time over N·T.
 """
 
@@ -111,19 +113,27 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
     warm_s = time.perf_counter() - t
     sc = case_scenario(case)
     walls, events = [], 0
+    ls_walls: list[float] = []
+    rss_sim = 0.0
+    # The two implementations take turns, so that a slow spell of the
+    # machine falls on both.
     for _ in range(repeats):
         t = time.perf_counter()
         res = simulate(sc, 0)
         walls.append(time.perf_counter() - t)
         events = int(res.metrics["sim.cycles"]) + int(round(sc.run.duration / sc.motion.dt))
         per_packet = res.metrics["radio.in_range"] / max(1, res.metrics["radio.sent"])
-    rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    ls_walls = []
-    if lockstep:
-        for _ in range(repeats):
+        del res
+        if not ls_walls:
+            # Peak memory of the process after the first run, before the
+            # lock-step implementation allocates its own.
+            rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        if lockstep:
             t = time.perf_counter()
             simulate_lockstep(sc, 0)
             ls_walls.append(time.perf_counter() - t)
+    if not lockstep:
+        rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     out = {
         "case": case,
         "n": sc.swarm.n,

@@ -146,10 +146,23 @@ def grid_query(
 def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     """Sort ``found[:m]`` (distinct ids) and ``dist[:m]`` with it, using ``found[m:2m]`` and ``dist[m:2m]`` as scratch."""
     if m > 256:
-        # Crowds: O(m log m).
-        by = np.argsort(found[:m])
-        found[m : 2 * m] = found[:m][by]
-        dist[m : 2 * m] = dist[:m][by]
+        # Crowds: a Shell sort (Ciura's gaps, then ×2.25), about O(m^1.3).
+        found[m : 2 * m] = found[:m]
+        dist[m : 2 * m] = dist[:m]
+        gap = 1
+        while gap * 9 // 4 + 1 < m:
+            gap = gap * 9 // 4 + 1
+        while True:
+            for a in range(m + gap, 2 * m):
+                j, d = found[a], dist[a]
+                b = a
+                while b - gap >= m and found[b - gap] > j:
+                    found[b], dist[b] = found[b - gap], dist[b - gap]
+                    b -= gap
+                found[b], dist[b] = j, d
+            if gap == 1:
+                break
+            gap = max(1, gap * 4 // 9)
     else:
         # A body's rank is the number of smaller ids: branch-free counting,
         # which the compiler vectorises, beats comparison sorts for the few

@@ -98,12 +98,6 @@ def _distance_within(pos: np.ndarray, j: int, px: float, py: float, r: float) ->
     return d if d <= r else -1.0
 
 
-def _warm_query() -> tuple[np.ndarray, int, float, np.ndarray, np.ndarray, np.ndarray]:
-    pos, ids = _warm_positions()
-    start, order, frame = build_grid(pos, ids, 0.2)
-    return pos, 0, 0.2, start, order, frame
-
-
 @kernel(inline=True)
 def grid_query(
     pos: np.ndarray,
@@ -178,7 +172,10 @@ def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     dist[:m] = dist[m : 2 * m]
 
 
-@kernel(warm=_warm_query)
+# Range queries from Python (tests, analysis): a run queries through
+# eventswarm.radio.neighbours, so these are not warmed up, and compile (once)
+# when first called.
+@kernel()
 def grid_neighbours(
     pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -208,7 +205,7 @@ def scan_query(
     return m
 
 
-@kernel(warm=lambda: (_warm_positions()[0], np.ones(3, dtype=np.bool_), 0, 0.2))
+@kernel()
 def scan_neighbours(
     pos: np.ndarray, active: np.ndarray, i: int, r: float
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -182,7 +182,8 @@ def _cached(dispatcher: Any) -> bool:
         return True
 
 
-_warm = False
+#: How many of the registered kernels have been warmed up.
+_warmed = 0
 _announced = False
 #: Whether this version of the sources had no cache yet when the package was imported.
 _FRESH = not os.path.isdir(os.environ["NUMBA_CACHE_DIR"])
@@ -206,15 +207,17 @@ def warm_up() -> float:
     Called before a run's clock starts. Says so on stderr when kernels must be
     compiled, which happens once per install.
     """
-    global _warm
-    if _warm:
+    global _warmed
+    # Kernels of modules imported after an earlier warm-up are warmed now.
+    todo = _KERNELS[_warmed:]
+    if not todo:
         return 0.0
     t = time.perf_counter()
-    if not all(_cached(k) for k, _ in _KERNELS):
+    if not all(_cached(k) for k, _ in todo):
         _announce(force=True)
-    for k, args in _KERNELS:
+    for k, args in todo:
         k(*args())
-    _warm = True
+    _warmed += len(todo)
     return time.perf_counter() - t
 
 

@@ -142,3 +142,20 @@ def test_robot_events_skip_numba_dispatch() -> None:
     if not getattr(robot_event, "signatures", None):
         pytest.skip("kernels run as Python")
     assert direct(robot_event) is not robot_event
+
+
+def test_kernels_of_modules_imported_after_a_warm_up_are_warmed_by_the_next() -> None:
+    import eventswarm.motion  # noqa: F401  (its kernels, warmed first)
+    from eventswarm import jit
+
+    jit.warm_up()
+
+    @jit.kernel(warm=lambda: (2.0,))
+    def later(x: float) -> float:
+        return x + 1.0
+
+    if not hasattr(later, "signatures"):
+        pytest.skip("kernels run as Python")
+    assert later.signatures == []
+    jit.warm_up()
+    assert len(later.signatures) == 1

@@ -5,8 +5,9 @@ Usage::
     python analysis/range_queries.py [--markdown docs/performance.md]
 
 Bodies are uniform at the paper's density (157 robots on 7.5 m²) and the radius is
-δ = 0.4 m. A query is timed from Python, as the medium calls it (call overhead
-included); the grid build is timed separately, and is paid once per motion step
+δ = 0.4 m; the grid has the cells a run builds (δ / ``motion._CELLS_PER_RADIUS``).
+A query is timed from Python (call overhead included; a run's queries are made
+inside the compiled robot event); the grid build is timed separately, and is paid once per motion step
 (every 0.05 s), while a swarm of N robots makes N · 0.05 queries in that time.
 The fastest at each size is what ``Motion.neighbours`` uses (``_SCAN_MAX``).
 """
@@ -27,8 +28,12 @@ from docblock import replace_block  # noqa: E402
 
 from eventswarm.cellgrid import build_grid, grid_neighbours, scan_neighbours  # noqa: E402
 from eventswarm.jit import warm_up  # noqa: E402
+from eventswarm.motion import _CELLS_PER_RADIUS  # noqa: E402
 
-SIZES = (157, 400, 1000, 3000, 10000)
+#: The cell of the grid a run builds for queries of radius 0.4 m.
+CELL = 0.4 / _CELLS_PER_RADIUS
+
+SIZES = (157, 250, 400, 1000, 3000, 10000)
 
 
 def best_of(fn, *args, repeats: int = 3) -> float:
@@ -52,7 +57,7 @@ def queries(pos, grid, q):
 
 def builds(pos, ids, times):
     for _ in range(times):
-        build_grid(pos, ids, 0.4)
+        build_grid(pos, ids, CELL)
 
 
 def main() -> None:
@@ -71,7 +76,10 @@ def main() -> None:
         act = np.ones(n, dtype=bool)
         ids = np.arange(n)
         q = rng.integers(0, n, 5000).tolist()
-        grid = build_grid(pos, ids, 0.4)
+        grid = build_grid(pos, ids, CELL)
+        # Compiled (once) at their first call: not inside the timing.
+        scan_neighbours(pos, act, 0, 0.4)
+        grid_neighbours(pos, 0, 0.4, *grid)
         scan = best_of(scans, pos, act, q) / len(q)
         query = best_of(queries, pos, grid, q) / len(q)
         build = best_of(builds, pos, ids, 50) / 50

@@ -50,7 +50,7 @@ __all__ = ["Motion"]
 #: Up to this many bodies a compiled scan of all positions answers range
 #: queries; above, a cell grid shared by the queries of one motion step
 #: (measured in docs/performance.md).
-_SCAN_MAX = 400
+_SCAN_MAX = 250
 
 #: Cells of the range-query grid per query radius: narrower cells than the
 #: radius make a query look at less area outside its disc, for a few more

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from . import jit, metrics
 from .medium import CAUSES
@@ -154,7 +155,11 @@ def simulate(
     """
     # Compiled kernels are loaded (or, once per install, compiled) before the clock starts.
     jit.warm_up()
-    with _fewer_collections():
+    # One BLAS thread: numpy's dot product splits long vectors across
+    # threads, and how it splits them changes the last bit of the social
+    # entropy of a large swarm, which would then depend on the machine's
+    # thread settings (a Dask worker's differ from a local process's).
+    with _fewer_collections(), threadpool_limits(limits=1, user_api="blas"):
         return _simulate(scenario, seed, progress, chunk)
 
 

@@ -308,3 +308,20 @@ def test_results_do_not_depend_on_the_collector(
     default = simulate(small_obstacle, 4).metrics
     ours.pop("sim.wall_s"), default.pop("sim.wall_s")
     assert json.dumps(ours, sort_keys=True) == json.dumps(default, sort_keys=True)
+
+
+def test_a_run_computes_its_entropies_with_one_blas_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    # numpy's dot product may split long vectors across BLAS threads, which
+    # changes the last bit of the entropy: a run must not depend on them.
+    from threadpoolctl import threadpool_info
+
+    seen: list[int] = []
+    entropy = metrics.social_entropy
+
+    def watched(points, h_min=0.04):  # type: ignore[no-untyped-def]
+        seen.extend(d["num_threads"] for d in threadpool_info() if d["user_api"] == "blas")
+        return entropy(points, h_min)
+
+    monkeypatch.setattr(metrics, "social_entropy", watched)
+    simulate(scenario("paper-open", "swarm.n=20", "run.duration=20"), 0)
+    assert seen and set(seen) == {1}

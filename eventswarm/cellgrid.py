@@ -267,11 +267,14 @@ def pairs_into(
 
 @kernel()
 def close_pairs(
-    pos: np.ndarray, ids: np.ndarray, reach: float
+    pos: np.ndarray, ids: np.ndarray, cell: float, reach: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance (see :func:`pairs_into`)."""
-    start, order, frame = build_grid(pos, ids, reach)
-    cap = 4 * ids.size + 16
+    """Every pair (a, b), a < b, of the bodies ``ids`` at distance ≤ ``reach``: a, b and the distance.
+
+    Found on a grid of cells of side ``cell`` (see :func:`pairs_into`).
+    """
+    start, order, frame = build_grid(pos, ids, cell)
+    cap = 8 * ids.size + 16
     while True:
         pa = np.empty(cap, dtype=np.int64)
         pb = np.empty(cap, dtype=np.int64)

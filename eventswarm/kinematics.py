@@ -27,29 +27,11 @@ import math
 
 import numpy as np
 
-from .cellgrid import build_grid, pairs_into
+from .cellgrid import close_pairs
 from .geometry import contains, may_be_near, nearest_boundary, segments_touch
 from .jit import hypot, kernel
 
 __all__ = ["motion_step"]
-
-
-@kernel()
-def _close_pairs(
-    pos: np.ndarray, ids: np.ndarray, cell: float, reach: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """Return the pairs of ``ids`` within ``reach``, found on a grid of cells of side ``cell`` (see :func:`eventswarm.cellgrid.pairs_into`)."""
-    start, order, frame = build_grid(pos, ids, cell)
-    cap = 8 * ids.size + 16
-    while True:
-        pa = np.empty(cap, dtype=np.int64)
-        pb = np.empty(cap, dtype=np.int64)
-        pd = np.empty(cap)
-        m = pairs_into(pos, ids, reach, start, order, frame, pa, pb, pd)
-        if m <= cap:
-            return pa, pb, pd, m
-        # Dense crowds: room for every pair, and count again.
-        cap = m
 
 
 @kernel()
@@ -174,7 +156,8 @@ def motion_step(
         # move: two bodies closer than `limit` after it were closer than
         # `limit` plus two steps before (1 nm covers rounding).
         reach = diameter + sense
-        pa, pb, pd, m = _close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + 1e-9))
+        pa, pb, pd = close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + 1e-9))
+        m = pa.size
         for k in range(m):
             a, b, d = pa[k], pb[k], pd[k]
             if d > 0.0 and d <= reach:

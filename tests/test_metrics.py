@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -480,6 +481,16 @@ def _linkage_heights(pts: np.ndarray) -> np.ndarray:
     return linkage(pdist(pts), method="single")[:, 2]
 
 
+def _count_delaunay(monkeypatch: pytest.MonkeyPatch) -> tuple[list[int], Callable]:
+    """Record the sizes of the layouts whose merges take the Delaunay path; return them and that path."""
+    fallbacks: list[int] = []
+    delaunay = metrics_module._delaunay_merges
+    monkeypatch.setattr(
+        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
+    )
+    return fallbacks, delaunay
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_merges_of_uniform_layouts_by_threshold_graph_equal_single_linkage(
     seed: int, monkeypatch: pytest.MonkeyPatch
@@ -488,11 +499,7 @@ def test_merges_of_uniform_layouts_by_threshold_graph_equal_single_linkage(
     # A rectangle with a hole, as the arenas with an obstacle.
     pts = rng.uniform(0.0, [6.0, 3.0], size=(4000, 2))
     pts = pts[~((np.abs(pts[:, 0] - 3.0) < 0.5) & (pts[:, 1] > 1.0))][:1500]
-    fallbacks: list[int] = []
-    delaunay = metrics_module._delaunay_merges
-    monkeypatch.setattr(
-        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
-    )
+    fallbacks, delaunay = _count_delaunay(monkeypatch)
     heights, a, b = metrics_module._merges(pts)
     assert fallbacks == [], "a uniform layout should not need the Delaunay edges"
     np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
@@ -519,11 +526,7 @@ def test_merges_of_a_trail_with_stragglers_equal_single_linkage(
     seed: int, stragglers: int, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     pts = _trail(np.random.default_rng(seed), 1200, stragglers)
-    fallbacks: list[int] = []
-    delaunay = metrics_module._delaunay_merges
-    monkeypatch.setattr(
-        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
-    )
+    fallbacks, delaunay = _count_delaunay(monkeypatch)
     heights, a, b = metrics_module._merges(pts)
     assert fallbacks == [], "clusters left apart by the threshold graph are joined by queries"
     np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)
@@ -547,11 +550,7 @@ def test_merges_of_large_clusters_apart_fall_back_to_delaunay(
     rng = np.random.default_rng(6)
     # Two clumps of 1,000: joining them by queries would cost ~10^6 neighbours.
     pts = np.concatenate((rng.normal(0.0, 0.05, (1000, 2)), rng.normal(10.0, 0.05, (1000, 2))))
-    fallbacks: list[int] = []
-    delaunay = metrics_module._delaunay_merges
-    monkeypatch.setattr(
-        metrics_module, "_delaunay_merges", lambda x: fallbacks.append(len(x)) or delaunay(x)
-    )
+    fallbacks, delaunay = _count_delaunay(monkeypatch)
     heights, _, _ = metrics_module._merges(pts)
     assert fallbacks == [2000]
     np.testing.assert_allclose(heights, _linkage_heights(pts), rtol=1e-12)

@@ -55,7 +55,7 @@ _SCAN_MAX = 250
 #: Cells of the range-query grid per query radius: narrower cells than the
 #: radius make a query look at less area outside its disc, for a few more
 #: rows of cells (measured in docs/performance.md).
-_CELLS_PER_RADIUS = 1
+_CELLS_PER_RADIUS = 2
 
 
 class Motion:

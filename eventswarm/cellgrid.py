@@ -140,7 +140,7 @@ def grid_query(
 def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     """Sort ``found[:m]`` (distinct ids) and ``dist[:m]`` with it, using ``found[m:2m]`` and ``dist[m:2m]`` as scratch."""
     if m > 256:
-        # Crowds: a Shell sort (Ciura's gaps, then ×2.25), about O(m^1.3).
+        # Crowds: a Shell sort, its gaps growing by 9/4 (1, 3, 7, 16, 37, ...).
         found[m : 2 * m] = found[:m]
         dist[m : 2 * m] = dist[:m]
         gap = 1

@@ -37,14 +37,14 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from docblock import replace_block  # noqa: E402
 
-from eventswarm import graph_analysis as ga
-from eventswarm.animate import animate_run
-from eventswarm.arena import Arena
-from eventswarm.beacon_graph import beacon_graph, graph_history, load_run, summary
-from eventswarm.graph_plots import draw_beacon_graph
+from eventswarm.config.scenario import load_scenario
+from eventswarm.figures.animation import animate_run
+from eventswarm.figures.graph import draw_beacon_graph
+from eventswarm.graph import measures as ga
+from eventswarm.graph.build import beacon_graph, graph_history, load_run, summary
+from eventswarm.model.states import BEACON
 from eventswarm.run import simulate, write_run
-from eventswarm.scenario import load_scenario
-from eventswarm.states import BEACON
+from eventswarm.space.arena import Arena
 
 Region = Literal["nest", "target"]
 ROOT = Path(__file__).resolve().parent.parent

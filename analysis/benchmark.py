@@ -49,8 +49,8 @@ sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.params import Obstacle, Scenario  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
+from eventswarm.config.params import Obstacle, Scenario  # noqa: E402
+from eventswarm.config.scenario import load_scenario  # noqa: E402
 
 BASE_N = 157
 COLLISIONS = ["radio.airtime=0.005", "radio.collisions=true", "radio.half_duplex=true"]
@@ -161,7 +161,7 @@ def compile_times() -> tuple[float, float, bool]:
     whether the first run said on stderr that it compiles.
     """
     code = (
-        "import time; t = time.perf_counter(); from eventswarm import jit, run; jit.warm_up(); "
+        "import time; t = time.perf_counter(); from eventswarm import run; from eventswarm.core import jit; jit.warm_up(); "
         "print(time.perf_counter() - t)"
     )
     with tempfile.TemporaryDirectory() as cache:

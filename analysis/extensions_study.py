@@ -5,7 +5,7 @@ Usage::
     python analysis/extensions_study.py [--workers W] [--out DIR]
 
 Runs ``scenarios/extensions-study.toml`` (with snapshots, for the beacon graph) and
-``scenarios/faults-study.toml`` through :func:`eventswarm.sweep.sweep` into
+``scenarios/faults-study.toml`` through :func:`eventswarm.studies.sweep.sweep` into
 ``DIR/extensions-study`` and ``DIR/faults-study`` (a run already there is not run again, so a
 second call only redraws), reads each sweep's ``results.parquet`` and run directories, and writes
 
@@ -34,10 +34,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.beacon_graph import summary  # noqa: E402
-from eventswarm.recovery import leg_times, rate_before, recovery_time  # noqa: E402
-from eventswarm.study import expand, load_study  # noqa: E402
-from eventswarm.sweep import local_executor, sweep  # noqa: E402
+from eventswarm.graph.build import summary  # noqa: E402
+from eventswarm.metrics.recovery import leg_times, rate_before, recovery_time  # noqa: E402
+from eventswarm.studies.study import expand, load_study  # noqa: E402
+from eventswarm.studies.sweep import local_executor, sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "extensions.md"

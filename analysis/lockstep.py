@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from eventswarm.params import Scenario
+from eventswarm.config.params import Scenario
 
 BEACON, F1, F2, INACTIVE = 0, 1, 2, -1
 

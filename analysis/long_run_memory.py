@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT / "analysis"))
 from docblock import replace_block  # noqa: E402
 
 from eventswarm import run as run_module  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
+from eventswarm.config.scenario import load_scenario  # noqa: E402
 
 
 def rss_mb() -> float:

@@ -25,8 +25,8 @@ from pathlib import Path
 import pandas as pd
 from docblock import replace_block
 
+from eventswarm.config.scenario import load_scenario
 from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper-obstacle", "paper-open")

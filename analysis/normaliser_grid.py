@@ -36,9 +36,10 @@ sys.path.insert(0, str(ROOT / "analysis"))
 from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
-from eventswarm import metrics, recorder  # noqa: E402
-from eventswarm.arena import Arena  # noqa: E402
-from eventswarm.jit import warm_up  # noqa: E402
+from eventswarm.core.jit import warm_up  # noqa: E402
+from eventswarm.metrics import trips as metrics  # noqa: E402
+from eventswarm.space.arena import Arena  # noqa: E402
+from eventswarm.swarm import recorder  # noqa: E402
 
 H_MIN = 0.04
 

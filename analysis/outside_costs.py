@@ -32,7 +32,7 @@ from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
 from eventswarm import run as run_module  # noqa: E402
-from eventswarm.params import Scenario  # noqa: E402
+from eventswarm.config.params import Scenario  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
 
 #: (label, module file, function name) of the rows, in table order.

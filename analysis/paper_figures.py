@@ -37,10 +37,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.plots import plot_state  # noqa: E402
+from eventswarm.config.scenario import load_scenario  # noqa: E402
+from eventswarm.figures.state import plot_state  # noqa: E402
+from eventswarm.figures.study import summarise  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
-from eventswarm.study_plots import summarise  # noqa: E402
 
 ARENAS = {"paper-open": "without obstacle", "paper-obstacle": "with the central obstacle"}
 METRICS = [

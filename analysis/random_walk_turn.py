@@ -26,8 +26,8 @@ sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 
+from eventswarm.config.scenario import load_scenario  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
 
 VARIANTS = {
     "random walk, turn_std = 0.25 rad": ['policy="random-walk"', "algorithm.turn_std=0.25"],

@@ -26,9 +26,9 @@ sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.cellgrid import build_grid, grid_neighbours, scan_neighbours  # noqa: E402
-from eventswarm.jit import warm_up  # noqa: E402
-from eventswarm.motion import _CELLS_PER_RADIUS  # noqa: E402
+from eventswarm.core.jit import warm_up  # noqa: E402
+from eventswarm.space.cellgrid import build_grid, grid_neighbours, scan_neighbours  # noqa: E402
+from eventswarm.space.motion import _CELLS_PER_RADIUS  # noqa: E402
 
 #: The cell of the grid a run builds for queries of radius 0.4 m.
 CELL = 0.4 / _CELLS_PER_RADIUS

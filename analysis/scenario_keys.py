@@ -15,7 +15,7 @@ import dataclasses
 import re
 from pathlib import Path
 
-from eventswarm import params
+from eventswarm.config import params
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "scenarios.md"

@@ -26,8 +26,8 @@ sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 
+from eventswarm.config.scenario import load_scenario  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
 
 SPEEDS = (0.05, 0.10, 0.15, 0.25)
 CAUSES = ("channel", "motion", "other")

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from eventswarm.plots import plot_state
+from eventswarm.config.scenario import load_scenario
+from eventswarm.figures.state import plot_state
 from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "img"

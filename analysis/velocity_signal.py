@@ -25,10 +25,10 @@ sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.arena import Arena  # noqa: E402
+from eventswarm.config.scenario import load_scenario  # noqa: E402
+from eventswarm.model.states import F1, F2  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
-from eventswarm.scenario import load_scenario  # noqa: E402
-from eventswarm.states import F1, F2  # noqa: E402
+from eventswarm.space.arena import Arena  # noqa: E402
 
 VARIANTS = {
     "displacement": ['algorithm.velocity_signal="displacement"'],

@@ -1,7 +1,7 @@
 """The ``eventswarm`` command.
 
 Thin by design: it parses arguments, calls the public API
-(:mod:`eventswarm.scenario`, :mod:`eventswarm.run`) and prints. Bad input ends
+(:mod:`eventswarm.config.scenario`, :mod:`eventswarm.run`) and prints. Bad input ends
 with one line ``eventswarm: error: …`` on standard error and exit status 2,
 never a traceback.
 """
@@ -16,12 +16,12 @@ from typing import Any
 
 import click
 
-from .catalog import builtin_scenarios, describe
-from .run import simulate, write_run
-from .scenario import ScenarioError, load_scenario
-from .study import Run, Study, StudyError
-from .sweep import SweepError
-from .world import PlacementError
+from eventswarm.config.catalog import builtin_scenarios, describe
+from eventswarm.config.scenario import ScenarioError, load_scenario
+from eventswarm.run import simulate, write_run
+from eventswarm.studies.study import Run, Study, StudyError
+from eventswarm.studies.sweep import SweepError
+from eventswarm.swarm.env import PlacementError
 
 __all__ = ["main"]
 
@@ -126,7 +126,7 @@ def _summary(m: dict[str, Any], out_dir: Path) -> str:
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     """Check SCENARIO (or a study file and every run of it) without running it."""
-    from .study import is_study_file
+    from eventswarm.studies.study import is_study_file
 
     if is_study_file(scenario):
         _, runs = _resolve_study(scenario, (), None, overrides)
@@ -173,8 +173,8 @@ def graph(
     """Analyse the beacon graph of RUN_DIR at one time: gradient, encoded path, convergence."""
     import json
 
-    from .beacon_graph import RunInputError, beacon_graph, load_run, summary
-    from .graph_analysis import write_graph
+    from eventswarm.graph.build import RunInputError, beacon_graph, load_run, summary
+    from eventswarm.graph.measures import write_graph
 
     try:
         run = load_run(run_dir)
@@ -190,7 +190,7 @@ def graph(
         except ValueError as exc:
             raise click.ClickException(str(exc)) from None
     if picture:
-        from .graph_plots import plot_beacon_graph
+        from eventswarm.figures.graph import plot_beacon_graph
 
         plot_beacon_graph(g, run.scenario, picture, "w1" if colour == "f1" else "w2")
 
@@ -254,8 +254,8 @@ def animate(
     """Animate RUN_DIR from its snapshots, one frame per snapshot."""
     from tqdm import tqdm
 
-    from .animate import animate_run
-    from .beacon_graph import RunInputError, load_run
+    from eventswarm.figures.animation import animate_run
+    from eventswarm.graph.build import RunInputError, load_run
 
     try:
         run = load_run(run_dir)
@@ -284,7 +284,7 @@ def _resolve_study(
     path: str, grids: Sequence[str], seeds: str | None, overrides: Sequence[str]
 ) -> tuple[Study, list[Run]]:
     """Build the study of a study file, or of a scenario with grids, and expand it; print its warnings."""
-    from . import study as studies
+    from eventswarm.studies import study as studies
 
     if studies.is_study_file(path):
         if grids:
@@ -378,8 +378,8 @@ def sweep(
     """Run SCENARIO over a grid of values and seeds, or the study file SCENARIO, into --out."""
     from tqdm import tqdm
 
-    from .sweep import dask_executor, local_executor
-    from .sweep import sweep as run_sweep
+    from eventswarm.studies.sweep import dask_executor, local_executor
+    from eventswarm.studies.sweep import sweep as run_sweep
 
     st, runs = _resolve_study(study, grids, seeds, overrides)
     executor = dask_executor(scheduler, timeout) if scheduler else local_executor(workers)
@@ -473,7 +473,7 @@ def plot(
     table: str | None,
 ) -> None:
     """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
-    from .study_plots import plot_study
+    from eventswarm.figures.study import plot_study
 
     fig, csv = plot_study(
         directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table

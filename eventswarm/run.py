@@ -43,13 +43,14 @@ import numpy as np
 import pandas as pd
 from threadpoolctl import threadpool_limits
 
-from . import jit, metrics
-from .medium import CAUSES
-from .params import Scenario
-from .recovery import fault_metrics
-from .scenario import dump_scenario, load_scenario
-from .states import BEACON, F1, F2
-from .world import SwarmEnv
+from eventswarm.config.params import Scenario
+from eventswarm.config.scenario import dump_scenario, load_scenario
+from eventswarm.core import jit
+from eventswarm.metrics import trips as metrics
+from eventswarm.metrics.recovery import fault_metrics
+from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.radio.medium import CAUSES
+from eventswarm.swarm.env import SwarmEnv
 
 __all__ = ["METRIC_KEYS", "RunResult", "read_run", "simulate", "write_run"]
 
@@ -140,7 +141,7 @@ def simulate(
     Parameters
     ----------
     scenario : Scenario
-        A validated scenario (see :func:`eventswarm.scenario.load_scenario`).
+        A validated scenario (see :func:`eventswarm.config.scenario.load_scenario`).
     seed : int
         Seed of every random stream; the same scenario and seed give the same
         result, apart from ``sim.wall_s``.
@@ -348,7 +349,7 @@ def write_run(
     if snapshots:
         np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
-        from .plots import plot_state
+        from eventswarm.figures.state import plot_state
 
         plot_state(result.scenario, result.snapshots, -1, out / "final.png")
     return out

@@ -1,1 +1,1 @@
-"""The scenarios shipped with eventswarm, as package data (read with :mod:`eventswarm.catalog`)."""
+"""The scenarios shipped with eventswarm, as package data (read with :mod:`eventswarm.config.catalog`)."""

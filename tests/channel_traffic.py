@@ -15,11 +15,11 @@ from collections.abc import Generator, Sequence
 import numpy as np
 import simpy
 
-from eventswarm.arena import Arena
-from eventswarm.medium import CAUSES, KIND_BEACON, Medium
-from eventswarm.motion import Motion
-from eventswarm.params import ArenaParams, MotionParams, RadioParams, RegionParams, Scenario
-from eventswarm.scenario import scenario_from_dict
+from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams, Scenario
+from eventswarm.config.scenario import scenario_from_dict
+from eventswarm.radio.medium import CAUSES, KIND_BEACON, Medium
+from eventswarm.space.arena import Arena
+from eventswarm.space.motion import Motion
 
 __all__ = ["bare_channel", "channel_scenario", "poisson_throughput"]
 

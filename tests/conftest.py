@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-from eventswarm.params import Scenario
-from eventswarm.scenario import load_scenario
+from eventswarm.config.params import Scenario
+from eventswarm.config.scenario import load_scenario
 
 # The same examples on every run, so that a test run is reproducible; run
 # with HYPOTHESIS_PROFILE=explore to search for new cases.

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 from conftest import scenario
 
-from eventswarm.medium import KIND_BEACON, KIND_FORAGER
-from eventswarm.states import BEACON, F1, F2
-from eventswarm.store import POOL_NORMAL, POOL_UNIFORM
-from eventswarm.world import SwarmEnv
+from eventswarm.core.state import POOL_NORMAL, POOL_UNIFORM
+from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.radio.medium import KIND_BEACON, KIND_FORAGER
+from eventswarm.swarm.env import SwarmEnv
 
 __all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
 

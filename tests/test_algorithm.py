@@ -1,4 +1,4 @@
-"""Tests of eventswarm.algorithm against the equations of Section III of the paper.
+"""Tests of eventswarm.model.equations against the equations of Section III of the paper.
 
 Each group of tests names the LaTeX label of the equation it checks. Hand-computed
 cases pin the formula (sign, mean vs sum, max vs mean, |μ|, ...); hypothesis
@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from eventswarm.algorithm import (
+from eventswarm.model.equations import (
     exploration_heading,
     guidance,
     guide_update,
@@ -28,7 +28,7 @@ from eventswarm.algorithm import (
     weight_update,
     wrap_angle,
 )
-from eventswarm.states import BEACON, F1, F2, opposite
+from eventswarm.model.states import BEACON, F1, F2, opposite
 
 TWO_PI = 2.0 * math.pi
 

@@ -1,4 +1,4 @@
-"""Tests of eventswarm.arena against hand-computed geometry."""
+"""Tests of eventswarm.space.arena against hand-computed geometry."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
-from eventswarm.arena import Arena
-from eventswarm.params import ArenaParams, Obstacle, RegionParams, Scenario
+from eventswarm.config.params import ArenaParams, Obstacle, RegionParams, Scenario
+from eventswarm.space.arena import Arena
 
 NEST = RegionParams(center=(0.5, 1.25), radius=0.3)
 TARGET = RegionParams(center=(2.5, 1.25), radius=0.3)

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 from conftest import scenario
 
-from eventswarm import graph_analysis as ga
-from eventswarm.arena import Arena
-from eventswarm.beacon_graph import (
+from eventswarm.graph import measures as ga
+from eventswarm.graph.build import (
     GRAPH_KEYS,
     beacon_graph,
     beacons_at,
@@ -19,9 +18,10 @@ from eventswarm.beacon_graph import (
     load_run,
     summary,
 )
+from eventswarm.model.states import BEACON
 from eventswarm.run import simulate, write_run
-from eventswarm.states import BEACON
-from eventswarm.world import SwarmEnv
+from eventswarm.space.arena import Arena
+from eventswarm.swarm.env import SwarmEnv
 
 DELTA = 0.4
 

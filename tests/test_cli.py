@@ -167,7 +167,7 @@ def test_an_unknown_name_is_a_one_line_error(capsys, monkeypatch, tmp_path):
 
 def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
     # Imported from a source tree, eventswarm.scenarios is not a package.
-    from eventswarm import catalog
+    from eventswarm.config import catalog
 
     if Path(catalog.__file__).resolve().parent != ROOT / "eventswarm":
         pytest.skip("eventswarm is imported from an installed copy, not from this checkout")

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from conftest import ROOT, scenario
 
-from eventswarm.algorithm import beacon_velocity
+from eventswarm.model.equations import beacon_velocity
+from eventswarm.model.states import BEACON, F1
 from eventswarm.run import simulate
-from eventswarm.states import BEACON, F1
-from eventswarm.study import expand, load_study, scenario_of
-from eventswarm.world import SwarmEnv
+from eventswarm.studies.study import expand, load_study, scenario_of
+from eventswarm.swarm.env import SwarmEnv
 
 #: Two point robots on sync clocks, τ = 1 s: robot 0 is the initial beacon
 #: (cycles at 0, 1, 2, ...), robot 1 a forager released at 0 (first cycle at 1).

@@ -8,10 +8,10 @@ import pytest
 from conftest import SCENARIOS, scenario
 
 from eventswarm.cli import main
+from eventswarm.config.scenario import ScenarioError
+from eventswarm.model.states import BEACON, INACTIVE
 from eventswarm.run import simulate
-from eventswarm.scenario import ScenarioError
-from eventswarm.states import BEACON, INACTIVE
-from eventswarm.world import SwarmEnv
+from eventswarm.swarm.env import SwarmEnv
 
 BASE = (
     "motion.body=particle",

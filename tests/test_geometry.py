@@ -1,4 +1,4 @@
-"""Tests of the compiled planar geometry (eventswarm.geometry) against shapely as the oracle.
+"""Tests of the compiled planar geometry (eventswarm.space.geometry) against shapely as the oracle.
 
 The kernels see the arena as edge arrays; shapely computes the same predicates from
 the polygons, independently. Points whose distance lies within 1e-9 of a threshold
@@ -14,9 +14,9 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
-from eventswarm.arena import Arena
-from eventswarm.geometry import contains, may_be_near, nearest_boundary, segments_touch
-from eventswarm.params import ArenaParams, Obstacle, RegionParams
+from eventswarm.config.params import ArenaParams, Obstacle, RegionParams
+from eventswarm.space.arena import Arena
+from eventswarm.space.geometry import contains, may_be_near, nearest_boundary, segments_touch
 
 NEST = RegionParams(center=(0.1, 0.1), radius=0.05)
 TARGET = RegionParams(center=(0.4, 0.4), radius=0.05)

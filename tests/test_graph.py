@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 from conftest import scenario
 
-from eventswarm.graph import communication_graph
+from eventswarm.graph.communication import communication_graph
 from eventswarm.run import simulate
 
 

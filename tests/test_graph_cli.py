@@ -11,8 +11,8 @@ import pytest
 from conftest import ROOT, scenario
 from PIL import Image
 
-from eventswarm.beacon_graph import GRAPH_KEYS
 from eventswarm.cli import main
+from eventswarm.graph.build import GRAPH_KEYS
 from eventswarm.run import simulate, write_run
 
 

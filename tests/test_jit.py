@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from eventswarm.jit import cache_dir
+from eventswarm.core.jit import cache_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 
 RUN = """
 import json, sys
 from eventswarm.run import simulate
-from eventswarm.scenario import load_scenario
+from eventswarm.config.scenario import load_scenario
 sc, _ = load_scenario(sys.argv[1], ["swarm.n=12", "run.duration=12", "motion.body=" + sys.argv[2]])
 m = simulate(sc, 3).metrics
 m.pop("sim.wall_s")
@@ -49,6 +49,10 @@ def test_a_change_to_any_module_starts_a_new_cache(tmp_path: Path) -> None:
     after = cache_dir(tmp_path, env={}, writable=lambda p: True)
     assert before != after
     assert cache_dir(tmp_path, env={}, writable=lambda p: True) == after
+    # Modules in the subsystem folders count too.
+    (tmp_path / "model").mkdir()
+    (tmp_path / "model" / "equations.py").write_text("z = 3\n")
+    assert cache_dir(tmp_path, env={}, writable=lambda p: True) != after
 
 
 def test_kernels_cache_by_version_even_when_numba_was_imported_first() -> None:
@@ -56,8 +60,9 @@ def test_kernels_cache_by_version_even_when_numba_was_imported_first() -> None:
     # not send the kernels to a cache that does not know the sources' version.
     code = (
         "import numba\n"
-        "import eventswarm.world\n"
-        "from eventswarm import jit, radio\n"
+        "import eventswarm.swarm.env\n"
+        "from eventswarm.core import jit\n"
+        "from eventswarm.radio import rules as radio\n"
         "print(radio.send._cache._cache_file._index_path)\n"
         "print(jit.source_digest())\n"
     )
@@ -109,7 +114,7 @@ def test_first_run_compiles_once_and_says_so(tmp_path: Path) -> None:
 def test_direct_calls_the_one_compiled_version_and_gives_the_same_result() -> None:
     import numba
 
-    from eventswarm.jit import direct
+    from eventswarm.core.jit import direct
 
     @numba.njit("float64(float64, int64)")
     def scaled(x: float, k: int) -> float:
@@ -135,8 +140,8 @@ def test_direct_calls_the_one_compiled_version_and_gives_the_same_result() -> No
 
 
 def test_robot_events_skip_numba_dispatch() -> None:
-    from eventswarm.event import robot_event
-    from eventswarm.jit import direct, warm_up
+    from eventswarm.core.jit import direct, warm_up
+    from eventswarm.swarm.cycle import robot_event
 
     warm_up()
     if not getattr(robot_event, "signatures", None):
@@ -145,8 +150,8 @@ def test_robot_events_skip_numba_dispatch() -> None:
 
 
 def test_kernels_of_modules_imported_after_a_warm_up_are_warmed_by_the_next() -> None:
-    import eventswarm.motion  # noqa: F401  (its kernels, warmed first)
-    from eventswarm import jit
+    import eventswarm.space.motion  # noqa: F401  (its kernels, warmed first)
+    from eventswarm.core import jit
 
     jit.warm_up()
 

@@ -1,4 +1,4 @@
-"""Tests of eventswarm.medium: range, draining, counters, loss, noise, airtime, half-duplex, collisions.
+"""Tests of eventswarm.radio.medium: range, draining, counters, loss, noise, airtime, half-duplex, collisions.
 
 The medium is driven directly: bodies are placed by hand in a Motion (point
 bodies, so that any layout is allowed), packets are broadcast at chosen times
@@ -22,11 +22,11 @@ import pytest
 import simpy
 from scipy import stats
 
-from eventswarm import medium as medium_module
-from eventswarm.arena import Arena
-from eventswarm.medium import CAUSES, KIND_BEACON, KIND_FORAGER, Medium
-from eventswarm.motion import Motion
-from eventswarm.params import ArenaParams, MotionParams, RadioParams, RegionParams
+from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams
+from eventswarm.radio import medium as medium_module
+from eventswarm.radio.medium import CAUSES, KIND_BEACON, KIND_FORAGER, Medium
+from eventswarm.space.arena import Arena
+from eventswarm.space.motion import Motion
 
 W, H = 4.0, 4.0
 ARENA = Arena(
@@ -373,7 +373,7 @@ def test_the_cap_counts_senders() -> None:
 
 def test_a_forager_that_becomes_a_beacon_reads_what_it_heard_as_a_forager() -> None:
     """Roles can change before a drain: a forager keeps forager packets until it drains."""
-    from eventswarm.medium import KIND_FORAGER
+    from eventswarm.radio.medium import KIND_FORAGER
 
     pos = [[2.0, 2.0], [2.1, 2.0]]
     motion, medium = make(pos, RadioParams(range=0.4), wants=None)

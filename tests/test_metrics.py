@@ -1,4 +1,4 @@
-"""Tests of eventswarm.metrics: hand-computed cases, invariances and a brute-force oracle."""
+"""Tests of eventswarm.metrics.trips: hand-computed cases, invariances and a brute-force oracle."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.distance import cdist
 
-from eventswarm import metrics as metrics_module
-from eventswarm.metrics import (
+from eventswarm.metrics import trips as metrics_module
+from eventswarm.metrics.trips import (
     entropy_normaliser,
     forager_time,
     navigation_delay,
@@ -26,7 +26,7 @@ from eventswarm.metrics import (
     social_entropy,
     t_conv,
 )
-from eventswarm.states import BEACON, F1, F2, INACTIVE
+from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 
 LOG3 = math.log2(3.0)
 
@@ -583,7 +583,7 @@ def test_merges_of_degenerate_large_layouts_equal_single_linkage(
 
 
 def test_edges_are_ordered_as_a_stable_sort_would_order_them() -> None:
-    from eventswarm.metrics import _by_length
+    from eventswarm.metrics.trips import _by_length
 
     rng = np.random.default_rng(4)
     distinct = rng.random(20_000)

@@ -1,4 +1,4 @@
-"""Tests of eventswarm.motion: the physical constraints, avoidance and range queries.
+"""Tests of eventswarm.space.motion: the physical constraints, avoidance and range queries.
 
 Motion is driven directly (``motion.step(dt)``, or by running its SimPy
 environment) on hand-built arenas, with a crude "control law" written here
@@ -20,10 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.distance import pdist
 
-from eventswarm import motion as motion_module
-from eventswarm.arena import Arena
-from eventswarm.motion import Motion
-from eventswarm.params import ArenaParams, MotionParams, Obstacle, RegionParams
+from eventswarm.config.params import ArenaParams, MotionParams, Obstacle, RegionParams
+from eventswarm.space import motion as motion_module
+from eventswarm.space.arena import Arena
+from eventswarm.space.motion import Motion
 
 NEST = RegionParams(center=(0.1, 0.1), radius=0.05)
 TARGET = RegionParams(center=(0.4, 0.4), radius=0.05)
@@ -511,7 +511,7 @@ def test_particles_do_not_step_over_a_thin_obstacle() -> None:
 def test_pair_search_finds_every_close_pair_in_grid_order(
     seed: int, n: int, cell: float, wider: float
 ) -> None:
-    from eventswarm.cellgrid import build_grid, pairs_into
+    from eventswarm.space.cellgrid import build_grid, pairs_into
 
     rng = np.random.default_rng(seed)
     pos = rng.uniform(0.0, 1.5, size=(n, 2))

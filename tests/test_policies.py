@@ -2,7 +2,7 @@
 
 Every expected value is worked out here from the paper's equations (Section III
 of Adams, Jarne Ornia & Mazo), with the numbers of the situation, not from
-:mod:`eventswarm.algorithm`. The tests reach the simulator only through
+:mod:`eventswarm.model.equations`. The tests reach the simulator only through
 ``cycle_harness``.
 
 Parameters are set away from Table I and from each other (λ = 0.7, r = 2,

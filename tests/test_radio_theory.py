@@ -16,8 +16,8 @@ import pytest
 from channel_traffic import bare_channel, channel_scenario, poisson_throughput
 from conftest import scenario
 
-from eventswarm.medium import CAUSES, KIND_BEACON
-from eventswarm.params import RadioParams
+from eventswarm.config.params import RadioParams
+from eventswarm.radio.medium import CAUSES, KIND_BEACON
 from eventswarm.run import simulate
 
 DELIVERED = CAUSES.index("delivered")

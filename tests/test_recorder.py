@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eventswarm import recorder as recorder_module
-from eventswarm.metrics import entropy_normaliser
-from eventswarm.scenario import load_scenario
-from eventswarm.world import SwarmEnv
+from eventswarm.config.scenario import load_scenario
+from eventswarm.metrics.trips import entropy_normaliser
+from eventswarm.swarm import recorder as recorder_module
+from eventswarm.swarm.env import SwarmEnv
 
 ROOT = Path(__file__).resolve().parent.parent
 

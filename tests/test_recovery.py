@@ -5,9 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eventswarm.params import FaultParams
-from eventswarm.recovery import fault_metrics, leg_times, rate_before, recovery_time, trip_rate
-from eventswarm.states import BEACON, F1, F2, INACTIVE
+from eventswarm.config.params import FaultParams
+from eventswarm.metrics.recovery import (
+    fault_metrics,
+    leg_times,
+    rate_before,
+    recovery_time,
+    trip_rate,
+)
+from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 
 
 def _legs(*spans: tuple[float, float, float]) -> np.ndarray:

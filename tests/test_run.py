@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 from conftest import scenario
 
-from eventswarm import metrics
+from eventswarm.metrics import trips as metrics
+from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.run import METRIC_KEYS, read_run, simulate, write_run
-from eventswarm.states import BEACON, F1, F2, INACTIVE
 
 
 def _same(a, b) -> None:
@@ -219,7 +219,7 @@ def test_log_links_table(small_obstacle):
 
 
 def test_clock_drift_and_phase_are_drawn_per_robot():
-    from eventswarm.world import SwarmEnv
+    from eventswarm.swarm.env import SwarmEnv
 
     sc = scenario("paper-open", "swarm.n=200", "clock.drift=0.02")
     world = SwarmEnv(sc, 0)
@@ -245,7 +245,7 @@ def test_jitter_moves_cycles_off_the_grid_but_not_far():
 
 def test_reported_velocity_is_a_velocity():
     """Forager packets carry displacement / elapsed time: never faster than v0, jitter or not."""
-    from eventswarm.medium import KIND_FORAGER, Medium
+    from eventswarm.radio.medium import KIND_FORAGER, Medium
 
     speeds = []
     original = Medium.broadcast

@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from eventswarm.params import (
+from eventswarm.config.params import (
     ArenaParams,
     MotionParams,
     Obstacle,
@@ -18,7 +18,7 @@ from eventswarm.params import (
     RegionParams,
     Scenario,
 )
-from eventswarm.scenario import (
+from eventswarm.config.scenario import (
     _CHOICES,
     _RANGES,
     ScenarioError,

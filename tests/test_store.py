@@ -1,11 +1,11 @@
-"""Tests of the run's arrays (eventswarm.store) and their pre-drawn random pools."""
+"""Tests of the run's arrays (eventswarm.core.state) and their pre-drawn random pools."""
 
 from __future__ import annotations
 
 import pytest
 from conftest import scenario
 
-from eventswarm import store
+from eventswarm.core import state as store
 from eventswarm.run import simulate
 
 

@@ -6,7 +6,7 @@ import pytest
 from conftest import SCENARIOS
 
 from eventswarm.cli import main
-from eventswarm.study import (
+from eventswarm.studies.study import (
     StudyError,
     expand,
     load_study,
@@ -261,8 +261,8 @@ def test_a_point_that_two_grids_share_is_run_once(tmp_path):
 
 
 def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypatch):
-    from eventswarm.catalog import builtin_scenarios, describe
-    from eventswarm.study import load_study
+    from eventswarm.config.catalog import builtin_scenarios, describe
+    from eventswarm.studies.study import load_study
 
     monkeypatch.chdir(tmp_path)
     st = load_study("paper-study")
@@ -280,7 +280,7 @@ def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypat
     "name", ["paper-study", "robustness-study", "extensions-study", "faults-study"]
 )
 def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
-    from eventswarm.study import expand, flatten, load_study
+    from eventswarm.studies.study import expand, flatten, load_study
 
     runs, _ = expand(load_study(name))
     assert runs
@@ -316,14 +316,14 @@ def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
 )
 def test_a_grid_value_survives_its_override_text(value):
     # What `--set KEY=VALUE` reads a value with.
-    from eventswarm.scenario import _parse_value
-    from eventswarm.study import _toml_text
+    from eventswarm.config.scenario import _parse_value
+    from eventswarm.studies.study import _toml_text
 
     assert _parse_value(_toml_text(value)) == value
 
 
 def test_a_built_in_scenario_is_swept_by_name_from_any_directory(tmp_path, monkeypatch):
-    from eventswarm.study import expand, study_from_args
+    from eventswarm.studies.study import expand, study_from_args
 
     monkeypatch.chdir(tmp_path)
     st = study_from_args("paper-open", ["swarm.n=12,14"], "2", [])

@@ -1,4 +1,4 @@
-"""Tests of the release of robots from the nest (eventswarm.world)."""
+"""Tests of the release of robots from the nest (eventswarm.swarm.env)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import cdist
 
-from eventswarm.placement import NestSpots
-from eventswarm.scenario import load_scenario
-from eventswarm.world import SwarmEnv
+from eventswarm.config.scenario import load_scenario
+from eventswarm.space.placement import NestSpots
+from eventswarm.swarm.env import SwarmEnv
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Release logs of `_release_log` for both bodies (and for discs in batches too

@@ -1,0 +1,313 @@
+"""The arrays of one run that the compiled robot event works on.
+
+Everything a robot's event reads or writes (its role, ω and u, its clock,
+its radio state, the receptions in its buffer, the counters of the channel,
+the pre-drawn random numbers) lives in a few numpy arrays, gathered in one
+:class:`Store`. The kernels of :mod:`eventswarm.radio.rules` and
+:mod:`eventswarm.swarm.cycle` take the store as their first argument; Python code
+reads and writes the same arrays through :class:`~eventswarm.radio.medium.Medium`,
+:class:`~eventswarm.swarm.robot.Robot` and :class:`~eventswarm.swarm.env.SwarmEnv`.
+
+Per-robot values are columns of two matrices (floats and integers), named by
+the constants below; receptions are rows of a pool, linked into one list per
+receiver, in the order they arrived.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+from numba.core import types
+from numba.experimental import structref
+
+from eventswarm.core.jit import kernel
+
+__all__ = ["STORE_TYPE", "Store", "compiled", "new_store"]
+
+# -- per robot, floats (Store.rf) -------------------------------------------------
+TX_UNTIL = 0  #: end of its latest transmission [s]
+RX_BUSY = 1  #: end of the latest reception on the air at it [s]
+LISTEN_UNTIL = 2  #: end of its listen window [s]
+LISTEN_LEN = 3  #: length of its listen window [s]
+NEXT_CYCLE = 4  #: time of its next cycle [s]
+NEAR0, NEAR1 = 5, 6  #: the last two distinct send times of beacon packets it was in range of
+SENT0, SENT1 = 7, 8  #: the last two distinct send times of the beacon packets it sent
+W1, W2 = 9, 10  #: ω^{F₁}, ω^{F₂}
+U1X, U1Y, U2X, U2Y = 11, 12, 13, 14  #: u^{F₁}, u^{F₂}
+LAST_X, LAST_Y, LAST_T = 15, 16, 17  #: position at its previous cycle, and the time it is from
+PERIOD = 18  #: τ_i [s]
+RF_COLUMNS = 19
+
+# -- per robot, integers (Store.ri) ------------------------------------------------
+STATE = 0  #: s_i (eventswarm.model.states)
+WANTS = 1  #: packet kind it reads (−1: none)
+KEEP_ALL = 2  #: 1 if its role may still change to one that reads other packets
+HEAD, TAIL = 3, 4  #: first and last reception of its buffer (−1: empty)
+SENT_BY = 5  #: packets it sent
+HEARD = 6  #: first of six columns: receptions at it by outcome (medium.CAUSES order)
+LIVE = 12  #: the first reception of its buffer that may still be on the air (−1: none)
+RI_COLUMNS = 13
+
+# -- per reception (Store.qf, Store.qi) ---------------------------------------------
+Q_T0, Q_END, Q_MU, Q_DIST, Q_PAYLOAD = 0, 1, 2, 3, 4  #: payload: six columns from Q_PAYLOAD
+QF_COLUMNS = 10
+Q_SENDER, Q_KIND, Q_FLAGS, Q_NEXT, Q_RECEIVER, Q_LEN = (
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+)  #: Q_LEN: scalars in the payload
+QI_COLUMNS = 6
+
+# -- parameters, floats (Store.pf) ---------------------------------------------------
+RANGE = 0  #: δ [m]
+AIRTIME = 1  #: airtime of a beacon packet; of a forager packet at AIRTIME + 1 [s]
+CAPTURE_RATIO = 3  #: d_far / d_near at which the nearer sender captures the receiver
+LOSS = 4  #: Bernoulli loss probability
+LOSS_ONSET = 5  #: distance loss: where it starts [m]
+LOSS_SPAN = 6  #: distance loss: over how long it rises to 1 [m]
+RHO, LAM, REWARD, EPSILON, V0, W_MIN, TURN_STD = 7, 8, 9, 10, 11, 12, 13
+NEST = 14  #: x, y, radius² of 𝒮 at NEST .. NEST + 2
+TARGET = 17  #: x, y, radius² of 𝒯 at TARGET .. TARGET + 2
+LISTEN = 20  #: clock.listen, the share of a period spent listening
+SIGMA = 21  #: σ of μ ~ N(1, σ²)
+PF_SIZE = 22
+
+# -- parameters and counters, integers (Store.pi) --------------------------------------
+HALF_DUPLEX = 0
+COLLISIONS = 1
+DUTY_CYCLED = 2  #: some robot listens for less than a period
+LOSS_MODEL = 3  #: LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, or LOSS_EXTERNAL (decided in Python)
+LOG_LINKS = 4
+MAX_SIGNALS = 5  #: cap of a beacon's drain (0: none)
+CAP_FIRST = 6  #: 1: the cap keeps the earliest signals; 0: a uniform random subset
+HEADING_SIGNAL = 7  #: 1: foragers send v₀(cos α, sin α); 0: their displacement
+BEACON_HOOK = 8  #: 1: a beacon's event stops before its broadcast (extensions)
+SEND_IN_PYTHON = 9  #: 1: every event stops before its broadcast (CSMA, external loss)
+READS = 10  #: packet kind read in state s at READS + s + 1 (s = −1 … 2)
+MUTABLE = 14  #: 1 at MUTABLE + s + 1 if state s may still change role
+COUNTS = 18  #: six counters, receptions by outcome
+SENT, IN_RANGE = 24, 25
+FREE = 26  #: head of the list of free reception rows
+LINKS_USED = 27
+SPURIOUS = 28  #: three counters: channel, motion, other
+POOL_AT = 31  #: read position of each random pool (POOLS of them)
+RECEPTIONS = 36  #: reception rows in use
+PI_SIZE = 37
+
+LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, LOSS_EXTERNAL = 0, 1, 2, 3
+
+# -- random pools (Store.rand rows) -------------------------------------------------------
+POOL_UNIFORM = 0  #: policy: U[0, 1)
+POOL_NORMAL = 1  #: policy: N(0, 1)
+POOL_MU = 2  #: noise: μ ~ N(1, σ²)
+POOL_CAP = 3  #: radio: U[0, 1) for the cap's subsets
+POOL_LOSS = 4  #: radio: U[0, 1) for loss
+POOLS = 5
+
+# -- event outcomes (what Python must do after a compiled event) ---------------------------
+#: Bits of the code an event returns.
+DONE = 0
+SWITCHED = 1  #: the robot changed foraging state (F₁ ↔ F₂)
+BECAME_BEACON = 2  #: a forager became a beacon
+BEACON_HOOK_DUE = 4  #: a beacon stopped before its broadcast: run the extensions
+SEND_DUE = 8  #: the packet in Store.out is to be sent from Python
+NOT_RUN = 32  #: the event did not run, as a pool could run out: top the pools up and run it
+UPDATED = 64  #: (with BEACON_HOOK_DUE) a forager's packet updated the beacon's weights
+#: The bits of a code from this one on carry the state before the event, plus one.
+OLD_STATE_SHIFT = 8
+
+
+class Store(NamedTuple):
+    """The arrays of one run (see the module docstring for the columns).
+
+    Attributes
+    ----------
+    rf, ri : ndarray, shape (n, RF_COLUMNS) and (n, RI_COLUMNS)
+        Per-robot floats and integers.
+    qf, qi : ndarray, shape (rows, QF_COLUMNS) and (rows, QI_COLUMNS)
+        The reception pool.
+    pf, pi : ndarray
+        Parameters (floats), parameters and counters (integers).
+    rand : ndarray, shape (POOLS, block)
+        Pre-drawn random numbers, read forward from ``pi[POOL_AT + k]``.
+    links : ndarray, shape (rows, 4)
+        Settled receptions (t0, sender, receiver, cause) when links are logged.
+    out : ndarray, shape (8,)
+        The packet of an event that stopped before its broadcast: kind, then the payload.
+    found, dist : ndarray, shape (2 n,)
+        Scratch space of range queries: ids and distances (the second half
+        for sorting them).
+    pos, heading, speed, active
+        The motion's arrays (shared, not copies).
+    motion_time : ndarray, shape (1,)
+        The time the positions are from (the last motion step) [s], shared with the motion.
+    grid_start, grid_order, grid_frame
+        The range-query grid of the current motion step (empty: scan every body).
+    """
+
+    rf: np.ndarray
+    ri: np.ndarray
+    qf: np.ndarray
+    qi: np.ndarray
+    pf: np.ndarray
+    pi: np.ndarray
+    rand: np.ndarray
+    links: np.ndarray
+    out: np.ndarray
+    found: np.ndarray
+    dist: np.ndarray
+    pos: np.ndarray
+    heading: np.ndarray
+    speed: np.ndarray
+    active: np.ndarray
+    motion_time: np.ndarray
+    grid_start: np.ndarray
+    grid_order: np.ndarray
+    grid_frame: np.ndarray
+
+
+#: Random numbers per pool, at least.
+BLOCK = 8192
+
+
+def pool_width(n: int) -> int:
+    """Random numbers held per pool: room for several events of the busiest kind."""
+    return max(BLOCK, 4 * n)
+
+
+def new_store(
+    n: int,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    active: np.ndarray,
+    motion_time: np.ndarray,
+) -> Store:
+    """Return a store for ``n`` robots over the motion's arrays, with nothing in it yet."""
+    rf = np.zeros((n, RF_COLUMNS))
+    rf[:, [TX_UNTIL, RX_BUSY, NEAR0, NEAR1, SENT0, SENT1]] = -np.inf
+    rf[:, [LISTEN_UNTIL, LISTEN_LEN, NEXT_CYCLE]] = np.inf
+    ri = np.zeros((n, RI_COLUMNS), dtype=np.int64)
+    ri[:, [WANTS, HEAD, TAIL, LIVE]] = -1
+    ri[:, STATE] = -1
+    rows = max(64, 8 * n)
+    qf = np.zeros((rows, QF_COLUMNS))
+    qi = np.zeros((rows, QI_COLUMNS), dtype=np.int64)
+    qi[:, Q_NEXT] = np.arange(1, rows + 1)
+    qi[-1, Q_NEXT] = -1
+    pi = np.zeros(PI_SIZE, dtype=np.int64)
+    pi[FREE] = 0
+    # Pools not attached are never read: they count as full.
+    return Store(
+        rf=rf,
+        ri=ri,
+        qf=qf,
+        qi=qi,
+        pf=np.zeros(PF_SIZE),
+        pi=pi,
+        rand=np.zeros((POOLS, pool_width(n))),
+        links=np.zeros((0, 4)),
+        out=np.zeros(8),
+        found=np.zeros(2 * n, dtype=np.int64),
+        dist=np.zeros(2 * n),
+        pos=pos,
+        heading=heading,
+        speed=speed,
+        active=active,
+        motion_time=motion_time,
+        grid_start=np.zeros(0, dtype=np.int64),
+        grid_order=np.zeros(0, dtype=np.int64),
+        grid_frame=np.zeros(5),
+    )
+
+
+# -- the store as kernels see it -----------------------------------------------------
+# A numba structure holding the same arrays: a kernel call then passes one
+# pointer, where a tuple of arrays costs microseconds to type and copy.
+
+
+@structref.register
+class _StoreType(types.StructRef):
+    def preprocess_fields(self, fields: Any) -> Any:
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class _CompiledStore(structref.StructRefProxy):
+    """The store as kernels see it (built by :func:`compiled`)."""
+
+
+structref.define_proxy(_CompiledStore, _StoreType, list(Store._fields))
+
+_F1, _F2 = types.float64[::1], types.float64[:, ::1]
+_I1, _I2 = types.int64[::1], types.int64[:, ::1]
+#: The numba type of the store as kernels take it (for kernels' signatures).
+STORE_TYPE = _StoreType(
+    fields=[
+        ("rf", _F2),
+        ("ri", _I2),
+        ("qf", _F2),
+        ("qi", _I2),
+        ("pf", _F1),
+        ("pi", _I1),
+        ("rand", _F2),
+        ("links", _F2),
+        ("out", _F1),
+        ("found", _I1),
+        ("dist", _F1),
+        ("pos", _F2),
+        ("heading", _F1),
+        ("speed", _F1),
+        ("active", types.bool_[::1]),
+        ("motion_time", _F1),
+        ("grid_start", _I1),
+        ("grid_order", _I1),
+        ("grid_frame", _F1),
+    ]
+)
+
+
+@kernel()
+def _make(
+    rf: np.ndarray,
+    ri: np.ndarray,
+    qf: np.ndarray,
+    qi: np.ndarray,
+    pf: np.ndarray,
+    pi: np.ndarray,
+    rand: np.ndarray,
+    links: np.ndarray,
+    out: np.ndarray,
+    found: np.ndarray,
+    dist: np.ndarray,
+    pos: np.ndarray,
+    heading: np.ndarray,
+    speed: np.ndarray,
+    active: np.ndarray,
+    motion_time: np.ndarray,
+    grid_start: np.ndarray,
+    grid_order: np.ndarray,
+    grid_frame: np.ndarray,
+) -> Any:
+    s: Any = structref.new(STORE_TYPE)  # type: ignore[call-arg]
+    s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
+    s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
+    s.found, s.dist = found, dist
+    s.pos, s.heading, s.speed, s.active, s.motion_time = pos, heading, speed, active, motion_time
+    s.grid_start, s.grid_order, s.grid_frame = grid_start, grid_order, grid_frame
+    return s
+
+
+def compiled(s: Store) -> Any:
+    """Return the store as the kernels take it: the same arrays, in one numba structure.
+
+    With ``NUMBA_DISABLE_JIT=1`` the kernels are plain Python and take the
+    store itself.
+    """
+    if getattr(numba.config, "DISABLE_JIT", False):
+        return s
+    return _make(*s)

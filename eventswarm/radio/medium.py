@@ -1,0 +1,467 @@
+"""The radio medium: one-hop broadcast within range δ, and what can go wrong.
+
+A broadcast from robot ``s`` at time ``t0`` is heard by the active robots
+within range δ of ``s`` at ``t0`` (positions as of the last motion step).
+Each such *reception* occupies the receiver from ``t0`` to ``t0 + airtime``
+and ends in exactly one outcome, counted in :attr:`Medium.counts`:
+
+``delivered``
+    received, and handed to the robot at its next cycle;
+``half_duplex``
+    the receiver was transmitting at some point of the reception
+    (``radio.half_duplex``);
+``not_listening``
+    the reception did not fall wholly inside the receiver's listen window
+    (``clock.listen`` < 1);
+``collided``
+    it overlapped in time with another reception at the same receiver
+    (``radio.collisions``); both are lost unless one is stronger by the
+    capture margin ``radio.capture`` [dB], received power ∝ d^−n;
+``lost``
+    dropped by the loss model (``radio.loss_model``);
+``capped``
+    received, but beyond the number of signals the robot processes per
+    window (``algorithm.max_signals``, applied by the control law).
+
+When several causes apply, the first in that order is counted. Receptions
+are settled when their receiver drains its buffer, and the rest at the end of
+the run (:meth:`Medium.flush`), so that afterwards
+``in_range = delivered + half_duplex + not_listening + collided + lost + capped``.
+
+The multiplicative noise of the paper, μ ~ N(1, σ²), is drawn once per
+reception here and applied by the receiver to what it reads.
+
+The rules are compiled kernels (:mod:`eventswarm.radio.rules`) over the run's
+arrays (:mod:`eventswarm.core.state`); :class:`Medium` is their Python face.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eventswarm.config.params import RadioParams
+from eventswarm.core import state as store
+from eventswarm.core.state import Store
+from eventswarm.core.streams import Pools
+from eventswarm.radio import rules as radio
+
+if TYPE_CHECKING:
+    from eventswarm.space.motion import Motion
+
+__all__ = ["CAUSES", "KIND_BEACON", "KIND_FORAGER", "Medium", "Packet", "Reception"]
+
+#: Outcomes of a reception, in the order used to pick one cause.
+CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capped")
+
+#: Packet kinds: a beacon sends (ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}), six scalars;
+#: a forager sends (s, Δ^s, ṽ), four scalars.
+KIND_BEACON = 0
+KIND_FORAGER = 1
+_SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
+
+#: A drain takes the receptions that ended at least this long before it.
+_EPS = radio.EPS
+_NO_LOSS = np.zeros(0, dtype=np.bool_)
+
+
+@dataclass(slots=True, eq=False)
+class Packet:
+    """One broadcast: who sent what, when, for how long."""
+
+    sender: int
+    t0: float
+    end: float
+    kind: int
+    payload: tuple[float, ...]
+
+
+@dataclass(slots=True, eq=False)
+class Reception:
+    """One packet at one receiver, as read from the medium; ``flags`` collect what went wrong."""
+
+    packet: Packet
+    receiver: int
+    mu: float
+    dist: float
+    flags: int
+
+
+class Medium:
+    """The shared channel of one run.
+
+    Parameters
+    ----------
+    params : RadioParams
+        Range, airtime, reception rules and loss model.
+    motion : Motion
+        Where the bodies are (range queries).
+    n : int
+        Number of robots.
+    rng : numpy.random.Generator
+        The ``radio`` stream (loss draws, cap subsets).
+    noise_rng : numpy.random.Generator
+        The ``noise`` stream (μ per reception).
+    sigma2 : float
+        σ², the variance of μ.
+    log_links : bool
+        Keep one row per settled reception (:meth:`link_table`).
+    arrays : Store, optional
+        The run's arrays, when the medium shares them with the robots'
+        compiled event; a new store otherwise.
+    """
+
+    def __init__(
+        self,
+        params: RadioParams,
+        motion: Motion,
+        n: int,
+        rng: np.random.Generator,
+        noise_rng: np.random.Generator,
+        sigma2: float,
+        log_links: bool = False,
+        arrays: Store | None = None,
+    ) -> None:
+        self.params = params
+        self.motion = motion
+        self.n = n
+        self.rng = rng
+        self.sigma = math.sqrt(sigma2)
+        if arrays is None:
+            arrays = store.new_store(
+                n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
+            )
+        self.store = arrays
+        #: The same arrays as the kernels take them (:func:`eventswarm.core.state.compiled`).
+        self.kernel_store: Any = None
+        self.backoffs = 0
+        self.csma_dropped = 0
+        self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
+        pf, pi = arrays.pf, arrays.pi
+        pf[store.RANGE] = params.range
+        pf[store.AIRTIME + KIND_BEACON] = self._airtime[KIND_BEACON]
+        pf[store.AIRTIME + KIND_FORAGER] = self._airtime[KIND_FORAGER]
+        # Capture needs d_far / d_near ≥ 10^(margin / (10 n)); a ratio beyond
+        # any float is no capture at all (inf never satisfies the test).
+        exponent = params.capture / (10.0 * params.path_loss_exponent)
+        pf[store.CAPTURE_RATIO] = 10.0**exponent if exponent < 300.0 else math.inf
+        pf[store.LOSS] = params.loss
+        onset = params.distance_loss_onset * params.range
+        pf[store.LOSS_ONSET] = onset
+        pf[store.LOSS_SPAN] = max(params.range - onset, 1e-12)
+        pf[store.SIGMA] = self.sigma
+        pi[store.HALF_DUPLEX] = params.half_duplex
+        pi[store.COLLISIONS] = params.collisions
+        if params.loss_model == "bernoulli":
+            pi[store.LOSS_MODEL] = store.LOSS_BERNOULLI if params.loss > 0.0 else store.LOSS_NONE
+        elif params.loss_model == "distance":
+            pi[store.LOSS_MODEL] = store.LOSS_DISTANCE
+        else:
+            pi[store.LOSS_MODEL] = store.LOSS_EXTERNAL
+        pi[store.LOG_LINKS] = log_links
+        #: Faults that stop deliveries: called with (t0, sender, receivers),
+        #: returns which receptions are lost (see :mod:`eventswarm.swarm.faults`).
+        self._blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
+        self._ge_bad: dict[tuple[int, int], bool] = {}
+        self.pools = Pools(arrays.rand, arrays.pi[store.POOL_AT : store.POOL_AT + store.POOLS])
+        # Each pool its own generator: how much one pool draws never shifts another.
+        cap_rng = np.random.default_rng(rng.integers(2**63))
+        loss_rng = np.random.default_rng(rng.integers(2**63))
+        if self.sigma > 0.0:
+            sigma = self.sigma
+            self.pools.attach(store.POOL_MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
+        else:
+            arrays.rand[store.POOL_MU] = 1.0
+            self.pools.attach(store.POOL_MU, np.ones)
+        self.pools.attach(store.POOL_CAP, cap_rng.random)
+        if pi[store.LOSS_MODEL] in (store.LOSS_BERNOULLI, store.LOSS_DISTANCE):
+            self.pools.attach(store.POOL_LOSS, loss_rng.random)
+        #: The motion's version the store's range-query grid is from.
+        self.grid_version = -1
+        self.ready()
+
+    # -- the arrays ---------------------------------------------------------------
+
+    @property
+    def wants(self) -> NDArray[np.int64]:
+        """The packet kind each robot reads (−1: none), kept up to date by the world."""
+        return self.store.ri[:, store.WANTS]
+
+    @property
+    def keep_all(self) -> NDArray[np.int64]:
+        """1 for robots whose role may still change to one that reads other packets."""
+        return self.store.ri[:, store.KEEP_ALL]
+
+    @property
+    def next_cycle(self) -> NDArray[np.float64]:
+        """Time of each robot's next cycle, kept up to date by the robots."""
+        return self.store.rf[:, store.NEXT_CYCLE]
+
+    @property
+    def tx_until(self) -> NDArray[np.float64]:
+        """End of each robot's latest transmission."""
+        return self.store.rf[:, store.TX_UNTIL]
+
+    @property
+    def log_links(self) -> bool:
+        """Whether every settled reception is kept for :meth:`link_table`."""
+        return bool(self.store.pi[store.LOG_LINKS])
+
+    @log_links.setter
+    def log_links(self, on: bool) -> None:
+        self.store.pi[store.LOG_LINKS] = on
+        self.ready()
+
+    @property
+    def blackout(self) -> Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None:
+        """Faults that stop deliveries (see :mod:`eventswarm.swarm.faults`), or None."""
+        return self._blackout
+
+    @blackout.setter
+    def blackout(
+        self, fn: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None
+    ) -> None:
+        self._blackout = fn
+        if self.sends_in_python():
+            self.store.pi[store.SEND_IN_PYTHON] = 1
+
+    def sends_in_python(self) -> bool:
+        """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
+        return self._blackout is not None or self.store.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
+
+    def ready(self) -> Any:
+        """Bring the store up to date for a kernel call (the range-query grid, room in every pool); return it as kernels take it."""
+        s = self.store
+        need = self.n + 2
+        if self.pools.low(need):
+            self.pools.top_up(need)
+        rows = s.qf.shape[0]
+        used = int(s.pi[store.RECEPTIONS])
+        if rows - used < need:
+            s = self._grow_receptions(max(2 * rows, used + 2 * need))
+        if s.pi[store.LOG_LINKS] and s.links.shape[0] - s.pi[store.LINKS_USED] < used + need:
+            links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
+            links[: s.links.shape[0]] = s.links
+            s = s._replace(links=links)
+        motion = self.motion
+        if motion.version != self.grid_version:
+            self.grid_version = motion.version
+            grid = motion.grid(self.params.range)
+            if grid is not None:
+                start, order, frame = grid
+                s = s._replace(grid_start=start, grid_order=order, grid_frame=frame)
+        if s is not self.store or self.kernel_store is None:
+            self.store = s
+            self.kernel_store = store.compiled(s)
+        return self.kernel_store
+
+    def _grow_receptions(self, rows: int) -> Store:
+        s = self.store
+        old = s.qf.shape[0]
+        qf = np.zeros((rows, store.QF_COLUMNS))
+        qi = np.zeros((rows, store.QI_COLUMNS), dtype=np.int64)
+        qf[:old], qi[:old] = s.qf, s.qi
+        # The new rows head the free list.
+        qi[old:, store.Q_NEXT] = np.arange(old + 1, rows + 1)
+        qi[-1, store.Q_NEXT] = s.pi[store.FREE]
+        s.pi[store.FREE] = old
+        return s._replace(qf=qf, qi=qi)
+
+    # -- physics ------------------------------------------------------------------
+
+    def airtime(self, kind: int) -> float:
+        """Time a packet of ``kind`` occupies the air [s].
+
+        ``radio.preamble + bits / radio.bitrate`` when a bitrate is given, with
+        ``bits = radio.header_bits + scalars · radio.scalar_bits``; otherwise
+        ``radio.airtime``.
+        """
+        p = self.params
+        if p.bitrate > 0.0:
+            bits = p.header_bits + _SCALARS[kind] * p.scalar_bits
+            return p.preamble + bits / p.bitrate
+        return p.airtime
+
+    def channel_busy(self, i: int, t: float) -> bool:
+        """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
+        return bool(self.store.rf[i, store.RX_BUSY] > t)
+
+    def _external_loss(
+        self, t0: float, sender: int, receivers: NDArray[np.intp]
+    ) -> NDArray[np.bool_]:
+        """Receptions lost to what is decided in Python: Gilbert–Elliott links and blackouts."""
+        p = self.params
+        m = receivers.size
+        lost = np.zeros(m, dtype=bool)
+        if p.loss_model == "gilbert-elliott" and m:
+            # Each directed link steps its two-state chain once per packet on
+            # it, then loses the packet with its state's probability.
+            u = self.rng.random((m, 2))
+            for k, j in enumerate(receivers.tolist()):
+                key = (sender, j)
+                bad = self._ge_bad.get(key, False)
+                bad = (u[k, 0] >= p.ge_p_bad_good) if bad else (u[k, 0] < p.ge_p_good_bad)
+                self._ge_bad[key] = bool(bad)
+                lost[k] = u[k, 1] < (p.ge_loss_bad if bad else p.ge_loss_good)
+        if self._blackout is not None and m:
+            lost |= self._blackout(t0, sender, receivers)
+        return lost
+
+    # -- sending ------------------------------------------------------------------
+
+    def broadcast(self, sender: int, t0: float, kind: int, payload: tuple[float, ...]) -> Packet:
+        """Put a packet of ``sender`` on the air at ``t0`` (see :func:`eventswarm.radio.rules.send`)."""
+        s = self.ready()
+        m = radio.neighbours(s, sender)
+        lost = _NO_LOSS
+        if self.sends_in_python():
+            lost = self._external_loss(t0, sender, self.store.found[:m].copy())
+        values = np.asarray(payload, dtype=float)
+        radio.send(s, sender, t0, kind, values, m, lost)
+        return Packet(sender, t0, t0 + self._airtime[kind], kind, tuple(values.tolist()))
+
+    def deliver(
+        self,
+        receiver: int,
+        sender: int,
+        t0: float,
+        end: float,
+        kind: int,
+        payload: tuple[float, ...],
+        mu: float = 1.0,
+        dist: float = 0.0,
+    ) -> None:
+        """Put a successful reception straight into the buffer of ``receiver`` (for set-ups by hand)."""
+        s = self.ready()
+        self.store.pi[store.IN_RANGE] += 1
+        radio.receive(
+            s, receiver, sender, t0, end, kind, np.asarray(payload, dtype=float), mu, dist, 0
+        )
+
+    # -- receiving ----------------------------------------------------------------
+
+    def drain(
+        self, i: int, t: float, kind: int, max_signals: int = 0, policy: str = "random"
+    ) -> list[Reception]:
+        """Hand robot ``i`` the packets of ``kind`` it received in the window ending at ``t``.
+
+        See :func:`eventswarm.radio.rules.drain`: the cap keeps a uniform random
+        subset when ``policy`` is ``"random"`` (as the authors' code did) and
+        the earliest receptions when it is ``"first"``.
+        """
+        s = self.ready()
+        rows = radio.drain(s, i, t, kind, max_signals, policy == "first")
+        out = [self._reception(int(q)) for q in rows]
+        for q in rows:
+            radio.release(s, int(q))
+        return out
+
+    def _reception(self, q: int) -> Reception:
+        s = self.store
+        f, k = s.qf[q], s.qi[q]
+        payload = tuple(f[store.Q_PAYLOAD : store.Q_PAYLOAD + k[store.Q_LEN]].tolist())
+        packet = Packet(
+            int(k[store.Q_SENDER]),
+            float(f[store.Q_T0]),
+            float(f[store.Q_END]),
+            int(k[store.Q_KIND]),
+            payload,
+        )
+        return Reception(
+            packet,
+            int(k[store.Q_RECEIVER]),
+            float(f[store.Q_MU]),
+            float(f[store.Q_DIST]),
+            int(k[store.Q_FLAGS]),
+        )
+
+    @property
+    def buffers(self) -> list[list[Reception]]:
+        """What each robot holds, in the order it arrived (a copy)."""
+        s = self.store
+        out: list[list[Reception]] = []
+        for i in range(self.n):
+            recs = []
+            q = int(s.ri[i, store.HEAD])
+            while q >= 0:
+                recs.append(self._reception(q))
+                q = int(s.qi[q, store.Q_NEXT])
+            out.append(recs)
+        return out
+
+    def beacon_near_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
+        return _before(self.store.rf[i, store.NEAR0 : store.NEAR0 + 2], t)
+
+    def beacon_sent_before(self, i: int, t: float) -> float:
+        """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
+        return _before(self.store.rf[i, store.SENT0 : store.SENT0 + 2], t)
+
+    def set_listen_window(self, i: int, start: float, length: float) -> None:
+        """Robot ``i`` listens from ``start`` for ``length`` seconds."""
+        s = self.store
+        s.rf[i, store.LISTEN_UNTIL] = start + length
+        s.rf[i, store.LISTEN_LEN] = length
+        s.pi[store.DUTY_CYCLED] = 1
+
+    def retire(self, i: int) -> None:
+        """Robot ``i`` leaves: what it was receiving is counted as not received."""
+        radio.retire(self.ready(), i)
+
+    def flush(self) -> None:
+        """At the end of a run, count what is left in buffers by its state then."""
+        radio.flush(self.ready())
+
+    # -- results ------------------------------------------------------------------
+
+    @property
+    def sent(self) -> int:
+        """Packets sent."""
+        return int(self.store.pi[store.SENT])
+
+    @property
+    def in_range(self) -> int:
+        """Receptions: (packet, receiver in range) pairs."""
+        return int(self.store.pi[store.IN_RANGE])
+
+    @property
+    def counts(self) -> NDArray[np.int64]:
+        """Receptions settled so far by outcome, in CAUSES order."""
+        return self.store.pi[store.COUNTS : store.COUNTS + len(CAUSES)].copy()
+
+    @property
+    def sent_by(self) -> NDArray[np.int64]:
+        """Packets sent by each robot."""
+        return self.store.ri[:, store.SENT_BY].copy()
+
+    @property
+    def heard_by(self) -> NDArray[np.int64]:
+        """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
+        return self.store.ri[:, store.HEARD : store.HEARD + len(CAUSES)].copy()
+
+    def link_table(self) -> NDArray[np.float64]:
+        """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""
+        s = self.store
+        table = s.links[: s.pi[store.LINKS_USED]].copy()
+        order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
+        return table[order]
+
+    def counters(self) -> dict[str, int]:
+        """Return the channel counters of ``metrics.json`` (``radio.*``)."""
+        out = {"radio.sent": self.sent, "radio.in_range": self.in_range}
+        for name, value in zip(CAUSES, self.counts.tolist(), strict=True):
+            out[f"radio.{name}"] = int(value)
+        out["radio.backoffs"] = self.backoffs
+        out["radio.csma_dropped"] = self.csma_dropped
+        return out
+
+
+def _before(pair: NDArray[np.float64], t: float) -> float:
+    # Packets sent at the instant t itself (in sync mode) belong to the next
+    # window; the one before them is then the latest of this window.
+    return float(pair[0] if pair[0] < t - _EPS else pair[1])

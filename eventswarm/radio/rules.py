@@ -1,0 +1,466 @@
+"""The radio medium's rules, compiled: who hears a packet, and how each reception ends.
+
+These kernels work on a :class:`~eventswarm.core.state.Store`. They are the one
+implementation of the rules that :mod:`eventswarm.radio.medium` documents
+(outcomes, their order of precedence, airtime, half-duplex, listen windows,
+collisions with capture, loss, the cap, one packet per sender and window);
+:class:`~eventswarm.radio.medium.Medium` is their Python face, and the compiled
+robot event (:mod:`eventswarm.swarm.cycle`) calls them directly.
+
+Receptions are rows of the store's pool, linked into one list per receiver
+in the order they arrived. A reception's ``flags`` collect what went wrong
+with it; it is *settled* (counted under one outcome) when its receiver
+drains it, or at once when nothing later can change it and its receiver
+will never read it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import types as nt
+
+from eventswarm.core.jit import kernel
+from eventswarm.core.state import (
+    AIRTIME,
+    CAPTURE_RATIO,
+    COLLISIONS,
+    COUNTS,
+    DUTY_CYCLED,
+    FREE,
+    HALF_DUPLEX,
+    HEAD,
+    HEARD,
+    IN_RANGE,
+    KEEP_ALL,
+    LINKS_USED,
+    LISTEN_LEN,
+    LISTEN_UNTIL,
+    LIVE,
+    LOG_LINKS,
+    LOSS,
+    LOSS_BERNOULLI,
+    LOSS_DISTANCE,
+    LOSS_MODEL,
+    LOSS_ONSET,
+    LOSS_SPAN,
+    NEAR0,
+    NEXT_CYCLE,
+    POOL_AT,
+    POOL_CAP,
+    POOL_LOSS,
+    POOL_MU,
+    Q_DIST,
+    Q_END,
+    Q_FLAGS,
+    Q_KIND,
+    Q_LEN,
+    Q_MU,
+    Q_NEXT,
+    Q_PAYLOAD,
+    Q_RECEIVER,
+    Q_SENDER,
+    Q_T0,
+    RANGE,
+    RECEPTIONS,
+    RX_BUSY,
+    SENT,
+    SENT0,
+    SENT_BY,
+    STORE_TYPE,
+    TAIL,
+    TX_UNTIL,
+    WANTS,
+    Store,
+    compiled,
+    new_store,
+)
+from eventswarm.space.cellgrid import grid_query, scan_query
+
+__all__ = ["drain", "flush", "neighbours", "receive", "release", "retire", "send", "warm_store"]
+
+#: Flags of a reception, one per outcome other than ``delivered``.
+HD, NL, COLL, LOST, CAP = 1, 2, 4, 8, 16
+#: Outcome codes, in ``medium.CAUSES`` order.
+DELIVERED, CAPPED = 0, 5
+#: A drain takes the receptions that ended at least this long before it:
+#: in ``sync`` mode a packet sent at the very instant of a cycle belongs to
+#: the next cycle (the paper's lock-step), whatever the rounding of clocks.
+EPS = 1e-9
+
+
+def warm_store() -> object:
+    """Return a store of two robots, for warm-up calls."""
+    n = 2
+    return compiled(
+        new_store(n, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(1))
+    )
+
+
+@kernel(inline=True)
+def cause_of(flags: int) -> int:
+    """Outcome of a reception with ``flags``: the first that applies, in ``CAUSES`` order."""
+    for k in range(5):
+        if flags & (1 << k):
+            return k + 1
+    return DELIVERED
+
+
+@kernel(inline=True)
+def draw(s: Store, pool: int) -> float:
+    """Next number of random pool ``pool`` (topped up by Python before it can run out)."""
+    at = s.pi[POOL_AT + pool]
+    s.pi[POOL_AT + pool] = at + 1
+    return s.rand[pool, at]
+
+
+@kernel(signature=nt.int64(STORE_TYPE, nt.int64))
+def neighbours(s: Store, i: int) -> int:
+    """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
+    if s.grid_start.size == 0:
+        return scan_query(s.pos, s.active, i, s.pf[RANGE], s.found, s.dist)
+    return grid_query(
+        s.pos, i, s.pf[RANGE], s.grid_start, s.grid_order, s.grid_frame, s.found, s.dist
+    )
+
+
+# -- the reception pool -------------------------------------------------------------
+
+
+@kernel()
+def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
+    """Count one reception at ``j`` under ``cause``."""
+    s.pi[COUNTS + cause] += 1
+    s.ri[j, HEARD + cause] += 1
+    if s.pi[LOG_LINKS]:
+        k = s.pi[LINKS_USED]
+        s.links[k, 0] = t0
+        s.links[k, 1] = sender
+        s.links[k, 2] = j
+        s.links[k, 3] = cause
+        s.pi[LINKS_USED] = k + 1
+
+
+@kernel()
+def _settle_row(s: Store, q: int, cause: int) -> None:
+    _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
+
+
+@kernel(warm=lambda: (warm_store(), 0), inline=True)
+def release(s: Store, q: int) -> None:
+    """Give reception row ``q`` back to the pool."""
+    s.qi[q, Q_NEXT] = s.pi[FREE]
+    s.pi[FREE] = q
+    s.pi[RECEPTIONS] -= 1
+
+
+def _warm_receive() -> tuple[object, ...]:
+    return (warm_store(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
+
+
+@kernel(warm=_warm_receive)
+def receive(
+    s: Store,
+    j: int,
+    sender: int,
+    t0: float,
+    end: float,
+    kind: int,
+    payload: np.ndarray,
+    mu: float,
+    dist: float,
+    flags: int,
+) -> int:
+    """Append a reception to the buffer of robot ``j``; return its row."""
+    q = s.pi[FREE]
+    s.pi[FREE] = s.qi[q, Q_NEXT]
+    s.pi[RECEPTIONS] += 1
+    s.qf[q, Q_T0] = t0
+    s.qf[q, Q_END] = end
+    s.qf[q, Q_MU] = mu
+    s.qf[q, Q_DIST] = dist
+    for k in range(payload.size):
+        s.qf[q, Q_PAYLOAD + k] = payload[k]
+    s.qi[q, Q_SENDER] = sender
+    s.qi[q, Q_KIND] = kind
+    s.qi[q, Q_FLAGS] = flags
+    s.qi[q, Q_RECEIVER] = j
+    s.qi[q, Q_LEN] = payload.size
+    s.qi[q, Q_NEXT] = -1
+    tail = s.ri[j, TAIL]
+    if tail < 0:
+        s.ri[j, HEAD] = q
+    else:
+        s.qi[tail, Q_NEXT] = q
+    s.ri[j, TAIL] = q
+    if s.ri[j, LIVE] < 0:
+        s.ri[j, LIVE] = q
+    return q
+
+
+@kernel(inline=True)
+def _on_air_from(s: Store, j: int, t0: float) -> int:
+    """Return the first reception of robot ``j``'s buffer that may be on the air at ``t0`` or later.
+
+    Receptions before it ended by ``t0`` whatever their kind, as they started
+    more than the longest airtime before it: a buffer that is not drained
+    (a radio that only listens) is not walked again from its start.
+    """
+    longest = max(s.pf[AIRTIME], s.pf[AIRTIME + 1])
+    q = s.ri[j, LIVE]
+    while q >= 0 and s.qf[q, Q_T0] + longest <= t0:
+        q = s.qi[q, Q_NEXT]
+    s.ri[j, LIVE] = q
+    return q
+
+
+# -- sending ----------------------------------------------------------------------
+
+
+@kernel(inline=True)
+def _stamp(s: Store, j: int, col: int, t0: float) -> None:
+    """Record ``t0`` as the latest time in columns (col, col + 1) of robot ``j``, keeping the previous distinct one."""
+    if s.rf[j, col] != t0:
+        s.rf[j, col + 1] = s.rf[j, col]
+        s.rf[j, col] = t0
+
+
+@kernel(inline=True)
+def _reads(s: Store, j: int, kind: int, end: float) -> bool:
+    """Whether receiver ``j`` may read a packet of ``kind`` that ends at ``end``.
+
+    It does if it reads that kind now, or if its role may still change
+    (``KEEP_ALL``) before the reception ends: in sync mode, a forager that
+    becomes a beacon at the very instant a forager packet is sent reads it in
+    its first window as a beacon, whichever of the two robots runs first.
+    """
+    return s.ri[j, WANTS] == kind or (s.ri[j, KEEP_ALL] != 0 and s.rf[j, NEXT_CYCLE] <= end + EPS)
+
+
+@kernel()
+def _collide(s: Store, current: int, new: int) -> None:
+    """Two receptions overlap at one receiver: both are lost, unless one is stronger by the capture margin."""
+    ratio = s.pf[CAPTURE_RATIO]
+    # Power ∝ d^−n: the nearer sender is the stronger one.
+    if s.qf[new, Q_DIST] * ratio <= s.qf[current, Q_DIST]:
+        s.qi[current, Q_FLAGS] |= COLL
+    elif s.qf[current, Q_DIST] * ratio <= s.qf[new, Q_DIST]:
+        s.qi[new, Q_FLAGS] |= COLL
+    else:
+        s.qi[current, Q_FLAGS] |= COLL
+        s.qi[new, Q_FLAGS] |= COLL
+
+
+@kernel(
+    signature=nt.void(
+        STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.boolean[::1]
+    )
+)
+def send(
+    s: Store, sender: int, t0: float, kind: int, payload: np.ndarray, m: int, lost: np.ndarray
+) -> None:
+    """Put a packet of ``sender`` on the air at ``t0``; its receivers are the first ``m`` of ``s.found``.
+
+    Works out every in-range reception: which start already doomed (receiver
+    transmitting, not listening, busy with another reception, lost), and
+    what this transmission does to receptions in progress (at the sender,
+    half-duplex; at the receivers, collisions). ``lost`` marks receptions a
+    loss model run in Python has dropped (empty: none).
+    """
+    air = s.pf[AIRTIME + kind]
+    end = t0 + air
+    s.pi[SENT] += 1
+    s.ri[sender, SENT_BY] += 1
+    half_duplex = s.pi[HALF_DUPLEX] != 0
+    collisions = s.pi[COLLISIONS] != 0
+    if end > t0:
+        if half_duplex:
+            # The sender cannot go on receiving what is on the air now.
+            q = _on_air_from(s, sender, t0)
+            while q >= 0:
+                if s.qf[q, Q_END] > t0:
+                    s.qi[q, Q_FLAGS] |= HD
+                q = s.qi[q, Q_NEXT]
+        s.rf[sender, TX_UNTIL] = max(s.rf[sender, TX_UNTIL], end)
+    if kind == 0:
+        _stamp(s, sender, SENT0, t0)
+        for k in range(m):
+            _stamp(s, s.found[k], NEAR0, t0)
+    if m == 0:
+        return
+    s.pi[IN_RANGE] += m
+    any_air = s.pf[AIRTIME] > 0.0 or s.pf[AIRTIME + 1] > 0.0
+    # Nothing later can change a reception without airtime, or without
+    # collisions and half-duplex.
+    sealed = air == 0.0 or not (collisions or half_duplex)
+    loss_model = s.pi[LOSS_MODEL]
+    duty = s.pi[DUTY_CYCLED] != 0
+    for k in range(m):
+        j = s.found[k]
+        d = s.dist[k]
+        busy = False
+        if end > t0:
+            busy = s.rf[j, RX_BUSY] > t0
+            s.rf[j, RX_BUSY] = max(s.rf[j, RX_BUSY], end)
+        flags = 0
+        if half_duplex and any_air and s.rf[j, TX_UNTIL] > t0:
+            flags |= HD
+        if duty:
+            # A receiver whose next cycle is due now has not opened its new
+            # window yet when SimPy runs this sender first: judge the
+            # reception against that window, so that the order of robots at
+            # one instant does not matter.
+            until = s.rf[j, LISTEN_UNTIL]
+            if s.rf[j, NEXT_CYCLE] <= t0 + EPS:
+                until = s.rf[j, NEXT_CYCLE] + s.rf[j, LISTEN_LEN]
+            if end > until:
+                flags |= NL
+        if loss_model == LOSS_BERNOULLI:
+            if draw(s, POOL_LOSS) < s.pf[LOSS]:
+                flags |= LOST
+        elif loss_model == LOSS_DISTANCE:
+            # Loss rises linearly from 0 at onset·δ to 1 at δ.
+            p = min(1.0, max(0.0, (d - s.pf[LOSS_ONSET]) / s.pf[LOSS_SPAN]))
+            if draw(s, POOL_LOSS) < p:
+                flags |= LOST
+        if lost.size and lost[k]:
+            flags |= LOST
+        # μ is drawn for every reception, read or not, so that the noise
+        # stream does not depend on what becomes of a packet.
+        mu = draw(s, POOL_MU)
+        if sealed:
+            # Settle at once all but the successful receptions the receiver will read.
+            if flags == 0 and _reads(s, j, kind, end):
+                receive(s, j, sender, t0, end, kind, payload, mu, d, 0)
+            else:
+                _settle(s, j, cause_of(flags), t0, sender)
+            continue
+        new = receive(s, j, sender, t0, end, kind, payload, mu, d, flags)
+        if collisions and busy:
+            # Every reception still on the air at j overlaps this one.
+            q = _on_air_from(s, j, t0)
+            while q >= 0:
+                if q != new and s.qf[q, Q_END] > t0:
+                    _collide(s, q, new)
+                q = s.qi[q, Q_NEXT]
+
+
+# -- receiving --------------------------------------------------------------------
+
+
+@kernel(signature=nt.int64[::1](STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.int64, nt.boolean))
+def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bool) -> np.ndarray:
+    """Hand robot ``i`` the receptions of ``kind`` of the window ending at ``t``; return their rows.
+
+    Every reception that ended before ``t`` is settled: failures under their
+    cause, successful ones of another kind as delivered, and successful ones
+    of ``kind`` as delivered up to ``max_signals`` (0: no cap) and capped
+    beyond. Of several packets from one sender only the latest is handed
+    over (the others count as delivered); the cap then applies to senders,
+    keeping a uniform random subset, or the earliest with ``cap_first``.
+    Receptions still on the air stay in the buffer. The rows returned are
+    counted as delivered but still hold their values: the caller reads them,
+    then gives them back with :func:`release`.
+    """
+    limit = t - EPS
+    count = 0
+    q = s.ri[i, HEAD]
+    while q >= 0:
+        count += 1
+        q = s.qi[q, Q_NEXT]
+    wanted = np.empty(count, dtype=np.int64)
+    nw = 0
+    head = tail = -1
+    q = s.ri[i, HEAD]
+    while q >= 0:
+        nxt = s.qi[q, Q_NEXT]
+        if s.qf[q, Q_END] > limit:
+            # Still on the air: it stays, in its order.
+            if tail < 0:
+                head = q
+            else:
+                s.qi[tail, Q_NEXT] = q
+            tail = q
+            s.qi[q, Q_NEXT] = -1
+        elif s.qi[q, Q_FLAGS] == 0 and s.qi[q, Q_KIND] == kind:
+            wanted[nw] = q
+            nw += 1
+        else:
+            _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
+            release(s, q)
+        q = nxt
+    s.ri[i, HEAD] = head
+    s.ri[i, LIVE] = head
+    s.ri[i, TAIL] = tail
+    if nw > 1:
+        # 𝓑_f(k) and 𝓕_b(k) are sets of robots: a robot heard twice in one
+        # window (drifting clocks) counts once, with its latest values.
+        kept = 0
+        for a in range(nw):
+            q = wanted[a]
+            later = False
+            for b in range(a + 1, nw):
+                if s.qi[wanted[b], Q_SENDER] == s.qi[q, Q_SENDER]:
+                    later = True
+                    break
+            if later:
+                _settle_row(s, q, DELIVERED)
+                release(s, q)
+            else:
+                wanted[kept] = q
+                kept += 1
+        nw = kept
+    if 0 < max_signals < nw:
+        chosen = np.zeros(nw, dtype=np.bool_)
+        if cap_first:
+            chosen[:max_signals] = True
+        else:
+            # A partial Fisher–Yates shuffle: a uniform random subset.
+            slots = np.arange(nw)
+            for k in range(max_signals):
+                r = k + int(draw(s, POOL_CAP) * (nw - k))
+                slots[k], slots[r] = slots[r], slots[k]
+            for k in range(max_signals):
+                chosen[slots[k]] = True
+        kept = 0
+        for a in range(nw):
+            q = wanted[a]
+            if chosen[a]:
+                wanted[kept] = q
+                kept += 1
+            else:
+                s.qi[q, Q_FLAGS] = CAP
+                _settle_row(s, q, CAPPED)
+                release(s, q)
+        nw = kept
+    for a in range(nw):
+        _settle_row(s, wanted[a], DELIVERED)
+    return wanted[:nw]
+
+
+@kernel(warm=lambda: (warm_store(), 0))
+def retire(s: Store, i: int) -> None:
+    """Robot ``i`` leaves: what it was receiving is counted as not received."""
+    q = s.ri[i, HEAD]
+    while q >= 0:
+        nxt = s.qi[q, Q_NEXT]
+        _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS] | NL))
+        release(s, q)
+        q = nxt
+    s.ri[i, HEAD] = -1
+    s.ri[i, TAIL] = -1
+    s.ri[i, LIVE] = -1
+
+
+@kernel(warm=lambda: (warm_store(),))
+def flush(s: Store) -> None:
+    """Count what is left in every buffer by its state now, and empty the buffers."""
+    for i in range(s.ri.shape[0]):
+        q = s.ri[i, HEAD]
+        while q >= 0:
+            nxt = s.qi[q, Q_NEXT]
+            _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
+            release(s, q)
+            q = nxt
+        s.ri[i, HEAD] = -1
+        s.ri[i, TAIL] = -1
+        s.ri[i, LIVE] = -1

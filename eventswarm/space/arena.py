@@ -1,0 +1,765 @@
+"""Geometry of the domain 𝒟: free space, region tests, sampling and path bounds.
+
+The arena is the rectangle ``[0, width] × [0, height]`` minus the union of the
+obstacles. Free space is treated as a *closed* set: a point on a wall or on an
+obstacle's boundary is free, a point strictly inside an obstacle is not. All
+point queries take an ``(n, 2)`` array and are vectorised through shapely 2.
+
+The shortest obstacle-avoiding path between the nest 𝒮 and the target 𝒯 gives
+the paper's lower bound on the duration of one foraging round trip.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import networkx as nx
+import numpy as np
+import shapely
+from scipy.ndimage import distance_transform_edt
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
+from shapely.geometry.base import BaseGeometry
+from shapely.geometry.polygon import orient
+from shapely.ops import substring
+
+from eventswarm.config.params import ArenaParams, RegionParams
+
+if TYPE_CHECKING:
+    from eventswarm.config.params import Scenario
+
+__all__ = ["Arena"]
+
+#: Segments per quarter circle when eroding free space. GEOS places the arc
+#: vertices on the true circle, so the chords let through points up to
+#: ``clearance * (1 - cos(pi / 128)) ≈ 3e-4 * clearance`` closer to an
+#: obstacle corner than asked; 32 keeps that far below any body size.
+_QUAD_SEGS = 32
+
+#: Safety cap on rejection-sampling rounds; only hit if the acceptance region
+#: is a sliver far smaller than its computed area suggests.
+_MAX_ROUNDS = 10_000
+
+
+def _in_disc(xy: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+    """Test whether points lie in the closed disc of ``center`` and ``radius``."""
+    d = _as_points(xy) - center
+    return np.einsum("ij,ij->i", d, d) <= radius**2
+
+
+def _as_points(xy: np.ndarray) -> np.ndarray:
+    """Return ``xy`` as a float array of shape ``(n, 2)``.
+
+    Parameters
+    ----------
+    xy : numpy.ndarray
+        Points, shape ``(n, 2)``, or a single point of shape ``(2,)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Array of shape ``(n, 2)``; a single point becomes ``(1, 2)``.
+    """
+    pts = np.asarray(xy, dtype=float)
+    if pts.ndim == 1:
+        pts = pts.reshape(1, -1)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"expected points of shape (n, 2), got {np.shape(xy)}")
+    return pts
+
+
+def _reflex_vertices(geom: BaseGeometry) -> np.ndarray:
+    """Return the reflex vertices of a polygonal region.
+
+    A vertex is reflex when the region's interior angle there exceeds π. In a
+    closed polygonal domain a shortest path bends only at reflex vertices, so
+    these are the only vertices a visibility graph needs: the convex corners
+    (arena corners, the inside of an obstacle's notch, walls meeting obstacle
+    edges) can never lie on a shortest path.
+
+    Parameters
+    ----------
+    geom : shapely.geometry.base.BaseGeometry
+        A Polygon or MultiPolygon.
+
+    Returns
+    -------
+    numpy.ndarray
+        Unique reflex vertices, shape ``(m, 2)``.
+    """
+    found = [np.empty((0, 2))]
+    for part in shapely.get_parts(geom):
+        if not isinstance(part, Polygon) or part.is_empty:
+            continue
+        # With the exterior counter-clockwise and holes clockwise the region
+        # is always on the left of the walk, so a right turn is reflex.
+        poly = orient(part, sign=1.0)
+        for ring in (poly.exterior, *poly.interiors):
+            c = np.asarray(ring.coords)[:-1]
+            e_in = c - np.roll(c, 1, axis=0)
+            e_out = np.roll(c, -1, axis=0) - c
+            cross = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
+            found.append(c[cross < 0.0])
+    return np.unique(np.concatenate(found), axis=0)
+
+
+class Arena:
+    """The bounded domain 𝒟 with its obstacles, nest 𝒮 and target 𝒯.
+
+    Parameters
+    ----------
+    arena : ArenaParams
+        Size of the rectangle and the obstacle polygons.
+    nest : RegionParams
+        Centre and radius of the nest disc 𝒮.
+    target : RegionParams
+        Centre and radius of the target disc 𝒯.
+
+    Attributes
+    ----------
+    width, height : float
+        Size of the rectangle ``[0, width] × [0, height]`` [m].
+    nest_center, target_center : numpy.ndarray
+        Centres c_S and c_T, shape ``(2,)`` [m].
+    nest_radius, target_radius : float
+        Radii r_S and r_T [m].
+    obstacles : list of shapely.geometry.Polygon
+        The obstacle polygons, as given (not clipped to the rectangle).
+    free : shapely.geometry.Polygon or shapely.geometry.MultiPolygon
+        The rectangle minus the union of the obstacles; a MultiPolygon only
+        if the obstacles cut the arena into several pieces.
+    free_area : float
+        Area of ``free`` [m²].
+
+    Raises
+    ------
+    ValueError
+        If the rectangle is degenerate or an obstacle is not a valid polygon.
+    """
+
+    def __init__(self, arena: ArenaParams, nest: RegionParams, target: RegionParams) -> None:
+        if not (arena.width > 0.0 and arena.height > 0.0):
+            raise ValueError(f"arena must have positive size, got {arena.width} x {arena.height}")
+        self.width = float(arena.width)
+        self.height = float(arena.height)
+        self.nest_center = np.asarray(nest.center, dtype=float).reshape(2)
+        self.target_center = np.asarray(target.center, dtype=float).reshape(2)
+        self.nest_radius = float(nest.radius)
+        self.target_radius = float(target.radius)
+
+        self.obstacles: list[Polygon] = []
+        for i, obstacle in enumerate(arena.obstacles):
+            poly = Polygon(obstacle.polygon)
+            if not poly.is_valid or poly.is_empty:
+                reason = shapely.is_valid_reason(poly)
+                raise ValueError(f"obstacle {i} is not a simple polygon: {reason}")
+            self.obstacles.append(poly)
+
+        self._obstacle_bounds = (
+            tuple(shapely.union_all(self.obstacles).bounds)
+            if self.obstacles
+            else (0.0, 0.0, 0.0, 0.0)
+        )
+        self._grid: tuple[np.ndarray, float, float, float, float] | None = None
+        self._obstacle_union = shapely.union_all(self.obstacles) if self.obstacles else None
+        if self._obstacle_union is not None:
+            shapely.prepare(self._obstacle_union)
+        self._box = box(0.0, 0.0, self.width, self.height)
+        free: BaseGeometry = self._box
+        if self.obstacles:
+            free = self._box.difference(shapely.union_all(self.obstacles))
+        self.free: Polygon | MultiPolygon = free
+        self.free_area = float(self.free.area)
+        self._boundary = self.free.boundary
+        # Obstacle edges inside the arena (the parts of the free boundary that
+        # are not on the walls).
+        self._obstacle_boundary = (
+            self._boundary.difference(self._box.boundary) if self.obstacles else None
+        )
+        shapely.prepare(self.free)
+
+        # Spacing of floats at the arena's scale: erosions below it are no-ops.
+        self._resolution = float(np.spacing(max(self.width, self.height)))
+        self._eroded: dict[float, BaseGeometry] = {0.0: self.free}
+        # Area of free space (at a clearance) in a disc, by (x, y, radius, clearance).
+        self._disc_area: dict[tuple[float, float, float, float], float] = {}
+        self._path: tuple[float, np.ndarray] | None = None
+
+    def edge_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the obstacles as arrays for the compiled kernels (:mod:`eventswarm.space.geometry`).
+
+        Returns
+        -------
+        edges : numpy.ndarray
+            Every obstacle edge as ``(x0, y0, x1, y1)``, shape ``(E, 4)``,
+            polygon after polygon.
+        starts : numpy.ndarray
+            Polygon ``p`` owns ``edges[starts[p] : starts[p + 1]]``, shape ``(P + 1,)``.
+        boxes : numpy.ndarray
+            Bounding box ``(xmin, ymin, xmax, ymax)`` of each polygon, shape ``(P, 4)``.
+        """
+        edges = [np.empty((0, 4))]
+        starts = [0]
+        for poly in self.obstacles:
+            c = np.asarray(poly.exterior.coords, dtype=float)[:-1]
+            edges.append(np.column_stack((c, np.roll(c, -1, axis=0))))
+            starts.append(starts[-1] + len(c))
+        boxes = np.array([poly.bounds for poly in self.obstacles], dtype=float).reshape(-1, 4)
+        return (
+            np.ascontiguousarray(np.concatenate(edges)),
+            np.asarray(starts, dtype=np.int64),
+            boxes,
+        )
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario) -> Arena:
+        """Build the arena of a scenario.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            Uses its ``arena``, ``nest`` and ``target`` sections.
+
+        Returns
+        -------
+        Arena
+            The arena of the scenario.
+        """
+        return cls(scenario.arena, scenario.nest, scenario.target)
+
+    # ------------------------------------------------------------------ space
+
+    def _free_eroded(self, clearance: float) -> BaseGeometry:
+        """Return free space eroded by ``clearance``, prepared and cached.
+
+        Parameters
+        ----------
+        clearance : float
+            Erosion distance, ``>= 0`` [m].
+
+        Returns
+        -------
+        shapely.geometry.base.BaseGeometry
+            The set of free points at distance ``>= clearance`` from every wall
+            and obstacle (possibly empty or a MultiPolygon).
+        """
+        key = float(clearance)
+        geom = self._eroded.get(key)
+        if geom is None:
+            if not key >= 0.0:
+                raise ValueError(f"clearance must be >= 0, got {clearance}")
+            if key < self._resolution:
+                # Cannot move any representable coordinate, and GEOS returns an
+                # empty geometry for subnormal buffer distances.
+                geom = self.free
+            else:
+                # Built once per distinct clearance (typically one per body
+                # size): buffering is costly, the prepared point test is not.
+                geom = self.free.buffer(-key, quad_segs=_QUAD_SEGS)
+                shapely.prepare(geom)
+            self._eroded[key] = geom
+        return geom
+
+    def contains(self, xy: np.ndarray, clearance: float = 0.0) -> np.ndarray:
+        """Test whether points lie in free space with a given clearance.
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Points, shape ``(n, 2)`` (a single ``(2,)`` point is accepted).
+        clearance : float, optional
+            Minimum distance to every wall and obstacle [m], default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Boolean array of shape ``(n,)``. The test is closed: a point at
+            distance exactly ``clearance`` is accepted. Near an obstacle's
+            convex corner the rounded erosion is polygonal, which admits points
+            up to about ``3e-4 * clearance`` too close.
+        """
+        pts = _as_points(xy)
+        geom = self._free_eroded(clearance)
+        c = float(clearance)
+        x, y = pts[:, 0], pts[:, 1]
+        # The walls are an axis-aligned rectangle: test them in numpy, and ask
+        # GEOS only about points near an obstacle. This is the motion step's
+        # hot path; away from obstacles the eroded free space is exactly the
+        # rectangle shrunk by the clearance.
+        inside = (x >= c) & (x <= self.width - c) & (y >= c) & (y <= self.height - c)
+        if self.obstacles:
+            near = inside & (self._obstacle_distance_bound(x, y) <= c)
+            if near.any():
+                # intersects (not contains) so that boundary points count,
+                # matching "distance >= clearance".
+                inside[near] = shapely.intersects_xy(geom, x[near], y[near])
+        return inside
+
+    def blocked_moves(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Test whether straight moves from ``start`` to ``end`` (both (n, 2)) touch an obstacle.
+
+        Only moves that start closer to an obstacle than their length are
+        handed to GEOS. A move that merely touches an obstacle's boundary
+        counts as blocked.
+        """
+        blocked = np.zeros(len(start), dtype=bool)
+        if not self.obstacles:
+            return blocked
+        length = np.hypot(end[:, 0] - start[:, 0], end[:, 1] - start[:, 1])
+        near = np.flatnonzero(self._obstacle_distance_bound(start[:, 0], start[:, 1]) <= length)
+        if near.size:
+            lines = shapely.linestrings(np.stack((start[near], end[near]), axis=1))
+            blocked[near] = shapely.intersects(self._obstacle_union, lines)
+        return blocked
+
+    def _obstacle_distance_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Return a lower bound on the distance from each point to the nearest obstacle.
+
+        Read off a distance transform of the obstacles on a grid of spacing h
+        around them, built once: cells whose centre lies within h/√2 of an
+        obstacle are marked, so every obstacle point is within h/√2 of a
+        marked centre and the true distance is at least the grid distance
+        minus √2·h. Points off the grid are at least its padding away. The
+        motion step asks GEOS only about points whose bound is too small to
+        decide.
+        """
+        if self._grid is None:
+            self._grid = self._build_obstacle_grid()
+        dist, gx0, gy0, h, pad = self._grid
+        ix = np.floor((x - gx0) / h).astype(np.intp)
+        iy = np.floor((y - gy0) / h).astype(np.intp)
+        on = (ix >= 0) & (ix < dist.shape[1]) & (iy >= 0) & (iy < dist.shape[0])
+        bound = np.full(x.shape, pad)
+        bound[on] = dist[iy[on], ix[on]]
+        return bound
+
+    def _build_obstacle_grid(self) -> tuple[np.ndarray, float, float, float, float]:
+        x0, y0, x1, y1 = self._obstacle_bounds
+        pad = 0.1
+        h = max(0.004, max(x1 - x0 + 2 * pad, y1 - y0 + 2 * pad) / 1000.0)
+        gx0, gy0 = x0 - pad, y0 - pad
+        nx = int(math.ceil((x1 - x0 + 2 * pad) / h))
+        ny = int(math.ceil((y1 - y0 + 2 * pad) / h))
+        cx = gx0 + (np.arange(nx) + 0.5) * h
+        cy = gy0 + (np.arange(ny) + 0.5) * h
+        gx, gy = np.meshgrid(cx, cy)
+        grown = shapely.union_all(self.obstacles).buffer(h / math.sqrt(2.0))
+        shapely.prepare(grown)
+        marked = shapely.intersects_xy(grown, gx.ravel(), gy.ravel()).reshape(ny, nx)
+        cells = distance_transform_edt(~marked) * h
+        bound = np.clip(cells - math.sqrt(2.0) * h, 0.0, pad)
+        return bound, gx0, gy0, h, pad
+
+    def clearance(self, xy: np.ndarray) -> np.ndarray:
+        """Return the distance from each point to the nearest wall or obstacle.
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Points, shape ``(n, 2)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Distances, shape ``(n,)`` [m]; 0 for points outside free space.
+        """
+        pts = _as_points(xy)
+        dist = np.asarray(shapely.distance(self._boundary, shapely.points(pts)), dtype=float)
+        return np.where(self.contains(pts), dist, 0.0)
+
+    def nearest_boundary(self, xy: np.ndarray) -> np.ndarray:
+        """Return the nearest point of the free-space boundary to each point.
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Points, shape ``(n, 2)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Nearest points on a wall or an obstacle boundary, shape ``(n, 2)``.
+        """
+        pts = _as_points(xy)
+        x, y = pts[:, 0], pts[:, 1]
+        # The nearest wall point is a projection on the nearest side of the
+        # rectangle (numpy, no GEOS call); GEOS is asked only about points
+        # that may be nearer to an obstacle than to every wall.
+        sides = np.column_stack((x, self.width - x, y, self.height - y))
+        side = np.argmin(sides, axis=1)
+        wall_dist = sides[np.arange(len(pts)), side]
+        out = pts.copy()
+        out[side == 0, 0] = 0.0
+        out[side == 1, 0] = self.width
+        out[side == 2, 1] = 0.0
+        out[side == 3, 1] = self.height
+        if self.obstacles:
+            cand = np.flatnonzero(self._obstacle_distance_bound(x, y) < wall_dist)
+            if cand.size:
+                lines = shapely.shortest_line(self._obstacle_boundary, shapely.points(pts[cand]))
+                # Each shortest line runs from the boundary (first vertex) to the point.
+                coords = shapely.get_coordinates(lines).reshape(cand.size, 2, 2)
+                q = coords[:, 0, :]
+                dq = np.hypot(q[:, 0] - x[cand], q[:, 1] - y[cand])
+                nearer = dq < wall_dist[cand]
+                out[cand[nearer]] = q[nearer]
+        return out
+
+    def in_nest(self, xy: np.ndarray) -> np.ndarray:
+        """Test whether points lie in the nest, ``|x - c_S| <= r_S``.
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Points, shape ``(n, 2)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Boolean array of shape ``(n,)``.
+        """
+        return _in_disc(xy, self.nest_center, self.nest_radius)
+
+    def in_target(self, xy: np.ndarray) -> np.ndarray:
+        """Test whether points lie in the target, ``|x - c_T| <= r_T``.
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Points, shape ``(n, 2)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Boolean array of shape ``(n,)``.
+        """
+        return _in_disc(xy, self.target_center, self.target_radius)
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Test whether a straight segment stays in free space.
+
+        Parameters
+        ----------
+        a, b : numpy.ndarray
+            End points, shape ``(2,)``.
+
+        Returns
+        -------
+        bool
+            True if the segment stays inside the rectangle and does not enter
+            the interior of any obstacle; touching an obstacle's boundary,
+            a vertex or running along an edge is allowed.
+        """
+        pa = np.asarray(a, dtype=float).reshape(2)
+        pb = np.asarray(b, dtype=float).reshape(2)
+        if np.array_equal(pa, pb):
+            return bool(shapely.intersects_xy(self.free, pa[0], pa[1]))
+        return bool(self.free.covers(LineString([pa, pb])))
+
+    # --------------------------------------------------------------- sampling
+
+    @staticmethod
+    def proposals(wanted: int, rate: float) -> int:
+        """Return how many proposals one rejection round draws for ``wanted`` points.
+
+        Parameters
+        ----------
+        wanted : int
+            Points still wanted.
+        rate : float
+            Expected acceptance probability.
+
+        Returns
+        -------
+        int
+            A little more than ``wanted / rate``, so that one round usually suffices.
+        """
+        return int(math.ceil(wanted / rate * 1.1)) + 16
+
+    @staticmethod
+    def _rejection_sample(
+        n: int,
+        propose: Callable[[int], np.ndarray],
+        accept: Callable[[np.ndarray], np.ndarray],
+        rate: float,
+    ) -> np.ndarray:
+        """Draw ``n`` accepted proposals in vectorised batches.
+
+        Parameters
+        ----------
+        n : int
+            Number of points wanted.
+        propose : callable
+            ``propose(m)`` returns ``m`` candidate points, shape ``(m, 2)``.
+        accept : callable
+            ``accept(points)`` returns a boolean mask of shape ``(m,)``.
+        rate : float
+            Expected acceptance probability, used to size the batches.
+
+        Returns
+        -------
+        numpy.ndarray
+            Accepted points in order of proposal, shape ``(n, 2)``.
+        """
+        out = np.empty((n, 2))
+        have = 0
+        for _ in range(_MAX_ROUNDS):
+            if have >= n:
+                return out
+            cand = propose(Arena.proposals(n - have, rate))
+            good = cand[accept(cand)]
+            take = min(len(good), n - have)
+            out[have : have + take] = good[:take]
+            have += take
+        if have >= n:
+            return out
+        raise RuntimeError("rejection sampling did not converge")
+
+    def sample_free(self, rng: np.random.Generator, n: int, clearance: float = 0.0) -> np.ndarray:
+        """Draw points uniformly in free space eroded by ``clearance``.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            Source of randomness.
+        n : int
+            Number of points.
+        clearance : float, optional
+            Minimum distance to every wall and obstacle [m], default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Points of shape ``(n, 2)``, all satisfying ``contains(., clearance)``.
+
+        Raises
+        ------
+        ValueError
+            If no free space is left at that clearance.
+        """
+        geom = self._free_eroded(clearance)
+        if n <= 0:
+            return np.empty((0, 2))
+        if geom.is_empty or geom.area <= 0.0:
+            raise ValueError(f"no free space with clearance {clearance}")
+        x0, y0, x1, y1 = geom.bounds
+        lo, hi = np.array([x0, y0]), np.array([x1, y1])
+        rate = geom.area / ((x1 - x0) * (y1 - y0))
+        return self._rejection_sample(
+            n,
+            lambda m: rng.uniform(lo, hi, size=(m, 2)),
+            lambda p: self.contains(p, clearance),
+            rate,
+        )
+
+    def sample_disc(
+        self,
+        rng: np.random.Generator,
+        center: np.ndarray,
+        radius: float,
+        n: int,
+        clearance: float = 0.0,
+    ) -> np.ndarray:
+        """Draw points uniformly in a disc intersected with eroded free space.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            Source of randomness.
+        center : numpy.ndarray
+            Disc centre, shape ``(2,)`` [m].
+        radius : float
+            Disc radius [m].
+        n : int
+            Number of points.
+        clearance : float, optional
+            Minimum distance to every wall and obstacle [m], default 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Points of shape ``(n, 2)``, each within ``radius`` of ``center``
+            and satisfying ``contains(., clearance)``.
+
+        Raises
+        ------
+        ValueError
+            If the disc does not meet free space at that clearance.
+        """
+        c = np.asarray(center, dtype=float).reshape(2)
+        if n <= 0:
+            return np.empty((0, 2))
+        rate = self.disc_rate(c, radius, clearance)
+
+        def propose(m: int) -> np.ndarray:
+            u = rng.uniform(0.0, 1.0, m)
+            return self.disc_points(c, radius, u, rng.uniform(0.0, 2.0 * math.pi, m))
+
+        return self._rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
+
+    @staticmethod
+    def disc_points(
+        center: np.ndarray, radius: float, u: np.ndarray, angle: np.ndarray
+    ) -> np.ndarray:
+        """Map uniform draws to points of a disc, uniform in area.
+
+        Parameters
+        ----------
+        center : numpy.ndarray
+            Disc centre, shape ``(2,)`` [m].
+        radius : float
+            Disc radius [m].
+        u : numpy.ndarray
+            Draws from U[0, 1), shape ``(m,)``: the square of the relative distance from the centre.
+        angle : numpy.ndarray
+            Draws from U[0, 2π), shape ``(m,)`` [rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            Points, shape ``(m, 2)``.
+        """
+        # sqrt of a uniform radius makes the density uniform in area.
+        r = radius * np.sqrt(u)
+        return center + np.column_stack((r * np.cos(angle), r * np.sin(angle)))
+
+    def disc_rate(self, center: np.ndarray, radius: float, clearance: float = 0.0) -> float:
+        """Return the share of a disc's area that is free space at ``clearance``.
+
+        Parameters
+        ----------
+        center : numpy.ndarray
+            Disc centre, shape ``(2,)`` [m].
+        radius : float
+            Disc radius [m].
+        clearance : float, optional
+            Minimum distance to every wall and obstacle [m], default 0.
+
+        Returns
+        -------
+        float
+            In ``(0, 1]``; the acceptance rate of :meth:`sample_disc`'s proposals.
+
+        Raises
+        ------
+        ValueError
+            If the radius is not positive or the disc does not meet free space.
+        """
+        if not radius > 0.0:
+            raise ValueError(f"radius must be > 0, got {radius}")
+        overlap = self._disc_free_area(center, float(radius), float(clearance))
+        if overlap <= 0.0:
+            raise ValueError(f"disc at {tuple(center)} of radius {radius} has no free space")
+        return min(1.0, overlap / (math.pi * radius**2))
+
+    def _disc_free_area(self, center: np.ndarray, radius: float, clearance: float) -> float:
+        """Area of free space at ``clearance`` inside the disc, cached.
+
+        Releases draw one robot at a time from the same nest disc: the GEOS
+        buffer and intersection that size the batches are made once per disc.
+        """
+        key = (float(center[0]), float(center[1]), radius, clearance)
+        area = self._disc_area.get(key)
+        if area is None:
+            geom = self._free_eroded(clearance)
+            # The polygonal disc only sizes batches; proposals use the exact disc.
+            disc = Point(center).buffer(radius, quad_segs=_QUAD_SEGS)
+            area = self._disc_area[key] = float(geom.intersection(disc).area)
+        return area
+
+    # ------------------------------------------------------------ path bound
+
+    def shortest_path(self) -> tuple[float, np.ndarray]:
+        """Return the shortest obstacle-avoiding path between 𝒮 and 𝒯.
+
+        A visibility graph joins the two centres and the reflex vertices of
+        free space by every segment that free space covers (it may touch an
+        obstacle's boundary, not enter its interior);
+        Dijkstra between the centres gives the geodesic distance d(c_S, c_T).
+        Because the discs are free of obstacles, the distance between their
+        boundaries is ``L = d(c_S, c_T) - r_S - r_T`` (clipped at 0). The
+        result is cached.
+
+        Returns
+        -------
+        length : float
+            L [m].
+        polyline : numpy.ndarray
+            Read-only vertices of the path from the nest boundary to the
+            target boundary, shape ``(k, 2)`` with ``k >= 2``. If the discs
+            overlap along the path (``L == 0``) both end points coincide.
+
+        Raises
+        ------
+        ValueError
+            If a centre is not in free space or no path joins them.
+
+        Warns
+        -----
+        UserWarning
+            If a disc is not covered by free space, in which case L is only an
+            approximation and may exceed the true boundary-to-boundary distance.
+        """
+        if self._path is not None:
+            return self._path
+        cs, ct = self.nest_center, self.target_center
+        for name, c, r in (("nest", cs, self.nest_radius), ("target", ct, self.target_radius)):
+            if not self.contains(c)[0]:
+                raise ValueError(f"{name} centre {tuple(c)} is not in free space")
+            if r > 0.0 and not self.free.covers(Point(c).buffer(r, quad_segs=_QUAD_SEGS)):
+                warnings.warn(
+                    f"{name} disc is not obstacle-free; the path length is approximate",
+                    stacklevel=2,
+                )
+
+        verts = _reflex_vertices(self.free)
+        # A centre sitting on a vertex would create a zero-length edge.
+        keep = ~(np.all(verts == cs, axis=1) | np.all(verts == ct, axis=1))
+        nodes = np.vstack((cs, ct, verts[keep]))
+        i, j = np.triu_indices(len(nodes), k=1)
+        segments = shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1))
+        # One covers() test over all pairs at once.
+        visible = np.asarray(shapely.covers(self.free, segments), dtype=bool)
+        i, j = i[visible], j[visible]
+        weights = np.hypot(*(nodes[j] - nodes[i]).T)
+
+        graph = nx.Graph()
+        graph.add_nodes_from(range(len(nodes)))
+        graph.add_weighted_edges_from(zip(i.tolist(), j.tolist(), weights.tolist(), strict=True))
+        try:
+            geodesic, route = nx.bidirectional_dijkstra(graph, 0, 1, weight="weight")
+        except nx.NetworkXNoPath:
+            raise ValueError("no obstacle-free path joins the nest and the target") from None
+
+        geodesic = float(geodesic)
+        length = max(0.0, geodesic - self.nest_radius - self.target_radius)
+        line = LineString(nodes[route])
+        if length > 0.0:
+            cut = substring(line, self.nest_radius, geodesic - self.target_radius)
+            polyline = np.asarray(cut.coords, dtype=float)
+        else:
+            # Overlapping discs: any point of the overlap along the path will do.
+            mid = line.interpolate(0.5 * (self.nest_radius + geodesic - self.target_radius))
+            polyline = np.repeat(np.asarray(mid.coords, dtype=float), 2, axis=0)
+        polyline.setflags(write=False)
+        self._path = (length, polyline)
+        return self._path
+
+    def lower_bound_round_trip(self, v0: float) -> float:
+        """Return the lower bound 2 L / v₀ on one 𝒮 → 𝒯 → 𝒮 round trip.
+
+        Parameters
+        ----------
+        v0 : float
+            Forager speed v₀ [m/s], > 0.
+
+        Returns
+        -------
+        float
+            Minimum round-trip duration [s].
+        """
+        if not v0 > 0.0:
+            raise ValueError(f"v0 must be > 0, got {v0}")
+        return 2.0 * self.shortest_path()[0] / v0

@@ -1,0 +1,393 @@
+"""Sweeps: the runs of a study on local worker processes or a Dask cluster, resumable.
+
+:func:`sweep` runs every :class:`~eventswarm.studies.study.Run` of an expanded study
+and writes ``DIR``:
+
+``DIR/study.toml``
+    the resolved study (:func:`eventswarm.studies.study.study_to_toml`);
+``DIR/runs/<run id>/``
+    one run directory per run, with the files of ``eventswarm run`` (see
+    :func:`eventswarm.run.write_run`) and ``sweep.json`` (grid values, seed,
+    status, error). A run that raised has ``config.toml`` and ``sweep.json``
+    only, with status ``failed``;
+``DIR/results.parquet``
+    one row per run, rebuilt from the run directories by :func:`results_table`.
+
+Workers rebuild each run from its resolved configuration and seed, simulate it
+and send back the bytes of its run directory; only the calling process writes
+into ``DIR``. A run directory is written under a temporary name and renamed
+when complete, so a sweep killed at any point and started again skips the runs
+that finished and redoes the others.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import shutil
+import tempfile
+import tomllib
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import tomli_w
+
+from eventswarm.run import simulate, write_run
+from eventswarm.studies.study import Run, Study, flatten, scenario_of, study_to_toml
+
+__all__ = [
+    "WALL_COLUMNS",
+    "SweepError",
+    "SweepSummary",
+    "dask_executor",
+    "local_executor",
+    "results_table",
+    "run_task",
+    "sweep",
+    "write_results",
+]
+
+#: Columns of the results table that differ between two sweeps of the same study.
+WALL_COLUMNS = ("sim.wall_s",)
+
+_TMP = ".tmp-"
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot start: a different study in ``DIR``, an unreachable scheduler."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(" ".join(str(message).split()))
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did.
+
+    Attributes
+    ----------
+    total : int
+        Runs in the study.
+    skipped : int
+        Runs already in ``DIR`` from an earlier sweep.
+    done : int
+        Runs made by this sweep.
+    failed : int
+        Runs of the study whose status is ``failed`` (this sweep's or earlier).
+    table : Path
+        The results table.
+    """
+
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    table: Path
+
+
+#: A finished task: run id, and the files of its run directory by name.
+TaskResult = tuple[str, dict[str, bytes]]
+
+
+def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskResult:
+    """Simulate one run and return the files of its run directory.
+
+    Executed by the workers: everything it needs is in ``run`` (picklable),
+    and it touches no shared file. A run that raises gives a directory with
+    ``config.toml`` and a ``sweep.json`` of status ``failed`` holding the error.
+
+    Parameters
+    ----------
+    run : Run
+        The run.
+    pictures, snapshots : bool
+        Write ``final.png`` and ``snapshots.npz``.
+
+    Returns
+    -------
+    run_id : str
+    files : dict of str to bytes
+    """
+    record: dict[str, Any] = {
+        "run_id": run.run_id,
+        "grid": run.grid,
+        "point": run.point,
+        "seed": run.seed,
+        "status": "ok",
+        "error": None,
+    }
+    with tempfile.TemporaryDirectory(prefix="eventswarm-") as tmp:
+        out = Path(tmp) / "run"
+        try:
+            result = simulate(scenario_of(run), run.seed)
+            write_run(result, out, picture=pictures, snapshots=snapshots)
+        except Exception as exc:  # a failing run is a result, not the end of the sweep
+            shutil.rmtree(out, ignore_errors=True)
+            out.mkdir()
+            (out / "config.toml").write_text(tomli_w.dumps(run.config), encoding="utf-8")
+            record["status"] = "failed"
+            record["error"] = f"{type(exc).__name__}: {exc}"
+            record["traceback"] = traceback.format_exc()
+        (out / "sweep.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+        files = {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.is_file()}
+    return run.run_id, files
+
+
+def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
+    """Write a run directory under a temporary name, then rename it into place."""
+    tmp = runs_dir / f"{_TMP}{run_id}"
+    # A leftover of a sweep killed while it wrote this run.
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    for name, data in files.items():
+        with open(tmp / name, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    os.replace(tmp, runs_dir / run_id)
+
+
+def _status(run_dir: Path) -> str | None:
+    try:
+        return str(json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))["status"])
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def _prepare(out: Path, text: str) -> Path:
+    """Create or reopen ``out`` for the study whose resolved form is ``text``."""
+    study_file = out / "study.toml"
+    if study_file.exists():
+        try:
+            old = tomllib.loads(study_file.read_text(encoding="utf-8"))["study"]["digest"]
+        except (OSError, ValueError, KeyError):
+            raise SweepError(f"{out}: unreadable study.toml; not a sweep directory") from None
+        if old != tomllib.loads(text)["study"]["digest"]:
+            raise SweepError(
+                f"{out} holds a different study (see {study_file}); choose another --out "
+                "or remove it"
+            )
+    elif out.exists() and any(out.iterdir()):
+        raise SweepError(f"{out} is not empty and holds no study.toml; choose another --out")
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    if not study_file.exists():
+        tmp = out / f"{_TMP}study.toml"
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, study_file)
+    return runs_dir
+
+
+Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]
+
+
+def local_executor(workers: int | None = None) -> Executor:
+    """Run tasks on ``workers`` local processes (default: every core)."""
+
+    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+        if not runs:
+            return
+        k = workers or os.cpu_count() or 1
+        # forkserver: workers start clean (no copy of the caller's state) and fast.
+        ctx = multiprocessing.get_context("forkserver")
+        # Workers fork from a server that has imported the simulator once.
+        ctx.set_forkserver_preload(["eventswarm.studies.sweep", "eventswarm.run"])
+        with ProcessPoolExecutor(max_workers=min(k, len(runs)), mp_context=ctx) as pool:
+            futures = [pool.submit(run_task, r, pictures, snapshots) for r in runs]
+            try:
+                for fut in as_completed(futures):
+                    yield fut.result()
+            except BrokenProcessPool as exc:
+                raise SweepError(
+                    f"a worker process died ({exc}); start the sweep again to resume"
+                ) from None
+            finally:
+                for fut in futures:
+                    fut.cancel()
+
+    return execute
+
+
+def dask_executor(address: str, timeout: float = 10.0) -> Executor:
+    """Run tasks on an existing Dask distributed cluster whose scheduler is at ``address``.
+
+    Raises
+    ------
+    SweepError
+        If ``distributed`` is not installed or the scheduler cannot be reached
+        within ``timeout`` seconds.
+    """
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise SweepError(
+            "--scheduler needs the Dask client: pip install 'eventswarm[cluster]'"
+        ) from None
+
+    def connect() -> Any:
+        try:
+            return Client(address, timeout=f"{timeout}s")
+        except Exception as exc:  # any failure to connect: bad address, TLS, refused, timeout
+            raise SweepError(
+                f"cannot reach the Dask scheduler at {address}: {type(exc).__name__}: {exc}"
+            ) from None
+
+    # Fail before the sweep writes anything into its directory.
+    connect().close()
+
+    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+        if not runs:
+            return
+        client = connect()
+        try:
+            futures = [
+                client.submit(
+                    run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False
+                )
+                for r in runs
+            ]
+            for fut in dask_completed(futures):
+                try:
+                    result = fut.result()
+                except (
+                    Exception
+                ) as exc:  # a lost worker, not a failing run (run_task catches those)
+                    raise SweepError(
+                        f"the Dask cluster lost run {fut.key}: {type(exc).__name__}: {exc}; "
+                        "start the sweep again to resume"
+                    ) from None
+                yield result
+        finally:
+            client.close()
+
+    return execute
+
+
+def sweep(
+    study: Study,
+    runs: Sequence[Run],
+    out: str | Path,
+    executor: Executor | None = None,
+    pictures: bool = False,
+    snapshots: bool = False,
+    retry_failed: bool = False,
+    progress: Callable[[str, str], None] | None = None,
+    on_start: Callable[[int, int], None] | None = None,
+) -> SweepSummary:
+    """Run the runs of ``study`` not yet in ``out`` and rebuild the results table.
+
+    Parameters
+    ----------
+    study : Study
+        The study.
+    runs : sequence of Run
+        Its expansion (:func:`eventswarm.studies.study.expand`).
+    out : str or Path
+        The sweep directory; created, or reopened if it holds the same study.
+    executor : callable, optional
+        :func:`local_executor` (the default) or :func:`dask_executor`.
+    pictures, snapshots : bool
+        Write ``final.png`` and ``snapshots.npz`` in every run directory.
+    retry_failed : bool
+        Run again the runs that failed in an earlier sweep.
+    progress : callable, optional
+        Called with the run id and status of every run as it finishes.
+    on_start : callable, optional
+        Called with the number of runs in the study and the number to do.
+
+    Returns
+    -------
+    SweepSummary
+
+    Raises
+    ------
+    SweepError
+        If ``out`` holds a different study or is not a sweep directory.
+    """
+    out = Path(out)
+    runs_dir = _prepare(out, study_to_toml(study, runs))
+    todo = []
+    for r in runs:
+        status = _status(runs_dir / r.run_id)
+        if status is None or (retry_failed and status == "failed"):
+            shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
+            todo.append(r)
+    if on_start is not None:
+        on_start(len(runs), len(todo))
+    execute = executor or local_executor()
+    done = 0
+    try:
+        for run_id, files in execute(todo, pictures, snapshots):
+            _store(runs_dir, run_id, files)
+            done += 1
+            if progress is not None:
+                progress(run_id, json.loads(files["sweep.json"])["status"])
+    finally:
+        table = write_results(runs, out)
+    failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
+    return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
+
+
+def _cell(value: Any) -> Any:
+    # Lists (nest.center, obstacles) do not fit a typed column: keep them as JSON text.
+    if isinstance(value, list | dict):
+        return json.dumps(value)
+    return value
+
+
+def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
+    """Rebuild the results table of the runs found in ``out/runs`` from their directories.
+
+    One row per run directory of ``runs`` that exists, in the order of
+    ``runs``: a column per grid key (its value read from the run's
+    ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
+    of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
+    ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
+    """
+    out = Path(out)
+    keys: list[str] = []
+    for r in runs:
+        keys += [k for k in r.point if k not in keys]
+    rows = []
+    for r in runs:
+        run_dir = out / "runs" / r.run_id
+        try:
+            record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
+            config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))
+        except (OSError, ValueError):
+            continue
+        config["scenario"] = config.get("name")
+        row: dict[str, Any] = {k: _cell(config.get(k)) for k in keys}
+        row.update(
+            grid=record["grid"],
+            seed=record["seed"],
+            status=record["status"],
+            error=record["error"],
+            run_dir=f"runs/{r.run_id}",
+        )
+        metrics_file = run_dir / "metrics.json"
+        if record["status"] == "ok" and metrics_file.exists():
+            metrics = json.loads(metrics_file.read_text(encoding="utf-8"))
+            for k, v in metrics.items():
+                row.setdefault(k, v)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def write_results(runs: Sequence[Run], out: str | Path) -> Path:
+    """Rebuild ``out/results.parquet`` from the run directories and return its path."""
+    out = Path(out)
+    table = results_table(runs, out)
+    path = out / "results.parquet"
+    tmp = out / f"{_TMP}results.parquet"
+    table.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+    return path

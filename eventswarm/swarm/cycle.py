@@ -1,0 +1,320 @@
+"""One event of a self-guided robot, compiled: drain, control law, broadcast.
+
+:func:`robot_event` is what a robot's SimPy process runs at each of its
+cycles under the ``self-guided`` policy (Algorithms 1 and 2 of the paper):
+
+1. drain what it heard in the window that just ended (:func:`eventswarm.radio.rules.drain`);
+2. as a beacon, update ω^s and u^s from the foragers heard; as a forager,
+   become a beacon if it heard none, otherwise compute its reward Δ, its
+   velocity signal, its transition and its next heading;
+3. broadcast (beacon: ω and u of both states; forager: s, Δ and ṽ).
+
+The equations are those of :mod:`eventswarm.model.equations`, compiled from the
+same source. What the event cannot do itself it reports in the bits of its
+return code (:mod:`eventswarm.core.state`): a change of state to log, a beacon's
+extensions to run, or a packet to send from Python (CSMA, a loss model or
+fault decided in Python).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from eventswarm.core.jit import kernel
+from eventswarm.core.state import (
+    BEACON_HOOK,
+    BEACON_HOOK_DUE,
+    BECAME_BEACON,
+    CAP_FIRST,
+    DONE,
+    DUTY_CYCLED,
+    EPSILON,
+    HEADING_SIGNAL,
+    KEEP_ALL,
+    LAM,
+    LAST_T,
+    LAST_X,
+    LAST_Y,
+    LINKS_USED,
+    LISTEN,
+    LISTEN_LEN,
+    LISTEN_UNTIL,
+    LOG_LINKS,
+    MAX_SIGNALS,
+    MUTABLE,
+    NEAR0,
+    NEST,
+    NEXT_CYCLE,
+    NOT_RUN,
+    OLD_STATE_SHIFT,
+    PERIOD,
+    POOL_AT,
+    POOL_NORMAL,
+    POOL_UNIFORM,
+    Q_MU,
+    Q_PAYLOAD,
+    READS,
+    RECEPTIONS,
+    REWARD,
+    RHO,
+    SEND_DUE,
+    SEND_IN_PYTHON,
+    SENT0,
+    SPURIOUS,
+    STATE,
+    SWITCHED,
+    TARGET,
+    TURN_STD,
+    U1X,
+    UPDATED,
+    V0,
+    W1,
+    W_MIN,
+    WANTS,
+    Store,
+)
+from eventswarm.model import equations as alg
+from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.radio.rules import EPS, drain, draw, neighbours, release, send, warm_store
+
+__all__ = ["robot_event", "set_role"]
+
+KIND_BEACON, KIND_FORAGER = 0, 1
+#: Slack on the start of a forager's window: on the sync grid the previous
+#: cycle is at exactly t − τ, up to rounding.
+WINDOW_EPS = 1e-9
+
+
+@kernel(inline=True)
+def set_role(s: Store, i: int, state: int) -> None:
+    """Give robot ``i`` the state ``state``, and the packet kind it reads in it."""
+    s.ri[i, STATE] = state
+    s.ri[i, WANTS] = s.pi[READS + state + 1]
+    s.ri[i, KEEP_ALL] = s.pi[MUTABLE + state + 1]
+
+
+@kernel(inline=True)
+def _in_disc(s: Store, at: int, x: float, y: float) -> bool:
+    dx, dy = x - s.pf[at], y - s.pf[at + 1]
+    return dx * dx + dy * dy <= s.pf[at + 2]
+
+
+@kernel(inline=True)
+def _before(s: Store, j: int, col: int, t: float) -> float:
+    # Packets sent at the instant t itself (in sync mode) belong to the next
+    # window; the one before them is then the latest of this window.
+    latest = s.rf[j, col]
+    return latest if latest < t - EPS else s.rf[j, col + 1]
+
+
+@kernel(inline=True)
+def _beacon_packet(s: Store, i: int) -> None:
+    """Leave beacon ``i``'s packet in ``s.out``: its kind, then ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}."""
+    s.out[0] = KIND_BEACON
+    s.out[1:7] = s.rf[i, W1 : W1 + 6]
+
+
+@kernel(inline=True)
+def _finish(s: Store, i: int, t: float, m: int, code: int) -> int:
+    """Broadcast the packet left in ``s.out`` (or leave it to Python); ``m`` < 0: query the receivers."""
+    if s.pi[SEND_IN_PYTHON]:
+        return code | SEND_DUE
+    kind = int(s.out[0])
+    size = 6 if kind == KIND_BEACON else 4
+    if m < 0:
+        m = neighbours(s, i)
+    send(s, i, t, kind, s.out[1 : 1 + size], m, np.zeros(0, dtype=np.bool_))
+    return code
+
+
+@kernel(inline=True)
+def _short(s: Store) -> bool:
+    """Whether one event could run out of a random pool, of reception rows or of link rows.
+
+    One event draws fewer numbers of each pool than there are robots (plus
+    two), and adds fewer receptions and links than that to what is held.
+    """
+    need = s.ri.shape[0] + 2
+    width = s.rand.shape[1]
+    for k in range(s.rand.shape[0]):
+        if width - s.pi[POOL_AT + k] < need:
+            return True
+    if s.qf.shape[0] - s.pi[RECEPTIONS] < need:
+        return True
+    return s.pi[LOG_LINKS] != 0 and s.links.shape[0] - s.pi[LINKS_USED] < s.pi[RECEPTIONS] + need
+
+
+@kernel(internal=True)
+def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+    """Algorithm 1: update ω^s and u^s from the foragers heard; leave them in ``s.out``.
+
+    Returns the event's code and the receivers found (−1: not queried).
+    """
+    rows = drain(s, i, t, KIND_FORAGER, s.pi[MAX_SIGNALS], s.pi[CAP_FIRST] != 0)
+    m = rows.size
+    if m:
+        rho = s.pf[RHO]
+        deltas = np.empty(m)
+        velocities = np.empty((m, 2))
+        for st in (F1, F2):
+            k = 0
+            for a in range(m):
+                q = rows[a]
+                if s.qf[q, Q_PAYLOAD] == st:
+                    mu = s.qf[q, Q_MU]
+                    deltas[k] = s.qf[q, Q_PAYLOAD + 1]
+                    vx, vy = alg.noisy_velocity(
+                        (s.qf[q, Q_PAYLOAD + 2], s.qf[q, Q_PAYLOAD + 3]), mu
+                    )
+                    velocities[k, 0] = vx
+                    velocities[k, 1] = vy
+                    k += 1
+            if k:
+                c = W1 + st - 1
+                s.rf[i, c] = alg.weight_update(s.rf[i, c], deltas[:k], rho)
+                cu = U1X + 2 * (st - 1)
+                ux, uy = alg.guide_update((s.rf[i, cu], s.rf[i, cu + 1]), velocities[:k], rho)
+                s.rf[i, cu] = ux
+                s.rf[i, cu + 1] = uy
+        for a in range(m):
+            release(s, rows[a])
+    if s.pi[BEACON_HOOK]:
+        # The extensions decide, in Python, whether it retires or moves before it sends.
+        s.out[0] = -1
+        return BEACON_HOOK_DUE | (UPDATED if m else 0), -1
+    _beacon_packet(s, i)
+    return DONE, -1
+
+
+@kernel(internal=True)
+def _become_beacon(s: Store, i: int, t: float) -> int:
+    """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
+
+    Counts it as spurious if a beacon is within range δ although none was
+    heard in the last window, under its cause: ``channel`` (it was within
+    range of a beacon packet sent in the window, and lost it), ``motion`` (a
+    beacon in range now sent in the window while the forager was out of its
+    range) or ``other`` (no beacon in range now sent in the window).
+    Returns how many robots are within range (they are in ``s.found``).
+    """
+    m = neighbours(s, i)
+    start = t - s.rf[i, PERIOD] - WINDOW_EPS
+    spurious = False
+    motion = False
+    for k in range(m):
+        j = s.found[k]
+        if s.ri[j, STATE] == BEACON:
+            spurious = True
+            if _before(s, j, SENT0, t) >= start:
+                motion = True
+    if spurious:
+        if _before(s, i, NEAR0, t) >= start:
+            s.pi[SPURIOUS] += 1
+        elif motion:
+            s.pi[SPURIOUS + 1] += 1
+        else:
+            s.pi[SPURIOUS + 2] += 1
+    s.speed[i] = 0.0
+    s.rf[i, W1 : W1 + 6] = 0.0
+    set_role(s, i, BEACON)
+    return m
+
+
+@kernel(internal=True)
+def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+    """Algorithm 2: reward, transition and velocity of a forager; its packet is left in ``s.out``.
+
+    Returns the event's code and the receivers found (−1: not queried).
+    """
+    rows = drain(s, i, t, KIND_BEACON, 0, False)
+    state = s.ri[i, STATE]
+    old = (state + 1) << OLD_STATE_SHIFT
+    m = rows.size
+    if m == 0:
+        # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
+        near = _become_beacon(s, i, t)
+        _beacon_packet(s, i)
+        return BECAME_BEACON | old, near
+
+    x, y = s.pos[i, 0], s.pos[i, 1]
+    in_nest, in_target = _in_disc(s, NEST, x, y), _in_disc(s, TARGET, x, y)
+    k_own, k_opp = state - 1, 2 - state  # payload slots of ω^s and ω^{s̄}
+    own = np.empty(m)
+    opp = np.empty(m)
+    guides = np.empty((m, 2))
+    for a in range(m):
+        q = rows[a]
+        mu = s.qf[q, Q_MU]
+        own[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_own], mu)
+        opp[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_opp], mu)
+        guides[a, 0] = s.qf[q, Q_PAYLOAD + 2 + 2 * k_opp]
+        guides[a, 1] = s.qf[q, Q_PAYLOAD + 3 + 2 * k_opp]
+        release(s, q)
+    delta = alg.reward(state, in_nest, in_target, own, s.pf[LAM], s.pf[REWARD])
+
+    alpha = s.heading[i]
+    if s.pi[HEADING_SIGNAL]:
+        speed = s.speed[i]
+        vx, vy = speed * math.cos(alpha), speed * math.sin(alpha)
+    else:
+        # The average velocity since the previous cycle (or the release),
+        # over the time between the motion steps the two positions come from.
+        elapsed = s.motion_time[0] - s.rf[i, LAST_T]
+        if elapsed > 0.0:
+            vx, vy = (x - s.rf[i, LAST_X]) / elapsed, (y - s.rf[i, LAST_Y]) / elapsed
+        else:
+            vx = vy = 0.0
+    s.rf[i, LAST_X] = x
+    s.rf[i, LAST_Y] = y
+    s.rf[i, LAST_T] = s.motion_time[0]
+
+    code = DONE
+    new = alg.transition(state, True, in_nest, in_target)
+    if new != state:
+        s.heading[i] = alg.turnaround(alpha)
+        set_role(s, i, new)
+        code = SWITCHED | old
+    else:
+        gx = gy = math.nan
+        if draw(s, POOL_UNIFORM) >= s.pf[EPSILON]:
+            gx, gy = alg.guidance_vector(opp, guides, s.pf[V0], s.pf[W_MIN])
+        if math.isnan(gx):
+            # Exploration (probability ε), or no guidance to follow.
+            s.heading[i] = alg.exploration_heading(alpha, s.pf[TURN_STD] * draw(s, POOL_NORMAL))
+        else:
+            s.heading[i] = math.atan2(gy, gx)
+    s.out[0] = KIND_FORAGER
+    s.out[1] = state
+    s.out[2] = delta
+    s.out[3] = vx
+    s.out[4] = vy
+    return code, -1
+
+
+@kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
+def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
+    """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
+
+    An event that could run out of pre-drawn numbers or of rows does not run
+    and returns ``NOT_RUN``: Python tops the store up (``Medium.ready``) and
+    runs it again.
+    """
+    if _short(s):
+        return NOT_RUN
+    s.rf[i, NEXT_CYCLE] = nxt
+    listen = s.pf[LISTEN]
+    if listen < 1.0:
+        # Duty cycling: this cycle's window closes after listen·τ_i.
+        length = listen * s.rf[i, PERIOD]
+        s.rf[i, LISTEN_UNTIL] = t + length
+        s.rf[i, LISTEN_LEN] = length
+        s.pi[DUTY_CYCLED] = 1
+    if s.ri[i, STATE] == BEACON:
+        code, m = _beacon_cycle(s, i, t)
+    else:
+        code, m = _forager_cycle(s, i, t)
+    if code & BEACON_HOOK_DUE:
+        return code
+    return _finish(s, i, t, m, code)

@@ -1,0 +1,220 @@
+"""What a run records: the trip log, the beacon record, a time series and snapshots.
+
+The recorder holds facts, not formulas: state switches as they happen, every
+change of the beacon set with its position, periodic samples of counts and of
+the foragers' social entropy, and periodic copies of the swarm state. Metrics are computed from these by
+:mod:`eventswarm.metrics.trips` after the run.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+import simpy
+
+from eventswarm.metrics import trips as metrics
+from eventswarm.model.states import BEACON, F1, F2
+
+if TYPE_CHECKING:
+    from eventswarm.swarm.env import SwarmEnv
+
+__all__ = ["BEACON_KINDS", "Recorder"]
+
+#: Kinds of change of the beacon set, in the order of their codes in the
+#: beacon record: a robot becomes a beacon, a beacon moves, a beacon goes
+#: back to foraging, a beacon fails.
+BEACON_KINDS = ("created", "moved", "retired", "killed")
+
+#: Forager counts up to which the entropy normaliser is computed exactly.
+_EXACT_MAX = 1000
+#: Ratio of two neighbouring counts of the interpolation grid above it.
+_GRID_STEP = 1.25
+
+
+class Recorder:
+    """Collects the trip log, samples and snapshots of one run.
+
+    Parameters
+    ----------
+    world : SwarmEnv
+        The run to record; the recorder starts its sampling process in it.
+    """
+
+    def __init__(self, world: SwarmEnv) -> None:
+        self.world = world
+        self.trip_t: list[float] = []
+        self.trip_robot: list[int] = []
+        self.trip_from: list[int] = []
+        self.trip_to: list[int] = []
+        self.forager_switches = 0
+        self.beacon_t: list[float] = []
+        self.beacon_robot: list[int] = []
+        self.beacon_kind: list[int] = []
+        self.beacon_xy: list[tuple[float, float]] = []
+        self.rows: list[dict[str, Any]] = []
+        self.snapshots: list[dict[str, np.ndarray]] = []
+        self.snapshot_t: list[float] = []
+        self._norm: dict[int, float] = {}
+        self.h_min = world.scenario.motion.diameter
+        world.process(self._run())
+
+    def switch(self, t: float, i: int, old: int, new: int) -> None:
+        """Log a change of state of robot ``i`` (releases included, from ``INACTIVE``)."""
+        self.trip_t.append(t)
+        self.trip_robot.append(i)
+        self.trip_from.append(old)
+        self.trip_to.append(new)
+        if (old, new) in ((F1, F2), (F2, F1)):
+            self.forager_switches += 1
+        if new == BEACON:
+            x, y = self.world.motion.pos[i].tolist()
+            self.beacon_event(t, i, "created", x, y)
+
+    def beacon_event(self, t: float, i: int, kind: str, x: float, y: float) -> None:
+        """Log a change of beacon ``i`` at time ``t``, with its position (x, y).
+
+        Parameters
+        ----------
+        t : float
+            Time of the change [s].
+        i : int
+            Robot id.
+        kind : str
+            One of :data:`BEACON_KINDS`: ``"created"`` (a robot became a
+            beacon), ``"moved"`` (a moving beacon, at each of its cycles at
+            which its position differs from its last logged one),
+            ``"retired"`` (it turned back into a forager) or ``"killed"`` (a
+            fault stopped it).
+        x, y : float
+            Its position then [m].
+        """
+        self.beacon_t.append(t)
+        self.beacon_robot.append(i)
+        self.beacon_kind.append(BEACON_KINDS.index(kind))
+        self.beacon_xy.append((x, y))
+
+    def beacons(self) -> pd.DataFrame:
+        """Return the beacon record: columns ``t``, ``robot``, ``kind`` (categorical), ``x``, ``y``."""
+        xy = np.asarray(self.beacon_xy, dtype=float).reshape(-1, 2)
+        return pd.DataFrame(
+            {
+                "t": np.asarray(self.beacon_t, dtype=float),
+                "robot": np.asarray(self.beacon_robot, dtype=np.int64),
+                "kind": pd.Categorical.from_codes(self.beacon_kind, categories=list(BEACON_KINDS)),
+                "x": xy[:, 0],
+                "y": xy[:, 1],
+            }
+        )
+
+    def trips(self) -> dict[str, np.ndarray]:
+        """Return the trip log as arrays ``t``, ``robot``, ``from``, ``to``."""
+        return {
+            "t": np.asarray(self.trip_t, dtype=float),
+            "robot": np.asarray(self.trip_robot, dtype=np.int64),
+            "from": np.asarray(self.trip_from, dtype=np.int64),
+            "to": np.asarray(self.trip_to, dtype=np.int64),
+        }
+
+    def _run(self) -> Generator[simpy.Event, None, None]:
+        run = self.world.scenario.run
+        k_sample = k_snap = 0
+        while True:
+            t_sample, t_snap = k_sample * run.sample_every, k_snap * run.snapshot_every
+            t = min(t_sample, t_snap)
+            yield self.world.timeout(t - self.world.now)
+            if t == t_sample:
+                self.sample()
+                k_sample += 1
+            if t == t_snap:
+                self.snapshot()
+                k_snap += 1
+
+    def normaliser(self, n: int) -> float:
+        """Mean social entropy of ``n`` uniformly random points in free space (cached per n).
+
+        Up to ``_EXACT_MAX`` foragers it is computed for ``n`` itself. Above,
+        the forager count changes at almost every sample of a large swarm, so
+        it is interpolated between counts on a grid 25 % apart, linearly in
+        log(value) against log(n): the normaliser of a fixed arena falls
+        almost as a power of ``n``, so the interpolation error is several
+        times below the spread of the mean of its ``run.entropy_samples``
+        layouts (both measured by ``analysis/normaliser_grid.py``, in
+        ``docs/performance.md``), while the recorder computes about ten grid
+        counts per tenfold growth of the swarm.
+        """
+        if n <= _EXACT_MAX:
+            return self._exact_normaliser(n)
+        k = math.log(n / _EXACT_MAX) / math.log(_GRID_STEP)
+        lo = round(_EXACT_MAX * _GRID_STEP ** math.floor(k))
+        hi = round(_EXACT_MAX * _GRID_STEP ** math.ceil(k))
+        if hi <= lo:
+            return self._exact_normaliser(lo)
+        s_lo, s_hi = self._exact_normaliser(lo), self._exact_normaliser(hi)
+        f = math.log(n / lo) / math.log(hi / lo)
+        if s_lo <= 0.0 or s_hi <= 0.0:
+            return (1.0 - f) * s_lo + f * s_hi
+        return math.exp((1.0 - f) * math.log(s_lo) + f * math.log(s_hi))
+
+    def _exact_normaliser(self, n: int) -> float:
+        if n not in self._norm:
+            # One stream per n: the value for n does not depend on which
+            # counts were sampled before it.
+            arena, rng = self.world.arena, self.world.streams.generator(f"entropy/{n}")
+            self._norm[n] = metrics.entropy_normaliser(
+                lambda m: arena.sample_free(rng, m),
+                n,
+                self.world.scenario.run.entropy_samples,
+                self.h_min,
+            )
+        return self._norm[n]
+
+    def sample(self) -> None:
+        """Append one row of the time series at the current time."""
+        w = self.world
+        states = w.states()
+        foragers = (states == F1) | (states == F2)
+        pts = w.motion.pos[foragers]
+        entropy = metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
+        norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
+        row: dict[str, Any] = {
+            "t": float(w.now),
+            "released": int(np.count_nonzero(states >= 0)),
+            "beacons": int(np.count_nonzero(states == BEACON)),
+            "foragers_f1": int(np.count_nonzero(states == F1)),
+            "foragers_f2": int(np.count_nonzero(states == F2)),
+            "round_trips": self.forager_switches / 2.0,
+            "entropy": entropy,
+            "entropy_normalised": entropy / norm if norm > 0.0 else float("nan"),
+            "beacons_spurious": w.spurious,
+            "beacons_spurious_channel": w.spurious_channel,
+            "beacons_spurious_motion": w.spurious_motion,
+            "beacons_spurious_other": w.spurious_other,
+        }
+        row.update(w.medium.counters())
+        self.rows.append(row)
+
+    def snapshot(self) -> None:
+        """Keep a copy of positions, states, weights and guide vectors."""
+        w = self.world
+        self.snapshot_t.append(float(w.now))
+        self.snapshots.append(
+            {
+                "pos": w.motion.pos.copy(),
+                "heading": w.motion.heading.copy(),
+                "state": w.states(),
+                "weights": w.weights(),
+                "guides": w.guides(),
+            }
+        )
+
+    def stacked_snapshots(self) -> dict[str, np.ndarray]:
+        """Snapshots stacked along a leading time axis, plus their times ``t``."""
+        out = {"t": np.asarray(self.snapshot_t, dtype=float)}
+        if self.snapshots:
+            for key in self.snapshots[0]:
+                out[key] = np.stack([s[key] for s in self.snapshots])
+        return out

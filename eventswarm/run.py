@@ -253,6 +253,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     length, _ = world.arena.shortest_path()
     final = world.recorder.rows[-1]
     counters = world.medium.counters()
+    spurious = world.state.spurious()
     m: dict[str, Any] = {
         "seed": int(seed),
         "seed_entropy": world.streams.entropy,
@@ -270,10 +271,10 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "lower_bound.path_length": length,
         "lower_bound.round_trip": world.arena.lower_bound_round_trip(sc.motion.v0),
         "beacons.final": int(np.count_nonzero(states == BEACON)),
-        "beacons.spurious": world.spurious,
-        "beacons.spurious_channel": world.spurious_channel,
-        "beacons.spurious_motion": world.spurious_motion,
-        "beacons.spurious_other": world.spurious_other,
+        "beacons.spurious": sum(spurious),
+        "beacons.spurious_channel": spurious[0],
+        "beacons.spurious_motion": spurious[1],
+        "beacons.spurious_other": spurious[2],
         "beacons.retired": 0 if world.extensions is None else world.extensions.retired,
         "beacons.moved_distance": 0.0
         if world.extensions is None

@@ -17,7 +17,9 @@ import simpy
 
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams, Scenario
 from eventswarm.config.scenario import scenario_from_dict
-from eventswarm.radio.medium import CAUSES, KIND_BEACON, Medium
+from eventswarm.core.state import new_state
+from eventswarm.radio.medium import CAUSES, Medium
+from eventswarm.radio.packets import KIND_BEACON
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 
@@ -76,7 +78,9 @@ def bare_channel(
     medium = Medium(
         radio,
         motion,
-        len(positions),
+        new_state(
+            len(positions), motion.pos, motion.heading, motion.speed, motion.active, motion.clock
+        ),
         np.random.default_rng(rngs[0]),
         np.random.default_rng(rngs[1]),
         0.0,

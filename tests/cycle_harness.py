@@ -19,9 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 from conftest import scenario
 
+from eventswarm.core import state as st
 from eventswarm.core.state import POOL_NORMAL, POOL_UNIFORM
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.radio.medium import KIND_BEACON, KIND_FORAGER
+from eventswarm.radio import rules
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
 from eventswarm.swarm.env import SwarmEnv
 
 __all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
@@ -144,7 +146,12 @@ class Cycle:
     def _deliver(
         self, i: int, sender: int, kind: int, payload: tuple[float, ...], mu: float, at: float
     ) -> None:
-        self.world.medium.deliver(i, sender, at, at, kind, payload, mu, 0.1)
+        # A successful reception put straight into the buffer of ``i`` by the
+        # radio's own rule (radio.rules.receive), with the chosen noise μ.
+        medium = self.world.medium
+        s = medium.ready()
+        medium.state.pi[st.IN_RANGE] += 1
+        rules.receive(s, i, sender, at, at, kind, np.asarray(payload, dtype=float), mu, 0.1, 0)
 
     def hear_beacon(
         self, i: int, sender: int, w: Vec, u: tuple[Vec, Vec], mu: float = 1.0, at: float = 0.5
@@ -197,13 +204,13 @@ class Cycle:
         world = self.world
         robot = world.robots[i]
         u0, n0 = self.stream.used_u, self.stream.used_n
-        world.medium.store.out[0] = -1
+        world.state.out[0] = -1
         packet = world.robot_cycle(robot, t, t + robot.period)
         if packet is None:
             # The compiled event sent its packet itself; it is left in the store.
-            out = world.medium.store.out
+            out = world.state.out
             if out[0] >= 0:
-                size = 6 if out[0] == KIND_BEACON else 4
+                size = SCALARS[int(out[0])]
                 packet = (int(out[0]), tuple(out[1 : 1 + size].tolist()))
         kind = (
             None if packet is None else {KIND_BEACON: "beacon", KIND_FORAGER: "forager"}[packet[0]]
@@ -225,9 +232,5 @@ class Cycle:
     def spurious(self) -> dict[str, int]:
         """Spurious-beacon counters of the world, total and by cause."""
         w = self.world
-        return {
-            "total": w.spurious,
-            "channel": w.spurious_channel,
-            "motion": w.spurious_motion,
-            "other": w.spurious_other,
-        }
+        channel, motion, other = w.state.spurious()
+        return {"total": w.spurious, "channel": channel, "motion": motion, "other": other}

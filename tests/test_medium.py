@@ -23,8 +23,10 @@ import simpy
 from scipy import stats
 
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams
+from eventswarm.core.state import new_state
 from eventswarm.radio import medium as medium_module
-from eventswarm.radio.medium import CAUSES, KIND_BEACON, KIND_FORAGER, Medium
+from eventswarm.radio.medium import CAUSES, Medium
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 
@@ -53,8 +55,9 @@ def make(
         if active is None or active[i]:
             motion.place(i, pos[i], 0.0, 0.0)
     rng = np.random.default_rng(seed)
+    state = new_state(n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock)
     medium = Medium(
-        radio or RadioParams(), motion, n, rng, np.random.default_rng(seed + 1000), sigma2
+        radio or RadioParams(), motion, state, rng, np.random.default_rng(seed + 1000), sigma2
     )
     if wants is not None:
         medium.wants[:] = wants
@@ -373,7 +376,7 @@ def test_the_cap_counts_senders() -> None:
 
 def test_a_forager_that_becomes_a_beacon_reads_what_it_heard_as_a_forager() -> None:
     """Roles can change before a drain: a forager keeps forager packets until it drains."""
-    from eventswarm.radio.medium import KIND_FORAGER
+    from eventswarm.radio.packets import KIND_FORAGER
 
     pos = [[2.0, 2.0], [2.1, 2.0]]
     motion, medium = make(pos, RadioParams(range=0.4), wants=None)

@@ -17,7 +17,8 @@ from channel_traffic import bare_channel, channel_scenario, poisson_throughput
 from conftest import scenario
 
 from eventswarm.config.params import RadioParams
-from eventswarm.radio.medium import CAUSES, KIND_BEACON
+from eventswarm.radio.medium import CAUSES
+from eventswarm.radio.packets import KIND_BEACON
 from eventswarm.run import simulate
 
 DELIVERED = CAUSES.index("delivered")

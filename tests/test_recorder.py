@@ -26,7 +26,7 @@ def test_normaliser_is_exact_up_to_the_limit() -> None:
     rng = np.random.default_rng(7)
     value = rec.normaliser(n)
     # The exact value for n: the mean entropy of random layouts, whatever stream draws them.
-    other = entropy_normaliser(lambda m: rec.world.arena.sample_free(rng, m), n, 64, rec.h_min)
+    other = entropy_normaliser(lambda m: rec.arena.sample_free(rng, m), n, 64, rec.h_min)
     assert value == pytest.approx(other, rel=0.05)
     assert rec.normaliser(n) == value  # cached
 
@@ -43,7 +43,7 @@ def test_normaliser_above_the_limit_is_interpolated_closely(
     # An independent estimate of the exact value with many layouts; the
     # interpolation must lie within the spread of the 8-layout estimates.
     rng = np.random.default_rng(n)
-    exact = entropy_normaliser(lambda m: rec.world.arena.sample_free(rng, m), n, 64, rec.h_min)
+    exact = entropy_normaliser(lambda m: rec.arena.sample_free(rng, m), n, 64, rec.h_min)
     assert value == pytest.approx(exact, rel=0.03)
     # Only counts of the grid are ever computed above the limit.
     step = recorder_module._GRID_STEP

@@ -245,7 +245,8 @@ def test_jitter_moves_cycles_off_the_grid_but_not_far():
 
 def test_reported_velocity_is_a_velocity():
     """Forager packets carry displacement / elapsed time: never faster than v0, jitter or not."""
-    from eventswarm.radio.medium import KIND_FORAGER, Medium
+    from eventswarm.radio.medium import Medium
+    from eventswarm.radio.packets import KIND_FORAGER
 
     speeds = []
     original = Medium.broadcast

@@ -1,12 +1,14 @@
-"""The arrays of one run that the compiled robot event works on.
+"""The state of one run: the arrays every robot cycle and every reception works on.
 
-Everything a robot's event reads or writes (its role, ω and u, its clock,
+Everything a robot's cycle reads or writes (its role, ω and u, its clock,
 its radio state, the receptions in its buffer, the counters of the channel,
 the pre-drawn random numbers) lives in a few numpy arrays, gathered in one
-:class:`Store`. The kernels of :mod:`eventswarm.radio.rules` and
-:mod:`eventswarm.swarm.cycle` take the store as their first argument; Python code
-reads and writes the same arrays through :class:`~eventswarm.radio.medium.Medium`,
-:class:`~eventswarm.swarm.robot.Robot` and :class:`~eventswarm.swarm.env.SwarmEnv`.
+:class:`RunState`. The environment of a run
+(:class:`~eventswarm.swarm.env.SwarmEnv`) creates it and hands it to the
+subsystems that read or write it: the medium
+(:class:`~eventswarm.radio.medium.Medium`), the robots, the recorder. The
+kernels of :mod:`eventswarm.radio.rules` and :mod:`eventswarm.swarm.cycle`
+take it as their first argument.
 
 Per-robot values are columns of two matrices (floats and integers), named by
 the constants below; receptions are rows of a pool, linked into one list per
@@ -15,18 +17,19 @@ receiver, in the order they arrived.
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
 from numba.core import types
 from numba.experimental import structref
 
-from eventswarm.core.jit import kernel
+from eventswarm.core.jit import jitable, kernel
 
-__all__ = ["STORE_TYPE", "Store", "compiled", "new_store"]
+__all__ = ["FIELDS", "STATE_TYPE", "RunState", "compiled", "new_state", "set_role"]
 
-# -- per robot, floats (Store.rf) -------------------------------------------------
+# -- per robot, floats (RunState.rf) -------------------------------------------------
 TX_UNTIL = 0  #: end of its latest transmission [s]
 RX_BUSY = 1  #: end of the latest reception on the air at it [s]
 LISTEN_UNTIL = 2  #: end of its listen window [s]
@@ -40,7 +43,7 @@ LAST_X, LAST_Y, LAST_T = 15, 16, 17  #: position at its previous cycle, and the 
 PERIOD = 18  #: τ_i [s]
 RF_COLUMNS = 19
 
-# -- per robot, integers (Store.ri) ------------------------------------------------
+# -- per robot, integers (RunState.ri) ------------------------------------------------
 STATE = 0  #: s_i (eventswarm.model.states)
 WANTS = 1  #: packet kind it reads (−1: none)
 KEEP_ALL = 2  #: 1 if its role may still change to one that reads other packets
@@ -50,7 +53,7 @@ HEARD = 6  #: first of six columns: receptions at it by outcome (medium.CAUSES o
 LIVE = 12  #: the first reception of its buffer that may still be on the air (−1: none)
 RI_COLUMNS = 13
 
-# -- per reception (Store.qf, Store.qi) ---------------------------------------------
+# -- per reception (RunState.qf, RunState.qi) ---------------------------------------------
 Q_T0, Q_END, Q_MU, Q_DIST, Q_PAYLOAD = 0, 1, 2, 3, 4  #: payload: six columns from Q_PAYLOAD
 QF_COLUMNS = 10
 Q_SENDER, Q_KIND, Q_FLAGS, Q_NEXT, Q_RECEIVER, Q_LEN = (
@@ -63,7 +66,7 @@ Q_SENDER, Q_KIND, Q_FLAGS, Q_NEXT, Q_RECEIVER, Q_LEN = (
 )  #: Q_LEN: scalars in the payload
 QI_COLUMNS = 6
 
-# -- parameters, floats (Store.pf) ---------------------------------------------------
+# -- parameters, floats (RunState.pf) ---------------------------------------------------
 RANGE = 0  #: δ [m]
 AIRTIME = 1  #: airtime of a beacon packet; of a forager packet at AIRTIME + 1 [s]
 CAPTURE_RATIO = 3  #: d_far / d_near at which the nearer sender captures the receiver
@@ -77,7 +80,7 @@ LISTEN = 20  #: clock.listen, the share of a period spent listening
 SIGMA = 21  #: σ of μ ~ N(1, σ²)
 PF_SIZE = 22
 
-# -- parameters and counters, integers (Store.pi) --------------------------------------
+# -- parameters and counters, integers (RunState.pi) --------------------------------------
 HALF_DUPLEX = 0
 COLLISIONS = 1
 DUTY_CYCLED = 2  #: some robot listens for less than a period
@@ -101,7 +104,7 @@ PI_SIZE = 37
 
 LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, LOSS_EXTERNAL = 0, 1, 2, 3
 
-# -- random pools (Store.rand rows) -------------------------------------------------------
+# -- random pools (RunState.rand rows) -------------------------------------------------------
 POOL_UNIFORM = 0  #: policy: U[0, 1)
 POOL_NORMAL = 1  #: policy: N(0, 1)
 POOL_MU = 2  #: noise: μ ~ N(1, σ²)
@@ -115,15 +118,21 @@ DONE = 0
 SWITCHED = 1  #: the robot changed foraging state (F₁ ↔ F₂)
 BECAME_BEACON = 2  #: a forager became a beacon
 BEACON_HOOK_DUE = 4  #: a beacon stopped before its broadcast: run the extensions
-SEND_DUE = 8  #: the packet in Store.out is to be sent from Python
+SEND_DUE = 8  #: the packet in RunState.out is to be sent from Python
 NOT_RUN = 32  #: the event did not run, as a pool could run out: top the pools up and run it
 UPDATED = 64  #: (with BEACON_HOOK_DUE) a forager's packet updated the beacon's weights
 #: The bits of a code from this one on carry the state before the event, plus one.
 OLD_STATE_SHIFT = 8
 
 
-class Store(NamedTuple):
+@dataclass(slots=True, eq=False)
+class RunState:
     """The arrays of one run (see the module docstring for the columns).
+
+    One object for the whole run: when the medium grows an array (more
+    reception rows, more link rows) or the motion builds a new range-query
+    grid, the new array replaces the old one here, so that every holder of
+    the state sees it.
 
     Attributes
     ----------
@@ -170,6 +179,39 @@ class Store(NamedTuple):
     grid_order: np.ndarray
     grid_frame: np.ndarray
 
+    def states(self) -> np.ndarray:
+        """Return the current state code of every robot (:mod:`eventswarm.model.states`)."""
+        return self.ri[:, STATE].astype(np.int8)
+
+    def weights(self) -> np.ndarray:
+        """Return (ω^{F₁}, ω^{F₂}) of every robot, shape (n, 2)."""
+        return self.rf[:, W1 : W1 + 2].copy()
+
+    def guides(self) -> np.ndarray:
+        """Return (u^{F₁}, u^{F₂}) of every robot, shape (n, 2, 2)."""
+        return self.rf[:, U1X : U1X + 4].reshape(-1, 2, 2).copy()
+
+    def spurious(self) -> tuple[int, int, int]:
+        """Return the spurious beacons so far by cause: (channel, motion, other)."""
+        a, b, c = self.pi[SPURIOUS : SPURIOUS + 3].tolist()
+        return int(a), int(b), int(c)
+
+
+#: The fields of :class:`RunState`, in the order kernels store them.
+FIELDS = tuple(RunState.__dataclass_fields__)
+
+
+@jitable
+def set_role(s: RunState, i: int, state: int) -> None:
+    """Give robot ``i`` the state ``state``, and the packet kind it reads in it.
+
+    The one rule of a change of role, called by the compiled cycle and by
+    Python alike.
+    """
+    s.ri[i, STATE] = state
+    s.ri[i, WANTS] = s.pi[READS + state + 1]
+    s.ri[i, KEEP_ALL] = s.pi[MUTABLE + state + 1]
+
 
 #: Random numbers per pool, at least.
 BLOCK = 8192
@@ -180,15 +222,15 @@ def pool_width(n: int) -> int:
     return max(BLOCK, 4 * n)
 
 
-def new_store(
+def new_state(
     n: int,
     pos: np.ndarray,
     heading: np.ndarray,
     speed: np.ndarray,
     active: np.ndarray,
     motion_time: np.ndarray,
-) -> Store:
-    """Return a store for ``n`` robots over the motion's arrays, with nothing in it yet."""
+) -> RunState:
+    """Return the state of a run of ``n`` robots over the motion's arrays, with nothing in it yet."""
     rf = np.zeros((n, RF_COLUMNS))
     rf[:, [TX_UNTIL, RX_BUSY, NEAR0, NEAR1, SENT0, SENT1]] = -np.inf
     rf[:, [LISTEN_UNTIL, LISTEN_LEN, NEXT_CYCLE]] = np.inf
@@ -203,7 +245,7 @@ def new_store(
     pi = np.zeros(PI_SIZE, dtype=np.int64)
     pi[FREE] = 0
     # Pools not attached are never read: they count as full.
-    return Store(
+    return RunState(
         rf=rf,
         ri=ri,
         qf=qf,
@@ -241,12 +283,12 @@ class _CompiledStore(structref.StructRefProxy):
     """The store as kernels see it (built by :func:`compiled`)."""
 
 
-structref.define_proxy(_CompiledStore, _StoreType, list(Store._fields))
+structref.define_proxy(_CompiledStore, _StoreType, list(FIELDS))
 
 _F1, _F2 = types.float64[::1], types.float64[:, ::1]
 _I1, _I2 = types.int64[::1], types.int64[:, ::1]
-#: The numba type of the store as kernels take it (for kernels' signatures).
-STORE_TYPE = _StoreType(
+#: The numba type of the state as kernels take it (for kernels' signatures).
+STATE_TYPE = _StoreType(
     fields=[
         ("rf", _F2),
         ("ri", _I2),
@@ -293,7 +335,7 @@ def _make(
     grid_order: np.ndarray,
     grid_frame: np.ndarray,
 ) -> Any:
-    s: Any = structref.new(STORE_TYPE)  # type: ignore[call-arg]
+    s: Any = structref.new(STATE_TYPE)  # type: ignore[call-arg]
     s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
     s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
     s.found, s.dist = found, dist
@@ -302,12 +344,12 @@ def _make(
     return s
 
 
-def compiled(s: Store) -> Any:
-    """Return the store as the kernels take it: the same arrays, in one numba structure.
+def compiled(s: RunState) -> Any:
+    """Return the state as the kernels take it: the same arrays, in one numba structure.
 
     With ``NUMBA_DISABLE_JIT=1`` the kernels are plain Python and take the
-    store itself.
+    state itself.
     """
     if getattr(numba.config, "DISABLE_JIT", False):
         return s
-    return _make(*s)
+    return _make(*(getattr(s, name) for name in FIELDS))

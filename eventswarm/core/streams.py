@@ -92,7 +92,7 @@ class Streams:
 
 
 class Pools:
-    """Pre-drawn random numbers that the compiled robot event reads (the rows of ``Store.rand``).
+    """Pre-drawn random numbers that the compiled robot event reads (the rows of ``RunState.rand``).
 
     Pool ``k`` is read forward from ``pi[POOL_AT + k]``; :meth:`top_up` moves
     what is left to the front and draws the rest, so the numbers a pool hands

@@ -25,6 +25,7 @@ from eventswarm.core.jit import hypot, jitable
 from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = [
+    "in_disc",
     "beacon_velocity",
     "exploration_heading",
     "guidance",
@@ -39,6 +40,18 @@ __all__ = [
     "weight_update",
     "wrap_angle",
 ]
+
+
+@jitable
+def in_disc(x: float, y: float, cx: float, cy: float, r2: float) -> bool:
+    """Whether (x, y) lies in the closed disc of centre (cx, cy) and squared radius ``r2``.
+
+    The one test of x ∈ 𝒮 and x ∈ 𝒯 (the regions are discs), for the compiled cycle, the Python
+    policies and the arena alike; on arrays of x and y it tests every point.
+    """
+    dx, dy = x - cx, y - cy
+    return dx * dx + dy * dy <= r2
+
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray

@@ -38,32 +38,29 @@ arrays (:mod:`eventswarm.core.state`); :class:`Medium` is their Python face.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import simpy
 from numpy.typing import NDArray
 
 from eventswarm.config.params import RadioParams
 from eventswarm.core import state as store
-from eventswarm.core.state import Store
-from eventswarm.core.streams import Pools
+from eventswarm.core.state import RunState
+from eventswarm.core.streams import BufferedStream, Pools
 from eventswarm.radio import rules as radio
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
 
 if TYPE_CHECKING:
     from eventswarm.space.motion import Motion
 
-__all__ = ["CAUSES", "KIND_BEACON", "KIND_FORAGER", "Medium", "Packet", "Reception"]
+__all__ = ["CAUSES", "Medium", "Packet", "Reception"]
 
 #: Outcomes of a reception, in the order used to pick one cause.
 CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capped")
 
-#: Packet kinds: a beacon sends (ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}), six scalars;
-#: a forager sends (s, Δ^s, ṽ), four scalars.
-KIND_BEACON = 0
-KIND_FORAGER = 1
-_SCALARS = {KIND_BEACON: 6, KIND_FORAGER: 4}
 
 #: A drain takes the receptions that ended at least this long before it.
 _EPS = radio.EPS
@@ -101,8 +98,10 @@ class Medium:
         Range, airtime, reception rules and loss model.
     motion : Motion
         Where the bodies are (range queries).
-    n : int
-        Number of robots.
+    state : RunState
+        The run's arrays (created by the environment of the run, shared
+        with the robots' compiled cycle); the medium writes its parameters
+        into them.
     rng : numpy.random.Generator
         The ``radio`` stream (loss draws, cap subsets).
     noise_rng : numpy.random.Generator
@@ -111,37 +110,29 @@ class Medium:
         σ², the variance of μ.
     log_links : bool
         Keep one row per settled reception (:meth:`link_table`).
-    arrays : Store, optional
-        The run's arrays, when the medium shares them with the robots'
-        compiled event; a new store otherwise.
     """
 
     def __init__(
         self,
         params: RadioParams,
         motion: Motion,
-        n: int,
+        state: RunState,
         rng: np.random.Generator,
         noise_rng: np.random.Generator,
         sigma2: float,
         log_links: bool = False,
-        arrays: Store | None = None,
     ) -> None:
         self.params = params
         self.motion = motion
-        self.n = n
+        self.n = state.ri.shape[0]
         self.rng = rng
         self.sigma = math.sqrt(sigma2)
-        if arrays is None:
-            arrays = store.new_store(
-                n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
-            )
-        self.store = arrays
+        arrays = self.state = state
         #: The same arrays as the kernels take them (:func:`eventswarm.core.state.compiled`).
-        self.kernel_store: Any = None
+        self.kernel_state: Any = None
         self.backoffs = 0
         self.csma_dropped = 0
-        self._airtime = {kind: self.airtime(kind) for kind in _SCALARS}
+        self._airtime = {kind: self.airtime(kind) for kind in (KIND_BEACON, KIND_FORAGER)}
         pf, pi = arrays.pf, arrays.pi
         pf[store.RANGE] = params.range
         pf[store.AIRTIME + KIND_BEACON] = self._airtime[KIND_BEACON]
@@ -190,31 +181,26 @@ class Medium:
     @property
     def wants(self) -> NDArray[np.int64]:
         """The packet kind each robot reads (−1: none), kept up to date by the world."""
-        return self.store.ri[:, store.WANTS]
+        return self.state.ri[:, store.WANTS]
 
     @property
     def keep_all(self) -> NDArray[np.int64]:
         """1 for robots whose role may still change to one that reads other packets."""
-        return self.store.ri[:, store.KEEP_ALL]
+        return self.state.ri[:, store.KEEP_ALL]
 
     @property
     def next_cycle(self) -> NDArray[np.float64]:
         """Time of each robot's next cycle, kept up to date by the robots."""
-        return self.store.rf[:, store.NEXT_CYCLE]
-
-    @property
-    def tx_until(self) -> NDArray[np.float64]:
-        """End of each robot's latest transmission."""
-        return self.store.rf[:, store.TX_UNTIL]
+        return self.state.rf[:, store.NEXT_CYCLE]
 
     @property
     def log_links(self) -> bool:
         """Whether every settled reception is kept for :meth:`link_table`."""
-        return bool(self.store.pi[store.LOG_LINKS])
+        return bool(self.state.pi[store.LOG_LINKS])
 
     @log_links.setter
     def log_links(self, on: bool) -> None:
-        self.store.pi[store.LOG_LINKS] = on
+        self.state.pi[store.LOG_LINKS] = on
         self.ready()
 
     @property
@@ -228,40 +214,44 @@ class Medium:
     ) -> None:
         self._blackout = fn
         if self.sends_in_python():
-            self.store.pi[store.SEND_IN_PYTHON] = 1
+            self.state.pi[store.SEND_IN_PYTHON] = 1
 
     def sends_in_python(self) -> bool:
         """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
-        return self._blackout is not None or self.store.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
+        return self._blackout is not None or self.state.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
 
     def ready(self) -> Any:
         """Bring the store up to date for a kernel call (the range-query grid, room in every pool); return it as kernels take it."""
-        s = self.store
+        s = self.state
         need = self.n + 2
         if self.pools.low(need):
             self.pools.top_up(need)
+        replaced = self.kernel_state is None
         rows = s.qf.shape[0]
         used = int(s.pi[store.RECEPTIONS])
         if rows - used < need:
-            s = self._grow_receptions(max(2 * rows, used + 2 * need))
+            self._grow_receptions(max(2 * rows, used + 2 * need))
+            replaced = True
         if s.pi[store.LOG_LINKS] and s.links.shape[0] - s.pi[store.LINKS_USED] < used + need:
             links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
             links[: s.links.shape[0]] = s.links
-            s = s._replace(links=links)
+            s.links = links
+            replaced = True
         motion = self.motion
         if motion.version != self.grid_version:
             self.grid_version = motion.version
             grid = motion.grid(self.params.range)
             if grid is not None:
-                start, order, frame = grid
-                s = s._replace(grid_start=start, grid_order=order, grid_frame=frame)
-        if s is not self.store or self.kernel_store is None:
-            self.store = s
-            self.kernel_store = store.compiled(s)
-        return self.kernel_store
+                s.grid_start, s.grid_order, s.grid_frame = grid
+                replaced = True
+        if replaced:
+            # The kernels' structure holds the arrays themselves: build it
+            # again when one of them was replaced.
+            self.kernel_state = store.compiled(s)
+        return self.kernel_state
 
-    def _grow_receptions(self, rows: int) -> Store:
-        s = self.store
+    def _grow_receptions(self, rows: int) -> None:
+        s = self.state
         old = s.qf.shape[0]
         qf = np.zeros((rows, store.QF_COLUMNS))
         qi = np.zeros((rows, store.QI_COLUMNS), dtype=np.int64)
@@ -270,7 +260,7 @@ class Medium:
         qi[old:, store.Q_NEXT] = np.arange(old + 1, rows + 1)
         qi[-1, store.Q_NEXT] = s.pi[store.FREE]
         s.pi[store.FREE] = old
-        return s._replace(qf=qf, qi=qi)
+        s.qf, s.qi = qf, qi
 
     # -- physics ------------------------------------------------------------------
 
@@ -283,13 +273,13 @@ class Medium:
         """
         p = self.params
         if p.bitrate > 0.0:
-            bits = p.header_bits + _SCALARS[kind] * p.scalar_bits
+            bits = p.header_bits + SCALARS[kind] * p.scalar_bits
             return p.preamble + bits / p.bitrate
         return p.airtime
 
     def channel_busy(self, i: int, t: float) -> bool:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
-        return bool(self.store.rf[i, store.RX_BUSY] > t)
+        return bool(self.state.rf[i, store.RX_BUSY] > t)
 
     def _external_loss(
         self, t0: float, sender: int, receivers: NDArray[np.intp]
@@ -320,28 +310,39 @@ class Medium:
         m = radio.neighbours(s, sender)
         lost = _NO_LOSS
         if self.sends_in_python():
-            lost = self._external_loss(t0, sender, self.store.found[:m].copy())
+            lost = self._external_loss(t0, sender, self.state.found[:m].copy())
         values = np.asarray(payload, dtype=float)
         radio.send(s, sender, t0, kind, values, m, lost)
         return Packet(sender, t0, t0 + self._airtime[kind], kind, tuple(values.tolist()))
 
-    def deliver(
+    def send_csma(
         self,
-        receiver: int,
+        env: simpy.Environment,
         sender: int,
-        t0: float,
-        end: float,
-        kind: int,
-        payload: tuple[float, ...],
-        mu: float = 1.0,
-        dist: float = 0.0,
-    ) -> None:
-        """Put a successful reception straight into the buffer of ``receiver`` (for set-ups by hand)."""
-        s = self.ready()
-        self.store.pi[store.IN_RANGE] += 1
-        radio.receive(
-            s, receiver, sender, t0, end, kind, np.asarray(payload, dtype=float), mu, dist, 0
-        )
+        packet: tuple[int, tuple[float, ...]],
+        rng: BufferedStream,
+        params: RadioParams,
+        alive: Callable[[], bool],
+    ) -> Generator[simpy.Event, None, None]:
+        """Listen before talk: back off while the channel is busy, then send or drop.
+
+        Up to ``radio.max_retries`` backoffs of U(0, ``radio.backoff``) seconds
+        each; if the channel is still busy, ``radio.csma_fallback`` decides
+        between sending anyway and dropping the packet (counted in
+        ``radio.csma_dropped``). A sender that stopped meanwhile
+        (``alive()`` false) sends nothing.
+        """
+        for _ in range(params.max_retries):
+            if not self.channel_busy(sender, env.now):
+                break
+            self.backoffs += 1
+            yield env.timeout(params.backoff * rng.uniform())
+        else:
+            if self.channel_busy(sender, env.now) and params.csma_fallback == "drop":
+                self.csma_dropped += 1
+                return
+        if alive():
+            self.broadcast(sender, env.now, packet[0], packet[1])
 
     # -- receiving ----------------------------------------------------------------
 
@@ -362,7 +363,7 @@ class Medium:
         return out
 
     def _reception(self, q: int) -> Reception:
-        s = self.store
+        s = self.state
         f, k = s.qf[q], s.qi[q]
         payload = tuple(f[store.Q_PAYLOAD : store.Q_PAYLOAD + k[store.Q_LEN]].tolist())
         packet = Packet(
@@ -383,7 +384,7 @@ class Medium:
     @property
     def buffers(self) -> list[list[Reception]]:
         """What each robot holds, in the order it arrived (a copy)."""
-        s = self.store
+        s = self.state
         out: list[list[Reception]] = []
         for i in range(self.n):
             recs = []
@@ -394,17 +395,9 @@ class Medium:
             out.append(recs)
         return out
 
-    def beacon_near_before(self, i: int, t: float) -> float:
-        """Send time of the latest beacon packet before ``t`` that robot ``i`` was within range of (−inf: none)."""
-        return _before(self.store.rf[i, store.NEAR0 : store.NEAR0 + 2], t)
-
-    def beacon_sent_before(self, i: int, t: float) -> float:
-        """Send time of the latest beacon packet robot ``i`` sent before ``t`` (−inf: none)."""
-        return _before(self.store.rf[i, store.SENT0 : store.SENT0 + 2], t)
-
     def set_listen_window(self, i: int, start: float, length: float) -> None:
         """Robot ``i`` listens from ``start`` for ``length`` seconds."""
-        s = self.store
+        s = self.state
         s.rf[i, store.LISTEN_UNTIL] = start + length
         s.rf[i, store.LISTEN_LEN] = length
         s.pi[store.DUTY_CYCLED] = 1
@@ -422,31 +415,31 @@ class Medium:
     @property
     def sent(self) -> int:
         """Packets sent."""
-        return int(self.store.pi[store.SENT])
+        return int(self.state.pi[store.SENT])
 
     @property
     def in_range(self) -> int:
         """Receptions: (packet, receiver in range) pairs."""
-        return int(self.store.pi[store.IN_RANGE])
+        return int(self.state.pi[store.IN_RANGE])
 
     @property
     def counts(self) -> NDArray[np.int64]:
         """Receptions settled so far by outcome, in CAUSES order."""
-        return self.store.pi[store.COUNTS : store.COUNTS + len(CAUSES)].copy()
+        return self.state.pi[store.COUNTS : store.COUNTS + len(CAUSES)].copy()
 
     @property
     def sent_by(self) -> NDArray[np.int64]:
         """Packets sent by each robot."""
-        return self.store.ri[:, store.SENT_BY].copy()
+        return self.state.ri[:, store.SENT_BY].copy()
 
     @property
     def heard_by(self) -> NDArray[np.int64]:
         """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
-        return self.store.ri[:, store.HEARD : store.HEARD + len(CAUSES)].copy()
+        return self.state.ri[:, store.HEARD : store.HEARD + len(CAUSES)].copy()
 
     def link_table(self) -> NDArray[np.float64]:
         """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""
-        s = self.store
+        s = self.state
         table = s.links[: s.pi[store.LINKS_USED]].copy()
         order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
         return table[order]
@@ -459,9 +452,3 @@ class Medium:
         out["radio.backoffs"] = self.backoffs
         out["radio.csma_dropped"] = self.csma_dropped
         return out
-
-
-def _before(pair: NDArray[np.float64], t: float) -> float:
-    # Packets sent at the instant t itself (in sync mode) belong to the next
-    # window; the one before them is then the latest of this window.
-    return float(pair[0] if pair[0] < t - _EPS else pair[1])

@@ -1,6 +1,6 @@
 """The radio medium's rules, compiled: who hears a packet, and how each reception ends.
 
-These kernels work on a :class:`~eventswarm.core.state.Store`. They are the one
+These kernels work on a :class:`~eventswarm.core.state.RunState`. They are the one
 implementation of the rules that :mod:`eventswarm.radio.medium` documents
 (outcomes, their order of precedence, airtime, half-duplex, listen windows,
 collisions with capture, loss, the cap, one packet per sender and window);
@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import types as nt
 
-from eventswarm.core.jit import kernel
+from eventswarm.core.jit import jitable, kernel
 from eventswarm.core.state import (
     AIRTIME,
     CAPTURE_RATIO,
@@ -33,6 +33,7 @@ from eventswarm.core.state import (
     IN_RANGE,
     KEEP_ALL,
     LINKS_USED,
+    LISTEN,
     LISTEN_LEN,
     LISTEN_UNTIL,
     LIVE,
@@ -45,6 +46,7 @@ from eventswarm.core.state import (
     LOSS_SPAN,
     NEAR0,
     NEXT_CYCLE,
+    PERIOD,
     POOL_AT,
     POOL_CAP,
     POOL_LOSS,
@@ -66,17 +68,27 @@ from eventswarm.core.state import (
     SENT,
     SENT0,
     SENT_BY,
-    STORE_TYPE,
+    STATE_TYPE,
     TAIL,
     TX_UNTIL,
     WANTS,
-    Store,
+    RunState,
     compiled,
-    new_store,
+    new_state,
 )
 from eventswarm.space.cellgrid import grid_query, scan_query
 
-__all__ = ["drain", "flush", "neighbours", "receive", "release", "retire", "send", "warm_store"]
+__all__ = [
+    "drain",
+    "flush",
+    "neighbours",
+    "open_listen_window",
+    "receive",
+    "release",
+    "retire",
+    "send",
+    "warm_store",
+]
 
 #: Flags of a reception, one per outcome other than ``delivered``.
 HD, NL, COLL, LOST, CAP = 1, 2, 4, 8, 16
@@ -92,8 +104,23 @@ def warm_store() -> object:
     """Return a store of two robots, for warm-up calls."""
     n = 2
     return compiled(
-        new_store(n, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(1))
+        new_state(n, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(1))
     )
+
+
+@jitable
+def open_listen_window(s: RunState, i: int, t: float) -> None:
+    """Open robot ``i``'s listen window of the cycle at ``t``: it closes after ``clock.listen`` · τ_i.
+
+    Only with duty cycling (``clock.listen`` < 1); otherwise a robot listens
+    all the time and its window is never closed.
+    """
+    listen = s.pf[LISTEN]
+    if listen < 1.0:
+        length = listen * s.rf[i, PERIOD]
+        s.rf[i, LISTEN_UNTIL] = t + length
+        s.rf[i, LISTEN_LEN] = length
+        s.pi[DUTY_CYCLED] = 1
 
 
 @kernel(inline=True)
@@ -106,15 +133,15 @@ def cause_of(flags: int) -> int:
 
 
 @kernel(inline=True)
-def draw(s: Store, pool: int) -> float:
+def draw(s: RunState, pool: int) -> float:
     """Next number of random pool ``pool`` (topped up by Python before it can run out)."""
     at = s.pi[POOL_AT + pool]
     s.pi[POOL_AT + pool] = at + 1
     return s.rand[pool, at]
 
 
-@kernel(signature=nt.int64(STORE_TYPE, nt.int64))
-def neighbours(s: Store, i: int) -> int:
+@kernel(signature=nt.int64(STATE_TYPE, nt.int64))
+def neighbours(s: RunState, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
     if s.grid_start.size == 0:
         return scan_query(s.pos, s.active, i, s.pf[RANGE], s.found, s.dist)
@@ -127,7 +154,7 @@ def neighbours(s: Store, i: int) -> int:
 
 
 @kernel()
-def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
+def _settle(s: RunState, j: int, cause: int, t0: float, sender: int) -> None:
     """Count one reception at ``j`` under ``cause``."""
     s.pi[COUNTS + cause] += 1
     s.ri[j, HEARD + cause] += 1
@@ -141,12 +168,12 @@ def _settle(s: Store, j: int, cause: int, t0: float, sender: int) -> None:
 
 
 @kernel()
-def _settle_row(s: Store, q: int, cause: int) -> None:
+def _settle_row(s: RunState, q: int, cause: int) -> None:
     _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
 
 
 @kernel(warm=lambda: (warm_store(), 0), inline=True)
-def release(s: Store, q: int) -> None:
+def release(s: RunState, q: int) -> None:
     """Give reception row ``q`` back to the pool."""
     s.qi[q, Q_NEXT] = s.pi[FREE]
     s.pi[FREE] = q
@@ -159,7 +186,7 @@ def _warm_receive() -> tuple[object, ...]:
 
 @kernel(warm=_warm_receive)
 def receive(
-    s: Store,
+    s: RunState,
     j: int,
     sender: int,
     t0: float,
@@ -198,7 +225,7 @@ def receive(
 
 
 @kernel(inline=True)
-def _on_air_from(s: Store, j: int, t0: float) -> int:
+def _on_air_from(s: RunState, j: int, t0: float) -> int:
     """Return the first reception of robot ``j``'s buffer that may be on the air at ``t0`` or later.
 
     Receptions before it ended by ``t0`` whatever their kind, as they started
@@ -217,7 +244,7 @@ def _on_air_from(s: Store, j: int, t0: float) -> int:
 
 
 @kernel(inline=True)
-def _stamp(s: Store, j: int, col: int, t0: float) -> None:
+def _stamp(s: RunState, j: int, col: int, t0: float) -> None:
     """Record ``t0`` as the latest time in columns (col, col + 1) of robot ``j``, keeping the previous distinct one."""
     if s.rf[j, col] != t0:
         s.rf[j, col + 1] = s.rf[j, col]
@@ -225,7 +252,7 @@ def _stamp(s: Store, j: int, col: int, t0: float) -> None:
 
 
 @kernel(inline=True)
-def _reads(s: Store, j: int, kind: int, end: float) -> bool:
+def _reads(s: RunState, j: int, kind: int, end: float) -> bool:
     """Whether receiver ``j`` may read a packet of ``kind`` that ends at ``end``.
 
     It does if it reads that kind now, or if its role may still change
@@ -237,7 +264,7 @@ def _reads(s: Store, j: int, kind: int, end: float) -> bool:
 
 
 @kernel()
-def _collide(s: Store, current: int, new: int) -> None:
+def _collide(s: RunState, current: int, new: int) -> None:
     """Two receptions overlap at one receiver: both are lost, unless one is stronger by the capture margin."""
     ratio = s.pf[CAPTURE_RATIO]
     # Power ∝ d^−n: the nearer sender is the stronger one.
@@ -252,11 +279,11 @@ def _collide(s: Store, current: int, new: int) -> None:
 
 @kernel(
     signature=nt.void(
-        STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.boolean[::1]
+        STATE_TYPE, nt.int64, nt.float64, nt.int64, nt.float64[::1], nt.int64, nt.boolean[::1]
     )
 )
 def send(
-    s: Store, sender: int, t0: float, kind: int, payload: np.ndarray, m: int, lost: np.ndarray
+    s: RunState, sender: int, t0: float, kind: int, payload: np.ndarray, m: int, lost: np.ndarray
 ) -> None:
     """Put a packet of ``sender`` on the air at ``t0``; its receivers are the first ``m`` of ``s.found``.
 
@@ -347,8 +374,10 @@ def send(
 # -- receiving --------------------------------------------------------------------
 
 
-@kernel(signature=nt.int64[::1](STORE_TYPE, nt.int64, nt.float64, nt.int64, nt.int64, nt.boolean))
-def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bool) -> np.ndarray:
+@kernel(signature=nt.int64[::1](STATE_TYPE, nt.int64, nt.float64, nt.int64, nt.int64, nt.boolean))
+def drain(
+    s: RunState, i: int, t: float, kind: int, max_signals: int, cap_first: bool
+) -> np.ndarray:
     """Hand robot ``i`` the receptions of ``kind`` of the window ending at ``t``; return their rows.
 
     Every reception that ended before ``t`` is settled: failures under their
@@ -438,7 +467,7 @@ def drain(s: Store, i: int, t: float, kind: int, max_signals: int, cap_first: bo
 
 
 @kernel(warm=lambda: (warm_store(), 0))
-def retire(s: Store, i: int) -> None:
+def retire(s: RunState, i: int) -> None:
     """Robot ``i`` leaves: what it was receiving is counted as not received."""
     q = s.ri[i, HEAD]
     while q >= 0:
@@ -452,7 +481,7 @@ def retire(s: Store, i: int) -> None:
 
 
 @kernel(warm=lambda: (warm_store(),))
-def flush(s: Store) -> None:
+def flush(s: RunState) -> None:
     """Count what is left in every buffer by its state now, and empty the buffers."""
     for i in range(s.ri.shape[0]):
         q = s.ri[i, HEAD]

@@ -25,6 +25,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 from shapely.ops import substring
 
+from eventswarm.model.equations import in_disc
 from eventswarm.config.params import ArenaParams, RegionParams
 
 if TYPE_CHECKING:
@@ -44,9 +45,9 @@ _MAX_ROUNDS = 10_000
 
 
 def _in_disc(xy: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
-    """Test whether points lie in the closed disc of ``center`` and ``radius``."""
-    d = _as_points(xy) - center
-    return np.einsum("ij,ij->i", d, d) <= radius**2
+    """Test whether points lie in the closed disc of ``center`` and ``radius`` (:func:`eventswarm.model.equations.in_disc`)."""
+    pts = _as_points(xy)
+    return np.asarray(in_disc(pts[:, 0], pts[:, 1], center[0], center[1], radius**2), dtype=bool)
 
 
 def _as_points(xy: np.ndarray) -> np.ndarray:

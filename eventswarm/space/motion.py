@@ -38,7 +38,6 @@ import simpy
 from numpy.typing import NDArray
 
 from eventswarm.config.params import MotionParams
-from eventswarm.core import jit
 from eventswarm.space.cellgrid import build_grid, grid_neighbours, scan_neighbours
 from eventswarm.space.motion_step import motion_step
 
@@ -87,7 +86,6 @@ class Motion:
     """
 
     def __init__(self, env: simpy.Environment, params: MotionParams, arena: Arena, n: int) -> None:
-        jit.warm_up()
         self.env = env
         self.params = params
         self.arena = arena

@@ -29,21 +29,15 @@ from eventswarm.core.state import (
     BECAME_BEACON,
     CAP_FIRST,
     DONE,
-    DUTY_CYCLED,
     EPSILON,
     HEADING_SIGNAL,
-    KEEP_ALL,
     LAM,
     LAST_T,
     LAST_X,
     LAST_Y,
     LINKS_USED,
-    LISTEN,
-    LISTEN_LEN,
-    LISTEN_UNTIL,
     LOG_LINKS,
     MAX_SIGNALS,
-    MUTABLE,
     NEAR0,
     NEST,
     NEXT_CYCLE,
@@ -55,7 +49,6 @@ from eventswarm.core.state import (
     POOL_UNIFORM,
     Q_MU,
     Q_PAYLOAD,
-    READS,
     RECEPTIONS,
     REWARD,
     RHO,
@@ -72,37 +65,32 @@ from eventswarm.core.state import (
     V0,
     W1,
     W_MIN,
-    WANTS,
-    Store,
+    RunState,
+    set_role,
 )
 from eventswarm.model import equations as alg
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.radio.rules import EPS, drain, draw, neighbours, release, send, warm_store
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, scalars
+from eventswarm.radio.rules import (
+    EPS,
+    drain,
+    draw,
+    neighbours,
+    open_listen_window,
+    release,
+    send,
+    warm_store,
+)
 
-__all__ = ["robot_event", "set_role"]
+__all__ = ["robot_event"]
 
-KIND_BEACON, KIND_FORAGER = 0, 1
 #: Slack on the start of a forager's window: on the sync grid the previous
 #: cycle is at exactly t − τ, up to rounding.
 WINDOW_EPS = 1e-9
 
 
 @kernel(inline=True)
-def set_role(s: Store, i: int, state: int) -> None:
-    """Give robot ``i`` the state ``state``, and the packet kind it reads in it."""
-    s.ri[i, STATE] = state
-    s.ri[i, WANTS] = s.pi[READS + state + 1]
-    s.ri[i, KEEP_ALL] = s.pi[MUTABLE + state + 1]
-
-
-@kernel(inline=True)
-def _in_disc(s: Store, at: int, x: float, y: float) -> bool:
-    dx, dy = x - s.pf[at], y - s.pf[at + 1]
-    return dx * dx + dy * dy <= s.pf[at + 2]
-
-
-@kernel(inline=True)
-def _before(s: Store, j: int, col: int, t: float) -> float:
+def _before(s: RunState, j: int, col: int, t: float) -> float:
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
     latest = s.rf[j, col]
@@ -110,19 +98,19 @@ def _before(s: Store, j: int, col: int, t: float) -> float:
 
 
 @kernel(inline=True)
-def _beacon_packet(s: Store, i: int) -> None:
+def _beacon_packet(s: RunState, i: int) -> None:
     """Leave beacon ``i``'s packet in ``s.out``: its kind, then ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}."""
     s.out[0] = KIND_BEACON
     s.out[1:7] = s.rf[i, W1 : W1 + 6]
 
 
 @kernel(inline=True)
-def _finish(s: Store, i: int, t: float, m: int, code: int) -> int:
+def _finish(s: RunState, i: int, t: float, m: int, code: int) -> int:
     """Broadcast the packet left in ``s.out`` (or leave it to Python); ``m`` < 0: query the receivers."""
     if s.pi[SEND_IN_PYTHON]:
         return code | SEND_DUE
     kind = int(s.out[0])
-    size = 6 if kind == KIND_BEACON else 4
+    size = scalars(kind)
     if m < 0:
         m = neighbours(s, i)
     send(s, i, t, kind, s.out[1 : 1 + size], m, np.zeros(0, dtype=np.bool_))
@@ -130,7 +118,7 @@ def _finish(s: Store, i: int, t: float, m: int, code: int) -> int:
 
 
 @kernel(inline=True)
-def _short(s: Store) -> bool:
+def _short(s: RunState) -> bool:
     """Whether one event could run out of a random pool, of reception rows or of link rows.
 
     One event draws fewer numbers of each pool than there are robots (plus
@@ -147,7 +135,7 @@ def _short(s: Store) -> bool:
 
 
 @kernel(internal=True)
-def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     """Algorithm 1: update ω^s and u^s from the foragers heard; leave them in ``s.out``.
 
     Returns the event's code and the receivers found (−1: not queried).
@@ -189,7 +177,7 @@ def _beacon_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
 
 
 @kernel(internal=True)
-def _become_beacon(s: Store, i: int, t: float) -> int:
+def _become_beacon(s: RunState, i: int, t: float) -> int:
     """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
 
     Counts it as spurious if a beacon is within range δ although none was
@@ -223,7 +211,7 @@ def _become_beacon(s: Store, i: int, t: float) -> int:
 
 
 @kernel(internal=True)
-def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
+def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     """Algorithm 2: reward, transition and velocity of a forager; its packet is left in ``s.out``.
 
     Returns the event's code and the receivers found (−1: not queried).
@@ -239,7 +227,8 @@ def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
         return BECAME_BEACON | old, near
 
     x, y = s.pos[i, 0], s.pos[i, 1]
-    in_nest, in_target = _in_disc(s, NEST, x, y), _in_disc(s, TARGET, x, y)
+    in_nest = alg.in_disc(x, y, s.pf[NEST], s.pf[NEST + 1], s.pf[NEST + 2])
+    in_target = alg.in_disc(x, y, s.pf[TARGET], s.pf[TARGET + 1], s.pf[TARGET + 2])
     k_own, k_opp = state - 1, 2 - state  # payload slots of ω^s and ω^{s̄}
     own = np.empty(m)
     opp = np.empty(m)
@@ -294,7 +283,7 @@ def _forager_cycle(s: Store, i: int, t: float) -> tuple[int, int]:
 
 
 @kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
-def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
+def robot_event(s: RunState, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
 
     An event that could run out of pre-drawn numbers or of rows does not run
@@ -304,13 +293,7 @@ def robot_event(s: Store, i: int, t: float, nxt: float) -> int:
     if _short(s):
         return NOT_RUN
     s.rf[i, NEXT_CYCLE] = nxt
-    listen = s.pf[LISTEN]
-    if listen < 1.0:
-        # Duty cycling: this cycle's window closes after listen·τ_i.
-        length = listen * s.rf[i, PERIOD]
-        s.rf[i, LISTEN_UNTIL] = t + length
-        s.rf[i, LISTEN_LEN] = length
-        s.pi[DUTY_CYCLED] = 1
+    open_listen_window(s, i, t)
     if s.ri[i, STATE] == BEACON:
         code, m = _beacon_cycle(s, i, t)
     else:

@@ -20,16 +20,18 @@ from eventswarm.core import jit
 from eventswarm.core import state as st
 from eventswarm.core.streams import PoolStream, Streams
 from eventswarm.model.states import BEACON, F1, INACTIVE
-from eventswarm.radio.medium import KIND_BEACON, Medium
+from eventswarm.radio.medium import Medium
+from eventswarm.radio.packets import KIND_BEACON, SCALARS
+from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 from eventswarm.space.placement import NestSpots
 from eventswarm.swarm.cycle import robot_event
 from eventswarm.swarm.extensions import Extensions
 from eventswarm.swarm.faults import Faults
-from eventswarm.swarm.policies import COMPILED, LAWS, MUTABLE, READS, Packet
+from eventswarm.swarm.policies import COMPILED, LAWS, MUTABLE, READS, Packet, PolicyContext
 from eventswarm.swarm.recorder import Recorder
-from eventswarm.swarm.robot import Robot
+from eventswarm.swarm.robot import Robot, run_clock
 
 __all__ = ["PlacementError", "SwarmEnv"]
 
@@ -59,12 +61,13 @@ class SwarmEnv(simpy.Environment):
         The subsystems.
     robots : list of Robot
         One per robot, indexed by id.
+    state : RunState
+        The run's arrays, owned by the environment and handed to the
+        subsystems that read or write them.
     spurious : int
         Foragers that became beacons although a beacon was within range δ
-        when they decided, because they heard none in their last window.
-    spurious_channel, spurious_motion, spurious_other : int
-        The same, by cause (see :func:`eventswarm.swarm.cycle._become_beacon`);
-        they add up to ``spurious``.
+        when they decided, because they heard none in their last window
+        (by cause: :meth:`RunState.spurious <eventswarm.core.state.RunState.spurious>`).
     """
 
     def __init__(self, scenario: Scenario, seed: int) -> None:
@@ -74,10 +77,15 @@ class SwarmEnv(simpy.Environment):
         n = scenario.swarm.n
         self.arena = Arena.from_scenario(scenario)
         self.motion = Motion(self, scenario.motion, self.arena, n)
+        motion = self.motion
+        #: The run's state: every array the robots' cycles and the radio work on.
+        self.state = st.new_state(
+            n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
+        )
         self.medium = Medium(
             scenario.radio,
             self.motion,
-            n,
+            self.state,
             self.streams.generator("radio"),
             self.streams.generator("noise"),
             scenario.algorithm.sigma2,
@@ -87,29 +95,60 @@ class SwarmEnv(simpy.Environment):
         pools.attach(st.POOL_UNIFORM, self.streams.generator("policy").random)
         pools.attach(st.POOL_NORMAL, self.streams.generator("policy/normal").standard_normal)
         self.policy_stream = PoolStream(pools, st.POOL_UNIFORM, st.POOL_NORMAL)
-        self.jitter_stream = self.streams.buffered("jitter")
+        self._jitter_stream = self.streams.buffered("jitter")
         self._csma_stream = self.streams.buffered("csma")
-        self.cycle = LAWS.get(scenario.policy)
+        self._law = LAWS.get(scenario.policy)
         self._compiled = scenario.policy in COMPILED
         #: The packet kind a robot reads in each state, under this policy.
         self._reads = READS[scenario.policy]
         self._mutable = MUTABLE[scenario.policy]
-        self.robots = [Robot(self, i) for i in range(n)]
+        self.robots = [Robot(i, self.state) for i in range(n)]
         self._draw_clocks()
-        self.recorder = Recorder(self)
+        self.recorder = Recorder(
+            self, scenario, self.arena, self.streams, self.state, self.motion, self.medium
+        )
         self.cycles = 0
-        self._nest = _disc(self.arena.nest_center, self.arena.nest_radius)
-        self._target = _disc(self.arena.target_center, self.arena.target_radius)
-        self.extensions = Extensions(self) if Extensions.wanted(scenario.extensions) else None
+        self.extensions = (
+            Extensions(
+                scenario.extensions,
+                scenario.motion.v0,
+                self.state,
+                self.motion,
+                self.recorder,
+                self.streams.buffered("extensions"),
+            )
+            if Extensions.wanted(scenario.extensions)
+            else None
+        )
         self._set_parameters()
+        #: What the Python laws read and write (and where 𝒮 and 𝒯 are now).
+        self.context = PolicyContext(
+            scenario.algorithm, self.motion, self.medium, self.state, self.policy_stream
+        )
         #: Run the cycle of a robot at time t (its next one at nxt): robot_cycle(robot, t, nxt).
         #: Returns the packet still to be sent from Python, or None: under the
-        #: ``self-guided`` policy the compiled event (:mod:`eventswarm.swarm.cycle`)
+        #: ``self-guided`` policy the compiled cycle (:mod:`eventswarm.swarm.cycle`)
         #: sends its packet itself unless it must go through CSMA, a loss model
         #: or fault decided in Python, or the beacon extensions.
         self.robot_cycle = self._cycle_function()
         self.process(self._release())
-        self.faults = Faults(self) if scenario.faults else None
+        self.faults = (
+            Faults(
+                self,
+                scenario.faults,
+                scenario.run.duration,
+                self.streams,
+                self.state,
+                self.motion,
+                self.arena.target_radius,
+                stop=self.stop,
+                move_target=self.move_target,
+            )
+            if scenario.faults
+            else None
+        )
+        if self.faults is not None and self.faults.blackouts is not None:
+            self.medium.blackout = self.faults.blackouts
 
     # -- set-up -----------------------------------------------------------------
 
@@ -117,12 +156,12 @@ class SwarmEnv(simpy.Environment):
         """Write what the compiled event needs to know of the scenario into the run's arrays."""
         sc = self.scenario
         a = sc.algorithm
-        s = self.medium.store
+        s = self.state
         pf, pi = s.pf, s.pi
         pf[st.RHO], pf[st.LAM], pf[st.REWARD], pf[st.EPSILON] = a.rho, a.lam, a.r, a.eps
         pf[st.V0], pf[st.W_MIN], pf[st.TURN_STD] = sc.motion.v0, a.w_min, a.turn_std
-        pf[st.NEST : st.NEST + 3] = self._nest
-        pf[st.TARGET : st.TARGET + 3] = self._target
+        pf[st.NEST : st.NEST + 3] = _disc(self.arena.nest_center, self.arena.nest_radius)
+        pf[st.TARGET : st.TARGET + 3] = _disc(self.arena.target_center, self.arena.target_radius)
         pf[st.LISTEN] = sc.clock.listen
         pi[st.MAX_SIGNALS] = a.max_signals
         pi[st.CAP_FIRST] = a.cap_policy == "first"
@@ -143,7 +182,7 @@ class SwarmEnv(simpy.Environment):
         else:
             drift = np.zeros(n)
             self._phase = np.zeros(n)
-        self.medium.store.rf[:, st.PERIOD] = clock.tau * (1.0 + drift)
+        self.state.rf[:, st.PERIOD] = clock.tau * (1.0 + drift)
 
     def _first_cycle(self, i: int, t: float) -> float:
         """Time of the first cycle of a robot released at ``t``.
@@ -212,27 +251,48 @@ class SwarmEnv(simpy.Environment):
         robot = self.robots[i]
         self.motion.place(i, xy, heading, speed)
         self.switch(robot, state, self.now)
-        robot.start(self._first_cycle(i, self.now))
+        first = self._first_cycle(i, self.now)
+        x, y = self.motion.pos[i]
+        robot.start(first, (float(x), float(y)), self.motion.t_pos)
+        self.process(
+            run_clock(
+                self,
+                robot,
+                self.scenario.clock,
+                self.robot_cycle,
+                self.medium,
+                self._jitter_stream if self.scenario.clock.jitter > 0.0 else None,
+                self._csma_stream if self.scenario.radio.csma else None,
+                self.scenario.radio,
+            )
+        )
 
     # -- what several subsystems share ------------------------------------------------
 
     def in_nest(self, x: float, y: float) -> bool:
         """Tell whether the point (x, y) is in the nest 𝒮."""
-        return _in_disc(x, y, self._nest)
+        return self.context.in_nest(x, y)
 
     def in_target(self, x: float, y: float) -> bool:
-        """Tell whether the point (x, y) is in the target 𝒯."""
-        return _in_disc(x, y, self._target)
+        """Tell whether the point (x, y) is in the target 𝒯, where it is now."""
+        return self.context.in_target(x, y)
 
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
-        i = robot.i
         old = robot.state
-        ri = self.medium.store.ri
-        ri[i, st.STATE] = new
-        ri[i, st.WANTS] = self._reads[new]
-        ri[i, st.KEEP_ALL] = new in self._mutable
-        self._log_switch(t, i, old, new)
+        st.set_role(self.state, robot.i, new)
+        self._log_switch(t, robot.i, old, new)
+
+    def stop(self, i: int, t: float) -> None:
+        """Stop robot ``i`` for ever at time ``t`` (a fault), recording it in the beacon record if it was a beacon."""
+        robot = self.robots[i]
+        robot.alive = False
+        x, y = self.motion.pos[i].tolist()
+        self.motion.remove(i)
+        self.medium.retire(i)
+        if robot.state == BEACON:
+            self.recorder.beacon_event(t, i, "killed", x, y)
+        self.switch(robot, INACTIVE, t)
 
     def _log_switch(self, t: float, i: int, old: int, new: int) -> None:
         self.recorder.switch(t, i, old, new)
@@ -242,23 +302,28 @@ class SwarmEnv(simpy.Environment):
 
     def move_target(self, center: tuple[float, float], radius: float) -> None:
         """Move the target 𝒯 to the disc of ``center`` and ``radius``: the robots test it from now on."""
-        self._target = (float(center[0]), float(center[1]), float(radius) ** 2)
-        self.medium.store.pf[st.TARGET : st.TARGET + 3] = self._target
+        self.state.pf[st.TARGET : st.TARGET + 3] = (
+            float(center[0]),
+            float(center[1]),
+            float(radius) ** 2,
+        )
 
     def _cycle_function(self) -> Callable[[Robot, float, float], Packet]:
         """Return :attr:`robot_cycle`, with what it uses bound once (it runs at every cycle of every robot)."""
-        medium, motion = self.medium, self.motion
+        medium, motion, state = self.medium, self.motion, self.state
+        context = self.context
         if not self._compiled:
-            law = self.cycle
+            law = self._law
             assert law is not None
-            listen = self.scenario.clock.listen
 
             def python_cycle(robot: Robot, t: float, nxt: float) -> Packet:
-                medium.next_cycle[robot.i] = nxt
-                if listen < 1.0:
-                    # Duty cycling: this cycle's window closes after listen·τ_i.
-                    medium.set_listen_window(robot.i, t, listen * robot.period)
-                return law(self, robot, t)
+                self.cycles += 1
+                state.rf[robot.i, st.NEXT_CYCLE] = nxt
+                open_listen_window(state, robot.i, t)
+                packet, new = law(context, robot, t)
+                if new != robot.state:
+                    self.switch(robot, new, t)
+                return packet
 
             return python_cycle
         after = self._after
@@ -267,12 +332,13 @@ class SwarmEnv(simpy.Environment):
         event = jit.direct(robot_event)
 
         def compiled_cycle(robot: Robot, t: float, nxt: float) -> Packet:
+            self.cycles += 1
             if motion.version != medium.grid_version:
                 medium.ready()
-            code = event(medium.kernel_store, robot.i, t, nxt)
+            code = event(medium.kernel_state, robot.i, t, nxt)
             if code == st.NOT_RUN:
                 medium.ready()
-                code = event(medium.kernel_store, robot.i, t, nxt)
+                code = event(medium.kernel_state, robot.i, t, nxt)
             return after(robot, code, t) if code else None
 
         return compiled_cycle
@@ -280,7 +346,7 @@ class SwarmEnv(simpy.Environment):
     def _after(self, robot: Robot, code: int, t: float) -> Packet:
         """Do, in Python, what a compiled event left to do (its ``code``)."""
         i = robot.i
-        s = self.medium.store
+        s = self.state
         old = (code >> st.OLD_STATE_SHIFT) - 1
         if code & st.BECAME_BEACON:
             self._log_switch(t, i, old, BEACON)
@@ -289,83 +355,31 @@ class SwarmEnv(simpy.Environment):
         if code & st.BEACON_HOOK_DUE:
             assert self.extensions is not None
             if self.extensions.beacon_cycle(robot, t, bool(code & st.UPDATED)):
+                # It retired: a forager again, silent in this cycle.
+                self.switch(robot, F1, t)
                 return None
             return KIND_BEACON, tuple(s.rf[i, st.W1 : st.W1 + 6].tolist())
         if code & st.SEND_DUE:
             kind = int(s.out[0])
-            return kind, tuple(s.out[1 : 1 + (6 if kind == KIND_BEACON else 4)].tolist())
+            return kind, tuple(s.out[1 : 1 + SCALARS[kind]].tolist())
         return None
-
-    @property
-    def spurious_channel(self) -> int:
-        """Spurious beacons that lost, on the channel, a beacon packet of their window."""
-        return int(self.medium.store.pi[st.SPURIOUS])
-
-    @property
-    def spurious_motion(self) -> int:
-        """Spurious beacons that were out of range of the beacons in range now when those sent."""
-        return int(self.medium.store.pi[st.SPURIOUS + 1])
-
-    @property
-    def spurious_other(self) -> int:
-        """Spurious beacons with no beacon in range now that sent in their window."""
-        return int(self.medium.store.pi[st.SPURIOUS + 2])
 
     @property
     def spurious(self) -> int:
         """Foragers that became beacons although a beacon was within range δ when they decided."""
-        return self.spurious_channel + self.spurious_motion + self.spurious_other
-
-    def send_csma(self, robot: Robot, packet: Packet) -> Generator[simpy.Event, None, None]:
-        """Listen before talk: back off while the channel is busy, then send or drop.
-
-        Up to ``radio.max_retries`` backoffs of U(0, ``radio.backoff``) seconds
-        each; if the channel is still busy, ``radio.csma_fallback`` decides
-        between sending anyway and dropping the packet (counted in
-        ``radio.csma_dropped``).
-        """
-        assert packet is not None
-        radio = self.scenario.radio
-        medium = self.medium
-        for _ in range(radio.max_retries):
-            if not medium.channel_busy(robot.i, self.now):
-                break
-            medium.backoffs += 1
-            yield self.timeout(radio.backoff * self._csma_stream.uniform())
-        else:
-            if medium.channel_busy(robot.i, self.now) and radio.csma_fallback == "drop":
-                medium.csma_dropped += 1
-                return
-        if robot.alive:
-            medium.broadcast(robot.i, self.now, packet[0], packet[1])
-
-    # -- running ----------------------------------------------------------------------
+        return sum(self.state.spurious())
 
     def states(self) -> np.ndarray:
         """Return the current state code of every robot."""
-        return self.medium.store.ri[:, st.STATE].astype(np.int8)
-
-    def weights(self) -> np.ndarray:
-        """Return (ω^{F₁}, ω^{F₂}) of every robot, shape (n, 2)."""
-        return self.medium.store.rf[:, st.W1 : st.W1 + 2].copy()
-
-    def guides(self) -> np.ndarray:
-        """Return (u^{F₁}, u^{F₂}) of every robot, shape (n, 2, 2)."""
-        return self.medium.store.rf[:, st.U1X : st.U1X + 4].reshape(-1, 2, 2).copy()
+        return self.state.states()
 
     def finish(self) -> None:
         """Settle the radio's books and log the beacons' last moves at the end of the run."""
         self.medium.flush()
         if self.extensions is not None:
-            self.extensions.finish(self.now)
+            beacons = [r.i for r in self.robots if r.alive and r.state == BEACON]
+            self.extensions.finish(self.now, beacons)
 
 
 def _disc(center: np.ndarray, radius: float) -> tuple[float, float, float]:
     return float(center[0]), float(center[1]), float(radius) ** 2
-
-
-def _in_disc(x: float, y: float, disc: tuple[float, float, float]) -> bool:
-    # The per-point twin of the arena's vectorised disc test, on plain floats
-    # for the robot cycle (a numpy call per point would cost more than the test).
-    dx, dy = x - disc[0], y - disc[1]
-    return dx * dx + dy * dy <= disc[2]

@@ -1,10 +1,10 @@
 """The extensions of the paper's Section VI: beacons that retire and beacons that move.
 
-Both act at a beacon's own cycle, through the state every subsystem already
-shares: a retiring beacon changes role with :meth:`SwarmEnv.switch
-<eventswarm.swarm.env.SwarmEnv.switch>`, a moving beacon sets its body's heading
-and speed and lets :mod:`eventswarm.space.motion` move it, so walls, obstacles and
-the avoidance of disc bodies apply to it unchanged.
+Both act at a beacon's own cycle: :meth:`Extensions.beacon_cycle` tells the
+environment that a beacon retires (the environment then records its change of
+role), and a moving beacon sets its body's heading and speed and lets
+:mod:`eventswarm.space.motion` move it, so walls, obstacles and the avoidance
+of disc bodies apply to it unchanged.
 
 Retirement (``extensions.retire_after``)
     A beacon whose weights received no update from any forager (no forager
@@ -26,15 +26,14 @@ Moving beacons (``extensions.move_gain``)
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 from eventswarm.config.params import ExtensionParams
+from eventswarm.core.state import RunState
+from eventswarm.core.streams import BufferedStream
 from eventswarm.model import equations as alg
-from eventswarm.model.states import BEACON, F1
-
-if TYPE_CHECKING:
-    from eventswarm.swarm.env import SwarmEnv
-    from eventswarm.swarm.robot import Robot
+from eventswarm.space.motion import Motion
+from eventswarm.swarm.recorder import Recorder
+from eventswarm.swarm.robot import Robot
 
 __all__ = ["Extensions"]
 
@@ -47,8 +46,18 @@ class Extensions:
 
     Parameters
     ----------
-    world : SwarmEnv
-        The run.
+    params : ExtensionParams
+        ``extensions.*`` of the scenario.
+    v0 : float
+        The foragers' speed v₀ [m/s] (a retired beacon moves at it).
+    state : RunState
+        The run's arrays.
+    motion : Motion
+        The bodies (a moving beacon sets its heading and speed).
+    recorder : Recorder
+        Where moves and retirements are logged.
+    rng : BufferedStream
+        The ``extensions`` stream (a retired beacon's new heading).
 
     Attributes
     ----------
@@ -59,19 +68,29 @@ class Extensions:
         moving beacon at its cycles (``beacons.moved_distance``).
     """
 
-    def __init__(self, world: SwarmEnv) -> None:
-        self.world = world
-        p = world.scenario.extensions
+    def __init__(
+        self,
+        params: ExtensionParams,
+        v0: float,
+        state: RunState,
+        motion: Motion,
+        recorder: Recorder,
+        rng: BufferedStream,
+    ) -> None:
+        self.motion = motion
+        self.recorder = recorder
+        self.v0 = v0
+        p = params
         self.retire_after = p.retire_after
         self.gain = p.move_gain
         self.speed_max = p.move_speed_max
-        n = world.scenario.swarm.n
+        n = state.ri.shape[0]
         #: Time of each beacon's last forager update, or of its becoming a beacon.
         self.since = [0.0] * n
         self._at: list[tuple[float, float] | None] = [None] * n
         self.retired = 0
         self.moved_distance = 0.0
-        self._rng = world.streams.buffered("extensions")
+        self._rng = rng
 
     @staticmethod
     def wanted(p: ExtensionParams) -> bool:
@@ -81,11 +100,14 @@ class Extensions:
     def became_beacon(self, i: int, t: float) -> None:
         """Start the clocks of robot ``i``, a beacon from time ``t``."""
         self.since[i] = t
-        x, y = self.world.motion.pos[i].tolist()
+        x, y = self.motion.pos[i].tolist()
         self._at[i] = (x, y)
 
     def beacon_cycle(self, robot: Robot, t: float, updated: bool) -> bool:
-        """Apply the extensions at a cycle of a beacon; return whether it retired.
+        """Apply the extensions at a cycle of a beacon; return whether it retires.
+
+        A beacon that retires has forgotten ω and u and has the heading and
+        speed of a forager; the caller changes its role to F₁.
 
         Parameters
         ----------
@@ -104,7 +126,7 @@ class Extensions:
             self._retire(robot, t)
             return True
         if self.gain > 0.0:
-            motion = self.world.motion
+            motion = self.motion
             vx, vy = alg.beacon_velocity(robot.u[0], robot.u[1], self.gain, self.speed_max)
             speed = math.hypot(vx, vy)
             motion.speed[i] = speed
@@ -112,26 +134,24 @@ class Extensions:
                 motion.heading[i] = math.atan2(vy, vx)
         return False
 
-    def finish(self, t: float) -> None:
-        """Log, at the end of the run, the last moves of the beacons."""
-        for robot in self.world.robots:
-            if robot.alive and robot.state == BEACON:
-                self._record_move(robot.i, t)
+    def finish(self, t: float, beacons: list[int]) -> None:
+        """Log, at the end of the run, the last moves of the working ``beacons``."""
+        for i in beacons:
+            self._record_move(i, t)
 
     def _record_move(self, i: int, t: float) -> None:
-        x, y = self.world.motion.pos[i].tolist()
+        x, y = self.motion.pos[i].tolist()
         last = self._at[i]
         if last is not None and (x, y) != last:
             self.moved_distance += math.hypot(x - last[0], y - last[1])
-            self.world.recorder.beacon_event(t, i, "moved", x, y)
+            self.recorder.beacon_event(t, i, "moved", x, y)
         self._at[i] = (x, y)
 
     def _retire(self, robot: Robot, t: float) -> None:
-        world = self.world
         i = robot.i
-        motion = world.motion
+        motion = self.motion
         x, y = motion.pos[i].tolist()
-        world.recorder.beacon_event(t, i, "retired", x, y)
+        self.recorder.beacon_event(t, i, "retired", x, y)
         self.retired += 1
         self._at[i] = None
         robot.w = [0.0, 0.0]
@@ -140,5 +160,4 @@ class Extensions:
         robot.last_xy = (x, y)
         robot.last_t = motion.t_pos
         motion.heading[i] = math.pi - 2.0 * math.pi * self._rng.uniform()
-        motion.speed[i] = world.scenario.motion.v0
-        world.switch(robot, F1, t)
+        motion.speed[i] = self.v0

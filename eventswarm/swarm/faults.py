@@ -27,8 +27,7 @@ not received; its state becomes ``INACTIVE``.
 
 from __future__ import annotations
 
-from collections.abc import Generator
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Generator, Sequence
 
 import numpy as np
 import shapely
@@ -37,25 +36,12 @@ from numpy.typing import NDArray
 from shapely.geometry import Polygon
 
 from eventswarm.config.params import FaultParams
+from eventswarm.core.state import RunState
+from eventswarm.core.streams import Streams
 from eventswarm.model.states import BEACON, INACTIVE
+from eventswarm.space.motion import Motion
 
-if TYPE_CHECKING:
-    from eventswarm.swarm.env import SwarmEnv
-    from eventswarm.swarm.robot import Robot
-
-__all__ = ["Blackouts", "Faults", "kill"]
-
-
-def kill(world: SwarmEnv, robot: Robot, t: float) -> None:
-    """Stop ``robot`` for ever at time ``t``, recording it in the beacon record if it was a beacon."""
-    i = robot.i
-    robot.alive = False
-    x, y = world.motion.pos[i].tolist()
-    world.motion.remove(i)
-    world.medium.retire(i)
-    if robot.state == BEACON:
-        world.recorder.beacon_event(t, i, "killed", x, y)
-    world.switch(robot, INACTIVE, t)
+__all__ = ["Blackouts", "Faults"]
 
 
 class Blackouts:
@@ -99,74 +85,109 @@ class Faults:
 
     Parameters
     ----------
-    world : SwarmEnv
-        The run; one process per ``[[faults]]`` table is started in it.
+    env : simpy.Environment
+        The run's environment; one process per fault is started in it.
+    faults : sequence of FaultParams
+        The ``[[faults]]`` tables of the scenario.
+    duration : float
+        T, the run's horizon [s].
+    streams : Streams
+        The run's random streams (each fault draws from ``faults/<i>``).
+    state : RunState
+        The run's arrays (which robots are beacons, which are working).
+    motion : Motion
+        The bodies (where the beacons are).
+    target_radius : float
+        The radius of 𝒯, kept by a ``move-target`` without a ``radius``.
+    stop : callable
+        ``stop(i, t)`` stops robot ``i`` for ever at time ``t``.
+    move_target : callable
+        ``move_target(center, radius)`` moves 𝒯.
 
     Attributes
     ----------
     killed : list of int
         Robots stopped by each fault, in the scenario's order.
+    blackouts : Blackouts or None
+        What the medium asks about blackouts (None without any).
     """
 
-    def __init__(self, world: SwarmEnv) -> None:
-        self.world = world
-        faults = world.scenario.faults
+    def __init__(
+        self,
+        env: simpy.Environment,
+        faults: Sequence[FaultParams],
+        duration: float,
+        streams: Streams,
+        state: RunState,
+        motion: Motion,
+        target_radius: float,
+        stop: Callable[[int, float], None],
+        move_target: Callable[[tuple[float, float], float], None],
+    ) -> None:
+        self.env = env
+        self.duration = duration
+        self.state = state
+        self.motion = motion
+        self.target_radius = target_radius
+        self.stop = stop
+        self.move_target = move_target
         self.killed = [0] * len(faults)
         blackouts = [f for f in faults if f.kind == "blackout"]
-        if blackouts:
-            world.medium.blackout = Blackouts(blackouts, world.motion.pos)
+        self.blackouts = Blackouts(blackouts, motion.pos) if blackouts else None
         for k, fault in enumerate(faults):
-            rng = world.streams.generator(f"faults/{k}")
+            rng = streams.generator(f"faults/{k}")
             if fault.kind == "kill-beacons":
-                world.process(self._kill_beacons(k, fault, rng))
+                env.process(self._kill_beacons(k, fault, rng))
             elif fault.kind == "failures":
-                world.process(self._failures(k, fault, rng))
+                env.process(self._failures(k, fault, rng))
             elif fault.kind == "move-target":
-                world.process(self._move_target(fault))
+                env.process(self._move_target(fault))
+
+    def _working(self) -> np.ndarray:
+        """Robots released and not stopped."""
+        return self.state.states() != INACTIVE
 
     def _kill_beacons(
         self, k: int, fault: FaultParams, rng: np.random.Generator
     ) -> Generator[simpy.Event, None, None]:
-        world = self.world
-        yield world.timeout(fault.at - world.now)
-        beacons = [r for r in world.robots if r.alive and r.state == BEACON]
+        env = self.env
+        yield env.timeout(fault.at - env.now)
+        beacons = np.flatnonzero(self.state.states() == BEACON).tolist()
         if fault.polygon:
-            xy = world.motion.pos[[r.i for r in beacons]].reshape(-1, 2)
+            xy = self.motion.pos[beacons].reshape(-1, 2)
             inside = shapely.intersects_xy(Polygon(fault.polygon), xy[:, 0], xy[:, 1])
-            victims = [r for r, hit in zip(beacons, inside.tolist(), strict=True) if hit]
+            victims = [i for i, hit in zip(beacons, inside.tolist(), strict=True) if hit]
         else:
             m = int(round(fault.share * len(beacons)))
             victims = [
                 beacons[j] for j in sorted(rng.choice(len(beacons), m, replace=False).tolist())
             ]
-        for robot in victims:
-            kill(world, robot, world.now)
+        for i in victims:
+            self.stop(i, env.now)
         self.killed[k] += len(victims)
 
     def _failures(
         self, k: int, fault: FaultParams, rng: np.random.Generator
     ) -> Generator[simpy.Event, None, None]:
-        world = self.world
-        robots = world.robots
-        n = len(robots)
-        yield world.timeout(fault.at - world.now)
+        env = self.env
+        n = self.state.ri.shape[0]
+        yield env.timeout(fault.at - env.now)
         # Thinning: candidate failures at rate n·rate, each of a uniformly
         # drawn robot, which fails if it is working then. Each working robot
         # thus fails at exactly ``rate``, however many are working.
-        end = min(fault.until, world.scenario.run.duration)
+        end = min(fault.until, self.duration)
         while True:
             wait = float(rng.exponential(1.0 / (fault.rate * n)))
             j = int(rng.integers(n))
-            if world.now + wait >= end:
+            if env.now + wait >= end:
                 return
-            yield world.timeout(wait)
-            robot = robots[j]
-            if robot.alive:
-                kill(world, robot, world.now)
+            yield env.timeout(wait)
+            if self._working()[j]:
+                self.stop(j, env.now)
                 self.killed[k] += 1
 
     def _move_target(self, fault: FaultParams) -> Generator[simpy.Event, None, None]:
-        world = self.world
-        yield world.timeout(fault.at - world.now)
-        radius = fault.radius or world.arena.target_radius
-        world.move_target((fault.center[0], fault.center[1]), radius)
+        env = self.env
+        yield env.timeout(fault.at - env.now)
+        radius = fault.radius or self.target_radius
+        self.move_target((fault.center[0], fault.center[1]), radius)

@@ -1,8 +1,10 @@
 """Control laws: what a robot does in one cycle, by policy and role.
 
-Each law is a function ``law(world, robot, t)`` that drains the robot's
-buffer, updates its state and heading, and returns the packet to broadcast as
-``(kind, payload)``, or ``None`` to stay silent. The equations themselves are
+Each law is a function ``law(context, robot, t)`` that drains the robot's
+buffer, sets its heading, and returns what the cycle did: the packet to
+broadcast as ``(kind, payload)`` (or ``None`` to stay silent) and the
+robot's state after the cycle, which the environment records if it changed.
+The :class:`PolicyContext` hands a law what it may read and write. The equations themselves are
 in :mod:`eventswarm.model.equations`. The law of the paper's swarm is compiled, in
 :mod:`eventswarm.swarm.cycle`; the baselines here are plain Python.
 
@@ -22,21 +24,56 @@ Policies (scenario key ``policy``):
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
+from eventswarm.config.params import AlgorithmParams
+from eventswarm.core import state as st
+from eventswarm.core.state import RunState
+from eventswarm.core.streams import PoolStream
 from eventswarm.model import equations as alg
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
-from eventswarm.radio.medium import KIND_BEACON, KIND_FORAGER
+from eventswarm.radio.medium import Medium
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
+from eventswarm.space.motion import Motion
+from eventswarm.swarm.robot import Robot
 
-if TYPE_CHECKING:
-    from eventswarm.swarm.env import SwarmEnv
-    from eventswarm.swarm.robot import Robot
-
-__all__ = ["COMPILED", "LAWS", "MUTABLE", "READS", "Packet", "random_walk", "static"]
+__all__ = [
+    "COMPILED",
+    "LAWS",
+    "MUTABLE",
+    "READS",
+    "Packet",
+    "PolicyContext",
+    "random_walk",
+    "static",
+]
 
 #: What a law asks the robot to broadcast: (packet kind, payload), or None.
 Packet = tuple[int, tuple[float, ...]] | None
-Law = Callable[["SwarmEnv", "Robot", float], Packet]
+
+
+@dataclass(frozen=True, slots=True)
+class PolicyContext:
+    """What the Python laws read and write: parameters, bodies, channel, state, draws."""
+
+    algorithm: AlgorithmParams
+    motion: Motion
+    medium: Medium
+    state: RunState
+    rng: PoolStream
+
+    def in_nest(self, x: float, y: float) -> bool:
+        """Tell whether (x, y) is in the nest 𝒮."""
+        pf = self.state.pf
+        return bool(alg.in_disc(x, y, pf[st.NEST], pf[st.NEST + 1], pf[st.NEST + 2]))
+
+    def in_target(self, x: float, y: float) -> bool:
+        """Tell whether (x, y) is in the target 𝒯 (where it is now: a fault may move it)."""
+        pf = self.state.pf
+        return bool(alg.in_disc(x, y, pf[st.TARGET], pf[st.TARGET + 1], pf[st.TARGET + 2]))
+
+
+Law = Callable[[PolicyContext, Robot, float], tuple[Packet, int]]
 
 
 def _beacon_payload(robot: Robot) -> tuple[int, tuple[float, ...]]:
@@ -44,35 +81,28 @@ def _beacon_payload(robot: Robot) -> tuple[int, tuple[float, ...]]:
     return KIND_BEACON, (robot.w[0], robot.w[1], u1x, u1y, u2x, u2y)
 
 
-def random_walk(world: SwarmEnv, robot: Robot, t: float) -> Packet:
+def random_walk(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int]:
     """One cycle of the random-walk baseline: switch at 𝒮/𝒯, otherwise turn at random."""
-    a = world.scenario.algorithm
     i = robot.i
-    motion = world.motion
+    motion = ctx.motion
     x, y = motion.pos[i].tolist()
     s = robot.state
-    new = alg.transition(s, True, world.in_nest(x, y), world.in_target(x, y))
+    new = alg.transition(s, True, ctx.in_nest(x, y), ctx.in_target(x, y))
     alpha = float(motion.heading[i])
     if new != s:
         motion.heading[i] = alg.turnaround(alpha)
-        world.switch(robot, new, t)
     else:
         motion.heading[i] = alg.exploration_heading(
-            alpha, a.turn_std * world.policy_stream.normal()
+            alpha, ctx.algorithm.turn_std * ctx.rng.normal()
         )
-    return None
+    return None, new
 
 
-def static(world: SwarmEnv, robot: Robot, t: float) -> Packet:
+def static(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int]:
     """One cycle of a static robot: settle what was heard, broadcast, stay put."""
-    world.medium.drain(
-        robot.i,
-        t,
-        KIND_BEACON,
-        world.scenario.algorithm.max_signals,
-        world.scenario.algorithm.cap_policy,
-    )
-    return _beacon_payload(robot)
+    a = ctx.algorithm
+    ctx.medium.drain(robot.i, t, KIND_BEACON, a.max_signals, a.cap_policy)
+    return _beacon_payload(robot), robot.state
 
 
 #: The law of each policy run in Python.

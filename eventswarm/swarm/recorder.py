@@ -10,17 +10,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Generator
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pandas as pd
 import simpy
 
+from eventswarm.config.params import Scenario
+from eventswarm.core.state import RunState
+from eventswarm.core.streams import Streams
 from eventswarm.metrics import trips as metrics
 from eventswarm.model.states import BEACON, F1, F2
-
-if TYPE_CHECKING:
-    from eventswarm.swarm.env import SwarmEnv
+from eventswarm.radio.medium import Medium
+from eventswarm.space.arena import Arena
+from eventswarm.space.motion import Motion
 
 __all__ = ["BEACON_KINDS", "Recorder"]
 
@@ -40,12 +43,39 @@ class Recorder:
 
     Parameters
     ----------
-    world : SwarmEnv
-        The run to record; the recorder starts its sampling process in it.
+    env : simpy.Environment
+        The run's environment; the recorder starts its sampling process in it.
+    scenario : Scenario
+        What is run (sampling intervals, body size, entropy samples).
+    arena : Arena
+        The arena (the entropy normaliser samples its free space).
+    streams : Streams
+        The run's random streams (``entropy/<n>`` for the normaliser).
+    state : RunState
+        The run's arrays (states, weights, guide vectors, spurious counters).
+    motion : Motion
+        The bodies (positions and headings).
+    medium : Medium
+        The channel (its counters).
     """
 
-    def __init__(self, world: SwarmEnv) -> None:
-        self.world = world
+    def __init__(
+        self,
+        env: simpy.Environment,
+        scenario: Scenario,
+        arena: Arena,
+        streams: Streams,
+        state: RunState,
+        motion: Motion,
+        medium: Medium,
+    ) -> None:
+        self.env = env
+        self.scenario = scenario
+        self.arena = arena
+        self.streams = streams
+        self.state = state
+        self.motion = motion
+        self.medium = medium
         self.trip_t: list[float] = []
         self.trip_robot: list[int] = []
         self.trip_from: list[int] = []
@@ -59,8 +89,8 @@ class Recorder:
         self.snapshots: list[dict[str, np.ndarray]] = []
         self.snapshot_t: list[float] = []
         self._norm: dict[int, float] = {}
-        self.h_min = world.scenario.motion.diameter
-        world.process(self._run())
+        self.h_min = scenario.motion.diameter
+        env.process(self._run())
 
     def switch(self, t: float, i: int, old: int, new: int) -> None:
         """Log a change of state of robot ``i`` (releases included, from ``INACTIVE``)."""
@@ -71,7 +101,7 @@ class Recorder:
         if (old, new) in ((F1, F2), (F2, F1)):
             self.forager_switches += 1
         if new == BEACON:
-            x, y = self.world.motion.pos[i].tolist()
+            x, y = self.motion.pos[i].tolist()
             self.beacon_event(t, i, "created", x, y)
 
     def beacon_event(self, t: float, i: int, kind: str, x: float, y: float) -> None:
@@ -120,12 +150,12 @@ class Recorder:
         }
 
     def _run(self) -> Generator[simpy.Event, None, None]:
-        run = self.world.scenario.run
+        run = self.scenario.run
         k_sample = k_snap = 0
         while True:
             t_sample, t_snap = k_sample * run.sample_every, k_snap * run.snapshot_every
             t = min(t_sample, t_snap)
-            yield self.world.timeout(t - self.world.now)
+            yield self.env.timeout(t - self.env.now)
             if t == t_sample:
                 self.sample()
                 k_sample += 1
@@ -163,25 +193,25 @@ class Recorder:
         if n not in self._norm:
             # One stream per n: the value for n does not depend on which
             # counts were sampled before it.
-            arena, rng = self.world.arena, self.world.streams.generator(f"entropy/{n}")
+            arena, rng = self.arena, self.streams.generator(f"entropy/{n}")
             self._norm[n] = metrics.entropy_normaliser(
                 lambda m: arena.sample_free(rng, m),
                 n,
-                self.world.scenario.run.entropy_samples,
+                self.scenario.run.entropy_samples,
                 self.h_min,
             )
         return self._norm[n]
 
     def sample(self) -> None:
         """Append one row of the time series at the current time."""
-        w = self.world
-        states = w.states()
+        states = self.state.states()
         foragers = (states == F1) | (states == F2)
-        pts = w.motion.pos[foragers]
+        pts = self.motion.pos[foragers]
         entropy = metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
         norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
+        channel, motion, other = self.state.spurious()
         row: dict[str, Any] = {
-            "t": float(w.now),
+            "t": float(self.env.now),
             "released": int(np.count_nonzero(states >= 0)),
             "beacons": int(np.count_nonzero(states == BEACON)),
             "foragers_f1": int(np.count_nonzero(states == F1)),
@@ -189,25 +219,24 @@ class Recorder:
             "round_trips": self.forager_switches / 2.0,
             "entropy": entropy,
             "entropy_normalised": entropy / norm if norm > 0.0 else float("nan"),
-            "beacons_spurious": w.spurious,
-            "beacons_spurious_channel": w.spurious_channel,
-            "beacons_spurious_motion": w.spurious_motion,
-            "beacons_spurious_other": w.spurious_other,
+            "beacons_spurious": channel + motion + other,
+            "beacons_spurious_channel": channel,
+            "beacons_spurious_motion": motion,
+            "beacons_spurious_other": other,
         }
-        row.update(w.medium.counters())
+        row.update(self.medium.counters())
         self.rows.append(row)
 
     def snapshot(self) -> None:
         """Keep a copy of positions, states, weights and guide vectors."""
-        w = self.world
-        self.snapshot_t.append(float(w.now))
+        self.snapshot_t.append(float(self.env.now))
         self.snapshots.append(
             {
-                "pos": w.motion.pos.copy(),
-                "heading": w.motion.heading.copy(),
-                "state": w.states(),
-                "weights": w.weights(),
-                "guides": w.guides(),
+                "pos": self.motion.pos.copy(),
+                "heading": self.motion.heading.copy(),
+                "state": self.state.states(),
+                "weights": self.state.weights(),
+                "guides": self.state.guides(),
             }
         )
 

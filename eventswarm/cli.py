@@ -19,9 +19,9 @@ import click
 from eventswarm.config.catalog import builtin_scenarios, describe
 from eventswarm.config.scenario import ScenarioError, load_scenario
 from eventswarm.run import simulate, write_run
+from eventswarm.space.placement import PlacementError
 from eventswarm.studies.study import Run, Study, StudyError
 from eventswarm.studies.sweep import SweepError
-from eventswarm.swarm.env import PlacementError
 
 __all__ = ["main"]
 

@@ -25,8 +25,8 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 from shapely.ops import substring
 
-from eventswarm.model.equations import in_disc
 from eventswarm.config.params import ArenaParams, RegionParams
+from eventswarm.model.equations import in_disc
 
 if TYPE_CHECKING:
     from eventswarm.config.params import Scenario

@@ -21,12 +21,16 @@ if TYPE_CHECKING:
     from eventswarm.space.arena import Arena
     from eventswarm.space.motion import Motion
 
-__all__ = ["NestSpots"]
+__all__ = ["NestSpots", "PlacementError"]
 
 #: Rejection rounds of one spot before giving up, as :meth:`Arena.sample_disc`.
 _MAX_ROUNDS = 10_000
 #: Uniform draws taken from the generator at a time.
 _BLOCK = 65_536
+
+
+class PlacementError(ValueError):
+    """The robots of a scenario do not fit where they must be placed."""
 
 
 class NestSpots:

@@ -25,7 +25,7 @@ from eventswarm.radio.packets import KIND_BEACON, SCALARS
 from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
-from eventswarm.space.placement import NestSpots
+from eventswarm.space.placement import NestSpots, PlacementError
 from eventswarm.swarm.cycle import robot_event
 from eventswarm.swarm.extensions import Extensions
 from eventswarm.swarm.faults import Faults
@@ -34,10 +34,6 @@ from eventswarm.swarm.recorder import Recorder
 from eventswarm.swarm.robot import Robot, run_clock
 
 __all__ = ["PlacementError", "SwarmEnv"]
-
-
-class PlacementError(ValueError):
-    """The robots of a scenario do not fit where they must be placed."""
 
 
 #: Attempts to find a free spot in the nest for one robot before the release

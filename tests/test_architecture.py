@@ -1,0 +1,109 @@
+"""The package's architecture, read from its imports (``TYPE_CHECKING`` imports included).
+
+Each subsystem folder may import only the folders below it in
+``docs/architecture.md``'s table; no module imports another that imports
+it back, directly or through others.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import networkx as nx
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "eventswarm"
+
+#: What each subsystem may import (besides itself), as docs/architecture.md states.
+ALLOWED = {
+    "core": set(),
+    "model": {"core"},
+    "config": {"core"},
+    "space": {"core", "model", "config"},
+    "radio": {"core", "model", "config", "space"},
+    "metrics": {"core", "model", "config"},
+    "swarm": {"core", "model", "config", "space", "radio", "metrics"},
+    # A run draws its final.png with figures.state (imported when it draws).
+    "run": {"core", "model", "config", "space", "radio", "metrics", "swarm", "figures"},
+    "graph": {"core", "model", "config", "space", "metrics", "run"},
+    "figures": {"core", "model", "config", "space", "metrics", "graph", "run", "studies"},
+    "studies": {"core", "model", "config", "metrics", "run"},
+    "cli": {"core", "model", "config", "space", "metrics", "graph", "run", "studies", "figures"},
+    "api": {"config", "run", "studies"},
+    "scenarios": set(),
+}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every eventswarm module ``path`` imports, anywhere in it (functions and TYPE_CHECKING blocks too)."""
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            if node.module.startswith("eventswarm"):
+                for alias in node.names:
+                    full = f"{node.module}.{alias.name}"
+                    out.add(
+                        full
+                        if (PACKAGE.parent / (full.replace(".", "/") + ".py")).exists()
+                        else node.module
+                    )
+        elif isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("eventswarm")}
+    return out
+
+
+def _graph() -> nx.DiGraph:
+    g = nx.DiGraph()
+    for path in PACKAGE.rglob("*.py"):
+        if "__pycache__" in path.parts:
+            continue
+        name = _module_name(path)
+        g.add_node(name)
+        for target in _imports(path):
+            if target != name:
+                g.add_edge(name, target)
+    return g
+
+
+def _room(module: str) -> str:
+    parts = module.split(".")
+    if len(parts) == 1:
+        return "api"
+    return parts[1]
+
+
+def test_no_module_imports_itself_back() -> None:
+    cycles = list(nx.simple_cycles(_graph()))
+    assert cycles == []
+
+
+def test_the_package_uses_absolute_imports_only() -> None:
+    relative = [
+        str(p.relative_to(PACKAGE))
+        for p in PACKAGE.rglob("*.py")
+        if any(
+            isinstance(n, ast.ImportFrom) and n.level > 0
+            for n in ast.walk(ast.parse(p.read_text()))
+        )
+    ]
+    assert relative == []
+
+
+@pytest.mark.parametrize("room", sorted(ALLOWED))
+def test_each_subsystem_imports_only_what_lies_below_it(room: str) -> None:
+    g = _graph()
+    wrong = sorted(
+        (a, b)
+        for a, b in g.edges
+        if _room(a) == room
+        and _room(b) != room
+        and _room(b) not in ALLOWED[room]
+        and b != "eventswarm"
+    )
+    assert wrong == []

@@ -1,0 +1,48 @@
+"""eventswarm: a discrete-event simulator of a minimalistic self-guided foraging swarm.
+
+The public API (see ``docs/api.md``):
+
+:func:`load_scenario`
+    A built-in scenario or a TOML file, with ``KEY=VALUE`` overrides, validated.
+:func:`simulate`
+    One run of a scenario with a seed: a :class:`RunResult`.
+:func:`write_run`, :func:`read_run`
+    A run directory on disk, and back.
+:func:`sweep`
+    A scenario over a grid of values and seeds, on every core or a Dask
+    cluster: the results table.
+:class:`Scenario`, :class:`RunResult`
+    What is run, and what a run gives.
+
+The names are loaded when first used, so that ``import eventswarm`` stays
+cheap (the simulator's kernels load with :func:`simulate`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+__all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+__version__ = "0.1.0"
+
+if TYPE_CHECKING:
+    from eventswarm.api import (
+        RunResult,
+        Scenario,
+        load_scenario,
+        read_run,
+        simulate,
+        sweep,
+        write_run,
+    )
+
+
+def __getattr__(name: str) -> Any:
+    if name in __all__:
+        return getattr(importlib.import_module("eventswarm.api"), name)
+    raise AttributeError(f"module 'eventswarm' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

@@ -1,0 +1,116 @@
+"""The curated public API: what a script or a notebook calls.
+
+Everything here is re-exported by :mod:`eventswarm` itself::
+
+    import eventswarm as es
+
+    scenario, warnings = es.load_scenario("paper-obstacle", ["swarm.n=61"])
+    result = es.simulate(scenario, seed=1)
+    table = es.sweep("paper-open", grid={"swarm.n": [25, 49]}, seeds=2, out="runs/n")
+
+The command line (:mod:`eventswarm.cli`) is a thin layer over the same calls.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from eventswarm.config.params import Scenario
+from eventswarm.config.scenario import load_scenario
+from eventswarm.run import RunResult, read_run, simulate, write_run
+from eventswarm.studies.study import expand, study_from_args
+from eventswarm.studies.sweep import dask_executor, local_executor, results_table
+from eventswarm.studies.sweep import sweep as _sweep
+
+__all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+
+
+@contextmanager
+def _main_from_no_file() -> Iterator[None]:
+    """Let worker processes start when ``__main__`` is not a file (stdin, ``-c``, a notebook).
+
+    A worker started by ``multiprocessing`` (forkserver, spawn) runs the
+    parent's ``__main__`` again from its file: with a script read from stdin
+    that file is ``<stdin>``, which does not exist, and every worker dies.
+    The workers of a sweep need nothing from ``__main__`` (they run
+    :func:`eventswarm.studies.sweep.run_task`), so while they start, a
+    ``__main__`` whose file does not exist hides that name.
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or path is None or Path(path).is_file():
+        yield
+        return
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
+
+
+def _grid_value(value: Any) -> str:
+    # A grid value as --grid writes it: TOML, so that strings keep their quotes.
+    import tomli_w
+
+    return tomli_w.dumps({"v": value}).split("=", 1)[1].strip()
+
+
+def sweep(
+    scenario: str | Path,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    seeds: int | Sequence[int] = 1,
+    out: str | Path = "runs/sweep",
+    overrides: Sequence[str] = (),
+    workers: int | None = None,
+    scheduler: str | None = None,
+    snapshots: bool = False,
+) -> pd.DataFrame:
+    """Run a scenario over a grid of values and seeds; return the results table.
+
+    The same study as ``eventswarm sweep SCENARIO --grid KEY=V1,V2 ... --seeds
+    SEEDS --set KEY=VALUE ... --out OUT``: one run directory per run in
+    ``OUT/runs``, resumable (a second call runs only what is missing), and
+    the same results whatever the worker count or executor.
+
+    Parameters
+    ----------
+    scenario : str or Path
+        A scenario file or the name of a built-in scenario.
+    grid : mapping, optional
+        Dotted scenario keys to the values they take; the study is the
+        product of the keys.
+    seeds : int or sequence of int
+        How many seeds (0 … seeds − 1), or the seeds themselves.
+    out : str or Path
+        The study directory.
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides applied to every run.
+    workers : int, optional
+        Local worker processes (default: every core).
+    scheduler : str, optional
+        The address of a Dask scheduler to run on instead.
+    snapshots : bool
+        Keep ``snapshots.npz`` in every run directory.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``OUT/results.parquet``: a row per run, its grid values, seed, status
+        and every key of ``metrics.json``.
+    """
+    grids = [
+        f"{k}={','.join(_grid_value(v) for v in values)}" for k, values in (grid or {}).items()
+    ]
+    spec = seeds if isinstance(seeds, int) else ",".join(str(int(s)) for s in seeds)
+    study = study_from_args(scenario, grids, spec, overrides)
+    runs, _ = expand(study)
+    executor = dask_executor(scheduler) if scheduler else local_executor(workers)
+    with _main_from_no_file():
+        _sweep(study, runs, out, executor, snapshots=snapshots)
+    return results_table(runs, out)

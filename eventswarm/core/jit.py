@@ -15,9 +15,10 @@ Either directory has one subdirectory per version of the package's sources
 loads, while kernels compile in functions of other modules (the equations of
 :mod:`eventswarm.model.equations`), so a change to any module starts a new cache.
 
-The cache directory must be chosen before any kernel is declared: this module
-decides it when it is imported, and sets it in numba's configuration, even
-if numba was imported first.
+The cache directory must be chosen before any kernel is declared:
+:func:`configure` decides it and sets it in numba's configuration (even if
+numba was imported first, as numba reads its environment only then), once,
+when the first kernel is declared. Importing this module changes nothing.
 
 :func:`warm_up` runs every registered kernel once on tiny inputs, so that
 compilation (or loading from the cache) happens before a run's clock starts;
@@ -30,7 +31,6 @@ same code then runs, slowly, under a Python debugger.
 from __future__ import annotations
 
 import hashlib
-import math
 import os
 import sys
 import time
@@ -38,7 +38,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "direct", "hypot", "jitable", "kernel", "source_digest", "warm_up"]
+__all__ = ["cache_dir", "configure", "direct", "jitable", "kernel", "source_digest", "warm_up"]
 
 #: The package directory (this module is in its ``core`` folder).
 _PACKAGE = Path(__file__).resolve().parent.parent
@@ -97,15 +97,30 @@ def cache_dir(
     return str(Path(base) / "eventswarm" / "numba" / digest)
 
 
-os.environ.setdefault("NUMBA_CACHE_DIR", cache_dir())
+import numba  # noqa: E402
 
-import numba  # noqa: E402  (after the cache directory is decided)
+#: The cache directory in use, once :func:`configure` has run.
+_cache: str | None = None
+#: Whether this version of the sources had no cache yet when it was configured.
+_FRESH = False
 
-# numba reads its configuration once, when it is first imported: if that
-# happened before this module (another module or package imported numba
-# first), it would cache where the sources' version is not known. Kernels
-# look the directory up when they are declared, after this.
-numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]  # type: ignore[attr-defined]
+
+def configure() -> str:
+    """Point numba's kernel cache at :func:`cache_dir`, once; return the directory.
+
+    Called by :func:`kernel` and :func:`jitable` before the first kernel is
+    declared (a kernel looks its cache directory up when it is declared).
+    numba reads ``NUMBA_CACHE_DIR`` only when it is first imported, which may
+    have happened before eventswarm was: its configuration is set here
+    instead, so that the cache always knows the sources' version.
+    """
+    global _cache, _FRESH
+    if _cache is None:
+        _cache = cache_dir()
+        _FRESH = not os.path.isdir(_cache)
+        numba.config.CACHE_DIR = _cache  # type: ignore[attr-defined]
+    return _cache
+
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -141,6 +156,7 @@ def kernel(
     """
 
     def wrap(fn: F) -> F:
+        configure()
         options: dict[str, Any] = {"cache": True, "inline": "always" if inline else "never"}
         if internal:
             options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
@@ -162,19 +178,8 @@ def jitable(fn: F) -> F:
     ``fn`` stays a Python function for Python callers; a kernel that calls it
     compiles the same source into itself.
     """
+    configure()
     return cast(F, numba.extending.register_jitable(fn))
-
-
-@jitable
-def hypot(x: float, y: float) -> float:
-    """Return √(x² + y²), rounded the same in Python and in compiled code.
-
-    ``math.hypot`` is CPython's own algorithm in Python and the C library's in
-    numba; the two differ in the last bit now and then, and one bit of a
-    heading is enough for two runs to part. ``sqrt`` is correctly rounded in
-    both. The kernels work on lengths far from overflow and underflow.
-    """
-    return math.sqrt(x * x + y * y)
 
 
 def _cached(dispatcher: Any) -> bool:
@@ -188,8 +193,6 @@ def _cached(dispatcher: Any) -> bool:
 #: How many of the registered kernels have been warmed up.
 _warmed = 0
 _announced = False
-#: Whether this version of the sources had no cache yet when the package was imported.
-_FRESH = not os.path.isdir(os.environ["NUMBA_CACHE_DIR"])
 
 
 def _announce(force: bool = False) -> None:

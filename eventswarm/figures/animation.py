@@ -15,20 +15,16 @@ import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from PIL import Image
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-from PIL import Image  # noqa: E402
-
-from eventswarm.figures.state import draw_arena  # noqa: E402
-from eventswarm.graph.build import range_pairs  # noqa: E402
-from eventswarm.model.states import BEACON, F1, F2  # noqa: E402
-from eventswarm.run import RunResult  # noqa: E402
+from eventswarm.figures.state import draw_arena
+from eventswarm.graph.build import range_pairs
+from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.run import RunResult
 
 __all__ = ["animate_run"]
 
@@ -50,7 +46,7 @@ class _Frames:
         self.radius = reach * float(sc.radio.range)
         self.edges = edges
         a = sc.arena
-        self.fig = plt.figure(figsize=(6.0, 6.0 * a.height / a.width + 0.4), dpi=dpi)
+        self.fig = Figure(figsize=(6.0, 6.0 * a.height / a.width + 0.4), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         ax = self.fig.add_subplot()
         self.ax = ax
@@ -164,13 +160,10 @@ def animate_run(
         raise ValueError(f"{out}: writing MP4 needs ffmpeg on PATH; write a .gif instead")
     frames = _Frames(run, edges, reach, dpi)
     count = len(run.snapshots["t"])
-    try:
-        if suffix == ".gif":
-            _write_gif(frames, count, out, fps, progress)
-        else:
-            _write_mp4(frames, count, out, fps, progress)
-    finally:
-        plt.close(frames.fig)
+    if suffix == ".gif":
+        _write_gif(frames, count, out, fps, progress)
+    else:
+        _write_mp4(frames, count, out, fps, progress)
     return out
 
 

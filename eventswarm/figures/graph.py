@@ -6,19 +6,16 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
+import networkx as nx
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import networkx as nx  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-
-from eventswarm.config.params import Scenario  # noqa: E402
-from eventswarm.figures.state import draw_arena, save_with_legend  # noqa: E402
-from eventswarm.graph.measures import EncodedPath, encoded_path  # noqa: E402
-from eventswarm.space.arena import Arena  # noqa: E402
+from eventswarm.config.params import Scenario
+from eventswarm.figures.state import draw_arena, save_with_legend
+from eventswarm.graph.measures import EncodedPath, encoded_path
+from eventswarm.space.arena import Arena
 
 __all__ = ["draw_beacon_graph", "plot_beacon_graph"]
 
@@ -127,7 +124,8 @@ def plot_beacon_graph(
     """
     arena = Arena.from_scenario(scenario)
     a = scenario.arena
-    fig, ax = plt.subplots(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
+    fig = Figure(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
+    ax = fig.subplots()
     paths = [
         (encoded_path(graph, arena, "nest"), "tab:blue", "encoded path S→T"),
         (encoded_path(graph, arena, "target"), "tab:orange", "encoded path T→S"),

@@ -10,18 +10,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Polygon
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
-
-from eventswarm.config.params import Scenario  # noqa: E402
-from eventswarm.model.states import BEACON, F1, F2  # noqa: E402
+from eventswarm.config.params import Scenario
+from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = ["draw_arena", "plot_state", "save_with_legend"]
 
@@ -46,12 +41,11 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
 
 
 def save_with_legend(fig: Figure, ax: Axes, path: str | Path) -> Path:
-    """Put the legend of ``ax`` under it, save ``fig`` as a PNG at ``path`` and close it."""
+    """Put the legend of ``ax`` under it, save ``fig`` as a PNG at ``path``."""
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -79,7 +73,8 @@ def plot_state(
     t = float(snapshots["t"][index])
     pos, state = snapshots["pos"][index], snapshots["state"][index]
     weights, guides = snapshots["weights"][index], snapshots["guides"][index]
-    fig, ax = plt.subplots(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
+    fig = Figure(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
+    ax = fig.subplots()
     draw_arena(ax, scenario)
 
     b = state == BEACON

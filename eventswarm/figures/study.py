@@ -14,14 +14,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import pandas as pd
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from eventswarm.studies.study import StudyError  # noqa: E402
+from eventswarm.studies.study import StudyError
 
 __all__ = ["plot_study", "summarise"]
 
@@ -176,7 +172,8 @@ def plot_study(
     else:
         nrows, ncols = len(ys), len(cols)
         place = {(i, j): (i, j) for i in range(len(ys)) for j in range(len(cols))}
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.8 * ncols, 3.4 * nrows), squeeze=False)
+    fig = Figure(figsize=(4.8 * ncols, 3.4 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.flat[len(place) :]:
         ax.set_visible(False)
     hues = sorted(ok[hue].dropna().unique()) if hue else [None]
@@ -232,7 +229,6 @@ def plot_study(
     figure = Path(out) if out else directory / f"{ys[0]}-vs-{x}.{fmt}"
     figure.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(figure, dpi=110)
-    plt.close(fig)
     csv = Path(table) if table else figure.with_suffix(".csv")
     csv.parent.mkdir(parents=True, exist_ok=True)
     summary.to_csv(csv, index=False)

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING, Any, Union
 
-from eventswarm.core.jit import hypot, jitable
+from eventswarm.core.jit import jitable
+from eventswarm.core.numeric import hypot
 from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = [
@@ -43,8 +44,11 @@ __all__ = [
 
 
 @jitable
-def in_disc(x: float, y: float, cx: float, cy: float, r2: float) -> bool:
+def in_disc(x: Any, y: Any, cx: float, cy: float, r2: float) -> Any:
     """Whether (x, y) lies in the closed disc of centre (cx, cy) and squared radius ``r2``.
+
+    ``x`` and ``y`` are floats (a bool is returned) or arrays (an array of
+    bools, one per point).
 
     The one test of x ∈ 𝒮 and x ∈ 𝒯 (the regions are discs), for the compiled cycle, the Python
     policies and the arena alike; on arrays of x and y it tests every point.

@@ -19,7 +19,8 @@ import math
 
 import numpy as np
 
-from eventswarm.core.jit import hypot, kernel
+from eventswarm.core.jit import kernel
+from eventswarm.core.numeric import hypot
 
 __all__ = [
     "build_grid",

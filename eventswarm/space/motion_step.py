@@ -27,7 +27,8 @@ import math
 
 import numpy as np
 
-from eventswarm.core.jit import hypot, kernel
+from eventswarm.core.jit import kernel
+from eventswarm.core.numeric import hypot
 from eventswarm.space.cellgrid import close_pairs
 from eventswarm.space.geometry import contains, may_be_near, nearest_boundary, segments_touch
 

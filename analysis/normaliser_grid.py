@@ -37,7 +37,7 @@ from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
 from eventswarm.core.jit import warm_up  # noqa: E402
-from eventswarm.metrics import trips as metrics  # noqa: E402
+from eventswarm.metrics import entropy as metrics  # noqa: E402
 from eventswarm.space.arena import Arena  # noqa: E402
 from eventswarm.swarm import recorder  # noqa: E402
 

@@ -219,26 +219,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     states = world.states()
     n = sc.swarm.n
 
-    # Forager stints: from release (or retirement) until the robot becomes a
-    # beacon or stops. The first of each robot is indexed by robot; the later
-    # ones, of retired beacons, are appended.
-    release = np.full(n, math.inf)
-    beacon_at = np.full(n, math.inf)
-    later: list[list[float]] = []
-    open_stint: dict[int, list[float]] = {}
-    for t, i, old, new in zip(trips["t"], trips["robot"], trips["from"], trips["to"], strict=True):
-        if old < 0:
-            release[i] = t
-        if (old in (F1, F2) and new not in (F1, F2)) or (old < 0 and new == BEACON):
-            if i in open_stint:
-                open_stint.pop(i)[1] = t
-            elif beacon_at[i] == math.inf:
-                beacon_at[i] = t
-        elif old == BEACON and new in (F1, F2):
-            open_stint[i] = [t, math.inf]
-            later.append(open_stint[i])
-    starts = np.concatenate([release, [a for a, _ in later]])
-    ends = np.concatenate([beacon_at, [b for _, b in later]])
+    starts, ends = metrics.forager_stints(trips["t"], trips["robot"], trips["from"], trips["to"], n)
     if tc is not None:
         trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
         f_time = metrics.forager_time(starts, ends, tc, horizon)

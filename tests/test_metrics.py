@@ -15,15 +15,14 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.distance import cdist
 
-from eventswarm.metrics import trips as metrics_module
+from eventswarm.metrics import entropy as metrics_module
+from eventswarm.metrics.entropy import entropy_normaliser, social_entropy
 from eventswarm.metrics.trips import (
-    entropy_normaliser,
     forager_time,
     navigation_delay,
     paper_navigation_delay,
     per_agent_navigation_delay,
     round_trips,
-    social_entropy,
     t_conv,
 )
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
@@ -583,7 +582,7 @@ def test_merges_of_degenerate_large_layouts_equal_single_linkage(
 
 
 def test_edges_are_ordered_as_a_stable_sort_would_order_them() -> None:
-    from eventswarm.metrics.trips import _by_length
+    from eventswarm.metrics.entropy import _by_length
 
     rng = np.random.default_rng(4)
     distinct = rng.random(20_000)
@@ -591,3 +590,24 @@ def test_edges_are_ordered_as_a_stable_sort_would_order_them() -> None:
     # Equal lengths keep the order of their edges, as Kruskal's merges depend on it.
     ties = rng.integers(0, 50, size=20_000).astype(float)
     np.testing.assert_array_equal(_by_length(ties), np.argsort(ties, kind="stable"))
+
+
+def test_forager_stints_from_release_and_retirement_to_beacon():
+    # Robot 0: released at 1 s, beacon at 5 s, retired at 10 s, beacon again at
+    # 15 s. Robot 1: released at 2 s, forages to the end. Robot 2: the initial
+    # beacon, never a forager.
+    from eventswarm.metrics.trips import forager_stints
+
+    log = [
+        (0.0, 2, INACTIVE, BEACON),
+        (1.0, 0, INACTIVE, F1),
+        (2.0, 1, INACTIVE, F1),
+        (5.0, 0, F1, BEACON),
+        (7.0, 1, F1, F2),
+        (10.0, 0, BEACON, F1),
+        (15.0, 0, F1, BEACON),
+    ]
+    t, r, a, b = (np.array(c) for c in zip(*log, strict=True))
+    starts, ends = forager_stints(t, r, a, b, 3)
+    np.testing.assert_array_equal(starts, [1.0, 2.0, 0.0, 10.0])
+    np.testing.assert_array_equal(ends, [5.0, math.inf, 0.0, 15.0])

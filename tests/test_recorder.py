@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from eventswarm.config.scenario import load_scenario
-from eventswarm.metrics.trips import entropy_normaliser
+from eventswarm.metrics.entropy import entropy_normaliser
 from eventswarm.swarm import recorder as recorder_module
 from eventswarm.swarm.env import SwarmEnv
 

@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 from conftest import scenario
 
+from eventswarm.metrics import entropy as entropy_metrics
 from eventswarm.metrics import trips as metrics
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.run import METRIC_KEYS, read_run, simulate, write_run
@@ -317,12 +318,12 @@ def test_a_run_computes_its_entropies_with_one_blas_thread(monkeypatch: pytest.M
     from threadpoolctl import threadpool_info
 
     seen: list[int] = []
-    entropy = metrics.social_entropy
+    entropy = entropy_metrics.social_entropy
 
     def watched(points, h_min=0.04):  # type: ignore[no-untyped-def]
         seen.extend(d["num_threads"] for d in threadpool_info() if d["user_api"] == "blas")
         return entropy(points, h_min)
 
-    monkeypatch.setattr(metrics, "social_entropy", watched)
+    monkeypatch.setattr(entropy_metrics, "social_entropy", watched)
     simulate(scenario("paper-open", "swarm.n=20", "run.duration=20"), 0)
     assert seen and set(seen) == {1}

@@ -19,7 +19,7 @@ import simpy
 from eventswarm.config.params import Scenario
 from eventswarm.core.state import RunState
 from eventswarm.core.streams import Streams
-from eventswarm.metrics import trips as metrics
+from eventswarm.metrics import entropy as entropy_metrics
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import Medium
 from eventswarm.space.arena import Arena
@@ -194,7 +194,7 @@ class Recorder:
             # One stream per n: the value for n does not depend on which
             # counts were sampled before it.
             arena, rng = self.arena, self.streams.generator(f"entropy/{n}")
-            self._norm[n] = metrics.entropy_normaliser(
+            self._norm[n] = entropy_metrics.entropy_normaliser(
                 lambda m: arena.sample_free(rng, m),
                 n,
                 self.scenario.run.entropy_samples,
@@ -207,7 +207,7 @@ class Recorder:
         states = self.state.states()
         foragers = (states == F1) | (states == F2)
         pts = self.motion.pos[foragers]
-        entropy = metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
+        entropy = entropy_metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
         norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
         channel, motion, other = self.state.spurious()
         row: dict[str, Any] = {

@@ -18,9 +18,8 @@ from eventswarm.config.params import (
     RegionParams,
     Scenario,
 )
+from eventswarm.config.rules import _CHOICES, _RANGES
 from eventswarm.config.scenario import (
-    _CHOICES,
-    _RANGES,
     ScenarioError,
     apply_overrides,
     dump_scenario,

@@ -316,7 +316,7 @@ def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
 )
 def test_a_grid_value_survives_its_override_text(value):
     # What `--set KEY=VALUE` reads a value with.
-    from eventswarm.config.scenario import _parse_value
+    from eventswarm.config.convert import parse_value as _parse_value
     from eventswarm.studies.study import _toml_text
 
     assert _parse_value(_toml_text(value)) == value

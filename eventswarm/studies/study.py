@@ -40,6 +40,7 @@ from typing import Any
 import tomli_w
 
 from eventswarm.config.catalog import find_builtin
+from eventswarm.config.convert import parse_value
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import (
     ScenarioError,
@@ -150,13 +151,6 @@ class Run:
 # --------------------------------------------------------------------------- #
 
 
-def _toml_value(text: str) -> Any:
-    try:
-        return tomllib.loads("v = " + text)["v"]
-    except tomllib.TOMLDecodeError:
-        return text.strip()
-
-
 def parse_grid(item: str) -> tuple[str, list[Any]]:
     """Parse ``KEY=V1,V2,...`` of ``--grid``.
 
@@ -180,7 +174,7 @@ def parse_grid(item: str) -> tuple[str, list[Any]]:
     try:
         values = tomllib.loads(f"v = [{text}]")["v"]
     except tomllib.TOMLDecodeError:
-        values = [_toml_value(v) for v in text.split(",") if v.strip()]
+        values = [parse_value(v) for v in text.split(",") if v.strip()]
     if not values:
         raise StudyError(f"grid {key}: no values")
     return key, list(values)

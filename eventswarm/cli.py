@@ -174,7 +174,7 @@ def graph(
     import json
 
     from eventswarm.graph.build import RunInputError, beacon_graph, load_run, summary
-    from eventswarm.graph.measures import write_graph
+    from eventswarm.graph.export import write_graph
 
     try:
         run = load_run(run_dir)

@@ -18,6 +18,7 @@ from eventswarm.graph.build import (
     load_run,
     summary,
 )
+from eventswarm.graph.export import write_graph
 from eventswarm.model.states import BEACON
 from eventswarm.run import simulate, write_run
 from eventswarm.space.arena import Arena
@@ -302,7 +303,7 @@ def test_coverage_of_discs():
 def test_export_round_trip(run_dir, tmp_path, suffix):
     g = beacon_graph(run_dir, reach=2.0)
     assert g.number_of_edges() > 0
-    path = ga.write_graph(g, tmp_path / f"g{suffix}")
+    path = write_graph(g, tmp_path / f"g{suffix}")
     if suffix == ".graphml":
         back = nx.read_graphml(path, node_type=int)
     else:
@@ -316,7 +317,7 @@ def test_export_round_trip(run_dir, tmp_path, suffix):
     # GraphML adds empty default-attribute maps.
     assert {k: v for k, v in back.graph.items() if not k.endswith("_default")} == g.graph
     with pytest.raises(ValueError, match="suffix"):
-        ga.write_graph(g, tmp_path / "g.txt")
+        write_graph(g, tmp_path / "g.txt")
 
 
 def test_summary_keys_and_invariants(run_dir):

@@ -2,10 +2,7 @@
 
 :func:`communication_graph` turns the per-link table of a run
 (``run.log_links = true``) into the directed communication graph of a time
-window. The beacon graph of a run at any time, and its history, are built by
-:func:`beacon_graph` and :func:`graph_history` (from
-:mod:`eventswarm.graph.build`); their analyses are in
-:mod:`eventswarm.graph.measures`.
+window: who heard whom. The beacon graph of a run is :mod:`eventswarm.graph.build`.
 """
 
 from __future__ import annotations
@@ -13,9 +10,7 @@ from __future__ import annotations
 import networkx as nx
 import pandas as pd
 
-from eventswarm.graph.build import beacon_graph, graph_history
-
-__all__ = ["beacon_graph", "communication_graph", "graph_history"]
+__all__ = ["communication_graph"]
 
 
 def communication_graph(

@@ -15,11 +15,9 @@ Node attributes used: ``x``, ``y``, ``w1``, ``w2`` (ω^{F₁}, ω^{F₂}), ``u1x
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import networkx as nx
@@ -45,7 +43,6 @@ __all__ = [
     "hop_distances",
     "settle_time",
     "spearman_gradient",
-    "write_graph",
 ]
 
 #: Default tolerance of the relative rate of change of ω [1/s]: the largest
@@ -502,26 +499,3 @@ def evolution(history: Sequence[nx.Graph], arena: Arena) -> pd.DataFrame:
             "coverage": [coverage(g, arena) for g in history],
         }
     )
-
-
-def write_graph(graph: nx.Graph, path: str | Path) -> Path:
-    """Write a graph as GraphML (``.graphml``) or node-link JSON (``.json``), by suffix.
-
-    Raises
-    ------
-    ValueError
-        For any other suffix.
-    """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".graphml":
-        nx.write_graphml(graph, path)
-    elif suffix == ".json":
-        with open(path, "w", encoding="utf-8") as fh:
-            json.dump(nx.node_link_data(graph, edges="edges"), fh, indent=1)
-            fh.write("\n")
-    else:
-        raise ValueError(
-            f"{path}: cannot tell the format from the suffix {suffix or '(none)'!r}; use .graphml or .json"
-        )
-    return path

@@ -128,11 +128,25 @@ def test_contains_shapes(l_arena: Arena) -> None:
         l_arena.contains(np.zeros((1, 2)), -0.1)
 
 
-def test_contains_caches_erosion(l_arena: Arena) -> None:
-    l_arena.contains(np.zeros((1, 2)), 0.0123)
-    geom = l_arena._eroded[0.0123]
-    l_arena.contains(np.zeros((1, 2)), 0.0123)
-    assert l_arena._eroded[0.0123] is geom
+def test_sampling_caches_erosion(l_arena: Arena) -> None:
+    geom = l_arena._free_eroded(0.0123)
+    assert l_arena._free_eroded(0.0123) is geom
+
+
+def test_contains_is_the_motions_free_space(l_arena: Arena) -> None:
+    # The oracle: shapely's exact distance to the boundary of free space (no
+    # polygonal erosion, which admitted points up to about 3e-4 c too close
+    # near convex corners).
+    import shapely
+
+    rng = np.random.default_rng(0)
+    pts = rng.uniform([0.0, 0.0], [l_arena.width, l_arena.height], (4000, 2))
+    c = 0.05
+    points = shapely.points(pts)
+    inside = shapely.intersects(l_arena.free, points)
+    exact = inside & (shapely.distance(l_arena.free.boundary, points) >= c)
+    np.testing.assert_array_equal(l_arena.contains(pts, c), exact)
+    np.testing.assert_array_equal(l_arena.contains(pts), inside)
 
 
 def test_clearance_hand_values(l_arena: Arena) -> None:

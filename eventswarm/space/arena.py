@@ -27,6 +27,7 @@ from shapely.ops import substring
 
 from eventswarm.config.params import ArenaParams, RegionParams
 from eventswarm.model.equations import in_disc
+from eventswarm.space.geometry import contains_points
 
 if TYPE_CHECKING:
     from eventswarm.config.params import Scenario
@@ -164,6 +165,8 @@ class Arena:
             else (0.0, 0.0, 0.0, 0.0)
         )
         self._grid: tuple[np.ndarray, float, float, float, float] | None = None
+        #: The obstacles as the kernels take them (:meth:`edge_arrays`), built when first needed.
+        self._edges: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._obstacle_union = shapely.union_all(self.obstacles) if self.obstacles else None
         if self._obstacle_union is not None:
             shapely.prepare(self._obstacle_union)
@@ -277,43 +280,23 @@ class Arena:
         -------
         numpy.ndarray
             Boolean array of shape ``(n,)``. The test is closed: a point at
-            distance exactly ``clearance`` is accepted. Near an obstacle's
-            convex corner the rounded erosion is polygonal, which admits points
-            up to about ``3e-4 * clearance`` too close.
+            distance exactly ``clearance`` is accepted. It is the motion's own
+            test (:func:`eventswarm.space.geometry.contains`), with exact
+            distances to the edges.
         """
-        pts = _as_points(xy)
-        geom = self._free_eroded(clearance)
-        c = float(clearance)
-        x, y = pts[:, 0], pts[:, 1]
-        # The walls are an axis-aligned rectangle: test them in numpy, and ask
-        # GEOS only about points near an obstacle. This is the motion step's
-        # hot path; away from obstacles the eroded free space is exactly the
-        # rectangle shrunk by the clearance.
-        inside = (x >= c) & (x <= self.width - c) & (y >= c) & (y <= self.height - c)
-        if self.obstacles:
-            near = inside & (self._obstacle_distance_bound(x, y) <= c)
-            if near.any():
-                # intersects (not contains) so that boundary points count,
-                # matching "distance >= clearance".
-                inside[near] = shapely.intersects_xy(geom, x[near], y[near])
-        return inside
-
-    def blocked_moves(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-        """Test whether straight moves from ``start`` to ``end`` (both (n, 2)) touch an obstacle.
-
-        Only moves that start closer to an obstacle than their length are
-        handed to GEOS. A move that merely touches an obstacle's boundary
-        counts as blocked.
-        """
-        blocked = np.zeros(len(start), dtype=bool)
-        if not self.obstacles:
-            return blocked
-        length = np.hypot(end[:, 0] - start[:, 0], end[:, 1] - start[:, 1])
-        near = np.flatnonzero(self._obstacle_distance_bound(start[:, 0], start[:, 1]) <= length)
-        if near.size:
-            lines = shapely.linestrings(np.stack((start[near], end[near]), axis=1))
-            blocked[near] = shapely.intersects(self._obstacle_union, lines)
-        return blocked
+        pts = np.ascontiguousarray(_as_points(xy))
+        if not clearance >= 0.0:
+            raise ValueError(f"clearance must be >= 0, got {clearance}")
+        if self._edges is None:
+            self._edges = self.edge_arrays()
+        return contains_points(
+            pts[:, 0].copy(),
+            pts[:, 1].copy(),
+            float(clearance),
+            self.width,
+            self.height,
+            *self._edges,
+        )
 
     def _obstacle_distance_bound(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Return a lower bound on the distance from each point to the nearest obstacle.

@@ -10,11 +10,13 @@ For the kernels the obstacles are arrays (see :meth:`eventswarm.space.arena.Aren
 ``boxes`` (P, 4)
     the bounding box ``(xmin, ymin, xmax, ymax)`` of each polygon.
 
-Free space is closed, as in :class:`~eventswarm.space.arena.Arena`: a point on an
-obstacle's boundary is free, a point strictly inside is not. Distances are
-exact (the distance to the nearest edge), so a point accepted with a clearance
-``c`` is at least ``c`` from every obstacle; shapely's eroded polygon, which
-``Arena.contains`` uses, admits slightly more near convex corners.
+Free space is closed: a point on an obstacle's boundary is free, a point
+strictly inside is not. Distances are exact (the distance to the nearest
+edge), so a point accepted with a clearance ``c`` is at least ``c`` from every
+obstacle. :func:`contains` is the one definition of free space: the motion
+step tests its moves with it, and :meth:`Arena.contains
+<eventswarm.space.arena.Arena.contains>` (placement, sampling) tests points
+with :func:`contains_points`, which calls it.
 
 Every function is a numba kernel (see :mod:`eventswarm.core.jit`) on plain floats.
 """
@@ -29,6 +31,7 @@ from eventswarm.core.jit import kernel
 from eventswarm.core.numeric import hypot
 
 __all__ = [
+    "contains_points",
     "contains",
     "may_be_near",
     "nearest_boundary",
@@ -98,6 +101,24 @@ def contains(
         if dmin > 0.0 and point_in_polygon(px, py, edges, starts[p], starts[p + 1]):
             return False
     return True
+
+
+@kernel()
+def contains_points(
+    xs: np.ndarray,
+    ys: np.ndarray,
+    clearance: float,
+    width: float,
+    height: float,
+    edges: np.ndarray,
+    starts: np.ndarray,
+    boxes: np.ndarray,
+) -> np.ndarray:
+    """:func:`contains` for every point (xs[k], ys[k]); returns an array of bools."""
+    out = np.empty(xs.shape[0], dtype=np.bool_)
+    for k in range(xs.shape[0]):
+        out[k] = contains(xs[k], ys[k], clearance, width, height, edges, starts, boxes)
+    return out
 
 
 @kernel()

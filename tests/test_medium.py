@@ -23,10 +23,11 @@ import simpy
 from scipy import stats
 
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams
-from eventswarm.core.state import new_state
+from eventswarm.core.state import LISTEN, new_state
 from eventswarm.radio import medium as medium_module
 from eventswarm.radio.medium import CAUSES, Medium
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
+from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 
@@ -298,7 +299,10 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
         else:
             i = int(rng.integers(0, n))
             if rng.random() < 0.1:
-                medium.set_listen_window(i, t, float(rng.uniform(0.0, 0.01)))
+                # A window of a random length, opened by the radio's own rule.
+                medium.state.pf[LISTEN] = 0.5
+                medium.state.period[i] = 2.0 * float(rng.uniform(0.0, 0.01))
+                open_listen_window(medium.state, i, t)
                 medium.next_cycle[i] = t + 0.02
             medium.drain(
                 i,

@@ -10,9 +10,12 @@ subsystems that read or write it: the medium
 kernels of :mod:`eventswarm.radio.rules` and :mod:`eventswarm.swarm.cycle`
 take it as their first argument.
 
-Per-robot values are columns of two matrices (floats and integers), named by
-the constants below; receptions are rows of a pool, linked into one list per
-receiver, in the order they arrived.
+Per-robot values are named arrays indexed by robot id (``s.w[i, st - 1]`` is
+ω^{st} of robot i, ``s.role[i]`` its state s_i). Receptions are rows of a pool
+(floats ``qf`` and integers ``qi``, columns named by the ``Q_*`` constants
+below), linked into one list per receiver in the order they arrived; the
+scenario's parameters and the run's counters are two small vectors (``pf``,
+``pi``) with named slots.
 """
 
 from __future__ import annotations
@@ -28,30 +31,6 @@ from numba.experimental import structref
 from eventswarm.core.jit import jitable, kernel
 
 __all__ = ["FIELDS", "STATE_TYPE", "RunState", "compiled", "new_state", "set_role"]
-
-# -- per robot, floats (RunState.rf) -------------------------------------------------
-TX_UNTIL = 0  #: end of its latest transmission [s]
-RX_BUSY = 1  #: end of the latest reception on the air at it [s]
-LISTEN_UNTIL = 2  #: end of its listen window [s]
-LISTEN_LEN = 3  #: length of its listen window [s]
-NEXT_CYCLE = 4  #: time of its next cycle [s]
-NEAR0, NEAR1 = 5, 6  #: the last two distinct send times of beacon packets it was in range of
-SENT0, SENT1 = 7, 8  #: the last two distinct send times of the beacon packets it sent
-W1, W2 = 9, 10  #: ω^{F₁}, ω^{F₂}
-U1X, U1Y, U2X, U2Y = 11, 12, 13, 14  #: u^{F₁}, u^{F₂}
-LAST_X, LAST_Y, LAST_T = 15, 16, 17  #: position at its previous cycle, and the time it is from
-PERIOD = 18  #: τ_i [s]
-RF_COLUMNS = 19
-
-# -- per robot, integers (RunState.ri) ------------------------------------------------
-STATE = 0  #: s_i (eventswarm.model.states)
-WANTS = 1  #: packet kind it reads (−1: none)
-KEEP_ALL = 2  #: 1 if its role may still change to one that reads other packets
-HEAD, TAIL = 3, 4  #: first and last reception of its buffer (−1: empty)
-SENT_BY = 5  #: packets it sent
-HEARD = 6  #: first of six columns: receptions at it by outcome (medium.CAUSES order)
-LIVE = 12  #: the first reception of its buffer that may still be on the air (−1: none)
-RI_COLUMNS = 13
 
 # -- per reception (RunState.qf, RunState.qi) ---------------------------------------------
 Q_T0, Q_END, Q_MU, Q_DIST, Q_PAYLOAD = 0, 1, 2, 3, 4  #: payload: six columns from Q_PAYLOAD
@@ -136,8 +115,51 @@ class RunState:
 
     Attributes
     ----------
-    rf, ri : ndarray, shape (n, RF_COLUMNS) and (n, RI_COLUMNS)
-        Per-robot floats and integers.
+    Per robot (index i = robot id), shape (n,) unless said:
+
+    role
+        S_i, the robot's state (:mod:`eventswarm.model.states`; −1: not released or stopped).
+    wants
+        The packet kind it reads (−1: none).
+    keep_all
+        1 if its role may still change to one that reads other packets.
+    w
+        (ω^{F₁}, ω^{F₂}), the weights it holds as a beacon, shape (n, 2).
+    u
+        (u^{F₁}, u^{F₂}), the guide vectors it holds as a beacon, shape (n, 2, 2).
+    period
+        Τ_i, the period of its clock [s].
+    next_cycle
+        The time of its next cycle [s].
+    last_xy
+        Its position at its previous cycle (the start of its velocity signal), shape (n, 2).
+    last_t
+        The time last_xy is from [s].
+    tx_until
+        The end of its latest transmission [s].
+    rx_busy
+        The end of the latest reception on the air at it [s].
+    listen_until
+        The end of its listen window [s].
+    listen_len
+        The length of its listen window [s].
+    beacon_heard_at
+        The last two distinct send times of beacon packets it was in range of, latest first.
+    beacon_sent_at
+        The last two distinct send times of the beacon packets it sent, latest first.
+    head
+        The first reception of its buffer (−1: empty).
+    tail
+        The last reception of its buffer (−1: empty).
+    live
+        The first reception of its buffer that may still be on the air (−1: none).
+    sent_by
+        Packets it sent.
+    heard
+        Receptions at it by outcome, shape (n, 6), columns in radio.medium.CAUSES order.
+
+    The reception pool, parameters and shared arrays:
+
     qf, qi : ndarray, shape (rows, QF_COLUMNS) and (rows, QI_COLUMNS)
         The reception pool.
     pf, pi : ndarray
@@ -159,8 +181,26 @@ class RunState:
         The range-query grid of the current motion step (empty: scan every body).
     """
 
-    rf: np.ndarray
-    ri: np.ndarray
+    role: np.ndarray
+    wants: np.ndarray
+    keep_all: np.ndarray
+    w: np.ndarray
+    u: np.ndarray
+    period: np.ndarray
+    next_cycle: np.ndarray
+    last_xy: np.ndarray
+    last_t: np.ndarray
+    tx_until: np.ndarray
+    rx_busy: np.ndarray
+    listen_until: np.ndarray
+    listen_len: np.ndarray
+    beacon_heard_at: np.ndarray
+    beacon_sent_at: np.ndarray
+    head: np.ndarray
+    tail: np.ndarray
+    live: np.ndarray
+    sent_by: np.ndarray
+    heard: np.ndarray
     qf: np.ndarray
     qi: np.ndarray
     pf: np.ndarray
@@ -181,15 +221,15 @@ class RunState:
 
     def states(self) -> np.ndarray:
         """Return the current state code of every robot (:mod:`eventswarm.model.states`)."""
-        return self.ri[:, STATE].astype(np.int8)
+        return self.role.astype(np.int8)
 
     def weights(self) -> np.ndarray:
         """Return (ω^{F₁}, ω^{F₂}) of every robot, shape (n, 2)."""
-        return self.rf[:, W1 : W1 + 2].copy()
+        return self.w.copy()
 
     def guides(self) -> np.ndarray:
         """Return (u^{F₁}, u^{F₂}) of every robot, shape (n, 2, 2)."""
-        return self.rf[:, U1X : U1X + 4].reshape(-1, 2, 2).copy()
+        return self.u.copy()
 
     def spurious(self) -> tuple[int, int, int]:
         """Return the spurious beacons so far by cause: (channel, motion, other)."""
@@ -208,9 +248,9 @@ def set_role(s: RunState, i: int, state: int) -> None:
     The one rule of a change of role, called by the compiled cycle and by
     Python alike.
     """
-    s.ri[i, STATE] = state
-    s.ri[i, WANTS] = s.pi[READS + state + 1]
-    s.ri[i, KEEP_ALL] = s.pi[MUTABLE + state + 1]
+    s.role[i] = state
+    s.wants[i] = s.pi[READS + state + 1]
+    s.keep_all[i] = s.pi[MUTABLE + state + 1]
 
 
 #: Random numbers per pool, at least.
@@ -231,12 +271,8 @@ def new_state(
     motion_time: np.ndarray,
 ) -> RunState:
     """Return the state of a run of ``n`` robots over the motion's arrays, with nothing in it yet."""
-    rf = np.zeros((n, RF_COLUMNS))
-    rf[:, [TX_UNTIL, RX_BUSY, NEAR0, NEAR1, SENT0, SENT1]] = -np.inf
-    rf[:, [LISTEN_UNTIL, LISTEN_LEN, NEXT_CYCLE]] = np.inf
-    ri = np.zeros((n, RI_COLUMNS), dtype=np.int64)
-    ri[:, [WANTS, HEAD, TAIL, LIVE]] = -1
-    ri[:, STATE] = -1
+    never, always = np.full(n, -np.inf), np.full(n, np.inf)
+    none = np.full(n, -1, dtype=np.int64)
     rows = max(64, 8 * n)
     qf = np.zeros((rows, QF_COLUMNS))
     qi = np.zeros((rows, QI_COLUMNS), dtype=np.int64)
@@ -246,8 +282,26 @@ def new_state(
     pi[FREE] = 0
     # Pools not attached are never read: they count as full.
     return RunState(
-        rf=rf,
-        ri=ri,
+        role=none.copy(),
+        wants=none.copy(),
+        keep_all=np.zeros(n, dtype=np.int64),
+        w=np.zeros((n, 2)),
+        u=np.zeros((n, 2, 2)),
+        period=np.zeros(n),
+        next_cycle=always.copy(),
+        last_xy=np.zeros((n, 2)),
+        last_t=np.zeros(n),
+        tx_until=never.copy(),
+        rx_busy=never.copy(),
+        listen_until=always.copy(),
+        listen_len=always.copy(),
+        beacon_heard_at=np.full((n, 2), -np.inf),
+        beacon_sent_at=np.full((n, 2), -np.inf),
+        head=none.copy(),
+        tail=none.copy(),
+        live=none.copy(),
+        sent_by=np.zeros(n, dtype=np.int64),
+        heard=np.zeros((n, 6), dtype=np.int64),
         qf=qf,
         qi=qi,
         pf=np.zeros(PF_SIZE),
@@ -285,13 +339,32 @@ class _CompiledStore(structref.StructRefProxy):
 
 structref.define_proxy(_CompiledStore, _StoreType, list(FIELDS))
 
-_F1, _F2 = types.float64[::1], types.float64[:, ::1]
+_F1, _F2, _F3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
 _I1, _I2 = types.int64[::1], types.int64[:, ::1]
+_B1 = types.bool_[::1]
 #: The numba type of the state as kernels take it (for kernels' signatures).
 STATE_TYPE = _StoreType(
     fields=[
-        ("rf", _F2),
-        ("ri", _I2),
+        ("role", _I1),
+        ("wants", _I1),
+        ("keep_all", _I1),
+        ("w", _F2),
+        ("u", _F3),
+        ("period", _F1),
+        ("next_cycle", _F1),
+        ("last_xy", _F2),
+        ("last_t", _F1),
+        ("tx_until", _F1),
+        ("rx_busy", _F1),
+        ("listen_until", _F1),
+        ("listen_len", _F1),
+        ("beacon_heard_at", _F2),
+        ("beacon_sent_at", _F2),
+        ("head", _I1),
+        ("tail", _I1),
+        ("live", _I1),
+        ("sent_by", _I1),
+        ("heard", _I2),
         ("qf", _F2),
         ("qi", _I2),
         ("pf", _F1),
@@ -304,7 +377,7 @@ STATE_TYPE = _StoreType(
         ("pos", _F2),
         ("heading", _F1),
         ("speed", _F1),
-        ("active", types.bool_[::1]),
+        ("active", _B1),
         ("motion_time", _F1),
         ("grid_start", _I1),
         ("grid_order", _I1),
@@ -315,8 +388,26 @@ STATE_TYPE = _StoreType(
 
 @kernel()
 def _make(
-    rf: np.ndarray,
-    ri: np.ndarray,
+    role: np.ndarray,
+    wants: np.ndarray,
+    keep_all: np.ndarray,
+    w: np.ndarray,
+    u: np.ndarray,
+    period: np.ndarray,
+    next_cycle: np.ndarray,
+    last_xy: np.ndarray,
+    last_t: np.ndarray,
+    tx_until: np.ndarray,
+    rx_busy: np.ndarray,
+    listen_until: np.ndarray,
+    listen_len: np.ndarray,
+    beacon_heard_at: np.ndarray,
+    beacon_sent_at: np.ndarray,
+    head: np.ndarray,
+    tail: np.ndarray,
+    live: np.ndarray,
+    sent_by: np.ndarray,
+    heard: np.ndarray,
     qf: np.ndarray,
     qi: np.ndarray,
     pf: np.ndarray,
@@ -336,11 +427,43 @@ def _make(
     grid_frame: np.ndarray,
 ) -> Any:
     s: Any = structref.new(STATE_TYPE)  # type: ignore[call-arg]
-    s.rf, s.ri, s.qf, s.qi = rf, ri, qf, qi
-    s.pf, s.pi, s.rand, s.links, s.out = pf, pi, rand, links, out
-    s.found, s.dist = found, dist
-    s.pos, s.heading, s.speed, s.active, s.motion_time = pos, heading, speed, active, motion_time
-    s.grid_start, s.grid_order, s.grid_frame = grid_start, grid_order, grid_frame
+    s.role = role
+    s.wants = wants
+    s.keep_all = keep_all
+    s.w = w
+    s.u = u
+    s.period = period
+    s.next_cycle = next_cycle
+    s.last_xy = last_xy
+    s.last_t = last_t
+    s.tx_until = tx_until
+    s.rx_busy = rx_busy
+    s.listen_until = listen_until
+    s.listen_len = listen_len
+    s.beacon_heard_at = beacon_heard_at
+    s.beacon_sent_at = beacon_sent_at
+    s.head = head
+    s.tail = tail
+    s.live = live
+    s.sent_by = sent_by
+    s.heard = heard
+    s.qf = qf
+    s.qi = qi
+    s.pf = pf
+    s.pi = pi
+    s.rand = rand
+    s.links = links
+    s.out = out
+    s.found = found
+    s.dist = dist
+    s.pos = pos
+    s.heading = heading
+    s.speed = speed
+    s.active = active
+    s.motion_time = motion_time
+    s.grid_start = grid_start
+    s.grid_order = grid_order
+    s.grid_frame = grid_frame
     return s
 
 

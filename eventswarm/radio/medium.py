@@ -124,7 +124,7 @@ class Medium:
     ) -> None:
         self.params = params
         self.motion = motion
-        self.n = state.ri.shape[0]
+        self.n = state.role.shape[0]
         self.rng = rng
         self.sigma = math.sqrt(sigma2)
         arrays = self.state = state
@@ -181,17 +181,17 @@ class Medium:
     @property
     def wants(self) -> NDArray[np.int64]:
         """The packet kind each robot reads (−1: none), kept up to date by the world."""
-        return self.state.ri[:, store.WANTS]
+        return self.state.wants
 
     @property
     def keep_all(self) -> NDArray[np.int64]:
         """1 for robots whose role may still change to one that reads other packets."""
-        return self.state.ri[:, store.KEEP_ALL]
+        return self.state.keep_all
 
     @property
     def next_cycle(self) -> NDArray[np.float64]:
         """Time of each robot's next cycle, kept up to date by the robots."""
-        return self.state.rf[:, store.NEXT_CYCLE]
+        return self.state.next_cycle
 
     @property
     def log_links(self) -> bool:
@@ -279,7 +279,7 @@ class Medium:
 
     def channel_busy(self, i: int, t: float) -> bool:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""
-        return bool(self.state.rf[i, store.RX_BUSY] > t)
+        return bool(self.state.rx_busy[i] > t)
 
     def _external_loss(
         self, t0: float, sender: int, receivers: NDArray[np.intp]
@@ -388,19 +388,12 @@ class Medium:
         out: list[list[Reception]] = []
         for i in range(self.n):
             recs = []
-            q = int(s.ri[i, store.HEAD])
+            q = int(s.head[i])
             while q >= 0:
                 recs.append(self._reception(q))
                 q = int(s.qi[q, store.Q_NEXT])
             out.append(recs)
         return out
-
-    def set_listen_window(self, i: int, start: float, length: float) -> None:
-        """Robot ``i`` listens from ``start`` for ``length`` seconds."""
-        s = self.state
-        s.rf[i, store.LISTEN_UNTIL] = start + length
-        s.rf[i, store.LISTEN_LEN] = length
-        s.pi[store.DUTY_CYCLED] = 1
 
     def retire(self, i: int) -> None:
         """Robot ``i`` leaves: what it was receiving is counted as not received."""
@@ -430,12 +423,12 @@ class Medium:
     @property
     def sent_by(self) -> NDArray[np.int64]:
         """Packets sent by each robot."""
-        return self.state.ri[:, store.SENT_BY].copy()
+        return self.state.sent_by.copy()
 
     @property
     def heard_by(self) -> NDArray[np.int64]:
         """Receptions at each robot by outcome, shape (n, len(CAUSES)), columns in CAUSES order."""
-        return self.state.ri[:, store.HEARD : store.HEARD + len(CAUSES)].copy()
+        return self.state.heard.copy()
 
     def link_table(self) -> NDArray[np.float64]:
         """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""

@@ -28,15 +28,9 @@ from eventswarm.core.state import (
     DUTY_CYCLED,
     FREE,
     HALF_DUPLEX,
-    HEAD,
-    HEARD,
     IN_RANGE,
-    KEEP_ALL,
     LINKS_USED,
     LISTEN,
-    LISTEN_LEN,
-    LISTEN_UNTIL,
-    LIVE,
     LOG_LINKS,
     LOSS,
     LOSS_BERNOULLI,
@@ -44,9 +38,6 @@ from eventswarm.core.state import (
     LOSS_MODEL,
     LOSS_ONSET,
     LOSS_SPAN,
-    NEAR0,
-    NEXT_CYCLE,
-    PERIOD,
     POOL_AT,
     POOL_CAP,
     POOL_LOSS,
@@ -64,14 +55,8 @@ from eventswarm.core.state import (
     Q_T0,
     RANGE,
     RECEPTIONS,
-    RX_BUSY,
     SENT,
-    SENT0,
-    SENT_BY,
     STATE_TYPE,
-    TAIL,
-    TX_UNTIL,
-    WANTS,
     RunState,
     compiled,
     new_state,
@@ -117,9 +102,9 @@ def open_listen_window(s: RunState, i: int, t: float) -> None:
     """
     listen = s.pf[LISTEN]
     if listen < 1.0:
-        length = listen * s.rf[i, PERIOD]
-        s.rf[i, LISTEN_UNTIL] = t + length
-        s.rf[i, LISTEN_LEN] = length
+        length = listen * s.period[i]
+        s.listen_until[i] = t + length
+        s.listen_len[i] = length
         s.pi[DUTY_CYCLED] = 1
 
 
@@ -157,7 +142,7 @@ def neighbours(s: RunState, i: int) -> int:
 def _settle(s: RunState, j: int, cause: int, t0: float, sender: int) -> None:
     """Count one reception at ``j`` under ``cause``."""
     s.pi[COUNTS + cause] += 1
-    s.ri[j, HEARD + cause] += 1
+    s.heard[j, cause] += 1
     if s.pi[LOG_LINKS]:
         k = s.pi[LINKS_USED]
         s.links[k, 0] = t0
@@ -213,14 +198,14 @@ def receive(
     s.qi[q, Q_RECEIVER] = j
     s.qi[q, Q_LEN] = payload.size
     s.qi[q, Q_NEXT] = -1
-    tail = s.ri[j, TAIL]
+    tail = s.tail[j]
     if tail < 0:
-        s.ri[j, HEAD] = q
+        s.head[j] = q
     else:
         s.qi[tail, Q_NEXT] = q
-    s.ri[j, TAIL] = q
-    if s.ri[j, LIVE] < 0:
-        s.ri[j, LIVE] = q
+    s.tail[j] = q
+    if s.live[j] < 0:
+        s.live[j] = q
     return q
 
 
@@ -233,10 +218,10 @@ def _on_air_from(s: RunState, j: int, t0: float) -> int:
     (a radio that only listens) is not walked again from its start.
     """
     longest = max(s.pf[AIRTIME], s.pf[AIRTIME + 1])
-    q = s.ri[j, LIVE]
+    q = s.live[j]
     while q >= 0 and s.qf[q, Q_T0] + longest <= t0:
         q = s.qi[q, Q_NEXT]
-    s.ri[j, LIVE] = q
+    s.live[j] = q
     return q
 
 
@@ -244,11 +229,11 @@ def _on_air_from(s: RunState, j: int, t0: float) -> int:
 
 
 @kernel(inline=True)
-def _stamp(s: RunState, j: int, col: int, t0: float) -> None:
-    """Record ``t0`` as the latest time in columns (col, col + 1) of robot ``j``, keeping the previous distinct one."""
-    if s.rf[j, col] != t0:
-        s.rf[j, col + 1] = s.rf[j, col]
-        s.rf[j, col] = t0
+def _stamp(times: np.ndarray, j: int, t0: float) -> None:
+    """Record ``t0`` as the latest of robot ``j``'s two times in ``times``, keeping the previous distinct one."""
+    if times[j, 0] != t0:
+        times[j, 1] = times[j, 0]
+        times[j, 0] = t0
 
 
 @kernel(inline=True)
@@ -256,11 +241,11 @@ def _reads(s: RunState, j: int, kind: int, end: float) -> bool:
     """Whether receiver ``j`` may read a packet of ``kind`` that ends at ``end``.
 
     It does if it reads that kind now, or if its role may still change
-    (``KEEP_ALL``) before the reception ends: in sync mode, a forager that
+    (``keep_all``) before the reception ends: in sync mode, a forager that
     becomes a beacon at the very instant a forager packet is sent reads it in
     its first window as a beacon, whichever of the two robots runs first.
     """
-    return s.ri[j, WANTS] == kind or (s.ri[j, KEEP_ALL] != 0 and s.rf[j, NEXT_CYCLE] <= end + EPS)
+    return s.wants[j] == kind or (s.keep_all[j] != 0 and s.next_cycle[j] <= end + EPS)
 
 
 @kernel()
@@ -296,7 +281,7 @@ def send(
     air = s.pf[AIRTIME + kind]
     end = t0 + air
     s.pi[SENT] += 1
-    s.ri[sender, SENT_BY] += 1
+    s.sent_by[sender] += 1
     half_duplex = s.pi[HALF_DUPLEX] != 0
     collisions = s.pi[COLLISIONS] != 0
     if end > t0:
@@ -307,11 +292,11 @@ def send(
                 if s.qf[q, Q_END] > t0:
                     s.qi[q, Q_FLAGS] |= HD
                 q = s.qi[q, Q_NEXT]
-        s.rf[sender, TX_UNTIL] = max(s.rf[sender, TX_UNTIL], end)
+        s.tx_until[sender] = max(s.tx_until[sender], end)
     if kind == 0:
-        _stamp(s, sender, SENT0, t0)
+        _stamp(s.beacon_sent_at, sender, t0)
         for k in range(m):
-            _stamp(s, s.found[k], NEAR0, t0)
+            _stamp(s.beacon_heard_at, s.found[k], t0)
     if m == 0:
         return
     s.pi[IN_RANGE] += m
@@ -326,19 +311,19 @@ def send(
         d = s.dist[k]
         busy = False
         if end > t0:
-            busy = s.rf[j, RX_BUSY] > t0
-            s.rf[j, RX_BUSY] = max(s.rf[j, RX_BUSY], end)
+            busy = s.rx_busy[j] > t0
+            s.rx_busy[j] = max(s.rx_busy[j], end)
         flags = 0
-        if half_duplex and any_air and s.rf[j, TX_UNTIL] > t0:
+        if half_duplex and any_air and s.tx_until[j] > t0:
             flags |= HD
         if duty:
             # A receiver whose next cycle is due now has not opened its new
             # window yet when SimPy runs this sender first: judge the
             # reception against that window, so that the order of robots at
             # one instant does not matter.
-            until = s.rf[j, LISTEN_UNTIL]
-            if s.rf[j, NEXT_CYCLE] <= t0 + EPS:
-                until = s.rf[j, NEXT_CYCLE] + s.rf[j, LISTEN_LEN]
+            until = s.listen_until[j]
+            if s.next_cycle[j] <= t0 + EPS:
+                until = s.next_cycle[j] + s.listen_len[j]
             if end > until:
                 flags |= NL
         if loss_model == LOSS_BERNOULLI:
@@ -392,14 +377,14 @@ def drain(
     """
     limit = t - EPS
     count = 0
-    q = s.ri[i, HEAD]
+    q = s.head[i]
     while q >= 0:
         count += 1
         q = s.qi[q, Q_NEXT]
     wanted = np.empty(count, dtype=np.int64)
     nw = 0
     head = tail = -1
-    q = s.ri[i, HEAD]
+    q = s.head[i]
     while q >= 0:
         nxt = s.qi[q, Q_NEXT]
         if s.qf[q, Q_END] > limit:
@@ -417,9 +402,9 @@ def drain(
             _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
             release(s, q)
         q = nxt
-    s.ri[i, HEAD] = head
-    s.ri[i, LIVE] = head
-    s.ri[i, TAIL] = tail
+    s.head[i] = head
+    s.live[i] = head
+    s.tail[i] = tail
     if nw > 1:
         # 𝓑_f(k) and 𝓕_b(k) are sets of robots: a robot heard twice in one
         # window (drifting clocks) counts once, with its latest values.
@@ -469,27 +454,27 @@ def drain(
 @kernel(warm=lambda: (warm_store(), 0))
 def retire(s: RunState, i: int) -> None:
     """Robot ``i`` leaves: what it was receiving is counted as not received."""
-    q = s.ri[i, HEAD]
+    q = s.head[i]
     while q >= 0:
         nxt = s.qi[q, Q_NEXT]
         _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS] | NL))
         release(s, q)
         q = nxt
-    s.ri[i, HEAD] = -1
-    s.ri[i, TAIL] = -1
-    s.ri[i, LIVE] = -1
+    s.head[i] = -1
+    s.tail[i] = -1
+    s.live[i] = -1
 
 
 @kernel(warm=lambda: (warm_store(),))
 def flush(s: RunState) -> None:
     """Count what is left in every buffer by its state now, and empty the buffers."""
-    for i in range(s.ri.shape[0]):
-        q = s.ri[i, HEAD]
+    for i in range(s.role.shape[0]):
+        q = s.head[i]
         while q >= 0:
             nxt = s.qi[q, Q_NEXT]
             _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
             release(s, q)
             q = nxt
-        s.ri[i, HEAD] = -1
-        s.ri[i, TAIL] = -1
-        s.ri[i, LIVE] = -1
+        s.head[i] = -1
+        s.tail[i] = -1
+        s.live[i] = -1

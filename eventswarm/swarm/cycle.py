@@ -32,18 +32,12 @@ from eventswarm.core.state import (
     EPSILON,
     HEADING_SIGNAL,
     LAM,
-    LAST_T,
-    LAST_X,
-    LAST_Y,
     LINKS_USED,
     LOG_LINKS,
     MAX_SIGNALS,
-    NEAR0,
     NEST,
-    NEXT_CYCLE,
     NOT_RUN,
     OLD_STATE_SHIFT,
-    PERIOD,
     POOL_AT,
     POOL_NORMAL,
     POOL_UNIFORM,
@@ -54,16 +48,12 @@ from eventswarm.core.state import (
     RHO,
     SEND_DUE,
     SEND_IN_PYTHON,
-    SENT0,
     SPURIOUS,
-    STATE,
     SWITCHED,
     TARGET,
     TURN_STD,
-    U1X,
     UPDATED,
     V0,
-    W1,
     W_MIN,
     RunState,
     set_role,
@@ -90,18 +80,24 @@ WINDOW_EPS = 1e-9
 
 
 @kernel(inline=True)
-def _before(s: RunState, j: int, col: int, t: float) -> float:
+def _before(times: np.ndarray, j: int, t: float) -> float:
+    """Return the latest of robot ``j``'s two recorded send times (``times``) before ``t``."""
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
-    latest = s.rf[j, col]
-    return latest if latest < t - EPS else s.rf[j, col + 1]
+    latest = times[j, 0]
+    return latest if latest < t - EPS else times[j, 1]
 
 
 @kernel(inline=True)
 def _beacon_packet(s: RunState, i: int) -> None:
     """Leave beacon ``i``'s packet in ``s.out``: its kind, then ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}."""
     s.out[0] = KIND_BEACON
-    s.out[1:7] = s.rf[i, W1 : W1 + 6]
+    s.out[1] = s.w[i, 0]
+    s.out[2] = s.w[i, 1]
+    s.out[3] = s.u[i, 0, 0]
+    s.out[4] = s.u[i, 0, 1]
+    s.out[5] = s.u[i, 1, 0]
+    s.out[6] = s.u[i, 1, 1]
 
 
 @kernel(inline=True)
@@ -124,7 +120,7 @@ def _short(s: RunState) -> bool:
     One event draws fewer numbers of each pool than there are robots (plus
     two), and adds fewer receptions and links than that to what is held.
     """
-    need = s.ri.shape[0] + 2
+    need = s.role.shape[0] + 2
     width = s.rand.shape[1]
     for k in range(s.rand.shape[0]):
         if width - s.pi[POOL_AT + k] < need:
@@ -160,12 +156,10 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
                     velocities[k, 1] = vy
                     k += 1
             if k:
-                c = W1 + st - 1
-                s.rf[i, c] = alg.weight_update(s.rf[i, c], deltas[:k], rho)
-                cu = U1X + 2 * (st - 1)
-                ux, uy = alg.guide_update((s.rf[i, cu], s.rf[i, cu + 1]), velocities[:k], rho)
-                s.rf[i, cu] = ux
-                s.rf[i, cu + 1] = uy
+                # ω^s and u^s of state s live at index s − 1.
+                s.w[i, st - 1] = alg.weight_update(s.w[i, st - 1], deltas[:k], rho)
+                u = s.u[i, st - 1]
+                u[0], u[1] = alg.guide_update((u[0], u[1]), velocities[:k], rho)
         for a in range(m):
             release(s, rows[a])
     if s.pi[BEACON_HOOK]:
@@ -188,24 +182,25 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
     Returns how many robots are within range (they are in ``s.found``).
     """
     m = neighbours(s, i)
-    start = t - s.rf[i, PERIOD] - WINDOW_EPS
+    start = t - s.period[i] - WINDOW_EPS
     spurious = False
     motion = False
     for k in range(m):
         j = s.found[k]
-        if s.ri[j, STATE] == BEACON:
+        if s.role[j] == BEACON:
             spurious = True
-            if _before(s, j, SENT0, t) >= start:
+            if _before(s.beacon_sent_at, j, t) >= start:
                 motion = True
     if spurious:
-        if _before(s, i, NEAR0, t) >= start:
+        if _before(s.beacon_heard_at, i, t) >= start:
             s.pi[SPURIOUS] += 1
         elif motion:
             s.pi[SPURIOUS + 1] += 1
         else:
             s.pi[SPURIOUS + 2] += 1
     s.speed[i] = 0.0
-    s.rf[i, W1 : W1 + 6] = 0.0
+    s.w[i] = 0.0
+    s.u[i] = 0.0
     set_role(s, i, BEACON)
     return m
 
@@ -217,7 +212,7 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     Returns the event's code and the receivers found (−1: not queried).
     """
     rows = drain(s, i, t, KIND_BEACON, 0, False)
-    state = s.ri[i, STATE]
+    state = s.role[i]
     old = (state + 1) << OLD_STATE_SHIFT
     m = rows.size
     if m == 0:
@@ -250,14 +245,14 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     else:
         # The average velocity since the previous cycle (or the release),
         # over the time between the motion steps the two positions come from.
-        elapsed = s.motion_time[0] - s.rf[i, LAST_T]
+        elapsed = s.motion_time[0] - s.last_t[i]
         if elapsed > 0.0:
-            vx, vy = (x - s.rf[i, LAST_X]) / elapsed, (y - s.rf[i, LAST_Y]) / elapsed
+            vx, vy = (x - s.last_xy[i, 0]) / elapsed, (y - s.last_xy[i, 1]) / elapsed
         else:
             vx = vy = 0.0
-    s.rf[i, LAST_X] = x
-    s.rf[i, LAST_Y] = y
-    s.rf[i, LAST_T] = s.motion_time[0]
+    s.last_xy[i, 0] = x
+    s.last_xy[i, 1] = y
+    s.last_t[i] = s.motion_time[0]
 
     code = DONE
     new = alg.transition(state, True, in_nest, in_target)
@@ -292,9 +287,9 @@ def robot_event(s: RunState, i: int, t: float, nxt: float) -> int:
     """
     if _short(s):
         return NOT_RUN
-    s.rf[i, NEXT_CYCLE] = nxt
+    s.next_cycle[i] = nxt
     open_listen_window(s, i, t)
-    if s.ri[i, STATE] == BEACON:
+    if s.role[i] == BEACON:
         code, m = _beacon_cycle(s, i, t)
     else:
         code, m = _forager_cycle(s, i, t)

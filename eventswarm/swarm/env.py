@@ -178,7 +178,7 @@ class SwarmEnv(simpy.Environment):
         else:
             drift = np.zeros(n)
             self._phase = np.zeros(n)
-        self.state.rf[:, st.PERIOD] = clock.tau * (1.0 + drift)
+        self.state.period[:] = clock.tau * (1.0 + drift)
 
     def _first_cycle(self, i: int, t: float) -> float:
         """Time of the first cycle of a robot released at ``t``.
@@ -314,7 +314,7 @@ class SwarmEnv(simpy.Environment):
 
             def python_cycle(robot: Robot, t: float, nxt: float) -> Packet:
                 self.cycles += 1
-                state.rf[robot.i, st.NEXT_CYCLE] = nxt
+                state.next_cycle[robot.i] = nxt
                 open_listen_window(state, robot.i, t)
                 packet, new = law(context, robot, t)
                 if new != robot.state:
@@ -354,7 +354,7 @@ class SwarmEnv(simpy.Environment):
                 # It retired: a forager again, silent in this cycle.
                 self.switch(robot, F1, t)
                 return None
-            return KIND_BEACON, tuple(s.rf[i, st.W1 : st.W1 + 6].tolist())
+            return KIND_BEACON, (*s.w[i].tolist(), *s.u[i].ravel().tolist())
         if code & st.SEND_DUE:
             kind = int(s.out[0])
             return kind, tuple(s.out[1 : 1 + SCALARS[kind]].tolist())

@@ -84,7 +84,7 @@ class Extensions:
         self.retire_after = p.retire_after
         self.gain = p.move_gain
         self.speed_max = p.move_speed_max
-        n = state.ri.shape[0]
+        n = state.role.shape[0]
         #: Time of each beacon's last forager update, or of its becoming a beacon.
         self.since = [0.0] * n
         self._at: list[tuple[float, float] | None] = [None] * n

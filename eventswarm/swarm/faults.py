@@ -170,7 +170,7 @@ class Faults:
         self, k: int, fault: FaultParams, rng: np.random.Generator
     ) -> Generator[simpy.Event, None, None]:
         env = self.env
-        n = self.state.ri.shape[0]
+        n = self.state.role.shape[0]
         yield env.timeout(fault.at - env.now)
         # Thinning: candidate failures at rate n·rate, each of a uniformly
         # drawn robot, which fails if it is working then. Each working robot

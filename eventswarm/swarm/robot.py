@@ -27,7 +27,6 @@ from collections.abc import Callable, Generator
 import simpy
 
 from eventswarm.config.params import ClockParams, RadioParams
-from eventswarm.core import state as st
 from eventswarm.core.state import RunState
 from eventswarm.core.streams import BufferedStream
 from eventswarm.radio.medium import Medium
@@ -68,55 +67,55 @@ class Robot:
     @property
     def state(self) -> int:
         """s_i, a code of :mod:`eventswarm.model.states`."""
-        return int(self._s.ri[self.i, st.STATE])
+        return int(self._s.role[self.i])
 
     @property
     def w(self) -> list[float]:
         """(ω^{F₁}, ω^{F₂}), the weights stored as a beacon (zero otherwise)."""
-        return self._s.rf[self.i, st.W1 : st.W1 + 2].tolist()
+        return self._s.w[self.i].tolist()
 
     @w.setter
     def w(self, value: list[float]) -> None:
-        self._s.rf[self.i, st.W1 : st.W1 + 2] = value
+        self._s.w[self.i] = value
 
     @property
     def u(self) -> list[tuple[float, float]]:
         """(u^{F₁}, u^{F₂}), the guide vectors stored as a beacon."""
-        v = self._s.rf[self.i, st.U1X : st.U1X + 4].tolist()
-        return [(v[0], v[1]), (v[2], v[3])]
+        (ax, ay), (bx, by) = self._s.u[self.i].tolist()
+        return [(ax, ay), (bx, by)]
 
     @u.setter
     def u(self, value: list[tuple[float, float]]) -> None:
         (ax, ay), (bx, by) = value
-        self._s.rf[self.i, st.U1X : st.U1X + 4] = (ax, ay, bx, by)
+        self._s.u[self.i] = ((ax, ay), (bx, by))
 
     @property
     def period(self) -> float:
         """τ_i, the period of the robot's clock [s]."""
-        return float(self._s.rf[self.i, st.PERIOD])
+        return float(self._s.period[self.i])
 
     @period.setter
     def period(self, value: float) -> None:
-        self._s.rf[self.i, st.PERIOD] = value
+        self._s.period[self.i] = value
 
     @property
     def last_xy(self) -> tuple[float, float]:
         """Position at the robot's previous cycle (the start of its velocity signal)."""
-        x, y = self._s.rf[self.i, st.LAST_X : st.LAST_Y + 1].tolist()
+        x, y = self._s.last_xy[self.i].tolist()
         return x, y
 
     @last_xy.setter
     def last_xy(self, xy: tuple[float, float]) -> None:
-        self._s.rf[self.i, st.LAST_X : st.LAST_Y + 1] = xy
+        self._s.last_xy[self.i] = xy
 
     @property
     def last_t(self) -> float:
         """Time :attr:`last_xy` is from [s]."""
-        return float(self._s.rf[self.i, st.LAST_T])
+        return float(self._s.last_t[self.i])
 
     @last_t.setter
     def last_t(self, t: float) -> None:
-        self._s.rf[self.i, st.LAST_T] = t
+        self._s.last_t[self.i] = t
 
     def start(self, first: float, xy: tuple[float, float], t_pos: float) -> None:
         """Mark the robot released: its first cycle is at ``first``, from ``xy`` at ``t_pos``."""

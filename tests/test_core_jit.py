@@ -141,12 +141,12 @@ def test_direct_calls_the_one_compiled_version_and_gives_the_same_result() -> No
 
 def test_robot_events_skip_numba_dispatch() -> None:
     from eventswarm.core.jit import direct, warm_up
-    from eventswarm.swarm.cycle import robot_event
+    from eventswarm.swarm.cycle import self_guided_cycle
 
     warm_up()
-    if not getattr(robot_event, "signatures", None):
+    if not getattr(self_guided_cycle, "signatures", None):
         pytest.skip("kernels run as Python")
-    assert direct(robot_event) is not robot_event
+    assert direct(self_guided_cycle) is not self_guided_cycle
 
 
 def test_kernels_of_modules_imported_after_a_warm_up_are_warmed_by_the_next() -> None:

@@ -1,6 +1,6 @@
 """One event of a self-guided robot, compiled: drain, control law, broadcast.
 
-:func:`robot_event` is what a robot's SimPy process runs at each of its
+:func:`self_guided_cycle` is what a robot's SimPy process runs at each of its
 cycles under the ``self-guided`` policy (Algorithms 1 and 2 of the paper):
 
 1. drain what it heard in the window that just ended (:func:`eventswarm.radio.rules.drain`);
@@ -72,7 +72,7 @@ from eventswarm.radio.rules import (
     warm_store,
 )
 
-__all__ = ["robot_event"]
+__all__ = ["self_guided_cycle"]
 
 #: Slack on the start of a forager's window: on the sync grid the previous
 #: cycle is at exactly t − τ, up to rounding.
@@ -278,7 +278,7 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
 
 
 @kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
-def robot_event(s: RunState, i: int, t: float, nxt: float) -> int:
+def self_guided_cycle(s: RunState, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
 
     An event that could run out of pre-drawn numbers or of rows does not run

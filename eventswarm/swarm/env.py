@@ -26,7 +26,7 @@ from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 from eventswarm.space.placement import NestSpots, PlacementError
-from eventswarm.swarm.cycle import robot_event
+from eventswarm.swarm.cycle import self_guided_cycle
 from eventswarm.swarm.extensions import Extensions
 from eventswarm.swarm.faults import Faults
 from eventswarm.swarm.policies import COMPILED, LAWS, MUTABLE, READS, Packet, PolicyContext
@@ -325,7 +325,7 @@ class SwarmEnv(simpy.Environment):
         after = self._after
         # One call per robot cycle: skip numba's dispatch (the store's type
         # is fixed).
-        event = jit.direct(robot_event)
+        event = jit.direct(self_guided_cycle)
 
         def compiled_cycle(robot: Robot, t: float, nxt: float) -> Packet:
             self.cycles += 1

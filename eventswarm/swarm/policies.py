@@ -12,7 +12,7 @@ Policies (scenario key ``policy``):
 
 ``self-guided``
     The paper's swarm: beacons and foragers (Section III, Algorithms 1 and 2),
-    :func:`eventswarm.swarm.cycle.robot_event`.
+    :func:`eventswarm.swarm.cycle.self_guided_cycle`.
 ``random-walk``
     The paper's baseline: every robot is a forager that turns by
     α_u ~ N(0, ``algorithm.turn_std``²) every cycle; no beacons, no radio.

@@ -13,21 +13,19 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 import shapely
 from scipy.ndimage import distance_transform_edt
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
-from shapely.geometry.polygon import orient
-from shapely.ops import substring
 
 from eventswarm.config.params import ArenaParams, RegionParams
 from eventswarm.model.equations import in_disc
 from eventswarm.space.geometry import contains_points
+from eventswarm.space.paths import shortest_route
+from eventswarm.space.sampling import rejection_sample
 
 if TYPE_CHECKING:
     from eventswarm.config.params import Scenario
@@ -39,10 +37,6 @@ __all__ = ["Arena"]
 #: ``clearance * (1 - cos(pi / 128)) ≈ 3e-4 * clearance`` closer to an
 #: obstacle corner than asked; 32 keeps that far below any body size.
 _QUAD_SEGS = 32
-
-#: Safety cap on rejection-sampling rounds; only hit if the acceptance region
-#: is a sliver far smaller than its computed area suggests.
-_MAX_ROUNDS = 10_000
 
 
 def _in_disc(xy: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
@@ -70,41 +64,6 @@ def _as_points(xy: np.ndarray) -> np.ndarray:
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"expected points of shape (n, 2), got {np.shape(xy)}")
     return pts
-
-
-def _reflex_vertices(geom: BaseGeometry) -> np.ndarray:
-    """Return the reflex vertices of a polygonal region.
-
-    A vertex is reflex when the region's interior angle there exceeds π. In a
-    closed polygonal domain a shortest path bends only at reflex vertices, so
-    these are the only vertices a visibility graph needs: the convex corners
-    (arena corners, the inside of an obstacle's notch, walls meeting obstacle
-    edges) can never lie on a shortest path.
-
-    Parameters
-    ----------
-    geom : shapely.geometry.base.BaseGeometry
-        A Polygon or MultiPolygon.
-
-    Returns
-    -------
-    numpy.ndarray
-        Unique reflex vertices, shape ``(m, 2)``.
-    """
-    found = [np.empty((0, 2))]
-    for part in shapely.get_parts(geom):
-        if not isinstance(part, Polygon) or part.is_empty:
-            continue
-        # With the exterior counter-clockwise and holes clockwise the region
-        # is always on the left of the walk, so a right turn is reflex.
-        poly = orient(part, sign=1.0)
-        for ring in (poly.exterior, *poly.interiors):
-            c = np.asarray(ring.coords)[:-1]
-            e_in = c - np.roll(c, 1, axis=0)
-            e_out = np.roll(c, -1, axis=0) - c
-            cross = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
-            found.append(c[cross < 0.0])
-    return np.unique(np.concatenate(found), axis=0)
 
 
 class Arena:
@@ -444,63 +403,6 @@ class Arena:
 
     # --------------------------------------------------------------- sampling
 
-    @staticmethod
-    def proposals(wanted: int, rate: float) -> int:
-        """Return how many proposals one rejection round draws for ``wanted`` points.
-
-        Parameters
-        ----------
-        wanted : int
-            Points still wanted.
-        rate : float
-            Expected acceptance probability.
-
-        Returns
-        -------
-        int
-            A little more than ``wanted / rate``, so that one round usually suffices.
-        """
-        return int(math.ceil(wanted / rate * 1.1)) + 16
-
-    @staticmethod
-    def _rejection_sample(
-        n: int,
-        propose: Callable[[int], np.ndarray],
-        accept: Callable[[np.ndarray], np.ndarray],
-        rate: float,
-    ) -> np.ndarray:
-        """Draw ``n`` accepted proposals in vectorised batches.
-
-        Parameters
-        ----------
-        n : int
-            Number of points wanted.
-        propose : callable
-            ``propose(m)`` returns ``m`` candidate points, shape ``(m, 2)``.
-        accept : callable
-            ``accept(points)`` returns a boolean mask of shape ``(m,)``.
-        rate : float
-            Expected acceptance probability, used to size the batches.
-
-        Returns
-        -------
-        numpy.ndarray
-            Accepted points in order of proposal, shape ``(n, 2)``.
-        """
-        out = np.empty((n, 2))
-        have = 0
-        for _ in range(_MAX_ROUNDS):
-            if have >= n:
-                return out
-            cand = propose(Arena.proposals(n - have, rate))
-            good = cand[accept(cand)]
-            take = min(len(good), n - have)
-            out[have : have + take] = good[:take]
-            have += take
-        if have >= n:
-            return out
-        raise RuntimeError("rejection sampling did not converge")
-
     def sample_free(self, rng: np.random.Generator, n: int, clearance: float = 0.0) -> np.ndarray:
         """Draw points uniformly in free space eroded by ``clearance``.
 
@@ -531,7 +433,7 @@ class Arena:
         x0, y0, x1, y1 = geom.bounds
         lo, hi = np.array([x0, y0]), np.array([x1, y1])
         rate = geom.area / ((x1 - x0) * (y1 - y0))
-        return self._rejection_sample(
+        return rejection_sample(
             n,
             lambda m: rng.uniform(lo, hi, size=(m, 2)),
             lambda p: self.contains(p, clearance),
@@ -581,7 +483,7 @@ class Arena:
             u = rng.uniform(0.0, 1.0, m)
             return self.disc_points(c, radius, u, rng.uniform(0.0, 2.0 * math.pi, m))
 
-        return self._rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
+        return rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
 
     @staticmethod
     def disc_points(
@@ -698,35 +600,7 @@ class Arena:
                     stacklevel=2,
                 )
 
-        verts = _reflex_vertices(self.free)
-        # A centre sitting on a vertex would create a zero-length edge.
-        keep = ~(np.all(verts == cs, axis=1) | np.all(verts == ct, axis=1))
-        nodes = np.vstack((cs, ct, verts[keep]))
-        i, j = np.triu_indices(len(nodes), k=1)
-        segments = shapely.linestrings(np.stack((nodes[i], nodes[j]), axis=1))
-        # One covers() test over all pairs at once.
-        visible = np.asarray(shapely.covers(self.free, segments), dtype=bool)
-        i, j = i[visible], j[visible]
-        weights = np.hypot(*(nodes[j] - nodes[i]).T)
-
-        graph = nx.Graph()
-        graph.add_nodes_from(range(len(nodes)))
-        graph.add_weighted_edges_from(zip(i.tolist(), j.tolist(), weights.tolist(), strict=True))
-        try:
-            geodesic, route = nx.bidirectional_dijkstra(graph, 0, 1, weight="weight")
-        except nx.NetworkXNoPath:
-            raise ValueError("no obstacle-free path joins the nest and the target") from None
-
-        geodesic = float(geodesic)
-        length = max(0.0, geodesic - self.nest_radius - self.target_radius)
-        line = LineString(nodes[route])
-        if length > 0.0:
-            cut = substring(line, self.nest_radius, geodesic - self.target_radius)
-            polyline = np.asarray(cut.coords, dtype=float)
-        else:
-            # Overlapping discs: any point of the overlap along the path will do.
-            mid = line.interpolate(0.5 * (self.nest_radius + geodesic - self.target_radius))
-            polyline = np.repeat(np.asarray(mid.coords, dtype=float), 2, axis=0)
+        length, polyline = shortest_route(self.free, cs, self.nest_radius, ct, self.target_radius)
         polyline.setflags(write=False)
         self._path = (length, polyline)
         return self._path

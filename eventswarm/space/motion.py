@@ -1,4 +1,4 @@
-"""Kinematics of every body: one vectorised SimPy process at a fixed step.
+"""The motion of every body: one SimPy process at a fixed step (the face of the motion step).
 
 Robots only choose a heading and a speed (their control law runs in their
 own processes, at their own clocks); this module moves all bodies together

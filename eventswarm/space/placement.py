@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from eventswarm.space.sampling import proposals
+
 if TYPE_CHECKING:
     from eventswarm.space.arena import Arena
     from eventswarm.space.motion import Motion
@@ -64,7 +66,7 @@ class NestSpots:
         self._rng = rng
         self._center = arena.nest_center
         self._radius = arena.nest_radius
-        self._m = arena.proposals(1, arena.disc_rate(self._center, self._radius, motion.radius))
+        self._m = proposals(1, arena.disc_rate(self._center, self._radius, motion.radius))
         self._u = np.empty(0)
         self._p = 0
         # The look-ahead: per robot, whether its first round found a spot, that spot and its heading.

@@ -24,7 +24,7 @@ import pandas as pd
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import load_scenario
 from eventswarm.run import RunResult, read_run, simulate, write_run
-from eventswarm.studies.study import expand, study_from_args
+from eventswarm.studies.study import resolve_study
 from eventswarm.studies.sweep import dask_executor, local_executor, results_table
 from eventswarm.studies.sweep import sweep as _sweep
 
@@ -64,7 +64,7 @@ def _grid_value(value: Any) -> str:
 def sweep(
     scenario: str | Path,
     grid: Mapping[str, Sequence[Any]] | None = None,
-    seeds: int | Sequence[int] = 1,
+    seeds: int | Sequence[int] | None = None,
     out: str | Path = "runs/sweep",
     overrides: Sequence[str] = (),
     workers: int | None = None,
@@ -81,12 +81,14 @@ def sweep(
     Parameters
     ----------
     scenario : str or Path
-        A scenario file or the name of a built-in scenario.
+        A scenario file, the name of a built-in scenario, or a study file
+        (``scenarios/paper-study.toml``: its own grids and seeds).
     grid : mapping, optional
         Dotted scenario keys to the values they take; the study is the
-        product of the keys.
-    seeds : int or sequence of int
-        How many seeds (0 … seeds − 1), or the seeds themselves.
+        product of the keys (not with a study file).
+    seeds : int or sequence of int, optional
+        How many seeds (0 … seeds − 1), or the seeds themselves; by default
+        one seed, or a study file's own.
     out : str or Path
         The study directory.
     overrides : sequence of str
@@ -107,9 +109,12 @@ def sweep(
     grids = [
         f"{k}={','.join(_grid_value(v) for v in values)}" for k, values in (grid or {}).items()
     ]
-    spec = seeds if isinstance(seeds, int) else ",".join(str(int(s)) for s in seeds)
-    study = study_from_args(scenario, grids, spec, overrides)
-    runs, _ = expand(study)
+    spec: str | int | None
+    if seeds is None or isinstance(seeds, int):
+        spec = seeds
+    else:
+        spec = ",".join(str(int(s)) for s in seeds)
+    study, runs, _ = resolve_study(scenario, grids, spec, overrides)
     executor = dask_executor(scheduler) if scheduler else local_executor(workers)
     with _main_from_no_file():
         _sweep(study, runs, out, executor, snapshots=snapshots)

@@ -8,7 +8,6 @@ never a traceback.
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -283,23 +282,10 @@ def scenarios() -> None:
 def _resolve_study(
     path: str, grids: Sequence[str], seeds: str | None, overrides: Sequence[str]
 ) -> tuple[Study, list[Run]]:
-    """Build the study of a study file, or of a scenario with grids, and expand it; print its warnings."""
-    from eventswarm.studies import study as studies
+    """Resolve the study of ``eventswarm sweep`` and print its warnings."""
+    from eventswarm.studies.study import resolve_study
 
-    if studies.is_study_file(path):
-        if grids:
-            raise click.UsageError(
-                "--grid cannot be combined with a study file; edit its [[study.grid]] tables"
-            )
-        st = studies.load_study(path)
-        st = dataclasses.replace(
-            st,
-            seeds=studies.parse_seeds(seeds) if seeds is not None else st.seeds,
-            overrides=(*st.overrides, *overrides),
-        )
-    else:
-        st = studies.study_from_args(path, grids, seeds if seeds is not None else 1, overrides)
-    runs, warnings = studies.expand(st)
+    st, runs, warnings = resolve_study(path, grids, seeds, overrides)
     for w in warnings:
         click.echo(f"eventswarm: warning: {w}", err=True)
     return st, runs

@@ -8,6 +8,7 @@ import textwrap
 from pathlib import Path
 
 import pandas as pd
+from conftest import ROOT
 
 import eventswarm as es
 
@@ -84,3 +85,18 @@ def test_a_sweep_from_a_script_read_from_stdin(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.strip().splitlines()[-1] == "['ok', 'ok']"
+
+
+def test_a_sweep_of_a_study_file_runs_its_own_grids(tmp_path: Path) -> None:
+    study = tmp_path / "small-study.toml"
+    study.write_text(
+        f'[study]\nscenario = "{ROOT / "scenarios" / "paper-open.toml"}"\nseeds = 2\n'
+        'set = { "run.duration" = 5.0 }\n\n[[study.grid]]\n"swarm.n" = [6, 9]\n'
+    )
+    table = es.sweep(study, out=tmp_path / "s", workers=1)
+    assert sorted(zip(table["swarm.n"], table["seed"], strict=True)) == [
+        (6, 0),
+        (6, 1),
+        (9, 0),
+        (9, 1),
+    ]

@@ -182,3 +182,22 @@ def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
         == installed
         == sorted(p.stem for p in SCENARIOS.glob("*.toml"))
     )
+
+
+def test_a_grid_with_a_study_file_is_refused_in_one_line(tmp_path, capsys):
+    code, _, err_text = _call(
+        capsys,
+        "sweep",
+        str(ROOT / "scenarios" / "faults-study.toml"),
+        "--grid",
+        "swarm.n=5,6",
+        "--out",
+        str(tmp_path / "s"),
+    )
+    err = err_text.strip().splitlines()
+    assert code == 2
+    assert err[-1] == (
+        "eventswarm: error: --grid cannot be combined with a study file; "
+        "edit its [[study.grid]] tables"
+    )
+    assert not (tmp_path / "s").exists()

@@ -28,6 +28,7 @@ runs, so bad input fails at once.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import re
@@ -61,6 +62,7 @@ __all__ = [
     "locate",
     "parse_grid",
     "parse_seeds",
+    "resolve_study",
     "run_id",
     "scenario_of",
     "study_from_args",
@@ -494,3 +496,47 @@ def scenario_of(run: Run) -> Scenario:
     """Rebuild a run's scenario from its resolved configuration."""
     sc, _ = scenario_from_dict(run.config)
     return sc
+
+
+def resolve_study(
+    path: str | Path,
+    grids: Sequence[str] = (),
+    seeds: str | int | None = None,
+    overrides: Sequence[str] = (),
+) -> tuple[Study, list[Run], list[str]]:
+    """Build the study of a study file, or of a scenario with grids, and expand it.
+
+    What ``eventswarm sweep PATH --grid ... --seeds ... --set ...`` runs:
+    a study file keeps its own grids (``grids`` must then be empty), takes
+    ``seeds`` instead of its own when given, and applies ``overrides`` after
+    its own.
+
+    Returns
+    -------
+    study : Study
+    runs : list of Run
+        Its expansion (:func:`expand`).
+    warnings : list of str
+        The scenarios' warnings, once each.
+
+    Raises
+    ------
+    StudyError
+        If ``path`` is a study file and ``grids`` are given, or anything of
+        the study is invalid.
+    """
+    if is_study_file(path):
+        if grids:
+            raise StudyError(
+                "--grid cannot be combined with a study file; edit its [[study.grid]] tables"
+            )
+        st = load_study(path)
+        st = dataclasses.replace(
+            st,
+            seeds=parse_seeds(seeds) if seeds is not None else st.seeds,
+            overrides=(*st.overrides, *overrides),
+        )
+    else:
+        st = study_from_args(path, grids, seeds if seeds is not None else 1, overrides)
+    runs, warnings = expand(st)
+    return st, runs, warnings

@@ -26,7 +26,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from .beacon_graph import range_pairs  # noqa: E402
-from .plots import draw_arena  # noqa: E402
+from .plots import BEACON_LABEL, FORAGER_LABELS, add_guide_key, draw_arena, run_title  # noqa: E402
 from .run import RunResult  # noqa: E402
 from .states import BEACON, F1, F2  # noqa: E402
 
@@ -55,7 +55,19 @@ class _Frames:
         ax = self.fig.add_subplot()
         self.ax = ax
         draw_arena(ax, sc)
-        ax.set_title(sc.name, loc="left")
+        ax.set_title(run_title(sc, run.seed, width=48), loc="left", fontsize="medium")
+        # The legend is drawn once, with the arena, into the background of every frame.
+        ax.scatter([], [], s=30, c="black", label=BEACON_LABEL)
+        add_guide_key(ax)
+        for code, label in zip((F1, F2), FORAGER_LABELS, strict=True):
+            ax.scatter([], [], s=14, color=_COLOURS[code], label=label)
+        ax.legend(
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.12),
+            ncol=3,
+            fontsize=7,
+            frameon=False,
+        )
         self.fig.tight_layout()
         n = snaps["state"].shape[1]
         zero = np.zeros(n)

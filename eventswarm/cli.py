@@ -9,6 +9,7 @@ never a traceback.
 from __future__ import annotations
 
 import dataclasses
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -40,11 +41,35 @@ _reach_option = click.option(
 )
 
 
-def _load(path: str, overrides: Sequence[str]) -> Any:
+#: Where the warnings about the paper's assumptions are explained.
+_ASSUMPTIONS_DOC = "docs/model.md §4.17"
+
+
+def _load(path: str, overrides: Sequence[str], compact: bool = False) -> Any:
     scenario, warnings = load_scenario(path, overrides)
-    for w in warnings:
-        click.echo(f"eventswarm: warning: {w}", err=True)
+    _warn(warnings, path, compact)
     return scenario
+
+
+def _warn(warnings: Sequence[str], path: str, compact: bool) -> None:
+    """Print the scenario's warnings: in full (``validate``), or as one line with a pointer."""
+    if not warnings:
+        return
+    if not compact:
+        for w in warnings:
+            click.echo(f"eventswarm: warning: {w}", err=True)
+        return
+    parts = []
+    for w in warnings:
+        # "nest.radius = 0.3 m < 2*... (outside paper Assumption 2.3: ...)" -> "nest.radius (2.3)"
+        subject = w.split(" = ")[0].split()[-1]
+        found = re.search(r"Assumption (\d+\.\d+)", w)
+        parts.append(f"{subject} ({found[1]})" if found else subject)
+    click.echo(
+        f"eventswarm: warning: outside the paper's assumptions: {', '.join(parts)}; "
+        f"in full: eventswarm validate {path}; why: {_ASSUMPTIONS_DOC}",
+        err=True,
+    )
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -58,9 +83,8 @@ def cli() -> None:
 @click.option(
     "--seed",
     type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of every random stream.",
+    default=None,
+    help="Seed of every random stream [the seed of a run's config.toml, else 0].",
 )
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help=_SET_HELP)
 @click.option(
@@ -70,14 +94,26 @@ def cli() -> None:
 @_progress_option
 def run(
     scenario: str,
-    seed: int,
+    seed: int | None,
     overrides: tuple[str, ...],
     out: str | None,
     picture: bool,
     progress: bool | None,
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
-    sc = _load(scenario, overrides)
+    from .study import is_study_file
+
+    if is_study_file(scenario):
+        raise click.UsageError(
+            f"{scenario} is a study file (it has a [study] table), not a scenario; "
+            f"run it with: eventswarm sweep {scenario} --out DIR"
+        )
+    sc = _load(scenario, overrides, compact=True)
+    if seed is None:
+        # A run's config.toml records its seed: running it again reproduces the run.
+        from .scenario import recorded_seed
+
+        seed = recorded_seed(scenario)
     out_dir = Path(out) if out else Path("runs") / f"{sc.name}-seed{seed}"
     from tqdm import tqdm
 
@@ -92,7 +128,7 @@ def run(
     ) as bar:
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
     write_run(result, out_dir, picture=picture)
-    click.echo(_summary(result.metrics, out_dir))
+    click.echo(_summary(result.metrics, out_dir, result))
 
 
 def _fmt(x: Any, unit: str = "", digits: int = 1) -> str:
@@ -101,7 +137,7 @@ def _fmt(x: Any, unit: str = "", digits: int = 1) -> str:
     return f"{x:.{digits}f}{unit}"
 
 
-def _summary(m: dict[str, Any], out_dir: Path) -> str:
+def _summary(m: dict[str, Any], out_dir: Path, result: Any = None) -> str:
     ratio = m["radio.delivery_ratio"]
     lines = [
         f"{m['scenario']} (seed {m['seed']}, {m['policy']}): {m['n']} robots, "
@@ -116,9 +152,37 @@ def _summary(m: dict[str, Any], out_dir: Path) -> str:
         f"  radio: {m['radio.sent']} sent, {m['radio.in_range']} in range, "
         f"{_fmt(None if ratio is None else 100 * ratio, ' %')} delivered, {m['radio.collided']} collided, "
         f"{m['radio.lost']} lost, {m['radio.capped']} capped",
+        *(_effects(m, result) if result is not None else []),
         f"  wrote {out_dir}/",
     ]
     return "\n".join(lines)
+
+
+def _effects(m: dict[str, Any], result: Any) -> list[str]:
+    """Summary lines of what the extensions and the faults of a run did (none if it has neither)."""
+    lines = []
+    ext = result.scenario.extensions
+    if ext.retire_after != float("inf") or ext.move_gain > 0:
+        lines.append(
+            f"  extensions: {m['beacons.retired']} beacons retired | beacons moved "
+            f"{m['beacons.moved_distance']:.2f} m in all"
+        )
+    killed = 0
+    if result.beacons is not None and len(result.beacons):
+        killed = int((result.beacons["kind"] == "killed").sum())
+    parts = []
+    for i in range(len(result.scenario.faults)):
+        kind, at = m[f"faults.{i}.kind"], m[f"faults.{i}.at"]
+        before, back = m[f"faults.{i}.rate_before"], m[f"faults.{i}.recovery_s"]
+        rate = "n/a" if before is None else f"{before:.2f}/s"
+        if back is None:
+            done = "not recovered by T" if before else "recovery undefined (no trips before)"
+        else:
+            done = f"recovered in {back:.1f} s"
+        parts.append(f"{kind} at {at:g} s: trip rate before {rate}, {done}")
+    if parts:
+        lines.append(f"  faults: {' | '.join(parts)} | {killed} beacons killed")
+    return lines
 
 
 @cli.command()
@@ -159,7 +223,7 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     type=click.Choice(["f1", "f2"]),
     default="f1",
     show_default=True,
-    help="Colour beacons in the picture by ω^F1 or ω^F2.",
+    help="Colour beacons in the picture by ω^{F₁} or ω^{F₂}.",
 )
 def graph(
     run_dir: str,
@@ -281,7 +345,11 @@ def scenarios() -> None:
 
 
 def _resolve_study(
-    path: str, grids: Sequence[str], seeds: str | None, overrides: Sequence[str]
+    path: str,
+    grids: Sequence[str],
+    seeds: str | None,
+    overrides: Sequence[str],
+    compact: bool = False,
 ) -> tuple[Study, list[Run]]:
     """Build the study of a study file, or of a scenario with grids, and expand it; print its warnings."""
     from . import study as studies
@@ -300,8 +368,7 @@ def _resolve_study(
     else:
         st = studies.study_from_args(path, grids, seeds if seeds is not None else 1, overrides)
     runs, warnings = studies.expand(st)
-    for w in warnings:
-        click.echo(f"eventswarm: warning: {w}", err=True)
+    _warn(warnings, path, compact)
     return st, runs
 
 
@@ -341,6 +408,13 @@ def _resolve_study(
     help="Run on the Dask cluster of this scheduler.",
 )
 @click.option(
+    "--scheduler-file",
+    default=None,
+    metavar="PATH",
+    type=click.Path(dir_okay=False),
+    help="Run on the Dask cluster whose scheduler wrote this file (dask scheduler --scheduler-file).",
+)
+@click.option(
     "--timeout",
     type=click.FloatRange(min=0, min_open=True),
     default=10.0,
@@ -369,6 +443,7 @@ def sweep(
     overrides: tuple[str, ...],
     workers: int | None,
     scheduler: str | None,
+    scheduler_file: str | None,
     timeout: float,
     pictures: bool,
     snapshots: bool,
@@ -381,8 +456,13 @@ def sweep(
     from .sweep import dask_executor, local_executor
     from .sweep import sweep as run_sweep
 
-    st, runs = _resolve_study(study, grids, seeds, overrides)
-    executor = dask_executor(scheduler, timeout) if scheduler else local_executor(workers)
+    if scheduler and scheduler_file:
+        raise click.UsageError("give --scheduler ADDRESS or --scheduler-file PATH, not both")
+    st, runs = _resolve_study(study, grids, seeds, overrides, compact=True)
+    if scheduler or scheduler_file:
+        executor = dask_executor(scheduler, timeout, scheduler_file=scheduler_file)
+    else:
+        executor = local_executor(workers)
     show = sys.stderr.isatty() if progress is None else progress
     bars: list[Any] = []
     failed = 0
@@ -451,7 +531,7 @@ def sweep(
     "out",
     type=click.Path(dir_okay=False),
     default=None,
-    help="Figure file [DIR/<y>-vs-<x>.png].",
+    help="Figure file [DIR/<y1>+<y2>...-vs-<x>.png].",
 )
 @click.option(
     "--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True
@@ -472,12 +552,30 @@ def plot(
     fmt: str,
     table: str | None,
 ) -> None:
-    """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
-    from .study_plots import plot_study
+    """Plot the mean and spread over seeds of metrics of the sweep in DIR, or a run's time series.
 
-    fig, csv = plot_study(
-        directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table
-    )
+    DIR is a sweep directory (eventswarm sweep --out), or a run directory:
+    then --y names columns of its timeseries.parquet, drawn against time.
+    """
+    from .study_plots import plot_study, plot_timeseries
+
+    if (Path(directory) / "timeseries.parquet").exists():
+        for name, given in (("--x", x), ("--hue", hue), ("--col", col)):
+            if given is not None:
+                raise click.UsageError(f"{name}: a run directory is drawn against time only")
+        fig, csv = plot_timeseries(directory, list(ys) or None, out=out, fmt=fmt, table=table)
+    else:
+        fig, csv = plot_study(
+            directory,
+            x=x,
+            ys=list(ys) or None,
+            hue=hue,
+            col=col,
+            out=out,
+            fmt=fmt,
+            table=table,
+            report=lambda line: click.echo(f"eventswarm: note: {line}", err=True),
+        )
     click.echo(f"wrote {fig} and {csv}")
 
 

@@ -22,7 +22,10 @@ from .plots import draw_arena, save_with_legend  # noqa: E402
 
 __all__ = ["draw_beacon_graph", "plot_beacon_graph"]
 
-_WEIGHT_LABEL = {"w1": "ω^F1 (rewarded in S)", "w2": "ω^F2 (rewarded in T)"}
+_WEIGHT_LABEL = {
+    "w1": r"$\omega^{F_1}$ (rewarded in $\mathcal{S}$)",
+    "w2": r"$\omega^{F_2}$ (rewarded in $\mathcal{T}$)",
+}
 
 
 def draw_beacon_graph(

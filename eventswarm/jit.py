@@ -21,7 +21,9 @@ if numba was imported first.
 
 :func:`warm_up` runs every registered kernel once on tiny inputs, so that
 compilation (or loading from the cache) happens before a run's clock starts;
-when something has to be compiled it says so in one line on stderr.
+when something has to be compiled it says so in one line on stderr, with how
+long that takes (:data:`COMPILE_NOTE`), and on a terminal counts the kernels
+as they compile.
 
 With ``NUMBA_DISABLE_JIT=1`` numba leaves the functions as plain Python: the
 same code then runs, slowly, under a Python debugger.
@@ -38,7 +40,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "direct", "hypot", "jitable", "kernel", "source_digest", "warm_up"]
+__all__ = [
+    "COMPILE_NOTE",
+    "cache_dir",
+    "direct",
+    "hypot",
+    "jitable",
+    "kernel",
+    "source_digest",
+    "warm_up",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -195,10 +206,13 @@ def _announce(force: bool = False) -> None:
     if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
         return
     _announced = True
-    print(
-        "eventswarm: compiling the simulation kernels (once per install, a few seconds)",
-        file=sys.stderr,
-    )
+    print(f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}", file=sys.stderr)
+
+
+#: How long the first compile takes, as the note on stderr says: 16 s on an idle 2-core
+#: machine (docs/performance.md), 34 s and 55 s measured from an empty cache with other jobs
+#: keeping both cores busy (load 4 and 5).
+COMPILE_NOTE = "(once per install: 15 s to a minute, by how busy the machine is)"
 
 
 def warm_up() -> float:
@@ -213,10 +227,21 @@ def warm_up() -> float:
     if not todo:
         return 0.0
     t = time.perf_counter()
-    if not all(_cached(k) for k, _ in todo):
+    compiling = not all(_cached(k) for k, _ in todo)
+    if compiling:
         _announce(force=True)
-    for k, args in todo:
+    # Compiling takes long enough to show how far it got, on a terminal.
+    show = compiling and sys.stderr.isatty() and not getattr(numba.config, "DISABLE_JIT", False)
+    for done, (k, args) in enumerate(todo, 1):
         k(*args())
+        if show:
+            print(
+                f"\reventswarm: compiled {done}/{len(todo)} kernels "
+                f"({time.perf_counter() - t:.0f} s)",
+                end="\n" if done == len(todo) else "",
+                file=sys.stderr,
+                flush=True,
+            )
     _warmed += len(todo)
     return time.perf_counter() - t
 

@@ -3,7 +3,9 @@
 :func:`plot_state` draws a snapshot like the paper's "swarm state" figures:
 obstacles, the nest 𝒮 (green) and target 𝒯 (red), beacons as black dots
 sized by their weight with their guide vectors u^{F₁} (green, towards 𝒮) and
-u^{F₂} (red, towards 𝒯), and foragers coloured by state.
+u^{F₂} (red, towards 𝒯), and foragers coloured by state, with a legend of
+every mark and a title naming N, the seed and the keys that differ from the
+built-in scenario of the same name.
 """
 
 from __future__ import annotations
@@ -23,7 +25,14 @@ from matplotlib.patches import Circle, Polygon  # noqa: E402
 from .params import Scenario  # noqa: E402
 from .states import BEACON, F1, F2  # noqa: E402
 
-__all__ = ["draw_arena", "plot_state", "save_with_legend"]
+__all__ = [
+    "add_guide_key",
+    "draw_arena",
+    "overrides_of",
+    "plot_state",
+    "run_title",
+    "save_with_legend",
+]
 
 
 def draw_arena(ax: Axes, scenario: Scenario) -> None:
@@ -32,11 +41,27 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
     ax.add_patch(
         Polygon([(0, 0), (a.width, 0), (a.width, a.height), (0, a.height)], fill=False, lw=1.5)
     )
-    for ob in a.obstacles:
-        ax.add_patch(Polygon(ob.polygon, closed=True, color="0.55"))
-    ax.add_patch(Circle(scenario.nest.center, scenario.nest.radius, color="tab:green", alpha=0.25))
+    for k, ob in enumerate(a.obstacles):
+        ax.add_patch(
+            Polygon(ob.polygon, closed=True, color="0.55", label="obstacle" if k == 0 else None)
+        )
     ax.add_patch(
-        Circle(scenario.target.center, scenario.target.radius, color="tab:red", alpha=0.25)
+        Circle(
+            scenario.nest.center,
+            scenario.nest.radius,
+            color="tab:green",
+            alpha=0.25,
+            label=r"nest $\mathcal{S}$",
+        )
+    )
+    ax.add_patch(
+        Circle(
+            scenario.target.center,
+            scenario.target.radius,
+            color="tab:red",
+            alpha=0.25,
+            label=r"target $\mathcal{T}$",
+        )
     )
     ax.set_xlim(-0.05, a.width + 0.05)
     ax.set_ylim(-0.05, a.height + 0.05)
@@ -45,18 +70,69 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
     ax.set_ylabel("y [m]")
 
 
+#: Legend texts of the guide vectors and of the robots (mathtext).
+GUIDE_LABELS = (r"guide $u^{F_1}$ (to $\mathcal{S}$)", r"guide $u^{F_2}$ (to $\mathcal{T}$)")
+BEACON_LABEL = r"beacon (size $\propto \omega^{F_1} + \omega^{F_2}$)"
+FORAGER_LABELS = (r"forager $F_1$ (to $\mathcal{T}$)", r"forager $F_2$ (to $\mathcal{S}$)")
+
+
+def add_guide_key(ax: Axes) -> None:
+    """Add legend entries for the guide-vector arrows (green u^{F₁}, red u^{F₂}) to ``ax``."""
+    for colour, label in zip(("tab:green", "tab:red"), GUIDE_LABELS, strict=True):
+        ax.plot([], [], color=colour, marker=r"$\rightarrow$", ls="none", ms=11, label=label)
+
+
+def overrides_of(scenario: Scenario) -> list[str]:
+    """Return ``KEY=VALUE`` for every key in which ``scenario`` differs from the built-in of its name.
+
+    Empty when no built-in scenario has its name (a scenario of the user's own).
+    """
+    from .catalog import find_builtin
+    from .labels import value_label
+    from .scenario import ScenarioError, load_scenario, scenario_to_dict
+    from .study import flatten
+
+    res = find_builtin(scenario.name)
+    if res is None:
+        return []
+    try:
+        base, _ = load_scenario(Path(str(res)))
+    except ScenarioError:
+        return []
+    was, now = flatten(scenario_to_dict(base)), flatten(scenario_to_dict(scenario))
+    return [
+        f"{k}={value_label(v)}"
+        for k, v in now.items()
+        if k not in ("name", "description") and was.get(k) != v
+    ]
+
+
+def run_title(scenario: Scenario, seed: int | None, width: int = 90) -> str:
+    """Return the title of a picture of a run: name, N, seed, and the overrides on a second line."""
+    head = f"{scenario.name}: N = {scenario.swarm.n}" + ("" if seed is None else f", seed {seed}")
+    changed = ", ".join(overrides_of(scenario))
+    if len(changed) > width:
+        changed = changed[: width - 1] + "…"
+    return f"{head}\n{changed}" if changed else head
+
+
 def save_with_legend(fig: Figure, ax: Axes, path: str | Path) -> Path:
     """Put the legend of ``ax`` under it, save ``fig`` as a PNG at ``path`` and close it."""
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    # "tight": the title's two lines and the legend's rows are inside the picture.
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
 
 
 def plot_state(
-    scenario: Scenario, snapshots: dict[str, np.ndarray], index: int, path: str | Path
+    scenario: Scenario,
+    snapshots: dict[str, np.ndarray],
+    index: int,
+    path: str | Path,
+    seed: int | None = None,
 ) -> Path:
     """Draw snapshot ``index`` of ``snapshots`` and save it as a PNG at ``path``.
 
@@ -70,6 +146,9 @@ def plot_state(
         Which snapshot (negative counts from the end).
     path : str or Path
         Where to write the PNG.
+    seed : int, optional
+        The run's seed, for the title (which also names N and the keys that
+        differ from the built-in scenario of the same name).
 
     Returns
     -------
@@ -86,7 +165,7 @@ def plot_state(
     if b.any():
         w = weights[b].sum(axis=1)
         size = 4.0 + 60.0 * w / w.max() if w.max() > 0 else np.full(w.shape, 4.0)
-        ax.scatter(pos[b, 0], pos[b, 1], s=size, c="black", zorder=3, label="beacon (size ∝ ω)")
+        ax.scatter(pos[b, 0], pos[b, 1], s=size, c="black", zorder=3, label=BEACON_LABEL)
         scale = 0.15 / max(float(np.abs(guides[b]).max()), 1e-12)
         for s, colour in ((0, "tab:green"), (1, "tab:red")):
             ax.quiver(
@@ -101,12 +180,15 @@ def plot_state(
                 width=0.003,
                 zorder=2,
             )
+        add_guide_key(ax)
     for code, colour, label in (
-        (F1, "tab:blue", "forager F1 (to T)"),
-        (F2, "tab:orange", "forager F2 (to S)"),
+        (F1, "tab:blue", FORAGER_LABELS[0]),
+        (F2, "tab:orange", FORAGER_LABELS[1]),
     ):
         f = state == code
         if f.any():
             ax.scatter(pos[f, 0], pos[f, 1], s=14, c=colour, zorder=4, label=label)
-    ax.set_title(f"{scenario.name}: t = {t:.0f} s")
+    title = run_title(scenario, seed).split("\n", 1)
+    title[0] += f", t = {t:.0f} s"
+    ax.set_title("\n".join(title), fontsize="medium")
     return save_with_legend(fig, ax, path)

@@ -6,7 +6,7 @@ back. The files of a run directory, and the keys of ``metrics.json``, are a
 stable contract documented in ``docs/outputs.md``:
 
 ``config.toml``
-    the resolved scenario, every key explicit;
+    the resolved scenario, every key explicit, and the run's ``seed``;
 ``metrics.json``
     flat, dotted keys (see :data:`METRIC_KEYS`);
 ``timeseries.parquet``
@@ -334,7 +334,7 @@ def write_run(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    dump_scenario(result.scenario, out / "config.toml")
+    dump_scenario(result.scenario, out / "config.toml", seed=result.seed)
     with open(out / "metrics.json", "w", encoding="utf-8") as fh:
         json.dump(result.metrics, fh, indent=2, sort_keys=True)
         fh.write("\n")
@@ -350,7 +350,7 @@ def write_run(
     if picture:
         from .plots import plot_state
 
-        plot_state(result.scenario, result.snapshots, -1, out / "final.png")
+        plot_state(result.scenario, result.snapshots, -1, out / "final.png", seed=result.seed)
     return out
 
 

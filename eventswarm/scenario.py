@@ -51,8 +51,10 @@ __all__ = [
     "dump_scenario",
     "flat_keys",
     "load_scenario",
+    "recorded_seed",
     "scenario_from_dict",
     "scenario_to_dict",
+    "suggest_key",
     "validate_scenario",
 ]
 
@@ -137,6 +139,44 @@ def flat_keys() -> dict[str, Any]:
     return dict(_flat_keys())
 
 
+#: Names a user may guess for a key, and the key they mean (suggested when unknown).
+_KEY_ALIASES = {
+    "n": "swarm.n",
+    "n_robots": "swarm.n",
+    "robots": "swarm.n",
+    "num_robots": "swarm.n",
+    "duration": "run.duration",
+    "loss": "radio.loss",
+    "range": "radio.range",
+}
+
+
+def suggest_key(key: str, candidates: Sequence[str]) -> str:
+    """`` (did you mean '...'?)`` for an unknown key, or ``""``: what ``--set`` and ``--grid`` say.
+
+    Parameters
+    ----------
+    key : str
+        The unknown key.
+    candidates : sequence of str
+        The valid keys.
+
+    Returns
+    -------
+    str
+        The hint, with a leading space, or ``""`` when nothing is close.
+    """
+    alias = _KEY_ALIASES.get(key)
+    if alias is not None and alias in candidates:
+        return f" (did you mean '{alias}'?)"
+    hint = _suggest(key, candidates)
+    if hint or "." in key:
+        return hint
+    # A bare name that is the last part of exactly one dotted key (``airtime``).
+    close = [c for c in candidates if c.split(".")[-1] == key]
+    return f" (did you mean '{close[0]}'?)" if len(close) == 1 else ""
+
+
 def _suggest(key: str, candidates: Sequence[str]) -> str:
     """`` (did you mean '...'?)`` for the closest candidate, or ``""``.
 
@@ -160,7 +200,7 @@ def _suggest(key: str, candidates: Sequence[str]) -> str:
 
 
 def _unknown_key(key: str, candidates: Sequence[str], where: str = "") -> ScenarioError:
-    return ScenarioError(f"unknown key '{key}'{where}{_suggest(key, candidates)}", key=key)
+    return ScenarioError(f"unknown key '{key}'{where}{suggest_key(key, candidates)}", key=key)
 
 
 def _level_candidates(cls: type, prefix: str) -> list[str]:
@@ -730,9 +770,38 @@ def scenario_from_dict(
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(f"scenario: expected a table, got {_show(data)}")
+    if "seed" in data:
+        # The seed a run's config.toml records (recorded_seed): not part of the scenario.
+        _check_seed(data["seed"])
+        data = {k: v for k, v in data.items() if k != "seed"}
     base = Scenario() if "name" in data else Scenario(name=name)
     scenario = _build(Scenario, data, "", base)
     return scenario, validate_scenario(scenario)
+
+
+def _check_seed(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ScenarioError(f"seed: expected an integer >= 0, got {_show(value)}", key="seed")
+    return value
+
+
+def recorded_seed(path: str | Path) -> int:
+    """Return the top-level ``seed`` of a scenario file (a run's ``config.toml``), else 0.
+
+    ``eventswarm run config.toml`` runs with it, so that it reproduces the run
+    the file was written by; ``--seed`` overrides it.
+
+    Raises
+    ------
+    ScenarioError
+        If the seed is not an integer >= 0.
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8")) if p.is_file() else {}
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return 0  # load_scenario has already reported what is wrong with the file
+    return _check_seed(data["seed"]) if "seed" in data else 0
 
 
 def _parse_value(text: str) -> Any:
@@ -875,7 +944,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
     return plain
 
 
-def dump_scenario(scenario: Scenario, path: str | Path) -> None:
+def dump_scenario(scenario: Scenario, path: str | Path, seed: int | None = None) -> None:
     """Write a scenario as TOML (round trip: loading the file gives an equal scenario).
 
     Parameters
@@ -884,6 +953,12 @@ def dump_scenario(scenario: Scenario, path: str | Path) -> None:
         The scenario.
     path : str or Path
         Output file, overwritten.
+    seed : int, optional
+        Recorded as the top-level key ``seed`` (a run's ``config.toml``): see
+        :func:`recorded_seed`.
 
     """
-    Path(path).write_text(tomli_w.dumps(scenario_to_dict(scenario)), encoding="utf-8")
+    data = scenario_to_dict(scenario)
+    if seed is not None:
+        data = {"seed": int(seed), **data}
+    Path(path).write_text(tomli_w.dumps(data), encoding="utf-8")

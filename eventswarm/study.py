@@ -40,8 +40,16 @@ from typing import Any
 import tomli_w
 
 from .catalog import find_builtin
+from .labels import value_label
 from .params import Scenario
-from .scenario import ScenarioError, flat_keys, load_scenario, scenario_from_dict, scenario_to_dict
+from .scenario import (
+    ScenarioError,
+    flat_keys,
+    load_scenario,
+    scenario_from_dict,
+    scenario_to_dict,
+    suggest_key,
+)
 
 __all__ = [
     "Run",
@@ -234,9 +242,8 @@ def _check_key(key: str, where: str) -> None:
             f"{where}: 'scenario' is not a grid key; list several scenario files instead"
         )
     if key not in keys:
-        close = [k for k in keys if k.split(".")[-1] == key.split(".")[-1]]
-        hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise StudyError(f"{where}: unknown key '{key}'{hint}")
+        # The same suggestion as an unknown key of --set gets.
+        raise StudyError(f"{where}: unknown key '{key}'{suggest_key(key, list(keys))}")
 
 
 def _check_grid(grid: Mapping[str, Any], where: str) -> dict[str, list[Any]]:
@@ -389,9 +396,12 @@ def _slug(value: Any) -> str:
         text = str(value)
         if re.fullmatch(r"[A-Za-z0-9._+-]+", text):
             return text
-    # Lists, tables and odd strings: a short digest keeps the id unique and readable.
-    digest = hashlib.sha256(_toml_text(value).encode()).hexdigest()[:8]
-    return f"h{digest}"
+    # Lists, tables and odd strings: their short label (eventswarm.labels), made safe for a
+    # file name, and a short digest that keeps the id unique.
+    digest = hashlib.sha256(_toml_text(value).encode()).hexdigest()[:6]
+    text = value_label(value).replace("@", "-at").replace(" + ", "+").replace(" ", "-")
+    text = re.sub(r"[^A-Za-z0-9._+-]+", "", text.replace("=", ""))[:60].strip("-.")
+    return f"{text}-h{digest}" if text else f"h{digest}"
 
 
 def run_id(point: Mapping[str, Any], seed: int) -> str:

@@ -4,13 +4,22 @@
 ``DIR/study.toml``), groups the runs that succeeded by their grid values, and
 draws per group the mean of each metric with a band (or bars) of one standard
 deviation over seeds, and each run as a faint dot. It also writes the plotted
-means and spreads as a CSV file beside the figure.
+means and spreads as a CSV file beside the figure. A grid key whose values are
+not numbers (policies, scenarios, fault tables) is drawn as categories, with
+the short labels of :func:`eventswarm.labels.value_label`; axes carry the
+names and units of :data:`eventswarm.labels.LABELS`.
+
+:func:`plot_timeseries` draws columns of one run's ``timeseries.parquet``
+against time.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import textwrap
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +30,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from .labels import axis_label, value_label  # noqa: E402
 from .study import StudyError  # noqa: E402
 
-__all__ = ["plot_study", "summarise"]
+__all__ = ["plot_study", "plot_timeseries", "summarise"]
 
 #: Columns of the results table that are neither grid keys nor metrics.
 _BOOKKEEPING = ("grid", "seed", "status", "error", "run_dir")
@@ -89,6 +99,7 @@ def plot_study(
     out: str | Path | None = None,
     fmt: str = "png",
     table: str | Path | None = None,
+    report: Callable[[str], None] | None = None,
 ) -> tuple[Path, Path]:
     """Draw metrics of the sweep in ``directory`` against a grid key.
 
@@ -112,12 +123,17 @@ def plot_study(
         One panel column per value of this column. Default: ``[study.plot] col``;
         without a ``[study.plot]`` table, a varying grid key that is left.
     out : str or Path, optional
-        The figure file; default ``DIR/<y>-vs-<x>.<fmt>``.
+        The figure file; default ``DIR/<y1>+<y2>...-vs-<x>.<fmt>``, every
+        metric in the name.
     fmt : {"png", "svg"}
         Its format when ``out`` is not given.
     table : str or Path, optional
         The CSV file of the plotted means and spreads; default: beside the
         figure, with the suffix ``.csv``.
+    report : callable, optional
+        Called with one line per metric that has no value (``null``) in some
+        runs, naming the grid points and how many of their runs: those runs
+        are not drawn, and a categorical axis says so under each point.
 
     Returns
     -------
@@ -166,7 +182,12 @@ def plot_study(
     summary = summarise(results, by, columns)
 
     ok = results[results["status"] == "ok"]
-    cols = sorted(ok[col].dropna().unique()) if col else [None]
+    # Grid values that are lists or tables (faults, nest.center) are JSON text in the table:
+    # figures and the CSV show their short labels instead.
+    names = {c: _value_names(results[c]) for c in {x, hue, col} if c in keys}
+    categorical = x_is_key and not _numeric(ok[x])
+    order = list(dict.fromkeys(ok[x].dropna())) if categorical else []
+    cols = _ordered(ok[col]) if col else [None]
     # One row of panels per metric and one column per value of --col; without
     # --col the metrics' panels wrap into two columns.
     if col is None:
@@ -176,29 +197,53 @@ def plot_study(
     else:
         nrows, ncols = len(ys), len(cols)
         place = {(i, j): (i, j) for i in range(len(ys)) for j in range(len(cols))}
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.8 * ncols, 3.4 * nrows), squeeze=False)
+    # Room for the tick labels of the categories: about an inch each.
+    most = max((ok.loc[ok[col] == c, x].nunique() if col else len(order)) for c in cols)
+    width = max(4.8, 1.05 * most + 0.8) if categorical else 4.8
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, 3.4 * nrows), squeeze=False)
     for ax in axes.flat[len(place) :]:
         ax.set_visible(False)
-    hues = sorted(ok[hue].dropna().unique()) if hue else [None]
+    hues = _ordered(ok[hue]) if hue else [None]
     for j, cval in enumerate(cols):
         part = summary if col is None else summary[summary[col] == cval]
         runs = ok if col is None else ok[ok[col] == cval]
+        # A categorical axis shows the categories of its own panel, in the study's order.
+        cats = [c for c in order if c in set(runs[x])] if categorical else []
+        where = {c: float(k) for k, c in enumerate(cats)}
         for i, y in enumerate(ys):
             ax = axes[place[i, j]]
             for k, hval in enumerate(hues):
                 colour = f"C{k}"
                 s = part if hue is None else part[part[hue] == hval]
                 r = runs if hue is None else runs[runs[hue] == hval]
+                label = None if hval is None else names.get(hue or "", {}).get(hval, str(hval))
+                if categorical:
+                    # Categories, not a scale: markers and bars, no line joining them;
+                    # the series of --hue side by side.
+                    shift = 0.0 if hue is None else 0.25 * (k - (len(hues) - 1) / 2) / len(hues)
+                    s = s[s[x].isin(list(where))]
+                    xs = s[x].map(where) + shift
+                    ax.errorbar(
+                        xs,
+                        s[f"{y}.mean"],
+                        yerr=s[f"{y}.std"],
+                        fmt="o",
+                        color=colour,
+                        capsize=3,
+                        label=label,
+                    )
+                    ax.scatter(
+                        r[x].map(where) + shift,
+                        pd.to_numeric(r[y], errors="coerce"),
+                        s=8,
+                        color=colour,
+                        alpha=0.3,
+                    )
+                    continue
                 if x_is_key:
                     s = s.sort_values(x)
                     xs = s[x]
-                    ax.plot(
-                        xs,
-                        s[f"{y}.mean"],
-                        "o-",
-                        color=colour,
-                        label=None if hval is None else str(hval),
-                    )
+                    ax.plot(xs, s[f"{y}.mean"], "o-", color=colour, label=label)
                     ax.fill_between(
                         xs,
                         s[f"{y}.mean"] - s[f"{y}.std"],
@@ -217,23 +262,180 @@ def plot_study(
                         fmt="o-",
                         color=colour,
                         capsize=2,
-                        label=None if hval is None else str(hval),
+                        label=label,
                     )
                 ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
-            ax.set_ylabel(y)
-            ax.set_xlabel(x)
+            if categorical:
+                ax.set_xticks(
+                    list(where.values()),
+                    [_tick(names.get(x, {}).get(c, str(c))) for c in cats],
+                    fontsize="small",
+                )
+                ax.set_xlim(-0.6, len(cats) - 0.4)
+                _mark_missing(ax, part, x, y, where)
+            ax.set_ylabel(axis_label(y))
+            ax.set_xlabel(axis_label(x))
             if i == 0 and col is not None:
-                ax.set_title(f"{col} = {cval}")
+                ax.set_title(f"{axis_label(col)} = {names.get(col, {}).get(cval, cval)}")
             if hue is not None and i == 0 and j == 0:
-                ax.legend(title=hue, fontsize="small")
+                ax.legend(title=axis_label(hue), fontsize="small")
+    missing = _missing(summary, by, ys, names)
+    if report is not None:
+        for line in missing:
+            report(line)
     seeds = results["seed"].nunique()
     fig.suptitle(f"{directory.name}: mean ± 1 SD over {seeds} seeds per point", fontsize="medium")
     fig.tight_layout()
-    figure = Path(out) if out else directory / f"{ys[0]}-vs-{x}.{fmt}"
+    # Every metric in the name: a second plot with other --y keys does not overwrite this one.
+    figure = Path(out) if out else directory / f"{'+'.join(ys)}-vs-{x}.{fmt}"
     figure.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(figure, dpi=110)
     plt.close(fig)
     csv = Path(table) if table else figure.with_suffix(".csv")
     csv.parent.mkdir(parents=True, exist_ok=True)
+    for c, mapping in names.items():
+        if c in summary:
+            summary[c] = summary[c].map(lambda v, m=mapping: m.get(v, v))
     summary.to_csv(csv, index=False)
+    return figure, csv
+
+
+def _tick(label: str) -> str:
+    """Break a category's label into lines of about 12 characters (a fault's time on its own)."""
+    return textwrap.fill(label.replace("@", " @"), 12, break_long_words=False)
+
+
+def _numeric(column: pd.Series) -> bool:
+    """Whether a grid column is a numeric scale (not text, lists, tables or booleans)."""
+    return bool(pd.api.types.is_numeric_dtype(column) and not pd.api.types.is_bool_dtype(column))
+
+
+def _ordered(column: pd.Series) -> list[Any]:
+    """Return the distinct values of a column: sorted if numeric, else in the study's order."""
+    values = list(dict.fromkeys(column.dropna()))
+    return sorted(values) if _numeric(column) else values
+
+
+def _value_names(column: pd.Series) -> dict[Any, str]:
+    """Return short labels of the values of a grid column (eventswarm.labels.value_label), unique."""
+    out: dict[Any, str] = {}
+    for v in dict.fromkeys(column.dropna()):
+        text = v
+        if isinstance(v, str) and v[:1] in "[{":
+            try:
+                text = json.loads(v)
+            except ValueError:
+                pass
+        name = value_label(text)
+        while name in out.values():
+            name += "'"
+        out[v] = name
+    return out
+
+
+def _missing(
+    summary: pd.DataFrame, by: list[str], ys: list[str], names: dict[str, dict[Any, str]]
+) -> list[str]:
+    """Return one line per metric that has no value in some runs, naming the points."""
+    lines = []
+    for y in ys:
+        gaps = summary[summary[f"{y}.count"] < summary["runs"]]
+        if gaps.empty:
+            continue
+        where = []
+        for _, row in gaps.iterrows():
+            point = ", ".join(f"{k}={names.get(k, {}).get(row[k], row[k])}" for k in by)
+            where.append(f"{point or 'all'} ({row['runs'] - row[f'{y}.count']} of {row['runs']})")
+        lost = int((gaps["runs"] - gaps[f"{y}.count"]).sum())
+        lines.append(
+            f"{y}: no value in {lost} of {int(summary['runs'].sum())} runs, "
+            f"not drawn: {'; '.join(where)}"
+        )
+    return lines
+
+
+def _mark_missing(ax: Any, part: pd.DataFrame, x: str, y: str, where: dict[Any, float]) -> None:
+    """Write "k/n runs" under a category where only k of n runs have a value of ``y``."""
+    for cat, pos in where.items():
+        rows = part[part[x] == cat]
+        count, runs = int(rows[f"{y}.count"].sum()), int(rows["runs"].sum())
+        if count < runs:
+            text = "no value" if count == 0 else f"{count}/{runs} runs"
+            ax.annotate(
+                text,
+                (pos, 0.02),
+                xycoords=("data", "axes fraction"),
+                ha="center",
+                fontsize="x-small",
+                color="0.35",
+            )
+
+
+def plot_timeseries(
+    run_dir: str | Path,
+    ys: list[str] | None = None,
+    out: str | Path | None = None,
+    fmt: str = "png",
+    table: str | Path | None = None,
+) -> tuple[Path, Path]:
+    """Draw columns of a run's ``timeseries.parquet`` against time, one panel each.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        A run directory (``eventswarm run --out``).
+    ys : list of str, optional
+        Columns (``docs/outputs.md``); a dotted name stands for the column
+        with underscores (``entropy.normalised`` for ``entropy_normalised``).
+        Default: ``round_trips``, ``beacons`` and ``entropy_normalised``.
+    out : str or Path, optional
+        The figure file; default ``RUN_DIR/<y1>+<y2>...-vs-t.<fmt>``.
+    fmt : {"png", "svg"}
+        Its format when ``out`` is not given.
+    table : str or Path, optional
+        CSV of the plotted columns; default beside the figure.
+
+    Returns
+    -------
+    figure, table : Path
+
+    Raises
+    ------
+    StudyError
+        If the directory has no time series, or a column is not in it.
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "timeseries.parquet"
+    if not path.exists():
+        raise StudyError(f"{run_dir}: no timeseries.parquet; not a run directory")
+    series = pd.read_parquet(path)
+    columns = []
+    for y in ys or ["round_trips", "beacons", "entropy_normalised"]:
+        name = y if y in series else y.replace(".", "_")
+        if name not in series or name == "t":
+            known = ", ".join(c for c in series.columns if c != "t")
+            raise StudyError(f"--y {y}: not a column of {path} (columns: {known})")
+        columns.append(name)
+    fig, axes = plt.subplots(
+        len(columns), 1, figsize=(6.4, 2.4 * len(columns) + 0.6), sharex=True, squeeze=False
+    )
+    for ax, name in zip(axes[:, 0], columns, strict=True):
+        ax.plot(series["t"], series[name], color="C0")
+        ax.set_ylabel(axis_label(name))
+    axes[-1, 0].set_xlabel(axis_label("t"))
+    title = run_dir.resolve().name
+    try:
+        m = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
+        title = f"{m['scenario']}, N = {m['n']}, seed {m['seed']}"
+    except (OSError, ValueError, KeyError):
+        pass
+    fig.suptitle(title, fontsize="medium")
+    fig.tight_layout()
+    figure = Path(out) if out else run_dir / f"{'+'.join(columns)}-vs-t.{fmt}"
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figure, dpi=110)
+    plt.close(fig)
+    csv = Path(table) if table else figure.with_suffix(".csv")
+    csv.parent.mkdir(parents=True, exist_ok=True)
+    series[["t", *columns]].to_csv(csv, index=False)
     return figure, csv

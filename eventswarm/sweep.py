@@ -215,15 +215,42 @@ def local_executor(workers: int | None = None) -> Executor:
     return execute
 
 
-def dask_executor(address: str, timeout: float = 10.0) -> Executor:
+def dask_executor(
+    address: str | None, timeout: float = 10.0, scheduler_file: str | Path | None = None
+) -> Executor:
     """Run tasks on an existing Dask distributed cluster whose scheduler is at ``address``.
+
+    Parameters
+    ----------
+    address : str or None
+        The scheduler's address (``tcp://host:8786``).
+    timeout : float
+        Seconds to reach the scheduler.
+    scheduler_file : str or Path, optional
+        Instead of ``address``: the JSON file the scheduler wrote with
+        ``dask scheduler --scheduler-file PATH`` (Dask's own convention).
 
     Raises
     ------
     SweepError
-        If ``distributed`` is not installed or the scheduler cannot be reached
-        within ``timeout`` seconds.
+        If ``distributed`` is not installed, the scheduler file does not exist
+        or names no address, or the scheduler cannot be reached within
+        ``timeout`` seconds.
     """
+    if scheduler_file is not None:
+        try:
+            address = str(json.loads(Path(scheduler_file).read_text(encoding="utf-8"))["address"])
+        except FileNotFoundError:
+            raise SweepError(f"--scheduler-file {scheduler_file}: no such file") from None
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise SweepError(
+                f"--scheduler-file {scheduler_file}: not a Dask scheduler file "
+                f"(a JSON object with an address): {type(exc).__name__}: {exc}"
+            ) from None
+    elif address is not None and Path(address).is_file():
+        raise SweepError(
+            f"--scheduler {address}: that is a file; a scheduler file goes to --scheduler-file"
+        )
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed

@@ -87,10 +87,11 @@ def test_no_grid_is_one_point_per_seed():
     assert all(r.point == {} for r in runs)
 
 
-def test_run_ids_of_lists_are_short_distinct_digests():
+def test_run_ids_of_lists_are_short_labels_with_distinct_digests():
     runs, _ = expand(study_from_args(OPEN, ["nest.center=[0.45, 1.25],[0.5, 1.25]"], 1))
     ids = [r.run_id for r in runs]
-    assert len(set(ids)) == 2 and all(i.startswith("nest.center=h") for i in ids)
+    assert len(set(ids)) == 2
+    assert ids[0].startswith("nest.center=0.45-1.25-h") and ids[1].startswith("nest.center=0.5-")
     assert run_id({"swarm.n": 49, "radio.loss": 0.1}, 3) == "swarm.n=49_radio.loss=0.1_seed=3"
 
 

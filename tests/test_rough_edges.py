@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from conftest import ROOT, SCENARIOS
+
+# The real Dask scheduler and worker on 127.0.0.1 of the sweep tests; it writes tmp_path/scheduler.json.
+from test_sweep import dask_cluster  # noqa: F401  (a fixture)
 
 from eventswarm.cli import main
 
@@ -161,3 +165,195 @@ def test_every_label_unit_agrees_with_docs_outputs():
             assert unit in units, f"{key}: unit {unit!r}, docs/outputs.md says {units}"
         elif key != "entropy_normalised":  # its row also gives the raw entropy's unit
             assert not units, f"{key}: no unit, docs/outputs.md says {units}"
+
+
+# --------------------------------------------------------------------------- #
+# §3 Defaults and messages
+# --------------------------------------------------------------------------- #
+
+
+def test_grid_suggests_the_key_as_set_does(capsys, tmp_path):
+    code, _, set_err = _call(capsys, "validate", OPEN, "--set", "n_robots=10")
+    assert code == 2 and "did you mean 'swarm.n'?" in set_err
+    code, _, err = _call(
+        capsys, "sweep", OPEN, "--grid", "n_robots=10,20", "--out", str(tmp_path / "s")
+    )
+    assert code == 2 and "unknown key 'n_robots' (did you mean 'swarm.n'?)" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    code, _, err = _call(capsys, "sweep", OPEN, "--grid", "radio.los=0,0.1", "--out", "x")
+    assert code == 2 and "did you mean 'radio.loss'?" in err
+
+
+def test_run_on_a_study_file_says_to_use_sweep(capsys):
+    code, _, err = _call(capsys, "run", "faults-study", "--no-progress")
+    assert code == 2 and err.count("\n") == 1
+    assert "study file" in err and "eventswarm sweep faults-study --out DIR" in err
+
+
+def test_config_toml_records_the_seed_and_reproduces_the_run(capsys, run_dir, tmp_path):
+    config = run_dir / "config.toml"
+    assert config.read_text().startswith("seed = 4\n")
+    again = tmp_path / "again"
+    code, out, err = _call(capsys, "run", str(config), "--out", str(again), "--no-progress")
+    assert code == 0, err
+    assert "(seed 4," in out
+    first = json.loads((run_dir / "metrics.json").read_text())
+    second = json.loads((again / "metrics.json").read_text())
+    first.pop("sim.wall_s"), second.pop("sim.wall_s")
+    assert first == second
+    # --seed still wins over the recorded seed.
+    code, out, _ = _call(
+        capsys, "run", str(config), "--seed", "1", "--out", str(tmp_path / "s1"), "--no-progress"
+    )
+    assert code == 0 and "(seed 1," in out
+
+
+def test_run_summary_says_what_faults_and_extensions_did(capsys, tmp_path):
+    code, out, err = _call(
+        capsys,
+        "run",
+        OPEN,
+        "--set",
+        "swarm.n=30",
+        "--set",
+        "run.duration=120",
+        "--set",
+        "extensions.retire_after=20",
+        "--set",
+        "extensions.move_gain=0.05",
+        "--set",
+        'faults=[{kind="kill-beacons", at=60.0, share=0.5}]',
+        "--out",
+        str(tmp_path / "f"),
+        "--no-progress",
+    )
+    assert code == 0, err
+    m = json.loads((tmp_path / "f" / "metrics.json").read_text())
+    killed = int((pd.read_parquet(tmp_path / "f" / "beacons.parquet")["kind"] == "killed").sum())
+    assert killed > 0
+    lines = out.splitlines()
+    (ext,) = [line for line in lines if line.startswith("  extensions:")]
+    assert f"{m['beacons.retired']} beacons retired" in ext
+    assert f"moved {m['beacons.moved_distance']:.2f} m" in ext
+    (faults,) = [line for line in lines if line.startswith("  faults:")]
+    assert "kill-beacons at 60 s" in faults and f"{killed} beacons killed" in faults
+    back, before = m["faults.0.recovery_s"], m["faults.0.rate_before"]
+    if back is not None:
+        assert f"recovered in {back:.1f} s" in faults
+    elif before:
+        assert f"trip rate before {before:.2f}/s, not recovered by T" in faults
+    else:
+        assert "recovery undefined (no trips before)" in faults
+
+
+def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, run_dir):
+    code, _, err = _call(
+        capsys,
+        "run",
+        "paper-obstacle",
+        "--set",
+        "run.duration=2",
+        "--out",
+        str(run_dir.parent / "w"),
+    )
+    assert code == 0
+    warnings = [line for line in err.splitlines() if "warning" in line]
+    assert len(warnings) == 1, err
+    assert "eventswarm validate paper-obstacle" in warnings[0] and "docs/model.md" in warnings[0]
+    assert "Assumption" not in warnings[0] and "(2.2)" in warnings[0]
+    code, _, err = _call(capsys, "validate", "paper-obstacle")
+    full = [line for line in err.splitlines() if "warning" in line]
+    assert code == 0 and len(full) == 3 and all("outside paper Assumption" in w for w in full)
+
+
+def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeypatch, tmp_path):
+    import eventswarm.plots as plots
+
+    figures = []
+    real_close = plots.plt.close
+    monkeypatch.setattr(plots.plt, "close", figures.append)
+    code, _, err = _call(
+        capsys,
+        "run",
+        "paper-obstacle",
+        "--seed",
+        "7",
+        "--set",
+        "swarm.n=15",
+        "--set",
+        "run.duration=20",
+        "--out",
+        str(tmp_path / "p"),
+        "--no-progress",
+    )
+    assert code == 0, err
+    assert (tmp_path / "p" / "final.png").exists()
+    (fig,) = figures
+    (ax,) = fig.axes
+    title = ax.get_title()
+    assert "paper-obstacle: N = 15, seed 7, t = 20 s" in title
+    assert "swarm.n=15" in title and "run.duration=20" in title
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    for wanted in ("guide $u^{F_1}$", "guide $u^{F_2}$", r"nest $\mathcal{S}$", "target", "beacon"):
+        assert any(wanted in text for text in legend), (wanted, legend)
+    real_close(fig)
+
+    from eventswarm.animate import _Frames
+    from eventswarm.beacon_graph import load_run
+
+    frames = _Frames(load_run(tmp_path / "p"), False, 1.0, 60.0)
+    legend = [t.get_text() for t in frames.ax.get_legend().get_texts()]
+    assert any("guide $u^{F_1}$" in text for text in legend)
+    assert frames.ax.get_title(loc="left").startswith("paper-obstacle: N = 15, seed 7")
+    real_close(frames.fig)
+
+
+def test_omega_colour_bar_is_typeset(capsys, run_dir, monkeypatch, tmp_path):
+    import eventswarm.plots as plots
+
+    figures = []
+    monkeypatch.setattr(plots.plt, "close", figures.append)
+    picture = tmp_path / "g.png"
+    code, _, err = _call(capsys, "graph", str(run_dir), "--picture", str(picture))
+    assert code == 0 and picture.exists(), err
+    (fig,) = figures
+    labels = [a.get_ylabel() for a in fig.axes]
+    assert r"$\omega^{F_1}$ (rewarded in $\mathcal{S}$)" in labels
+    assert not any("^F1" in text for text in labels)
+
+
+def test_scenarios_describes_every_builtin(capsys):
+    code, out, _ = _call(capsys, "scenarios")
+    assert code == 0
+    rows = dict(line.split(None, 1) for line in out.splitlines())
+    assert {"extensions-study", "faults-study", "paper-obstacle"} <= set(rows)
+    for name, text in rows.items():
+        assert text.strip() and text.strip() != "study (eventswarm sweep)", name
+
+
+@pytest.fixture
+def dask_scheduler_file(dask_cluster, tmp_path):  # noqa: F811
+    """The scheduler file of a real Dask scheduler with one worker, on 127.0.0.1."""
+    return tmp_path / "scheduler.json"
+
+
+def test_scheduler_file_reaches_the_cluster(capsys, tmp_path, dask_scheduler_file):
+    out = tmp_path / "dask"
+    argv = ["sweep", OPEN, "--set", "run.duration=5", "--grid", "swarm.n=5,6", "--no-progress"]
+    code, text, err = _call(
+        capsys, *argv, "--out", str(out), "--scheduler-file", str(dask_scheduler_file)
+    )
+    assert code == 0, err
+    assert "2 runs" in text and "0 failed" in text
+    # The file given where an address goes: a one-line pointer, nothing written.
+    code, _, err = _call(
+        capsys, *argv, "--out", str(tmp_path / "x"), "--scheduler", str(dask_scheduler_file)
+    )
+    errors = [line for line in err.splitlines() if "warning" not in line]
+    assert code == 2 and len(errors) == 1 and "--scheduler-file" in errors[0]
+    assert not (tmp_path / "x").exists()
+    code, _, err = _call(
+        capsys, *argv, "--out", str(tmp_path / "y"), "--scheduler-file", str(tmp_path / "none")
+    )
+    errors = [line for line in err.splitlines() if "warning" not in line]
+    assert code == 2 and len(errors) == 1 and "no such file" in errors[0]

@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm import graph_analysis as ga
 from eventswarm.animate import animate_run
@@ -318,9 +318,12 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--reuse", action="store_true", help=f"Reuse the runs already in {WORK}.")
+    add_output_options(ap, "beacon-graph-figures")
     args = ap.parse_args()
-    global REUSE
+    global REUSE, IMG, DATA
     REUSE = args.reuse
+    out = output_root(args)
+    IMG, DATA = out / "docs" / "img", out / "docs" / "data"
     WORK.mkdir(parents=True, exist_ok=True)
     jobs: list[tuple[str, int, tuple[str, ...]]] = [
         (name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)
@@ -353,7 +356,7 @@ def main() -> None:
         f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
         f"(tolerance {ga.TOL_U:g}/s)."
     )
-    replace_block(ROOT / "docs" / "beacon-graph.md", "seeds", table)
+    replace_block(doc(out, "docs/beacon-graph.md"), "seeds", table)
     print(table)
 
 

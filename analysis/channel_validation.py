@@ -17,6 +17,7 @@ docs/communication.md.
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -35,7 +36,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "analysis"))
 from channel_traffic import channel_scenario, poisson_throughput  # noqa: E402
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 IMG = ROOT / "docs" / "img"
 DOC = ROOT / "docs" / "communication.md"
@@ -56,7 +57,11 @@ def aloha(args: tuple[float, int]) -> float:
 
 
 def main() -> None:
-    IMG.mkdir(parents=True, exist_ok=True)
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    add_output_options(ap, "channel-validation")
+    out = output_root(ap.parse_args())
+    global IMG, DOC
+    IMG, DOC = out / "docs" / "img", doc(out, "docs/communication.md")
     ns = [2, 3, 5, 8, 12, 20, 30]
     ratios = [0.01, 0.05, 0.1]
     loads = [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
@@ -129,8 +134,7 @@ def main() -> None:
         ),
     )
     print(
-        f"\nwrote {IMG.relative_to(ROOT)}/channel-periodic.png, channel-aloha.png and the channel-* blocks of "
-        f"{DOC.relative_to(ROOT)}"
+        f"\nwrote {IMG}/channel-periodic.png, channel-aloha.png and the channel-* blocks of {DOC}"
     )
 
 

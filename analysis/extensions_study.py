@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.beacon_graph import summary  # noqa: E402
 from eventswarm.recovery import leg_times, rate_before, recovery_time  # noqa: E402
@@ -389,7 +389,11 @@ def main() -> None:
     parser.add_argument(
         "--out", type=Path, default=ROOT / "runs", help="directory of the two sweep directories"
     )
+    add_output_options(parser, "extensions-study")
     args = parser.parse_args()
+    global DOC, IMG, DATA
+    root = output_root(args)
+    DOC, IMG, DATA = doc(root, "docs/extensions.md"), root / "docs" / "img", root / "docs" / "data"
     c_out, f_out = args.out / "extensions-study", args.out / "faults-study"
     c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
     f_df = run_study("faults-study.toml", f_out, args.workers, snapshots=False)

@@ -3,7 +3,8 @@
 Usage::
 
     eventswarm sweep scenarios/paper-study.toml --out runs/paper-study
-    python analysis/paper_figures.py runs/paper-study [--docs docs]
+    python analysis/paper_figures.py runs/paper-study --docs   # into the repository's docs/
+    python analysis/paper_figures.py runs/paper-study          # into analysis-out/paper-figures/
 
 Draws, from the sweep's results.parquet and its runs' timeseries.parquet:
 
@@ -17,6 +18,7 @@ Draws, from the sweep's results.parquet and its runs' timeseries.parquet:
 
 and ``data/paper-study.csv``, the means, spreads and counts per arena, policy and N. It writes
 its tables and the comparisons with the paper into the ``paper-*`` blocks of docs/studies.md.
+Without ``--docs``, all of it goes under ``--out-dir`` instead (``docblock.output_root``).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.plots import plot_state  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
@@ -320,25 +322,18 @@ def entropy_claims(entropy: pd.DataFrame) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep", type=Path, help="directory of a sweep of scenarios/paper-study.toml")
-    ap.add_argument(
-        "--docs", type=Path, default=ROOT / "docs", help="where img/ and data/ go [docs]"
-    )
-    ap.add_argument(
-        "--markdown",
-        type=Path,
-        default=ROOT / "docs" / "studies.md",
-        help="the file whose paper-* blocks get the tables and claims [docs/studies.md]",
-    )
+    add_output_options(ap, "paper-figures")
     args = ap.parse_args()
+    root = output_root(args)
+    # img/ and data/ go under DOCS; the paper-* blocks into DOCS/studies.md.
+    docs, markdown = root / "docs", doc(root, "docs/studies.md")
     table = pd.read_parquet(args.sweep / "results.parquet")
-    (args.docs / "img").mkdir(parents=True, exist_ok=True)
-    (args.docs / "data").mkdir(parents=True, exist_ok=True)
 
     summary = summarise(table, ["scenario", "policy", "swarm.n"], METRICS)
-    summary.to_csv(args.docs / "data" / "paper-study.csv", index=False, float_format="%.4g")
-    navigation_delay_figure(summary, args.docs / "img" / "paper-navigation-delay.png")
-    entropy = entropy_figure(table, args.sweep, args.docs / "img" / "paper-entropy.png")
-    state_run = state_figure(table, args.sweep, args.docs / "img" / "paper-state.png")
+    summary.to_csv(docs / "data" / "paper-study.csv", index=False, float_format="%.4g")
+    navigation_delay_figure(summary, docs / "img" / "paper-navigation-delay.png")
+    entropy = entropy_figure(table, args.sweep, docs / "img" / "paper-entropy.png")
+    state_run = state_figure(table, args.sweep, docs / "img" / "paper-state.png")
 
     blocks = {
         "paper-runs": runs_text(table, args.sweep),
@@ -349,11 +344,11 @@ def main() -> None:
     }
     for name, text in blocks.items():
         print(f"\n{text}")
-        replace_block(args.markdown, name, text)
+        replace_block(markdown, name, text)
     print(f"\nswarm state: {state_run} (simulated again: same metrics)")
     print(
-        f"wrote {args.docs}/img/paper-navigation-delay.png, paper-entropy.png, paper-state.png, "
-        f"data/paper-study.csv and the blocks {', '.join(blocks)} of {args.markdown}"
+        f"wrote {docs}/img/paper-navigation-delay.png, paper-entropy.png, paper-state.png, "
+        f"data/paper-study.csv and the blocks {', '.join(blocks)} of {markdown}"
     )
 
 

@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "analysis"))
 
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.run import simulate  # noqa: E402
 from eventswarm.scenario import load_scenario  # noqa: E402
@@ -56,7 +56,9 @@ def one(job: tuple[str, int]) -> tuple[str, int, dict[str, float | None]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
+    add_output_options(ap, "random-walk-turn")
     args = ap.parse_args()
+    out = output_root(args)
     jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
@@ -76,7 +78,7 @@ def main() -> None:
             cells.append(f"{np.mean(vals):.0f}{unit}" if len(vals) == len(got) else "n/a")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     print("\n".join(lines))
-    replace_block(ROOT / "README.md", "random-walk", "\n".join(lines))
+    replace_block(doc(out, "README.md"), "random-walk", "\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "analysis"))
 
 import pandas as pd  # noqa: E402
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 # Two channels whose delivery ratios differ by less than this are compared as equals.
 SAME_RATIO = 0.04
@@ -189,19 +189,11 @@ def main() -> None:
     ap.add_argument(
         "sweep", type=Path, help="directory of a sweep of scenarios/robustness-study.toml"
     )
-    ap.add_argument(
-        "--markdown",
-        type=Path,
-        default=ROOT / "docs" / "communication.md",
-        help="the file whose robustness blocks get the table and claims [docs/communication.md]",
-    )
-    ap.add_argument(
-        "--studies",
-        type=Path,
-        default=ROOT / "docs" / "studies.md",
-        help="the file whose run-size block gets the size of a run directory [docs/studies.md]",
-    )
+    add_output_options(ap, "robustness-table")
     args = ap.parse_args()
+    out = output_root(args)
+    # The robustness blocks go into communication.md, the run-size block into studies.md.
+    args.markdown, args.studies = doc(out, "docs/communication.md"), doc(out, "docs/studies.md")
     runs = pd.read_parquet(args.sweep / "results.parquet")
     table = robustness_table(runs)
     size = size_text(args.sweep, runs)

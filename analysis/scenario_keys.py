@@ -2,7 +2,8 @@
 
 Usage::
 
-    python analysis/scenario_keys.py
+    python analysis/scenario_keys.py --docs   # into the repository's docs/scenarios.md
+    python analysis/scenario_keys.py          # into analysis-out/scenario-keys/docs/scenarios.md
 
 Every scenario key is a field of a dataclass in ``params.py`` whose trailing
 comment gives its meaning, paper symbol and unit; this script writes them
@@ -11,14 +12,16 @@ between the ``<!-- keys -->`` markers of ``docs/scenarios.md``.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import re
 from pathlib import Path
 
+from docblock import add_output_options, doc, output_root
+
 from eventswarm import params
 
 ROOT = Path(__file__).resolve().parent.parent
-DOC = ROOT / "docs" / "scenarios.md"
 FIELD = re.compile(r"^    (\w+): [^=#]+?(?:= (.+?))?\s+# (.+)$")
 
 
@@ -84,12 +87,15 @@ def _toml(value: object) -> str:
 
 
 def main() -> None:
-    text = DOC.read_text(encoding="utf-8")
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    add_output_options(ap, "scenario-keys")
+    path = doc(output_root(ap.parse_args()), "docs/scenarios.md")
+    text = path.read_text(encoding="utf-8")
     start, end = "<!-- keys -->", "<!-- /keys -->"
     head, rest = text.split(start)
     _, tail = rest.split(end)
-    DOC.write_text(f"{head}{start}\n{table()}\n{end}{tail}", encoding="utf-8")
-    print(f"wrote {DOC.relative_to(ROOT)}")
+    path.write_text(f"{head}{start}\n{table()}\n{end}{tail}", encoding="utf-8")
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":

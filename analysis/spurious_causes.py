@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "analysis"))
 
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.run import simulate  # noqa: E402
 from eventswarm.scenario import load_scenario  # noqa: E402
@@ -58,7 +58,9 @@ def one(job: tuple[int, int]) -> tuple[int, int, dict[str, float]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
+    add_output_options(ap, "spurious-causes")
     args = ap.parse_args()
+    out = output_root(args)
     jobs = [(k, seed) for k in range(len(CONFIGS)) for seed in range(args.seeds)]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, jobs))
@@ -83,13 +85,13 @@ def main() -> None:
             + " |"
         )
     print("\n".join(lines))
-    replace_block(ROOT / "docs" / "model.md", "spurious", "\n".join(lines))
+    replace_block(doc(out, "docs/model.md"), "spurious", "\n".join(lines))
     # The README quotes the motion share at Table I's step on the ideal channel, per clock mode.
     motion = {
         mode: shares[f"{mode}, v0 = 0.25"][CAUSES.index("motion")] for mode in ("async", "sync")
     }
     replace_block(
-        ROOT / "README.md",
+        doc(out, "README.md"),
         "spurious-shares",
         "With Table I the step v₀τ = 0.25 m is 0.625 δ, and on the ideal channel "
         f"{motion['sync']:.0f} % of the spurious beacons are `motion` in sync mode (the paper's lock-step "

@@ -2,7 +2,8 @@
 
 Usage::
 
-    python analysis/state_figures.py
+    python analysis/state_figures.py --docs   # into the repository's docs/img
+    python analysis/state_figures.py          # into analysis-out/state-figures/docs/img
 
 Runs ``paper-obstacle`` and ``paper-open`` (seed 0) and writes
 ``docs/img/<scenario>-t<time>.png`` at t = 50 s and t = 400 s.
@@ -10,28 +11,31 @@ Runs ``paper-obstacle`` and ``paper-open`` (seed 0) and writes
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
+from docblock import add_output_options, output_root
 
 from eventswarm.plots import plot_state
 from eventswarm.run import simulate
 from eventswarm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "docs" / "img"
 
 
 def main() -> None:
-    OUT.mkdir(parents=True, exist_ok=True)
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    add_output_options(ap, "state-figures")
+    out = output_root(ap.parse_args()) / "docs" / "img"
     for name in ("paper-obstacle", "paper-open"):
         sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
         result = simulate(sc, 0)
         times = result.snapshots["t"]
         for t in (50.0, 400.0):
             k = int(np.argmin(np.abs(times - t)))
-            path = plot_state(sc, result.snapshots, k, OUT / f"{name}-t{int(times[k])}.png")
-            print(f"wrote {path.relative_to(ROOT)}")
+            path = plot_state(sc, result.snapshots, k, out / f"{name}-t{int(times[k])}.png", seed=0)
+            print(f"wrote {path}")
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "analysis"))
 
-from docblock import replace_block  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.arena import Arena  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
@@ -54,7 +54,9 @@ def one(args: tuple[str, int]) -> tuple[str, int, float | None, float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
+    add_output_options(ap, "velocity-signal")
     args = ap.parse_args()
+    out = output_root(args)
     jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
     with ProcessPoolExecutor() as pool:
         rows = list(pool.map(one, jobs))
@@ -91,7 +93,7 @@ def main() -> None:
             )
         )
     print("\n".join(lines))
-    replace_block(ROOT / "docs" / "model.md", "velocity-signal", "\n".join(lines))
+    replace_block(doc(out, "docs/model.md"), "velocity-signal", "\n".join(lines))
 
 
 if __name__ == "__main__":

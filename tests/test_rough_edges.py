@@ -357,3 +357,68 @@ def test_scheduler_file_reaches_the_cluster(capsys, tmp_path, dask_scheduler_fil
     )
     errors = [line for line in err.splitlines() if "warning" not in line]
     assert code == 2 and len(errors) == 1 and "no such file" in errors[0]
+
+
+@pytest.mark.slow
+def test_first_compile_says_how_long_and_counts_kernels_on_a_terminal(tmp_path):
+    """A cold compile (an empty kernel cache), with standard error on a terminal as a user has."""
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    from eventswarm.jit import COMPILE_NOTE
+
+    master, slave = pty.openpty()
+    argv = ["run", OPEN, "--set", "swarm.n=5", "--set", "run.duration=2", "--no-picture"]
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "from eventswarm.cli import main; main()", *argv],
+        stdout=subprocess.DEVNULL,
+        stderr=slave,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")},
+        cwd=tmp_path,
+    )
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed: the process ended
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    assert proc.wait(timeout=600) == 0
+    err = b"".join(chunks).decode()
+    assert "15 s to a minute" in COMPILE_NOTE
+    assert f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}" in err
+    counts = re.findall(r"compiled (\d+)/(\d+) kernels \(\d+ s\)", err)
+    assert counts and counts[-1][0] == counts[-1][1] and len(counts) == int(counts[-1][1]), err
+
+
+def test_analysis_scripts_write_into_docs_only_with_docs(tmp_path):
+    import subprocess
+    import sys
+
+    page = ROOT / "docs" / "scenarios.md"
+    before = page.read_bytes(), page.stat().st_mtime_ns
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "analysis" / "scenario_keys.py")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out_dir = tmp_path / "analysis-out" / "scenario-keys"
+    assert f"writing into {out_dir}/ (--docs writes into docs/)" in proc.stdout
+    written = out_dir / "docs" / "scenarios.md"
+    assert "| `swarm.n` |" in written.read_text(encoding="utf-8")
+    assert (page.read_bytes(), page.stat().st_mtime_ns) == before
+    # Every script that writes figures, tables or blocks takes --docs, and none defaults to docs/.
+    for script in sorted((ROOT / "analysis").glob("*.py")):
+        text = script.read_text(encoding="utf-8")
+        assert 'default=ROOT / "docs"' not in text, script.name
+        if 'ROOT / "docs"' in text or 'ROOT / "README.md"' in text or "doc(" in text:
+            assert "add_output_options(" in text, script.name

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2]
+    python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2] [--docs]
 
 Runs ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
 0 … seeds − 1 and one 2000-s ``paper-obstacle`` run, and writes

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/channel_validation.py
+    python analysis/channel_validation.py [--docs]
 
 1. Periodic senders with random phases, all in mutual range (the ``static``
    policy, async clocks with 5 % drift, collisions and half-duplex on):

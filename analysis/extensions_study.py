@@ -2,12 +2,13 @@
 
 Usage::
 
-    python analysis/extensions_study.py [--workers W] [--out DIR]
+    python analysis/extensions_study.py [--workers W] [--out DIR] [--docs]
 
 Runs ``scenarios/extensions-study.toml`` (with snapshots, for the beacon graph) and
 ``scenarios/faults-study.toml`` through :func:`eventswarm.sweep.sweep` into
 ``DIR/extensions-study`` and ``DIR/faults-study`` (a run already there is not run again, so a
 second call only redraws), reads each sweep's ``results.parquet`` and run directories, and writes
+(with ``--docs``; otherwise the same files under ``--out-dir``, ``docblock.output_root``)
 
 * ``docs/data/extensions-comparison.csv``, ``docs/data/faults.csv``: one row per run;
 * ``docs/img/extensions-*.png``: beacons, navigation delay and encoded-path length ratio by

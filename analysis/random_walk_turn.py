@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/random_walk_turn.py [--seeds 3]
+    python analysis/random_walk_turn.py [--seeds 3] [--docs]
 
 Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``policy = "random-walk"``
 and the exploration turn α_u ~ N(0, ``algorithm.turn_std``²) per cycle for

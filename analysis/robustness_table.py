@@ -4,7 +4,7 @@ Usage::
 
     eventswarm sweep scenarios/robustness-study.toml --out runs/robustness
     eventswarm plot runs/robustness --out docs/img/robustness.png --table docs/data/robustness.csv
-    python analysis/robustness_table.py runs/robustness
+    python analysis/robustness_table.py runs/robustness [--docs]
 
 Makes the table of docs/studies.md's pandas example from the sweep's results.parquet and writes
 it, and the comparisons worded from it, into the ``robustness`` and ``robustness-claims``

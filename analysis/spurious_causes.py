@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/spurious_causes.py [--seeds 3]
+    python analysis/spurious_causes.py [--seeds 3] [--docs]
 
 Runs ``paper-obstacle`` (N = 100, T = 400 s, ideal channel) with v₀ ∈ {0.05,
 0.10, 0.15, 0.25} m/s (τ = 1 s, δ = 0.4 m), with asynchronous and synchronous

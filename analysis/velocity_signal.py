@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/velocity_signal.py [--seeds 3]
+    python analysis/velocity_signal.py [--seeds 3] [--docs]
 
 Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``algorithm.velocity_signal``
 "displacement" (the default) and "heading", and the random-walk baseline, and

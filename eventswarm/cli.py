@@ -180,8 +180,11 @@ def _effects(m: dict[str, Any], result: Any) -> list[str]:
         else:
             done = f"recovered in {back:.1f} s"
         parts.append(f"{kind} at {at:g} s: trip rate before {rate}, {done}")
+    kinds = {f.kind for f in result.scenario.faults}
+    if kinds & {"kill-beacons", "failures"}:
+        parts.append(f"{killed} beacons killed")
     if parts:
-        lines.append(f"  faults: {' | '.join(parts)} | {killed} beacons killed")
+        lines.append(f"  faults: {' | '.join(parts)}")
     return lines
 
 

@@ -184,7 +184,11 @@ def plot_study(
     ok = results[results["status"] == "ok"]
     # Grid values that are lists or tables (faults, nest.center) are JSON text in the table:
     # figures and the CSV show their short labels instead.
-    names = {c: _value_names(results[c]) for c in {x, hue, col} if c in keys}
+    names = {
+        c: _value_names(results[c])
+        for c in dict.fromkeys([x, hue, col])
+        if c in keys and not _numeric(results[c])
+    }
     categorical = x_is_key and not _numeric(ok[x])
     order = list(dict.fromkeys(ok[x].dropna())) if categorical else []
     cols = _ordered(ok[col]) if col else [None]

@@ -277,6 +277,19 @@ def plot_study(
                 )
                 ax.set_xlim(-0.6, len(cats) - 0.4)
                 _mark_missing(ax, part, x, y, where)
+            else:
+                lost = int((part["runs"] - part[f"{y}.count"]).sum())
+                if lost:
+                    ax.text(
+                        1.0,
+                        1.01,
+                        f"{lost} of {int(part['runs'].sum())} runs without a value, not drawn",
+                        transform=ax.transAxes,
+                        ha="right",
+                        va="bottom",
+                        fontsize="x-small",
+                        color="0.35",
+                    )
             ax.set_ylabel(axis_label(y))
             ax.set_xlabel(axis_label(x))
             if i == 0 and col is not None:

@@ -116,6 +116,22 @@ def test_points_without_a_value_are_reported(capsys, fault_sweep):
     assert "faults=none (2 of 2)" in notes[0]
 
 
+def test_points_without_a_value_are_marked_on_a_numeric_axis(capsys, fault_sweep, monkeypatch):
+    import eventswarm.study_plots as sp
+
+    figures = []
+    monkeypatch.setattr(sp.plt, "close", figures.append)
+    argv = ["plot", str(fault_sweep), "--x", "round_trips", "--y", "faults.0.recovery_s"]
+    code, _, err = _call(capsys, *argv)
+    assert code == 0, err
+    table = pd.read_parquet(fault_sweep / "results.parquet")
+    lost = int(table["faults.0.recovery_s"].isna().sum())
+    assert lost >= 2
+    (fig,) = figures
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert f"{lost} of 4 runs without a value, not drawn" in texts
+
+
 def test_a_second_plot_with_other_metrics_keeps_the_first(capsys, fault_sweep):
     assert _call(capsys, "plot", str(fault_sweep), "--y", "round_trips")[0] == 0
     first = fault_sweep / "round_trips-vs-faults.png"

@@ -55,6 +55,9 @@ def _warn(warnings: Sequence[str], path: str, compact: bool) -> None:
     """Print the scenario's warnings: in full (``validate``), or as one line with a pointer."""
     if not warnings:
         return
+    from .jit import end_progress_line
+
+    end_progress_line()  # a first run's compile may have its progress line open
     if not compact:
         for w in warnings:
             click.echo(f"eventswarm: warning: {w}", err=True)

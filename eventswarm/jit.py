@@ -23,7 +23,8 @@ if numba was imported first.
 compilation (or loading from the cache) happens before a run's clock starts;
 when something has to be compiled it says so in one line on stderr, with how
 long that takes (:data:`COMPILE_NOTE`), and on a terminal counts the kernels
-as they compile.
+as they compile, on import and in the warm-up (not in a sweep's worker
+processes, whose lines would cross the sweep's progress bar).
 
 With ``NUMBA_DISABLE_JIT=1`` numba leaves the functions as plain Python: the
 same code then runs, slowly, under a Python debugger.
@@ -31,8 +32,10 @@ same code then runs, slowly, under a Python debugger.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -44,6 +47,7 @@ __all__ = [
     "COMPILE_NOTE",
     "cache_dir",
     "direct",
+    "end_progress_line",
     "hypot",
     "jitable",
     "kernel",
@@ -155,6 +159,10 @@ def kernel(
         if signature is not None:
             _announce()
             compiled = numba.njit(signature, **options)(fn)
+            if _announced:
+                global _compiled
+                _compiled += 1
+                _progress(f"compiled {_compiled} kernel{'s' if _compiled > 1 else ''}")
         else:
             compiled = numba.njit(**options)(fn)
         if warm is not None:
@@ -206,7 +214,40 @@ def _announce(force: bool = False) -> None:
     if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
         return
     _announced = True
+    global _started
+    _started = time.perf_counter()
     print(f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}", file=sys.stderr)
+
+
+#: Kernels compiled so far by this process (after the note), and when the note was printed.
+_compiled = 0
+_started = 0.0
+#: Whether a progress line is on the terminal without its newline yet.
+_pending = False
+
+
+def _progress(text: str, final: bool = False) -> None:
+    """Overwrite the progress line of the compile on a terminal (not in a sweep's workers)."""
+    global _pending
+    if not sys.stderr.isatty() or multiprocessing.parent_process() is not None:
+        return
+    end = "\n" if final else ""
+    elapsed = time.perf_counter() - _started
+    print(f"\reventswarm: {text} ({elapsed:.0f} s)", end=end, file=sys.stderr, flush=True)
+    _pending = not final
+
+
+@atexit.register
+def end_progress_line() -> None:
+    """End the compile's progress line, if one is open, before other output on stderr.
+
+    Also called at exit: a command that compiled kernels on import and never
+    warmed up (one that only reads results) ends the line before the shell prompt.
+    """
+    global _pending
+    if _pending:
+        print(file=sys.stderr, flush=True)
+        _pending = False
 
 
 #: How long the first compile takes, as the note on stderr says: 16 s on an idle 2-core
@@ -230,18 +271,14 @@ def warm_up() -> float:
     compiling = not all(_cached(k) for k, _ in todo)
     if compiling:
         _announce(force=True)
-    # Compiling takes long enough to show how far it got, on a terminal.
-    show = compiling and sys.stderr.isatty() and not getattr(numba.config, "DISABLE_JIT", False)
+    # Compiling takes long enough to show how far it got, on a terminal: the kernels
+    # compiled on import, then those of the warm-up.
+    show = compiling and not getattr(numba.config, "DISABLE_JIT", False)
+    total = _compiled + len(todo)
     for done, (k, args) in enumerate(todo, 1):
         k(*args())
         if show:
-            print(
-                f"\reventswarm: compiled {done}/{len(todo)} kernels "
-                f"({time.perf_counter() - t:.0f} s)",
-                end="\n" if done == len(todo) else "",
-                file=sys.stderr,
-                flush=True,
-            )
+            _progress(f"compiled {_compiled + done}/{total} kernels", final=done == len(todo))
     _warmed += len(todo)
     return time.perf_counter() - t
 

@@ -409,8 +409,13 @@ def test_first_compile_says_how_long_and_counts_kernels_on_a_terminal(tmp_path):
     err = b"".join(chunks).decode()
     assert "15 s to a minute" in COMPILE_NOTE
     assert f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}" in err
+    # Kernels compiled on import are counted as they come, then those of the warm-up out of all.
+    on_import = re.findall(r"compiled (\d+) kernels? \(\d+ s\)", err)
     counts = re.findall(r"compiled (\d+)/(\d+) kernels \(\d+ s\)", err)
-    assert counts and counts[-1][0] == counts[-1][1] and len(counts) == int(counts[-1][1]), err
+    assert on_import and counts, err
+    assert counts[-1][0] == counts[-1][1] == str(int(on_import[-1]) + len(counts)), err
+    # Other lines (the warning) start on a line of their own, not after an open progress line.
+    assert not re.search(r"s\)eventswarm:", err), err
 
 
 def test_analysis_scripts_write_into_docs_only_with_docs(tmp_path):

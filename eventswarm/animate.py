@@ -61,6 +61,8 @@ class _Frames:
         add_guide_key(ax)
         for code, label in zip((F1, F2), FORAGER_LABELS, strict=True):
             ax.scatter([], [], s=14, color=_COLOURS[code], label=label)
+        if edges:
+            ax.plot([], [], color="0.6", lw=0.7, label=rf"beacons within {reach:g}$\delta$")
         ax.legend(
             loc="upper center",
             bbox_to_anchor=(0.5, -0.12),

@@ -153,6 +153,8 @@ def test_plot_of_a_run_directory_draws_its_time_series(capsys, run_dir):
     pd.testing.assert_series_equal(drawn["entropy_normalised"], series["entropy_normalised"])
     code, _, err = _call(capsys, "plot", str(run_dir), "--y", "no.such")
     assert code == 2 and err.count("\n") == 1 and "no.such" in err and "Traceback" not in err
+    code, _, err = _call(capsys, "plot", str(run_dir), "--x", "swarm.n")
+    assert code == 2 and err.count("\n") == 1 and "drawn against time only" in err
 
 
 def test_every_label_unit_agrees_with_docs_outputs():
@@ -373,6 +375,9 @@ def test_scheduler_file_reaches_the_cluster(capsys, tmp_path, dask_scheduler_fil
     )
     errors = [line for line in err.splitlines() if "warning" not in line]
     assert code == 2 and len(errors) == 1 and "no such file" in errors[0]
+    both = ["--scheduler", "tcp://127.0.0.1:9", "--scheduler-file", str(dask_scheduler_file)]
+    code, _, err = _call(capsys, *argv, "--out", str(tmp_path / "z"), *both)
+    assert code == 2 and err.count("\n") == 1 and "not both" in err
 
 
 @pytest.mark.slow

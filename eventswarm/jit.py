@@ -213,6 +213,10 @@ def _announce(force: bool = False) -> None:
     global _announced
     if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
         return
+    if multiprocessing.parent_process() is not None:
+        # A worker of a local sweep: the sweep's own process has said it (once, not once
+        # per worker, whose lines would run into each other).
+        return
     _announced = True
     global _started
     _started = time.perf_counter()

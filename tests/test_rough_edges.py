@@ -448,3 +448,23 @@ def test_analysis_scripts_write_into_docs_only_with_docs(tmp_path):
         assert 'default=ROOT / "docs"' not in text, script.name
         if 'ROOT / "docs"' in text or 'ROOT / "README.md"' in text or "doc(" in text:
             assert "add_output_options(" in text, script.name
+
+
+@pytest.mark.slow
+def test_a_cold_sweep_says_once_that_it_compiles(tmp_path):
+    """The sweep's process says it; its worker processes, which compile too, do not repeat it."""
+    import os
+    import subprocess
+    import sys
+
+    argv = ["sweep", OPEN, "--grid", "swarm.n=5,6", "--set", "run.duration=3", "--workers", "2"]
+    proc = subprocess.run(
+        [sys.executable, "-c", "from eventswarm.cli import main; main()", *argv, "--out", "s"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")},
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("eventswarm: compiling the simulation kernels") == 1, proc.stderr

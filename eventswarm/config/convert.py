@@ -35,6 +35,7 @@ __all__ = [
     "scenario_to_dict",
     "show",
     "suggest",
+    "suggest_key",
     "unknown_key",
 ]
 
@@ -120,6 +121,44 @@ def flat_keys() -> dict[str, Any]:
     return dict(key_types())
 
 
+#: Names a user may guess for a key, and the key they mean (suggested when unknown).
+_KEY_ALIASES = {
+    "n": "swarm.n",
+    "n_robots": "swarm.n",
+    "robots": "swarm.n",
+    "num_robots": "swarm.n",
+    "duration": "run.duration",
+    "loss": "radio.loss",
+    "range": "radio.range",
+}
+
+
+def suggest_key(key: str, candidates: Sequence[str]) -> str:
+    """`` (did you mean '...'?)`` for an unknown key, or ``""``: what ``--set`` and ``--grid`` say.
+
+    Parameters
+    ----------
+    key : str
+        The unknown key.
+    candidates : sequence of str
+        The valid keys.
+
+    Returns
+    -------
+    str
+        The hint, with a leading space, or ``""`` when nothing is close.
+    """
+    alias = _KEY_ALIASES.get(key)
+    if alias is not None and alias in candidates:
+        return f" (did you mean '{alias}'?)"
+    hint = suggest(key, candidates)
+    if hint or "." in key:
+        return hint
+    # A bare name that is the last part of exactly one dotted key (``airtime``).
+    close = [c for c in candidates if c.split(".")[-1] == key]
+    return f" (did you mean '{close[0]}'?)" if len(close) == 1 else ""
+
+
 def suggest(key: str, candidates: Sequence[str]) -> str:
     """`` (did you mean '...'?)`` for the closest candidate, or ``""``.
 
@@ -144,7 +183,7 @@ def suggest(key: str, candidates: Sequence[str]) -> str:
 
 def unknown_key(key: str, candidates: Sequence[str], where: str = "") -> ScenarioError:
     """Return the error for an unknown ``key``, with the nearest of ``candidates``."""
-    return ScenarioError(f"unknown key '{key}'{where}{suggest(key, candidates)}", key=key)
+    return ScenarioError(f"unknown key '{key}'{where}{suggest_key(key, candidates)}", key=key)
 
 
 def _level_candidates(cls: type, prefix: str) -> list[str]:

@@ -44,6 +44,7 @@ from eventswarm.config.convert import (
     parse_value,
     scenario_to_dict,
     show,
+    suggest_key,
     unknown_key,
 )
 from eventswarm.config.params import Scenario
@@ -55,8 +56,10 @@ __all__ = [
     "dump_scenario",
     "flat_keys",
     "load_scenario",
+    "recorded_seed",
     "scenario_from_dict",
     "scenario_to_dict",
+    "suggest_key",
     "validate_scenario",
 ]
 
@@ -96,9 +99,38 @@ def scenario_from_dict(
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(f"scenario: expected a table, got {show(data)}")
+    if "seed" in data:
+        # The seed a run's config.toml records (recorded_seed): not part of the scenario.
+        _check_seed(data["seed"])
+        data = {k: v for k, v in data.items() if k != "seed"}
     base = Scenario() if "name" in data else Scenario(name=name)
     scenario = build(Scenario, data, "", base)
     return scenario, validate_scenario(scenario)
+
+
+def _check_seed(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ScenarioError(f"seed: expected an integer >= 0, got {show(value)}", key="seed")
+    return value
+
+
+def recorded_seed(path: str | Path) -> int:
+    """Return the top-level ``seed`` of a scenario file (a run's ``config.toml``), else 0.
+
+    ``eventswarm run config.toml`` runs with it, so that it reproduces the run
+    the file was written by; ``--seed`` overrides it.
+
+    Raises
+    ------
+    ScenarioError
+        If the seed is not an integer >= 0.
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8")) if p.is_file() else {}
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return 0  # load_scenario has already reported what is wrong with the file
+    return _check_seed(data["seed"]) if "seed" in data else 0
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
@@ -202,7 +234,7 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
     return scenario_from_dict(data, name=path.stem)
 
 
-def dump_scenario(scenario: Scenario, path: str | Path) -> None:
+def dump_scenario(scenario: Scenario, path: str | Path, seed: int | None = None) -> None:
     """Write a scenario as TOML (round trip: loading the file gives an equal scenario).
 
     Parameters
@@ -211,6 +243,12 @@ def dump_scenario(scenario: Scenario, path: str | Path) -> None:
         The scenario.
     path : str or Path
         Output file, overwritten.
+    seed : int, optional
+        Recorded as the top-level key ``seed`` (a run's ``config.toml``): see
+        :func:`recorded_seed`.
 
     """
-    Path(path).write_text(tomli_w.dumps(scenario_to_dict(scenario)), encoding="utf-8")
+    data = scenario_to_dict(scenario)
+    if seed is not None:
+        data = {"seed": int(seed), **data}
+    Path(path).write_text(tomli_w.dumps(data), encoding="utf-8")

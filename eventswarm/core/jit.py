@@ -22,7 +22,10 @@ when the first kernel is declared. Importing this module changes nothing.
 
 :func:`warm_up` runs every registered kernel once on tiny inputs, so that
 compilation (or loading from the cache) happens before a run's clock starts;
-when something has to be compiled it says so in one line on stderr.
+when something has to be compiled it says so in one line on stderr, with how
+long that takes (:data:`COMPILE_NOTE`), and on a terminal counts the kernels
+as they compile, on import and in the warm-up (not in a sweep's worker
+processes, whose lines would cross the sweep's progress bar).
 
 With ``NUMBA_DISABLE_JIT=1`` numba leaves the functions as plain Python: the
 same code then runs, slowly, under a Python debugger.
@@ -30,7 +33,9 @@ same code then runs, slowly, under a Python debugger.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
+import multiprocessing
 import os
 import sys
 import time
@@ -38,7 +43,17 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-__all__ = ["cache_dir", "configure", "direct", "jitable", "kernel", "source_digest", "warm_up"]
+__all__ = [
+    "COMPILE_NOTE",
+    "cache_dir",
+    "configure",
+    "direct",
+    "end_progress_line",
+    "jitable",
+    "kernel",
+    "source_digest",
+    "warm_up",
+]
 
 #: The package directory (this module is in its ``core`` folder).
 _PACKAGE = Path(__file__).resolve().parent.parent
@@ -163,6 +178,10 @@ def kernel(
         if signature is not None:
             _announce()
             compiled = numba.njit(signature, **options)(fn)
+            if _announced:
+                global _compiled
+                _compiled += 1
+                _progress(f"compiled {_compiled} kernel{'s' if _compiled > 1 else ''}")
         else:
             compiled = numba.njit(**options)(fn)
         if warm is not None:
@@ -200,11 +219,53 @@ def _announce(force: bool = False) -> None:
     global _announced
     if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
         return
+    if multiprocessing.parent_process() is not None:
+        # A worker of a local sweep: the sweep's own process has said it (once, not once
+        # per worker, whose lines would run into each other).
+        return
     _announced = True
-    print(
-        "eventswarm: compiling the simulation kernels (once per install, a few seconds)",
-        file=sys.stderr,
-    )
+    global _started
+    _started = time.perf_counter()
+    print(f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}", file=sys.stderr)
+
+
+#: Kernels compiled so far by this process (after the note), and when the note was printed.
+_compiled = 0
+_started = 0.0
+#: Whether a progress line is on the terminal without its newline yet.
+_pending = False
+
+
+def _progress(text: str, final: bool = False) -> None:
+    """Overwrite the progress line of the compile on a terminal (not in a sweep's workers)."""
+    global _pending
+    if not sys.stderr.isatty() or multiprocessing.parent_process() is not None:
+        return
+    end = "\n" if final else ""
+    elapsed = time.perf_counter() - _started
+    print(f"\reventswarm: {text} ({elapsed:.0f} s)", end=end, file=sys.stderr, flush=True)
+    if not final and not _pending:
+        # Registered with the first open line, not on import.
+        atexit.register(end_progress_line)
+    _pending = not final
+
+
+def end_progress_line() -> None:
+    """End the compile's progress line, if one is open, before other output on stderr.
+
+    Also called at exit: a command that compiled kernels on import and never
+    warmed up (one that only reads results) ends the line before the shell prompt.
+    """
+    global _pending
+    if _pending:
+        print(file=sys.stderr, flush=True)
+        _pending = False
+
+
+#: How long the first compile takes, as the note on stderr says: 16 s on an idle 2-core
+#: machine (docs/performance.md), 34 s and 55 s measured from an empty cache with other jobs
+#: keeping both cores busy (load 4 and 5).
+COMPILE_NOTE = "(once per install: 15 s to a minute, by how busy the machine is)"
 
 
 def warm_up() -> float:
@@ -219,10 +280,17 @@ def warm_up() -> float:
     if not todo:
         return 0.0
     t = time.perf_counter()
-    if not all(_cached(k) for k, _ in todo):
+    compiling = not all(_cached(k) for k, _ in todo)
+    if compiling:
         _announce(force=True)
-    for k, args in todo:
+    # Compiling takes long enough to show how far it got, on a terminal: the kernels
+    # compiled on import, then those of the warm-up.
+    show = compiling and not getattr(numba.config, "DISABLE_JIT", False)
+    total = _compiled + len(todo)
+    for done, (k, args) in enumerate(todo, 1):
         k(*args())
+        if show:
+            _progress(f"compiled {_compiled + done}/{total} kernels", final=done == len(todo))
     _warmed += len(todo)
     return time.perf_counter() - t
 

@@ -21,7 +21,13 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from PIL import Image
 
-from eventswarm.figures.state import draw_arena
+from eventswarm.figures.state import (
+    BEACON_LABEL,
+    FORAGER_LABELS,
+    add_guide_key,
+    draw_arena,
+    run_title,
+)
 from eventswarm.graph.build import range_pairs
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import RunResult
@@ -51,7 +57,21 @@ class _Frames:
         ax = self.fig.add_subplot()
         self.ax = ax
         draw_arena(ax, sc)
-        ax.set_title(sc.name, loc="left")
+        ax.set_title(run_title(sc, run.seed, width=48), loc="left", fontsize="medium")
+        # The legend is drawn once, with the arena, into the background of every frame.
+        ax.scatter([], [], s=30, c="black", label=BEACON_LABEL)
+        add_guide_key(ax)
+        for code, label in zip((F1, F2), FORAGER_LABELS, strict=True):
+            ax.scatter([], [], s=14, color=_COLOURS[code], label=label)
+        if edges:
+            ax.plot([], [], color="0.6", lw=0.7, label=rf"beacons within {reach:g}$\delta$")
+        ax.legend(
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.12),
+            ncol=3,
+            fontsize=7,
+            frameon=False,
+        )
         self.fig.tight_layout()
         n = snaps["state"].shape[1]
         zero = np.zeros(n)

@@ -8,6 +8,7 @@ never a traceback.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import sys
 from collections.abc import Sequence
@@ -17,6 +18,7 @@ from typing import Any
 import click
 
 from .catalog import builtin_scenarios, describe
+from .lock import LockError, study_lock
 from .run import simulate, write_run
 from .scenario import ScenarioError, load_scenario
 from .study import Run, Study, StudyError
@@ -475,9 +477,14 @@ def plot(
     """Plot the mean and spread over seeds of metrics of the sweep in DIR."""
     from .study_plots import plot_study
 
-    fig, csv = plot_study(
-        directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table
+    # A plot that writes into DIR (the default) is refused while a sweep uses DIR.
+    inside = out is None or any(
+        Path(p).resolve().is_relative_to(Path(directory).resolve()) for p in (out, table) if p
     )
+    with study_lock(directory, "eventswarm plot") if inside else contextlib.nullcontext():
+        fig, csv = plot_study(
+            directory, x=x, ys=list(ys) or None, hue=hue, col=col, out=out, fmt=fmt, table=table
+        )
     click.echo(f"wrote {fig} and {csv}")
 
 
@@ -489,7 +496,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             prog_name="eventswarm",
             standalone_mode=False,
         )
-    except (ScenarioError, PlacementError, StudyError, SweepError) as exc:
+    except (ScenarioError, PlacementError, StudyError, SweepError, LockError) as exc:
         _fail(str(exc))
     except click.exceptions.Abort:
         _fail("interrupted", status=130)

@@ -39,6 +39,7 @@ from typing import Any
 import pandas as pd
 import tomli_w
 
+from .lock import LOCK_NAME, study_lock
 from .run import simulate, write_run
 from .study import Run, Study, flatten, scenario_of, study_to_toml
 
@@ -174,7 +175,7 @@ def _prepare(out: Path, text: str) -> Path:
                 f"{out} holds a different study (see {study_file}); choose another --out "
                 "or remove it"
             )
-    elif out.exists() and any(out.iterdir()):
+    elif out.exists() and any(p.name != LOCK_NAME for p in out.iterdir()):
         raise SweepError(f"{out} is not empty and holds no study.toml; choose another --out")
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
@@ -313,27 +314,29 @@ def sweep(
         If ``out`` holds a different study or is not a sweep directory.
     """
     out = Path(out)
-    runs_dir = _prepare(out, study_to_toml(study, runs))
-    todo = []
-    for r in runs:
-        status = _status(runs_dir / r.run_id)
-        if status is None or (retry_failed and status == "failed"):
-            shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
-            todo.append(r)
-    if on_start is not None:
-        on_start(len(runs), len(todo))
-    execute = executor or local_executor()
-    done = 0
-    try:
-        for run_id, files in execute(todo, pictures, snapshots):
-            _store(runs_dir, run_id, files)
-            done += 1
-            if progress is not None:
-                progress(run_id, json.loads(files["sweep.json"])["status"])
-    finally:
-        table = write_results(runs, out)
-    failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
-    return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
+    out.mkdir(parents=True, exist_ok=True)
+    with study_lock(out, "eventswarm sweep"):
+        runs_dir = _prepare(out, study_to_toml(study, runs))
+        todo = []
+        for r in runs:
+            status = _status(runs_dir / r.run_id)
+            if status is None or (retry_failed and status == "failed"):
+                shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
+                todo.append(r)
+        if on_start is not None:
+            on_start(len(runs), len(todo))
+        execute = executor or local_executor()
+        done = 0
+        try:
+            for run_id, files in execute(todo, pictures, snapshots):
+                _store(runs_dir, run_id, files)
+                done += 1
+                if progress is not None:
+                    progress(run_id, json.loads(files["sweep.json"])["status"])
+        finally:
+            table = write_results(runs, out)
+        failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
+        return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
 
 
 def _cell(value: Any) -> Any:

@@ -23,15 +23,12 @@ that finished and redoes the others.
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
 import shutil
 import tempfile
 import tomllib
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,12 +39,14 @@ import tomli_w
 from .lock import LOCK_NAME, study_lock
 from .run import simulate, write_run
 from .study import Run, Study, flatten, scenario_of, study_to_toml
+from .workers import Death, run_pool
 
 __all__ = [
     "WALL_COLUMNS",
     "SweepError",
     "SweepSummary",
     "dask_executor",
+    "failed_task",
     "local_executor",
     "results_table",
     "run_task",
@@ -141,6 +140,26 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     return run.run_id, files
 
 
+def failed_task(run: Run, error: str) -> TaskResult:
+    """Return the run directory of ``run`` that could not run at all (its worker died).
+
+    As those of a run that raised (:func:`run_task`): ``config.toml`` and a
+    ``sweep.json`` of status ``failed`` whose ``error`` is ``error``.
+    """
+    record = {
+        "run_id": run.run_id,
+        "grid": run.grid,
+        "point": run.point,
+        "seed": run.seed,
+        "status": "failed",
+        "error": error,
+    }
+    return run.run_id, {
+        "config.toml": tomli_w.dumps(run.config).encode(),
+        "sweep.json": (json.dumps(record, indent=2) + "\n").encode(),
+    }
+
+
 def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
     """Write a run directory under a temporary name, then rename it into place."""
     tmp = runs_dir / f"{_TMP}{run_id}"
@@ -190,28 +209,22 @@ Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]
 
 
 def local_executor(workers: int | None = None) -> Executor:
-    """Run tasks on ``workers`` local processes (default: every core)."""
+    """Run tasks on ``workers`` local processes (default: every core).
+
+    A worker that dies while it runs a task (killed by a signal, or an exit
+    without a result) makes that run a failed run naming the cause, and is
+    replaced; the others go on (:func:`eventswarm.workers.run_pool`). Workers
+    end with the sweep, however it ends.
+    """
 
     def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
-        if not runs:
-            return
         k = workers or os.cpu_count() or 1
-        # forkserver: workers start clean (no copy of the caller's state) and fast.
-        ctx = multiprocessing.get_context("forkserver")
-        # Workers fork from a server that has imported the simulator once.
-        ctx.set_forkserver_preload(["eventswarm.sweep", "eventswarm.run"])
-        with ProcessPoolExecutor(max_workers=min(k, len(runs)), mp_context=ctx) as pool:
-            futures = [pool.submit(run_task, r, pictures, snapshots) for r in runs]
-            try:
-                for fut in as_completed(futures):
-                    yield fut.result()
-            except BrokenProcessPool as exc:
-                raise SweepError(
-                    f"a worker process died ({exc}); start the sweep again to resume"
-                ) from None
-            finally:
-                for fut in futures:
-                    fut.cancel()
+        tasks = [(r, pictures, snapshots) for r in runs]
+        for item in run_pool(run_task, tasks, k):
+            if isinstance(item, Death):
+                yield failed_task(runs[item.index], f"WorkerDied: its worker process {item.reason}")
+            else:
+                yield item[1]
 
     return execute
 
@@ -226,7 +239,7 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
         within ``timeout`` seconds.
     """
     try:
-        from distributed import Client
+        from distributed import Client, KilledWorker
         from distributed import as_completed as dask_completed
     except ImportError:
         raise SweepError(
@@ -249,15 +262,35 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
             return
         client = connect()
         try:
-            futures = [
-                client.submit(
+            # No more runs in flight than the cluster has threads: a worker that dies
+            # then takes down only the run it was running (Dask counts every run
+            # assigned to a dead worker against that run), not runs queued behind it.
+            pending = list(runs)[::-1]
+            by_key: dict[str, Run] = {}
+
+            def submit() -> Any:
+                r = pending.pop()
+                by_key[f"eventswarm-{r.run_id}"] = r
+                return client.submit(
                     run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False
                 )
-                for r in runs
-            ]
-            for fut in dask_completed(futures):
+
+            def threads() -> int:
+                return max(1, sum(client.nthreads().values()))
+
+            flying = dask_completed([submit() for _ in range(min(threads(), len(pending)))])
+            for fut in flying:
+                if pending:
+                    for _ in range(max(1, threads() - flying.count())):
+                        if pending:
+                            flying.add(submit())
                 try:
                     result = fut.result()
+                except KilledWorker as exc:  # the run killed every worker that ran it
+                    result = failed_task(
+                        by_key[fut.key],
+                        f"WorkerDied: Dask workers died running it ({exc})",
+                    )
                 except (
                     Exception
                 ) as exc:  # a lost worker, not a failing run (run_task catches those)

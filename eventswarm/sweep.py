@@ -39,7 +39,7 @@ import tomli_w
 from .lock import LOCK_NAME, study_lock
 from .run import simulate, write_run
 from .study import Run, Study, flatten, scenario_of, study_to_toml
-from .workers import Death, run_pool
+from .workers import Death, run_pool, sigterm_as_interrupt
 
 __all__ = [
     "WALL_COLUMNS",
@@ -348,7 +348,8 @@ def sweep(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    with study_lock(out, "eventswarm sweep"):
+    # SIGTERM stops a sweep as SIGINT does: runs in flight are discarded, the table rebuilt.
+    with study_lock(out, "eventswarm sweep"), sigterm_as_interrupt():
         runs_dir = _prepare(out, study_to_toml(study, runs))
         todo = []
         for r in runs:

@@ -104,7 +104,11 @@ def _serve(conn: Connection, parent: int, function: Callable[..., Any]) -> None:
             index, args = conn.recv()
         except (EOFError, OSError):
             return
-        conn.send((index, function(*args)))
+        result = function(*args)
+        try:
+            conn.send((index, result))
+        except OSError:  # the parent is gone
+            return
 
 
 class _Worker:

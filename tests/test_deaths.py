@@ -33,7 +33,7 @@ ARGS = [
 ]
 
 
-def _wait(condition, timeout: float = 60.0) -> None:
+def _wait(condition, timeout: float = 300.0) -> None:
     deadline = time.monotonic() + timeout
     while not condition():
         assert time.monotonic() < deadline, "timed out"

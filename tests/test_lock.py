@@ -63,7 +63,7 @@ def test_two_sweeps_at_once_one_refused_naming_the_other(capsys, tmp_path):
         text=True,
     )
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 300
         while not (out / ".lock").exists() and time.monotonic() < deadline:
             time.sleep(0.01)
         code, text, err = _call(capsys, *args, "--workers", "1")

@@ -419,6 +419,10 @@ def sweep(
             retry_failed=retry_failed,
             progress=finished,
             on_start=started,
+            on_incomplete=lambda rid, why: click.echo(
+                f"eventswarm: warning: {Path(out) / 'runs' / rid} is incomplete ({why}); running it again",
+                err=True,
+            ),
         )
     finally:
         for bar in bars:

@@ -38,6 +38,7 @@ import tomli_w
 
 from .lock import LOCK_NAME, study_lock
 from .run import simulate, write_run
+from .rundir import MANIFEST, problem, write_files
 from .study import Run, Study, flatten, scenario_of, study_to_toml
 from .workers import Death, run_pool, sigterm_as_interrupt
 
@@ -166,12 +167,32 @@ def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
     # A leftover of a sweep killed while it wrote this run.
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
-    for name, data in files.items():
-        with open(tmp / name, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+    # The manifest last: a directory without it, or whose files differ from it, is redone.
+    write_files(tmp, files)
     os.replace(tmp, runs_dir / run_id)
+
+
+def _incomplete(run_dir: Path) -> str | None:
+    """Say why ``run_dir`` is not a complete run directory of a sweep, or ``None``."""
+    why = problem(run_dir)
+    if why is not None and not (run_dir / MANIFEST).exists():
+        # Written before manifests existed: complete if what the table reads is readable.
+        try:
+            record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
+            tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8"))
+            if record["status"] == "ok":
+                metrics = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
+                why = None if isinstance(metrics, dict) else "metrics.json holds no table"
+                for name in ("timeseries.parquet", "trips.parquet", "robots.parquet"):
+                    if not (run_dir / name).is_file():
+                        why = f"{name} is missing"
+            else:
+                why = None
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            why = f"{why}, and {type(exc).__name__}: {exc}"
+    if why is None and _status(run_dir) is None:
+        why = "unreadable sweep.json"
+    return why
 
 
 def _status(run_dir: Path) -> str | None:
@@ -315,6 +336,7 @@ def sweep(
     retry_failed: bool = False,
     progress: Callable[[str, str], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
+    on_incomplete: Callable[[str, str], None] | None = None,
 ) -> SweepSummary:
     """Run the runs of ``study`` not yet in ``out`` and rebuild the results table.
 
@@ -336,6 +358,9 @@ def sweep(
         Called with the run id and status of every run as it finishes.
     on_start : callable, optional
         Called with the number of runs in the study and the number to do.
+    on_incomplete : callable, optional
+        Called with the run id and the problem of every run directory found
+        incomplete (:func:`eventswarm.rundir.problem`), before it is redone.
 
     Returns
     -------
@@ -354,6 +379,11 @@ def sweep(
         todo = []
         for r in runs:
             status = _status(runs_dir / r.run_id)
+            if (runs_dir / r.run_id).exists() and (why := _incomplete(runs_dir / r.run_id)):
+                # A directory damaged or cut short (a deleted file, a truncated one): redone.
+                if on_incomplete is not None:
+                    on_incomplete(r.run_id, why)
+                status = None
             if status is None or (retry_failed and status == "failed"):
                 shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
                 todo.append(r)
@@ -388,6 +418,7 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
     of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
     ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
+    Incomplete run directories (see :func:`eventswarm.rundir.problem`) are left out.
     """
     out = Path(out)
     keys: list[str] = []
@@ -396,6 +427,8 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     rows = []
     for r in runs:
         run_dir = out / "runs" / r.run_id
+        if not run_dir.exists() or _incomplete(run_dir) is not None:
+            continue
         try:
             record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
             config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))

@@ -79,8 +79,14 @@ def run(
     progress: bool | None,
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
+    from .rundir import RunDirError, check_target, default_run_dir
+
     sc = _load(scenario, overrides)
-    out_dir = Path(out) if out else Path("runs") / f"{sc.name}-seed{seed}"
+    out_dir = Path(out) if out else default_run_dir(sc, seed, bool(overrides))
+    try:  # before simulating: a run that cannot be written is not run
+        check_target(out_dir)
+    except RunDirError as exc:
+        raise click.ClickException(str(exc)) from None
     from tqdm import tqdm
 
     show = sys.stderr.isatty() if progress is None else progress

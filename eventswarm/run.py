@@ -24,7 +24,9 @@ stable contract documented in ``docs/outputs.md``:
 ``links.parquet``
     with ``run.log_links``: one row per reception (time, sender, receiver, cause);
 ``final.png``
-    the swarm at the end of the run.
+    the swarm at the end of the run;
+``manifest.json``
+    written last: the size and SHA-256 of every other file (:mod:`eventswarm.rundir`).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ from __future__ import annotations
 import gc
 import json
 import math
+import os
+import shutil
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -47,6 +51,7 @@ from . import jit, metrics
 from .medium import CAUSES
 from .params import Scenario
 from .recovery import fault_metrics
+from .rundir import check_target, swap_in, write_manifest
 from .scenario import dump_scenario, load_scenario
 from .states import BEACON, F1, F2
 from .world import SwarmEnv
@@ -330,10 +335,33 @@ def write_run(
     """Write ``result`` as a run directory ``out`` (created if needed) and return its path.
 
     ``picture`` and ``snapshots`` write ``final.png`` and ``snapshots.npz``;
-    sweeps leave both out by default to keep thousands of runs small.
+    sweeps leave both out by default to keep thousands of runs small. The
+    directory is written under a temporary name beside ``out``, ends with
+    ``manifest.json``, and replaces ``out`` whole: an earlier run directory
+    there is removed only once this one is complete, and none of its files
+    survive. A directory that is not a run directory is never replaced.
+
+    Raises
+    ------
+    eventswarm.rundir.RunDirError
+        If ``out`` exists and is not a run directory, or cannot be written.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    # Written whole beside its final place, then swapped in: the directory holds
+    # this run and nothing of an earlier one (see eventswarm.rundir).
+    final = check_target(out)
+    out = final.absolute().with_name(f".tmp-{final.absolute().name}-{os.getpid()}")
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    try:
+        _write_files(result, out, picture, snapshots)
+        write_manifest(out)
+        swap_in(out, final)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+    return final
+
+
+def _write_files(result: RunResult, out: Path, picture: bool, snapshots: bool) -> None:
     dump_scenario(result.scenario, out / "config.toml")
     with open(out / "metrics.json", "w", encoding="utf-8") as fh:
         json.dump(result.metrics, fh, indent=2, sort_keys=True)
@@ -351,7 +379,6 @@ def write_run(
         from .plots import plot_state
 
         plot_state(result.scenario, result.snapshots, -1, out / "final.png")
-    return out
 
 
 def read_run(path: str | Path) -> RunResult:

@@ -112,3 +112,96 @@ def swap_in(tmp: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, final)
+
+
+class RunDirError(ValueError):
+    """A run directory that cannot be written: a name or path that is not usable."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(" ".join(str(message).split()))
+
+
+def is_replaceable(directory: Path) -> bool:
+    """Whether ``directory`` may be replaced by a new run: absent, empty, or a run directory.
+
+    A run directory holds files only, among them ``config.toml`` (and, since
+    manifests exist, ``manifest.json``); anything else (a home directory, a
+    sweep directory) is never replaced.
+    """
+    if not directory.exists() and not directory.is_symlink():
+        return True
+    if not directory.is_dir() or directory.is_symlink():
+        return False
+    entries = list(directory.iterdir())
+    if not entries:
+        return True
+    names = {p.name for p in entries}
+    return all(p.is_file() for p in entries) and ("config.toml" in names or MANIFEST in names)
+
+
+def check_target(directory: str | Path) -> Path:
+    """Check that a run can be written at ``directory``, before it is simulated.
+
+    Raises
+    ------
+    RunDirError
+        If ``directory`` exists and is not a run directory (it is never
+        replaced), or its parent cannot be created or written.
+    """
+    directory = Path(directory)
+    if not is_replaceable(directory):
+        raise RunDirError(
+            f"{directory} exists and is not a run directory; choose another --out "
+            "(a run replaces only an earlier run directory)"
+        )
+    parent = directory.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise RunDirError(f"{parent}: cannot create it: {exc.strerror or exc}") from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise RunDirError(f"{parent}: not writable")
+    return directory
+
+
+def default_run_dir(scenario: Any, seed: int, overridden: bool) -> Path:
+    """Return the default run directory of ``eventswarm run``: ``runs/<scenario>-seed<N>``.
+
+    With ``--set`` overrides a short digest of the resolved scenario is
+    appended (``runs/paper-open-seed0-1a2b3c4d``), so that runs with different
+    overrides never replace each other, and the same overrides find the same
+    directory. The scenario's name is made a safe file name
+    (:func:`safe_name`).
+    """
+    name = f"{safe_name(scenario.name)}-seed{seed}"
+    if overridden:
+        import tomli_w
+
+        from .scenario import scenario_to_dict
+
+        text = tomli_w.dumps(scenario_to_dict(scenario))
+        name += "-" + hashlib.sha256(text.encode()).hexdigest()[:8]
+    return Path("runs") / name
+
+
+#: Longest file name most file systems take, in bytes.
+NAME_MAX = 255
+
+
+def safe_name(text: str, limit: int = 120) -> str:
+    """Return ``text`` as one safe file name: no path separators, no control characters.
+
+    Characters other than letters, digits, ``.``, ``_``, ``+``, ``=``, ``,``
+    and ``-`` become ``_``; a name that is empty or all dots becomes ``_``;
+    a name that had to change, or is longer than ``limit`` bytes, ends with a
+    short digest of the original, so that two different names stay apart.
+    """
+    import re
+
+    clean = re.sub(r"[^A-Za-z0-9._+=,-]", "_", text)
+    if not clean.strip("."):
+        clean = "_" + clean
+    if clean == text and len(clean.encode()) <= limit:
+        return clean
+    digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+    return f"{clean[: limit - 9]}-{digest}"

@@ -147,7 +147,9 @@ def test_a_built_in_scenario_runs_by_name_from_any_directory(capsys, monkeypatch
         "--no-progress",
     )
     assert code == 0, err
-    assert (tmp_path / "runs" / "paper-open-seed0" / "metrics.json").exists()
+    # With overrides the default directory carries a digest of the resolved scenario.
+    (run_dir,) = (tmp_path / "runs").glob("paper-open-seed0-*")
+    assert (run_dir / "metrics.json").exists() and f"wrote runs/{run_dir.name}/" in out
     assert out.startswith("paper-open (seed 0")
 
 

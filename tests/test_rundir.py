@@ -86,3 +86,48 @@ def test_a_table_rebuilt_over_damaged_directories_leaves_them_out(tmp_path):
     sweep(study, runs, out, executor=in_process)
     (out / "runs" / runs[0].run_id / "metrics.json").write_text("[]")
     assert list(results_table(runs, out)["run_dir"]) == [f"runs/{runs[1].run_id}"]
+
+
+RUN = ["run", OPEN, "--set", "swarm.n=10", "--set", "run.duration=10", "--no-progress"]
+
+
+def test_a_rerun_replaces_the_whole_run_directory(capsys, tmp_path):
+    from eventswarm.run import read_run
+
+    out = tmp_path / "run"
+    code, _, err = _call(capsys, *RUN, "--set", "run.log_links=true", "--out", str(out))
+    assert code == 0, err
+    assert (out / "links.parquet").exists() and (out / "final.png").exists()
+    code, _, err = _call(capsys, *RUN, "--no-picture", "--out", str(out))
+    assert code == 0, err
+    # Only the files of the second run, and nothing left beside it.
+    assert not (out / "links.parquet").exists() and not (out / "final.png").exists()
+    assert read_run(out).links is None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    from eventswarm.rundir import problem
+
+    assert problem(out) is None
+
+
+def test_default_run_directories_of_different_overrides_do_not_collide(
+    capsys, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    base = ["run", OPEN, "--set", "run.duration=10", "--no-progress", "--no-picture"]
+    wrote = []
+    for n in (10, 11, 10):
+        code, text, err = _call(capsys, *base, "--set", f"swarm.n={n}")
+        assert code == 0, err
+        wrote.append(text.splitlines()[-1])
+    assert wrote[0] == wrote[2] != wrote[1]
+    assert wrote[0].startswith("  wrote runs/paper-open-seed0-")
+    assert len(list((tmp_path / "runs").iterdir())) == 2
+
+
+def test_a_directory_that_is_not_a_run_is_refused_before_simulating(capsys, tmp_path):
+    keep = tmp_path / "keep"
+    (keep / "sub").mkdir(parents=True)
+    (keep / "notes.txt").write_text("mine")
+    code, text, err = _call(capsys, *RUN, "--out", str(keep))
+    assert code == 2 and text == "" and "not a run directory" in err[-1]
+    assert sorted(p.name for p in keep.rglob("*")) == ["notes.txt", "sub"]

@@ -215,15 +215,31 @@ def _prepare(out: Path, text: str) -> Path:
                 f"{out} holds a different study (see {study_file}); choose another --out "
                 "or remove it"
             )
-    elif out.exists() and any(p.name != LOCK_NAME for p in out.iterdir()):
+    elif out.exists() and not _half_created(out):
         raise SweepError(f"{out} is not empty and holds no study.toml; choose another --out")
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
     if not study_file.exists():
+        # study.toml first, whole (synced, then renamed): a directory without it is at
+        # most a half-created one, which the next start recognises and finishes.
         tmp = out / f"{_TMP}study.toml"
-        tmp.write_text(text, encoding="utf-8")
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, study_file)
+    runs_dir.mkdir(parents=True, exist_ok=True)
     return runs_dir
+
+
+def _half_created(out: Path) -> bool:
+    """Whether ``out`` holds nothing but what a first start interrupted before study.toml leaves."""
+    for p in out.iterdir():
+        if p.name in (LOCK_NAME, f"{_TMP}study.toml"):
+            continue
+        if p.name == "runs" and p.is_dir() and not p.is_symlink() and not any(p.iterdir()):
+            continue
+        return False
+    return True
 
 
 Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]

@@ -24,6 +24,12 @@ __all__ = ["MANIFEST", "manifest_bytes", "problem", "swap_in", "write_files", "w
 #: Name of the manifest of a run directory.
 MANIFEST = "manifest.json"
 
+#: Longest file name most file systems take, in bytes.
+NAME_MAX = 255
+
+#: Free space below which no run directory is started [bytes].
+MIN_FREE = 1 << 20
+
 
 def _digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
@@ -149,6 +155,14 @@ def check_target(directory: str | Path) -> Path:
         replaced), or its parent cannot be created or written.
     """
     directory = Path(directory)
+    name = directory.absolute().name
+    if len(name.encode()) > NAME_MAX:
+        raise RunDirError(
+            f"--out: the name {name[:40]}... is {len(name.encode())} bytes long; "
+            f"file names take at most {NAME_MAX}"
+        )
+    if len(str(directory.absolute()).encode()) > 4000:
+        raise RunDirError(f"--out: the path is too long ({len(str(directory.absolute()))} bytes)")
     if not is_replaceable(directory):
         raise RunDirError(
             f"{directory} exists and is not a run directory; choose another --out "
@@ -161,6 +175,9 @@ def check_target(directory: str | Path) -> Path:
         raise RunDirError(f"{parent}: cannot create it: {exc.strerror or exc}") from None
     if not os.access(parent, os.W_OK | os.X_OK):
         raise RunDirError(f"{parent}: not writable")
+    free = os.statvfs(parent)
+    if free.f_bavail * free.f_frsize < MIN_FREE:
+        raise RunDirError(f"{parent}: no space left on its file system (under 1 MiB free)")
     return directory
 
 
@@ -184,23 +201,18 @@ def default_run_dir(scenario: Any, seed: int, overridden: bool) -> Path:
     return Path("runs") / name
 
 
-#: Longest file name most file systems take, in bytes.
-NAME_MAX = 255
-
-
 def safe_name(text: str, limit: int = 120) -> str:
     """Return ``text`` as one safe file name: no path separators, no control characters.
 
     Characters other than letters, digits, ``.``, ``_``, ``+``, ``=``, ``,``
-    and ``-`` become ``_``; a name that is empty or all dots becomes ``_``;
-    a name that had to change, or is longer than ``limit`` bytes, ends with a
+    and ``-`` become ``_``, and so does a leading ``.``; a name that had to change, or is longer than ``limit`` bytes, ends with a
     short digest of the original, so that two different names stay apart.
     """
     import re
 
     clean = re.sub(r"[^A-Za-z0-9._+=,-]", "_", text)
-    if not clean.strip("."):
-        clean = "_" + clean
+    if clean.startswith("."):  # neither hidden nor ``..``
+        clean = "_" + clean[1:]
     if clean == text and len(clean.encode()) <= limit:
         return clean
     digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]

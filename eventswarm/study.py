@@ -398,11 +398,22 @@ def run_id(point: Mapping[str, Any], seed: int) -> str:
     """Directory name of a run: its grid values and seed, e.g. ``swarm.n=49_policy=random-walk_seed=3``.
 
     ``scenario`` contributes its value alone (``paper-open_swarm.n=49_seed=0``).
+    An id that would be longer than :data:`RUN_ID_MAX` bytes (many grid keys) keeps
+    its first values, then a digest of all of them, then the seed
+    (``radio.loss=0.1_…-h1a2b3c4d_seed=0``): a file name takes at most 255 bytes.
     """
     parts = []
     for key, value in point.items():
         parts.append(_slug(value) if key == "scenario" else f"{key}={_slug(value)}")
-    return "_".join([*parts, f"seed={seed}"])
+    values, tail = "_".join(parts), f"seed={seed}"
+    if len(values) + len(tail) + 1 > RUN_ID_MAX:
+        digest = hashlib.sha256(values.encode()).hexdigest()[:8]
+        values = f"{values[: RUN_ID_MAX - len(tail) - 12]}-h{digest}"
+    return "_".join([*([values] if values else []), tail])
+
+
+#: Longest run id [bytes]: under the 255 of a file name, with room for ``.tmp-``.
+RUN_ID_MAX = 200
 
 
 def _product(grid: Mapping[str, list[Any]]) -> list[dict[str, Any]]:

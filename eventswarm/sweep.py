@@ -388,7 +388,10 @@ def sweep(
         If ``out`` holds a different study or is not a sweep directory.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:  # an unusable --out is found before anything runs
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SweepError(f"--out {out}: cannot create it: {exc.strerror or exc}") from None
     # SIGTERM stops a sweep as SIGINT does: runs in flight are discarded, the table rebuilt.
     with study_lock(out, "eventswarm sweep"), sigterm_as_interrupt():
         runs_dir = _prepare(out, study_to_toml(study, runs))

@@ -80,7 +80,10 @@ def run(
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
     from .rundir import RunDirError, check_target, default_run_dir
+    from .study import is_study_file
 
+    if is_study_file(scenario):
+        raise click.UsageError(f"{scenario} is a study file; run it with eventswarm sweep")
     sc = _load(scenario, overrides)
     out_dir = Path(out) if out else default_run_dir(sc, seed, bool(overrides))
     try:  # before simulating: a run that cannot be written is not run

@@ -42,6 +42,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
+from eventswarm.bounds import check_bounds
 from eventswarm.catalog import find_builtin
 from eventswarm.params import FAULT_KINDS, POLICIES, FaultParams, Scenario
 
@@ -692,6 +693,7 @@ def validate_scenario(scenario: Scenario) -> list[str]:
     _check_geometry(scenario)
     for i, fault in enumerate(scenario.faults):
         _check_fault(scenario, fault, f"faults[{i}]")
+    check_bounds(scenario, ScenarioError)  # what the model means, and what a run can afford
     return _warnings(scenario)
 
 
@@ -842,6 +844,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         raise ScenarioError(f"{path}: not UTF-8 text: {exc.reason}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: tables or arrays nested too deeply") from None
     data = apply_overrides(data, overrides)
     return scenario_from_dict(data, name=path.stem)
 

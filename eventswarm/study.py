@@ -194,14 +194,20 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
             if "," in text:
                 seeds: tuple[int, ...] = tuple(int(s) for s in text.split(",") if s.strip())
             else:
-                seeds = tuple(range(int(text)))
+                count = int(text)
         except ValueError:
             raise StudyError(
                 f"seeds: expected a count K or a list like 3,7,11, got {spec!r}"
             ) from None
+        if "," not in text:
+            return parse_seeds(count)
     elif isinstance(spec, bool):
         raise StudyError(f"seeds: expected a count or a list of integers, got {spec!r}")
     elif isinstance(spec, int):
+        if spec < 0:
+            raise StudyError(f"seeds: a count must be >= 1, got {spec}")
+        if spec > MAX_RUNS:
+            raise StudyError(f"seeds: at most {MAX_RUNS:,} seeds, got {spec:,}")
         seeds = tuple(range(spec))
     else:
         if not all(isinstance(s, int) and not isinstance(s, bool) for s in spec):
@@ -211,9 +217,22 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
         raise StudyError("seeds: zero seeds, nothing to run")
     if any(s < 0 for s in seeds):
         raise StudyError(f"seeds: must be >= 0, got {list(seeds)}")
+    if any(s > MAX_SEED for s in seeds):
+        raise StudyError(
+            f"seeds: at most {MAX_SEED} (2**63 - 1, the largest seed the results table stores "
+            f"as int64; numpy's SeedSequence would take more), got {max(seeds)}"
+        )
+    if len(seeds) > MAX_RUNS:
+        raise StudyError(f"seeds: at most {MAX_RUNS:,} seeds, got {len(seeds):,}")
     if len(set(seeds)) != len(seeds):
         raise StudyError(f"seeds: repeated seed in {list(seeds)}")
     return seeds
+
+
+#: Largest seed: the results table stores seeds as int64.
+MAX_SEED = 2**63 - 1
+#: Most runs in a study, counted before it is expanded (10⁵ runs take a minute to validate).
+MAX_RUNS = 100_000
 
 
 def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -280,7 +299,7 @@ def is_study_file(path: str | Path) -> bool:
     """Whether ``path`` is a TOML file with a ``[study]`` table (else it is a scenario)."""
     try:
         data = tomllib.loads(locate(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
         return False
     return isinstance(data.get("study"), dict)
 
@@ -315,6 +334,8 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: cannot read: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path}: TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise StudyError(f"{path}: tables or arrays nested too deeply") from None
     table = data.get("study")
     if not isinstance(table, dict):
         raise StudyError(f"{path}: no [study] table")
@@ -348,12 +369,21 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: study.plot: expected a table")
     return Study(
         scenarios=tuple((path.parent / n).resolve() for n in names),
-        seeds=parse_seeds(table["seeds"]),
+        seeds=parse_seeds(_seeds_value(path, table["seeds"])),
         overrides=tuple(overrides),
         grids=tuple(grids),
         labels=tuple(labels),
         plot=dict(plot),
     )
+
+
+def _seeds_value(path: Path, value: Any) -> Any:
+    # In a study file seeds are a TOML integer or array, never text ("3").
+    if isinstance(value, str):
+        raise StudyError(
+            f"{path}: study.seeds: expected a count or a list of integers, got the text {value!r}"
+        )
+    return value
 
 
 # --------------------------------------------------------------------------- #
@@ -446,6 +476,15 @@ def expand(study: Study) -> tuple[list[Run], list[str]]:
         If a point does not validate (unknown key, wrong type, value out of
         range), naming the point.
     """
+    count = (
+        len(study.scenarios)
+        * len(study.seeds)
+        * sum(math.prod(map(len, g.values())) for g in study.grids)
+    )
+    if count > MAX_RUNS:
+        raise StudyError(
+            f"the study has {count:,} runs (grid points x seeds x scenarios); at most {MAX_RUNS:,}"
+        )
     runs: list[Run] = []
     warnings: list[str] = []
     seen: set[str] = set()

@@ -23,6 +23,7 @@ that finished and redoes the others.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -282,6 +283,9 @@ def dask_executor(address: str, timeout: float = 10.0) -> Executor:
         raise SweepError(
             "--scheduler needs the Dask client: pip install 'eventswarm[cluster]'"
         ) from None
+
+    if not 0 < timeout < math.inf:
+        raise SweepError(f"--timeout: must be a finite number of seconds > 0, got {timeout}")
 
     def connect() -> Any:
         try:

@@ -18,14 +18,14 @@ from procs import in_group, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
-# One run far too long to finish (about half an hour), two short ones.
+# One run far too long to finish (minutes), two short ones.
 ARGS = [
     "sweep",
     OPEN,
     "--set",
     "swarm.n=10",
     "--grid",
-    "run.duration=10000000,10,11",
+    "run.duration=1000000,10,11",
     "--workers",
     "2",
     "--no-progress",

@@ -1,0 +1,170 @@
+"""Bounds of a scenario from what the model means, and its cost before anything is allocated.
+
+:func:`check_bounds` is called by :func:`eventswarm.scenario.validate_scenario`
+after the ranges of single keys: it refuses, with one line naming the keys,
+values that are valid one by one but meaningless together (a sampling
+interval below the motion step, retries without a backoff, a failure rate at
+which a robot does not live one cycle), and scenarios whose work or memory
+would be out of reach (:func:`estimate`), before a run allocates them. So
+``eventswarm validate`` finds them, and a sweep before its first run.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = [
+    "MAX_ARENA_CELLS",
+    "MAX_CYCLES",
+    "MAX_ENTROPY_SAMPLES",
+    "MAX_MOTION_STEPS",
+    "MAX_OBSTACLE_VERTICES",
+    "MAX_RETRIES",
+    "Estimate",
+    "check_bounds",
+    "estimate",
+    "memory_limit",
+]
+
+#: Cells of the range-query grid (δ/2 wide) over the arena; one int64 each, allocated up front.
+MAX_ARENA_CELLS = 10_000_000
+#: Robot cycles of a run (N·T/τ): about 10⁹ take hours.
+MAX_CYCLES = 2_000_000_000
+#: Motion steps of a run (T/dt), each moving every robot.
+MAX_MOTION_STEPS = 200_000_000
+#: Random layouts averaged for the entropy normaliser.
+MAX_ENTROPY_SAMPLES = 10_000
+#: Vertices of all obstacles together: the shortest path's visibility graph grows as V³.
+MAX_OBSTACLE_VERTICES = 1_000
+#: CSMA retries of one packet.
+MAX_RETRIES = 1_000
+
+#: Bytes per robot allocated up front (state, medium, motion buffers), measured: N = 10⁷ takes
+#: over 14 GB.
+_BYTES_PER_ROBOT = 1_500
+#: Bytes per robot per snapshot: positions, heading, state, weights (2), guides (2×2), float64.
+_BYTES_PER_ROBOT_SNAPSHOT = 8 * (2 + 1 + 1 + 2 + 4)
+#: Bytes per row of the time series (about 30 columns).
+_BYTES_PER_SAMPLE = 400
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The size of a run, before it runs.
+
+    Attributes
+    ----------
+    cycles : float
+        Robot cycles, N·T/τ.
+    motion_steps : float
+        Steps of the motion process, T/dt.
+    memory : float
+        Bytes held by the end of the run: up front per robot, snapshots and samples.
+    """
+
+    cycles: float
+    motion_steps: float
+    memory: float
+
+
+def estimate(scenario: Any) -> Estimate:
+    """Estimate the work and memory of a run of ``scenario``."""
+    n, horizon = scenario.swarm.n, scenario.run.duration
+    snapshots = horizon / scenario.run.snapshot_every + 2
+    samples = horizon / scenario.run.sample_every + 2
+    memory = (
+        n * _BYTES_PER_ROBOT
+        + snapshots * n * _BYTES_PER_ROBOT_SNAPSHOT
+        + samples * _BYTES_PER_SAMPLE
+    )
+    return Estimate(n * horizon / scenario.clock.tau, horizon / scenario.motion.dt, memory)
+
+
+def memory_limit() -> float:
+    """Return the physical memory of this machine [bytes] (infinite when unknown)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return math.inf
+
+
+def _gib(x: float) -> str:
+    return f"{x / 2**30:.1f} GiB"
+
+
+def check_bounds(scenario: Any, error: type[Exception] = ValueError) -> None:
+    """Refuse a scenario that is meaningless, or out of reach, with one line.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario whose keys are each in range.
+    error : type
+        The exception to raise (:class:`eventswarm.scenario.ScenarioError`).
+
+    Raises
+    ------
+    error
+        On the first bound broken, naming the keys, the values and the bound.
+    """
+    sc = scenario
+    dt = sc.motion.dt
+    for key, value in (
+        ("run.sample_every", sc.run.sample_every),
+        ("run.snapshot_every", sc.run.snapshot_every),
+    ):
+        if value < dt:
+            raise error(
+                f"{key}: must be >= motion.dt = {dt:g} s (nothing changes between two motion "
+                f"steps), got {value:g}"
+            )
+    cell = sc.radio.range / 2
+    cells = math.ceil(sc.arena.width / cell) * math.ceil(sc.arena.height / cell)
+    if not cells <= MAX_ARENA_CELLS:
+        raise error(
+            f"arena.width, arena.height: {sc.arena.width:g} m x {sc.arena.height:g} m is "
+            f"{cells:.3g} cells of radio.range/2 = {cell:g} m; at most {MAX_ARENA_CELLS:,}"
+        )
+    if sc.run.entropy_samples > MAX_ENTROPY_SAMPLES:
+        raise error(
+            f"run.entropy_samples: at most {MAX_ENTROPY_SAMPLES:,}, got {sc.run.entropy_samples}"
+        )
+    if sc.radio.max_retries > MAX_RETRIES:
+        raise error(f"radio.max_retries: at most {MAX_RETRIES:,}, got {sc.radio.max_retries}")
+    if sc.radio.csma and sc.radio.max_retries > 0 and sc.radio.backoff <= 0:
+        raise error(
+            "radio.backoff: must be > 0 when radio.csma retries (radio.max_retries = "
+            f"{sc.radio.max_retries}): a retry without a backoff finds the channel busy again"
+        )
+    vertices = sum(len(o.polygon) for o in sc.arena.obstacles)
+    if vertices > MAX_OBSTACLE_VERTICES:
+        raise error(
+            f"arena.obstacles: {vertices:,} vertices in all; at most {MAX_OBSTACLE_VERTICES:,} "
+            "(the shortest path's cost grows as the cube of the vertices)"
+        )
+    for i, fault in enumerate(sc.faults):
+        if fault.kind == "failures" and fault.rate * sc.clock.tau > 1:
+            raise error(
+                f"faults[{i}].rate: must be <= 1/clock.tau = {1 / sc.clock.tau:g} per s "
+                f"(a robot lives at least one cycle on average), got {fault.rate:g}"
+            )
+    est = estimate(sc)
+    if est.cycles > MAX_CYCLES:
+        raise error(
+            f"swarm.n, run.duration, clock.tau: N*T/tau = {est.cycles:.3g} robot cycles; "
+            f"at most {MAX_CYCLES:.3g} (days of simulation)"
+        )
+    if est.motion_steps > MAX_MOTION_STEPS:
+        raise error(
+            f"run.duration, motion.dt: T/dt = {est.motion_steps:.3g} motion steps; "
+            f"at most {MAX_MOTION_STEPS:.3g}"
+        )
+    limit = memory_limit()
+    if est.memory > limit:
+        raise error(
+            f"swarm.n, run.duration, run.snapshot_every: the run needs about {_gib(est.memory)} "
+            f"of memory, more than this machine's {_gib(limit)}"
+        )

@@ -1,0 +1,130 @@
+"""Inputs that crashed after validation or never ended: refused by `validate`, one line, exit 2."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import SCENARIOS
+
+from eventswarm.cli import main
+
+OPEN = str(SCENARIOS / "paper-open.toml")
+SMALL = ["--set", "swarm.n=10", "--set", "run.duration=10"]
+
+
+def _call(capsys, *argv: str) -> tuple[int, str, list[str]]:
+    with pytest.raises(SystemExit) as exc:
+        main(list(argv))
+    out, err = capsys.readouterr()
+    return int(exc.value.code), out, [line for line in err.splitlines() if "warning:" not in line]
+
+
+def _circle(k: int) -> str:
+    import math
+
+    points = [
+        [
+            round(1.5 + 0.3 * math.cos(2 * math.pi * i / k), 6),
+            round(1.25 + 0.3 * math.sin(2 * math.pi * i / k), 6),
+        ]
+        for i in range(k)
+    ]
+    return f"arena.obstacles=[{{ polygon = {json.dumps(points)} }}]"
+
+
+CASES = {
+    "arena of 1e300 m": (["arena.width=1e300"], "cells of radio.range/2"),
+    "snapshots every microsecond": (
+        ["run.snapshot_every=1e-6"],
+        "run.snapshot_every: must be >= motion.dt",
+    ),
+    "samples every microsecond": (
+        ["run.sample_every=1e-6"],
+        "run.sample_every: must be >= motion.dt",
+    ),
+    "failure rate 1e300": (
+        ['faults=[{ kind = "failures", at = 1.0, rate = 1e300 }]'],
+        "faults[0].rate: must be <= 1/clock.tau",
+    ),
+    "csma without backoff": (["radio.csma=true", "radio.backoff=0"], "radio.backoff: must be > 0"),
+    "a billion retries": (
+        ["radio.csma=true", "radio.max_retries=1000000000"],
+        "radio.max_retries: at most",
+    ),
+    "1e9 entropy samples": (["run.entropy_samples=1000000000"], "run.entropy_samples: at most"),
+    "dt of 1e-9": (
+        ["motion.dt=1e-9", "run.sample_every=1", "run.snapshot_every=1"],
+        "motion steps",
+    ),
+    "tau of 1e-9": (["clock.tau=1e-9"], "robot cycles"),
+    "T of 1e12": (["run.duration=1e12"], "robot cycles"),
+    "snapshots filling memory": (
+        ["swarm.n=1000", "run.duration=1e6", "run.snapshot_every=0.05"],
+        "of memory, more than this machine's",
+    ),
+    "4,000-vertex obstacle": ([_circle(4000)], "4,000 vertices in all; at most 1,000"),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_validate_refuses_what_cannot_run(capsys, case):
+    sets, message = CASES[case]
+    argv = ["validate", OPEN, *SMALL]
+    for s in sets:
+        argv += ["--set", s]
+    code, out, err = _call(capsys, *argv)
+    assert code == 2 and out == "" and len(err) == 1, err
+    assert err[0].startswith("eventswarm: error: ") and message in err[0], err[0]
+
+
+def test_the_papers_scenarios_stay_valid(capsys):
+    for name in ("paper-open", "paper-obstacle"):
+        code, _, err = _call(capsys, "validate", str(SCENARIOS / f"{name}.toml"))
+        assert code == 0, err
+    code, _, err = _call(capsys, "validate", str(SCENARIOS / "paper-study.toml"))
+    assert code == 0, err
+
+
+SWEEP = ["sweep", OPEN, *SMALL, "--no-progress"]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--seeds", "18446744073709551616,1"], "seeds: at most 9223372036854775807 (2**63 - 1"),
+        (["--seeds", "99999999999"], "seeds: at most 100,000 seeds"),
+        (["--seeds", "-1"], "seeds: a count must be >= 1, got -1"),
+        (
+            [
+                "--grid",
+                "swarm.n=" + ",".join(map(str, range(10, 1010))),
+                "--grid",
+                "radio.loss=" + ",".join(str(i / 1000) for i in range(1000)),
+            ],
+            "the study has 1,000,000 runs",
+        ),
+        (["--scheduler", "tcp://127.0.0.1:9", "--timeout", "nan"], "--timeout: must be a finite"),
+    ],
+)
+def test_sweep_inputs_refused_before_anything_runs(capsys, tmp_path, argv, message):
+    out = tmp_path / "study"
+    code, text, err = _call(capsys, *SWEEP, *argv, "--out", str(out))
+    assert code == 2 and len(err) == 1 and message in err[0], err
+    assert not out.exists()
+
+
+def test_study_file_mistakes(capsys, tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(f'[study]\nscenario = "{OPEN}"\nseeds = "3"\n')
+    code, _, err = _call(capsys, "validate", str(study))
+    assert code == 2 and "study.seeds: expected a count or a list of integers" in err[0]
+    code, _, err = _call(capsys, "run", str(SCENARIOS / "robustness-study.toml"))
+    assert code == 2 and "is a study file; run it with eventswarm sweep" in err[-1]
+
+
+def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
+    code, _, err = _call(capsys, "validate", str(deep))
+    assert code == 2 and err == [f"eventswarm: error: {deep}: tables or arrays nested too deeply"]

@@ -90,7 +90,8 @@ def load_run(path: str | Path) -> RunResult:
     Raises
     ------
     RunInputError
-        If ``path`` is not a run directory, has no snapshots or no beacon record.
+        If ``path`` is not a run directory, has no snapshots or no beacon record,
+        or is damaged (a file that differs from its manifest, or cannot be read).
     """
     path = Path(path)
     if (
@@ -101,7 +102,14 @@ def load_run(path: str | Path) -> RunResult:
         raise RunInputError(f"{path} is not a run directory (no config.toml and metrics.json)")
     if not (path / "snapshots.npz").is_file():
         raise RunInputError(f"{path} has no snapshots (snapshots.npz is missing)")
-    run = read_run(path)
+    from .rundir import MANIFEST, problem
+
+    if (path / MANIFEST).exists() and (why := problem(path)) is not None:
+        raise RunInputError(f"{path} is damaged: {why}")
+    try:
+        run = read_run(path)
+    except Exception as exc:  # a truncated file raises whatever its reader raises
+        raise RunInputError(f"{path}: cannot read it: {type(exc).__name__}: {exc}") from None
     check_run(run, str(path))
     return run
 

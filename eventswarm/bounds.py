@@ -25,6 +25,7 @@ __all__ = [
     "MAX_RETRIES",
     "Estimate",
     "check_bounds",
+    "crowding",
     "estimate",
     "memory_limit",
 ]
@@ -168,3 +169,29 @@ def check_bounds(scenario: Any, error: type[Exception] = ValueError) -> None:
             f"swarm.n, run.duration, run.snapshot_every: the run needs about {_gib(est.memory)} "
             f"of memory, more than this machine's {_gib(limit)}"
         )
+
+
+#: Share of a plane that discs can cover at most (hexagonal packing, π/√12).
+_PACKING = math.pi / math.sqrt(12)
+
+
+def crowding(scenario: Any) -> list[str]:
+    """Warn when the disc bodies of the swarm cannot all fit in the arena's free space.
+
+    Robots are placed without overlap: past this, most of them are never released.
+    """
+    sc = scenario
+    if sc.motion.body != "disc":
+        return []
+    free = sc.arena.width * sc.arena.height
+    for obstacle in sc.arena.obstacles:
+        xs, ys = zip(*obstacle.polygon, strict=True)
+        free -= abs(sum(xs[i - 1] * ys[i] - xs[i] * ys[i - 1] for i in range(len(xs)))) / 2
+    discs = sc.swarm.n * math.pi * (sc.motion.diameter / 2) ** 2
+    if discs <= _PACKING * free:
+        return []
+    return [
+        f"swarm.n = {sc.swarm.n} discs of motion.diameter = {sc.motion.diameter:g} m cover "
+        f"{discs:.3g} m², more than the {_PACKING * free:.3g} m² that fit in the arena's free "
+        "space: most robots will never be released"
+    ]

@@ -143,7 +143,12 @@ def kernel(
             options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
         if signature is not None:
             _announce()
-            compiled = numba.njit(signature, **options)(fn)
+            try:
+                compiled = numba.njit(signature, **options)(fn)
+            except Exception as exc:  # a damaged cache file: recompile (see _forget)
+                if isinstance(exc, numba.core.errors.NumbaError) or not _forget(fn, exc):
+                    raise
+                compiled = numba.njit(signature, **options)(fn)
         else:
             compiled = numba.njit(**options)(fn)
         if warm is not None:
@@ -172,6 +177,27 @@ def hypot(x: float, y: float) -> float:
     both. The kernels work on lengths far from overflow and underflow.
     """
     return math.sqrt(x * x + y * y)
+
+
+def _forget(fn: Callable[..., Any], exc: Exception) -> bool:
+    """Remove the cache files of this version of the sources after one failed to load; say so.
+
+    A cache file cut short or overwritten (a full disk, a killed compile) makes
+    numba fail to unpickle it, whichever kernel it belongs to (a kernel loads
+    those of the kernels it calls); the kernels are then compiled again, as on
+    a first run. Returns whether there were cache files to remove.
+    """
+    root = Path(os.environ["NUMBA_CACHE_DIR"])
+    damaged = [p for p in root.rglob("*") if p.suffix in (".nbi", ".nbc")]
+    for path in damaged:
+        path.unlink(missing_ok=True)
+    if damaged:
+        print(
+            f"eventswarm: note: the compiled kernels' cache could not be read ({fn.__qualname__}: "
+            f"{type(exc).__name__}); compiling them again",
+            file=sys.stderr,
+        )
+    return bool(damaged)
 
 
 def _cached(dispatcher: Any) -> bool:
@@ -216,7 +242,12 @@ def warm_up() -> float:
     if not all(_cached(k) for k, _ in todo):
         _announce(force=True)
     for k, args in todo:
-        k(*args())
+        try:
+            k(*args())
+        except Exception as exc:  # a damaged cache file: recompile (see _forget)
+            if isinstance(exc, numba.core.errors.NumbaError) or not _forget(k.py_func, exc):
+                raise
+            k(*args())
     _warmed += len(todo)
     return time.perf_counter() - t
 

@@ -42,7 +42,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
-from eventswarm.bounds import check_bounds
+from eventswarm.bounds import check_bounds, crowding
 from eventswarm.catalog import find_builtin
 from eventswarm.params import FAULT_KINDS, POLICIES, FaultParams, Scenario
 
@@ -659,6 +659,7 @@ def _warnings(scenario: Scenario) -> list[str]:
             f"{what} = {_fmt(airtime)} s >= clock.tau = {_fmt(tau)} s: "
             "a packet lasts at least a whole cycle"
         )
+    out += crowding(scenario)
     return out
 
 

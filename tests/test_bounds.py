@@ -128,3 +128,12 @@ def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
     deep.write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
     code, _, err = _call(capsys, "validate", str(deep))
     assert code == 2 and err == [f"eventswarm: error: {deep}: tables or arrays nested too deeply"]
+
+
+def test_discs_that_cannot_fit_are_warned_of():
+    from eventswarm.scenario import load_scenario
+
+    _, warns = load_scenario(OPEN, ["swarm.n=200", "motion.diameter=0.5"])
+    assert any("most robots will never be released" in w for w in warns), warns
+    _, warns = load_scenario(OPEN)
+    assert not any("never be released" in w for w in warns)

@@ -104,6 +104,10 @@ def load_run(path: str | Path) -> RunResult:
         raise RunInputError(f"{path} has no snapshots (snapshots.npz is missing)")
     from .rundir import MANIFEST, problem
 
+    if not (path / "beacons.parquet").is_file():
+        raise RunInputError(
+            f"{path} has no beacon record (beacons.parquet): rerun it with this version"
+        )
     if (path / MANIFEST).exists() and (why := problem(path)) is not None:
         raise RunInputError(f"{path} is damaged: {why}")
     try:

@@ -44,6 +44,8 @@ def test_a_killed_worker_is_a_failed_row_and_the_study_finishes(tmp_path):
     out = tmp_path / "study"
     proc = subprocess.Popen(
         [*EVENTSWARM, *ARGS, "--out", str(out), "--workers", "1"],
+        # A killed worker leaves its temporary directory: keep it under the test's.
+        env={**os.environ, "TMPDIR": str(tmp_path)},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -42,6 +42,8 @@ def _wait(condition, timeout: float = 300.0) -> None:
 def _start(out) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [*EVENTSWARM, *ARGS, "--out", str(out)],
+        # A killed worker leaves its temporary directory: keep it under the test's.
+        env={**os.environ, "TMPDIR": str(out.parent)},
         start_new_session=True,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -8,6 +8,7 @@ never a traceback.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import sys
 from collections.abc import Sequence
@@ -20,6 +21,7 @@ from eventswarm.config.catalog import builtin_scenarios, describe
 from eventswarm.config.scenario import ScenarioError, load_scenario
 from eventswarm.run import simulate, write_run
 from eventswarm.space.placement import PlacementError
+from eventswarm.studies.lock import LockError, study_lock
 from eventswarm.studies.study import Run, Study, StudyError
 from eventswarm.studies.sweep import SweepError
 
@@ -103,6 +105,7 @@ def run(
     progress: bool | None,
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
+    from eventswarm.rundir import RunDirError, check_target, default_run_dir
     from eventswarm.studies.study import is_study_file
 
     if is_study_file(scenario):
@@ -116,7 +119,11 @@ def run(
         from eventswarm.config.scenario import recorded_seed
 
         seed = recorded_seed(scenario)
-    out_dir = Path(out) if out else Path("runs") / f"{sc.name}-seed{seed}"
+    out_dir = Path(out) if out else default_run_dir(sc, seed, bool(overrides))
+    try:  # before simulating: a run that cannot be written is not run
+        check_target(out_dir)
+    except RunDirError as exc:
+        raise click.ClickException(str(exc)) from None
     from tqdm import tqdm
 
     show = sys.stderr.isatty() if progress is None else progress
@@ -489,6 +496,10 @@ def sweep(
             retry_failed=retry_failed,
             progress=finished,
             on_start=started,
+            on_incomplete=lambda rid, why: click.echo(
+                f"eventswarm: warning: {Path(out) / 'runs' / rid} is incomplete ({why}); running it again",
+                err=True,
+            ),
         )
     finally:
         for bar in bars:
@@ -557,17 +568,22 @@ def plot(
                 raise click.UsageError(f"{name}: a run directory is drawn against time only")
         fig, csv = plot_timeseries(directory, list(ys) or None, out=out, fmt=fmt, table=table)
     else:
-        fig, csv = plot_study(
-            directory,
-            x=x,
-            ys=list(ys) or None,
-            hue=hue,
-            col=col,
-            out=out,
-            fmt=fmt,
-            table=table,
-            report=lambda line: click.echo(f"eventswarm: note: {line}", err=True),
+        # A plot that writes into DIR (the default) is refused while a sweep uses DIR.
+        inside = out is None or any(
+            Path(p).resolve().is_relative_to(Path(directory).resolve()) for p in (out, table) if p
         )
+        with study_lock(directory, "eventswarm plot") if inside else contextlib.nullcontext():
+            fig, csv = plot_study(
+                directory,
+                x=x,
+                ys=list(ys) or None,
+                hue=hue,
+                col=col,
+                out=out,
+                fmt=fmt,
+                table=table,
+                report=lambda line: click.echo(f"eventswarm: note: {line}", err=True),
+            )
     click.echo(f"wrote {fig} and {csv}")
 
 
@@ -579,7 +595,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             prog_name="eventswarm",
             standalone_mode=False,
         )
-    except (ScenarioError, PlacementError, StudyError, SweepError) as exc:
+    except (ScenarioError, PlacementError, StudyError, SweepError, LockError) as exc:
         _fail(str(exc))
     except click.exceptions.Abort:
         _fail("interrupted", status=130)

@@ -15,6 +15,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 
+from eventswarm.config.bounds import check_bounds, crowding
 from eventswarm.config.convert import ScenarioError, key_types, suggest
 from eventswarm.config.params import FAULT_KINDS, POLICIES, FaultParams, Scenario
 
@@ -379,6 +380,7 @@ def _warnings(scenario: Scenario) -> list[str]:
             f"{what} = {_fmt(airtime)} s >= clock.tau = {_fmt(tau)} s: "
             "a packet lasts at least a whole cycle"
         )
+    out += crowding(scenario)
     return out
 
 
@@ -413,4 +415,5 @@ def validate_scenario(scenario: Scenario) -> list[str]:
     _check_geometry(scenario)
     for i, fault in enumerate(scenario.faults):
         _check_fault(scenario, fault, f"faults[{i}]")
+    check_bounds(scenario, ScenarioError)  # what the model means, and what a run can afford
     return _warnings(scenario)

@@ -230,6 +230,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         raise ScenarioError(f"{path}: not UTF-8 text: {exc.reason}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: tables or arrays nested too deeply") from None
     data = apply_overrides(data, overrides)
     return scenario_from_dict(data, name=path.stem)
 

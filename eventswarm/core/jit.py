@@ -177,7 +177,12 @@ def kernel(
             options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
         if signature is not None:
             _announce()
-            compiled = numba.njit(signature, **options)(fn)
+            try:
+                compiled = numba.njit(signature, **options)(fn)
+            except Exception as exc:  # a damaged cache file: recompile (see _forget)
+                if isinstance(exc, numba.core.errors.NumbaError) or not _forget(fn, exc):
+                    raise
+                compiled = numba.njit(signature, **options)(fn)
             if _announced:
                 global _compiled
                 _compiled += 1
@@ -199,6 +204,27 @@ def jitable(fn: F) -> F:
     """
     configure()
     return cast(F, numba.extending.register_jitable(fn))
+
+
+def _forget(fn: Callable[..., Any], exc: Exception) -> bool:
+    """Remove the cache files of this version of the sources after one failed to load; say so.
+
+    A cache file cut short or overwritten (a full disk, a killed compile) makes
+    numba fail to unpickle it, whichever kernel it belongs to (a kernel loads
+    those of the kernels it calls); the kernels are then compiled again, as on
+    a first run. Returns whether there were cache files to remove.
+    """
+    root = Path(configure())
+    damaged = [p for p in root.rglob("*") if p.suffix in (".nbi", ".nbc")]
+    for path in damaged:
+        path.unlink(missing_ok=True)
+    if damaged:
+        print(
+            f"eventswarm: note: the compiled kernels' cache could not be read ({fn.__qualname__}: "
+            f"{type(exc).__name__}); compiling them again",
+            file=sys.stderr,
+        )
+    return bool(damaged)
 
 
 def _cached(dispatcher: Any) -> bool:
@@ -288,7 +314,12 @@ def warm_up() -> float:
     show = compiling and not getattr(numba.config, "DISABLE_JIT", False)
     total = _compiled + len(todo)
     for done, (k, args) in enumerate(todo, 1):
-        k(*args())
+        try:
+            k(*args())
+        except Exception as exc:  # a damaged cache file: recompile (see _forget)
+            if isinstance(exc, numba.core.errors.NumbaError) or not _forget(k.py_func, exc):
+                raise
+            k(*args())
         if show:
             _progress(f"compiled {_compiled + done}/{total} kernels", final=done == len(todo))
     _warmed += len(todo)

@@ -83,8 +83,8 @@ def overrides_of(scenario: Scenario) -> list[str]:
     Empty when no built-in scenario has its name (a scenario of the user's own).
     """
     from eventswarm.config.catalog import find_builtin
-    from eventswarm.config.scenario import ScenarioError, load_scenario, scenario_to_dict
     from eventswarm.config.labels import value_label
+    from eventswarm.config.scenario import ScenarioError, load_scenario, scenario_to_dict
     from eventswarm.studies.study import flatten
 
     res = find_builtin(scenario.name)

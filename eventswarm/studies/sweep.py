@@ -23,15 +23,13 @@ that finished and redoes the others.
 from __future__ import annotations
 
 import json
-import multiprocessing
+import math
 import os
 import shutil
 import tempfile
 import tomllib
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,13 +38,17 @@ import pandas as pd
 import tomli_w
 
 from eventswarm.run import simulate, write_run
+from eventswarm.rundir import MANIFEST, problem, write_files
+from eventswarm.studies.lock import LOCK_NAME, study_lock
 from eventswarm.studies.study import Run, Study, flatten, scenario_of, study_to_toml
+from eventswarm.studies.workers import Death, run_pool, sigterm_as_interrupt
 
 __all__ = [
     "WALL_COLUMNS",
     "SweepError",
     "SweepSummary",
     "dask_executor",
+    "failed_task",
     "local_executor",
     "results_table",
     "run_task",
@@ -140,18 +142,58 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     return run.run_id, files
 
 
+def failed_task(run: Run, error: str) -> TaskResult:
+    """Return the run directory of ``run`` that could not run at all (its worker died).
+
+    As those of a run that raised (:func:`run_task`): ``config.toml`` and a
+    ``sweep.json`` of status ``failed`` whose ``error`` is ``error``.
+    """
+    record = {
+        "run_id": run.run_id,
+        "grid": run.grid,
+        "point": run.point,
+        "seed": run.seed,
+        "status": "failed",
+        "error": error,
+    }
+    return run.run_id, {
+        "config.toml": tomli_w.dumps(run.config).encode(),
+        "sweep.json": (json.dumps(record, indent=2) + "\n").encode(),
+    }
+
+
 def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
     """Write a run directory under a temporary name, then rename it into place."""
     tmp = runs_dir / f"{_TMP}{run_id}"
     # A leftover of a sweep killed while it wrote this run.
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
-    for name, data in files.items():
-        with open(tmp / name, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+    # The manifest last: a directory without it, or whose files differ from it, is redone.
+    write_files(tmp, files)
     os.replace(tmp, runs_dir / run_id)
+
+
+def _incomplete(run_dir: Path) -> str | None:
+    """Say why ``run_dir`` is not a complete run directory of a sweep, or ``None``."""
+    why = problem(run_dir)
+    if why is not None and not (run_dir / MANIFEST).exists():
+        # Written before manifests existed: complete if what the table reads is readable.
+        try:
+            record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
+            tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8"))
+            if record["status"] == "ok":
+                metrics = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
+                why = None if isinstance(metrics, dict) else "metrics.json holds no table"
+                for name in ("timeseries.parquet", "trips.parquet", "robots.parquet"):
+                    if not (run_dir / name).is_file():
+                        why = f"{name} is missing"
+            else:
+                why = None
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            why = f"{why}, and {type(exc).__name__}: {exc}"
+    if why is None and _status(run_dir) is None:
+        why = "unreadable sweep.json"
+    return why
 
 
 def _status(run_dir: Path) -> str | None:
@@ -174,43 +216,53 @@ def _prepare(out: Path, text: str) -> Path:
                 f"{out} holds a different study (see {study_file}); choose another --out "
                 "or remove it"
             )
-    elif out.exists() and any(out.iterdir()):
+    elif out.exists() and not _half_created(out):
         raise SweepError(f"{out} is not empty and holds no study.toml; choose another --out")
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
     if not study_file.exists():
+        # study.toml first, whole (synced, then renamed): a directory without it is at
+        # most a half-created one, which the next start recognises and finishes.
         tmp = out / f"{_TMP}study.toml"
-        tmp.write_text(text, encoding="utf-8")
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, study_file)
+    runs_dir.mkdir(parents=True, exist_ok=True)
     return runs_dir
+
+
+def _half_created(out: Path) -> bool:
+    """Whether ``out`` holds nothing but what a first start interrupted before study.toml leaves."""
+    for p in out.iterdir():
+        if p.name in (LOCK_NAME, f"{_TMP}study.toml"):
+            continue
+        if p.name == "runs" and p.is_dir() and not p.is_symlink() and not any(p.iterdir()):
+            continue
+        return False
+    return True
 
 
 Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]
 
 
 def local_executor(workers: int | None = None) -> Executor:
-    """Run tasks on ``workers`` local processes (default: every core)."""
+    """Run tasks on ``workers`` local processes (default: every core).
+
+    A worker that dies while it runs a task (killed by a signal, or an exit
+    without a result) makes that run a failed run naming the cause, and is
+    replaced; the others go on (:func:`eventswarm.studies.workers.run_pool`). Workers
+    end with the sweep, however it ends.
+    """
 
     def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
-        if not runs:
-            return
         k = workers or os.cpu_count() or 1
-        # forkserver: workers start clean (no copy of the caller's state) and fast.
-        ctx = multiprocessing.get_context("forkserver")
-        # Workers fork from a server that has imported the simulator once.
-        ctx.set_forkserver_preload(["eventswarm.studies.sweep", "eventswarm.run"])
-        with ProcessPoolExecutor(max_workers=min(k, len(runs)), mp_context=ctx) as pool:
-            futures = [pool.submit(run_task, r, pictures, snapshots) for r in runs]
-            try:
-                for fut in as_completed(futures):
-                    yield fut.result()
-            except BrokenProcessPool as exc:
-                raise SweepError(
-                    f"a worker process died ({exc}); start the sweep again to resume"
-                ) from None
-            finally:
-                for fut in futures:
-                    fut.cancel()
+        tasks = [(r, pictures, snapshots) for r in runs]
+        for item in run_pool(run_task, tasks, k):
+            if isinstance(item, Death):
+                yield failed_task(runs[item.index], f"WorkerDied: its worker process {item.reason}")
+            else:
+                yield item[1]
 
     return execute
 
@@ -252,12 +304,15 @@ def dask_executor(
             f"--scheduler {address}: that is a file; a scheduler file goes to --scheduler-file"
         )
     try:
-        from distributed import Client
+        from distributed import Client, KilledWorker
         from distributed import as_completed as dask_completed
     except ImportError:
         raise SweepError(
             "--scheduler needs the Dask client: pip install 'eventswarm[cluster]'"
         ) from None
+
+    if not 0 < timeout < math.inf:
+        raise SweepError(f"--timeout: must be a finite number of seconds > 0, got {timeout}")
 
     def connect() -> Any:
         try:
@@ -275,15 +330,35 @@ def dask_executor(
             return
         client = connect()
         try:
-            futures = [
-                client.submit(
+            # No more runs in flight than the cluster has threads: a worker that dies
+            # then takes down only the run it was running (Dask counts every run
+            # assigned to a dead worker against that run), not runs queued behind it.
+            pending = list(runs)[::-1]
+            by_key: dict[str, Run] = {}
+
+            def submit() -> Any:
+                r = pending.pop()
+                by_key[f"eventswarm-{r.run_id}"] = r
+                return client.submit(
                     run_task, r, pictures, snapshots, key=f"eventswarm-{r.run_id}", pure=False
                 )
-                for r in runs
-            ]
-            for fut in dask_completed(futures):
+
+            def threads() -> int:
+                return max(1, sum(client.nthreads().values()))
+
+            flying = dask_completed([submit() for _ in range(min(threads(), len(pending)))])
+            for fut in flying:
+                if pending:
+                    for _ in range(max(1, threads() - flying.count())):
+                        if pending:
+                            flying.add(submit())
                 try:
                     result = fut.result()
+                except KilledWorker as exc:  # the run killed every worker that ran it
+                    result = failed_task(
+                        by_key[fut.key],
+                        f"WorkerDied: Dask workers died running it ({exc})",
+                    )
                 except (
                     Exception
                 ) as exc:  # a lost worker, not a failing run (run_task catches those)
@@ -308,6 +383,7 @@ def sweep(
     retry_failed: bool = False,
     progress: Callable[[str, str], None] | None = None,
     on_start: Callable[[int, int], None] | None = None,
+    on_incomplete: Callable[[str, str], None] | None = None,
 ) -> SweepSummary:
     """Run the runs of ``study`` not yet in ``out`` and rebuild the results table.
 
@@ -329,6 +405,9 @@ def sweep(
         Called with the run id and status of every run as it finishes.
     on_start : callable, optional
         Called with the number of runs in the study and the number to do.
+    on_incomplete : callable, optional
+        Called with the run id and the problem of every run directory found
+        incomplete (:func:`eventswarm.rundir.problem`), before it is redone.
 
     Returns
     -------
@@ -340,27 +419,38 @@ def sweep(
         If ``out`` holds a different study or is not a sweep directory.
     """
     out = Path(out)
-    runs_dir = _prepare(out, study_to_toml(study, runs))
-    todo = []
-    for r in runs:
-        status = _status(runs_dir / r.run_id)
-        if status is None or (retry_failed and status == "failed"):
-            shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
-            todo.append(r)
-    if on_start is not None:
-        on_start(len(runs), len(todo))
-    execute = executor or local_executor()
-    done = 0
-    try:
-        for run_id, files in execute(todo, pictures, snapshots):
-            _store(runs_dir, run_id, files)
-            done += 1
-            if progress is not None:
-                progress(run_id, json.loads(files["sweep.json"])["status"])
-    finally:
-        table = write_results(runs, out)
-    failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
-    return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
+    try:  # an unusable --out is found before anything runs
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SweepError(f"--out {out}: cannot create it: {exc.strerror or exc}") from None
+    # SIGTERM stops a sweep as SIGINT does: runs in flight are discarded, the table rebuilt.
+    with study_lock(out, "eventswarm sweep"), sigterm_as_interrupt():
+        runs_dir = _prepare(out, study_to_toml(study, runs))
+        todo = []
+        for r in runs:
+            status = _status(runs_dir / r.run_id)
+            if (runs_dir / r.run_id).exists() and (why := _incomplete(runs_dir / r.run_id)):
+                # A directory damaged or cut short (a deleted file, a truncated one): redone.
+                if on_incomplete is not None:
+                    on_incomplete(r.run_id, why)
+                status = None
+            if status is None or (retry_failed and status == "failed"):
+                shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
+                todo.append(r)
+        if on_start is not None:
+            on_start(len(runs), len(todo))
+        execute = executor or local_executor()
+        done = 0
+        try:
+            for run_id, files in execute(todo, pictures, snapshots):
+                _store(runs_dir, run_id, files)
+                done += 1
+                if progress is not None:
+                    progress(run_id, json.loads(files["sweep.json"])["status"])
+        finally:
+            table = write_results(runs, out)
+        failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
+        return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
 
 
 def _cell(value: Any) -> Any:
@@ -378,6 +468,7 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
     of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
     ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
+    Incomplete run directories (see :func:`eventswarm.rundir.problem`) are left out.
     """
     out = Path(out)
     keys: list[str] = []
@@ -386,6 +477,8 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     rows = []
     for r in runs:
         run_dir = out / "runs" / r.run_id
+        if not run_dir.exists() or _incomplete(run_dir) is not None:
+            continue
         try:
             record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
             config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))

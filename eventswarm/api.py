@@ -13,9 +13,7 @@ The command line (:mod:`eventswarm.cli`) is a thin layer over the same calls.
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,29 +27,6 @@ from eventswarm.studies.sweep import dask_executor, local_executor, results_tabl
 from eventswarm.studies.sweep import sweep as _sweep
 
 __all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
-
-
-@contextmanager
-def _main_from_no_file() -> Iterator[None]:
-    """Let worker processes start when ``__main__`` is not a file (stdin, ``-c``, a notebook).
-
-    A worker started by ``multiprocessing`` (forkserver, spawn) runs the
-    parent's ``__main__`` again from its file: with a script read from stdin
-    that file is ``<stdin>``, which does not exist, and every worker dies.
-    The workers of a sweep need nothing from ``__main__`` (they run
-    :func:`eventswarm.studies.sweep.run_task`), so while they start, a
-    ``__main__`` whose file does not exist hides that name.
-    """
-    main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if main is None or path is None or Path(path).is_file():
-        yield
-        return
-    del main.__file__
-    try:
-        yield
-    finally:
-        main.__file__ = path
 
 
 def _grid_value(value: Any) -> str:
@@ -116,6 +91,5 @@ def sweep(
         spec = ",".join(str(int(s)) for s in seeds)
     study, runs, _ = resolve_study(scenario, grids, spec, overrides)
     executor = dask_executor(scheduler) if scheduler else local_executor(workers)
-    with _main_from_no_file():
-        _sweep(study, runs, out, executor, snapshots=snapshots)
+    _sweep(study, runs, out, executor, snapshots=snapshots)
     return results_table(runs, out)

@@ -120,7 +120,7 @@ def test_study_file_mistakes(capsys, tmp_path):
     code, _, err = _call(capsys, "validate", str(study))
     assert code == 2 and "study.seeds: expected a count or a list of integers" in err[0]
     code, _, err = _call(capsys, "run", str(SCENARIOS / "robustness-study.toml"))
-    assert code == 2 and "is a study file; run it with eventswarm sweep" in err[-1]
+    assert code == 2 and "is a study file" in err[-1] and "eventswarm sweep" in err[-1]
 
 
 def test_deeply_nested_toml_is_one_line(capsys, tmp_path):

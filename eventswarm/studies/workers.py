@@ -28,12 +28,14 @@ import multiprocessing
 import os
 import select
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
+from pathlib import Path
 from typing import Any
 
 __all__ = ["Death", "describe_exit", "run_pool", "sigterm_as_interrupt"]
@@ -111,13 +113,37 @@ def _serve(conn: Connection, parent: int, function: Callable[..., Any]) -> None:
             return
 
 
+@contextmanager
+def _main_from_no_file() -> Iterator[None]:
+    """Let worker processes start when ``__main__`` is not a file (stdin, ``-c``, a notebook).
+
+    A worker started by ``multiprocessing`` (forkserver, spawn) runs the
+    parent's ``__main__`` again from its file: with a script read from stdin
+    that file is ``<stdin>``, which does not exist, and every worker dies.
+    The workers need nothing from ``__main__`` (they run the function
+    they are given, from the package), so while they start, a
+    ``__main__`` whose file does not exist hides that name.
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or path is None or Path(path).is_file():
+        yield
+        return
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
+
+
 class _Worker:
     def __init__(self, ctx: Any, function: Callable[..., Any]) -> None:
         self.conn, child = ctx.Pipe(duplex=True)
         self.process = ctx.Process(
             target=_serve, args=(child, os.getpid(), function), name="eventswarm-worker"
         )
-        self.process.start()
+        with _main_from_no_file():
+            self.process.start()
         child.close()
         self.task: int | None = None
 

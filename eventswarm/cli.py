@@ -272,6 +272,27 @@ def animate(
 
 
 @cli.command()
+@click.argument("run_dir", metavar="RUN_DIR", type=click.Path())
+@click.option(
+    "--out", type=click.Path(dir_okay=False), default=None, help="HTML file [RUN_DIR/view.html]."
+)
+@click.option("--open", "open_page", is_flag=True, help="Open the page in a web browser.")
+@_reach_option
+@click.option(
+    "--max-frames",
+    type=click.IntRange(min=2),
+    default=500,
+    show_default=True,
+    help="Most snapshots shown; above, every k-th one.",
+)
+def view(run_dir: str, out: str | None, open_page: bool, reach: float, max_frames: int) -> None:
+    """Write an interactive page of RUN_DIR: one HTML file that works offline."""
+    from .view_cli import view_command
+
+    view_command(run_dir, out, open_page, reach, max_frames)
+
+
+@cli.command()
 def scenarios() -> None:
     """List the built-in scenarios, one a line: name and description."""
     found = builtin_scenarios()

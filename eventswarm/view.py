@@ -1,0 +1,829 @@
+"""An interactive page of one run: ``eventswarm view RUN_DIR``.
+
+The page is one self-contained HTML file, built with Plotly (plotly.js is
+embedded, so it works offline and can be sent by e-mail). On the left, the
+arena at one snapshot: walls, obstacles, the nest 𝒮 and the target 𝒯 (and
+the regions of the faults), foragers coloured by state, beacons coloured and
+sized by ω^{F₁} or ω^{F₂} (a switch above the plot) with their guide vectors
+u^{F₁} (green) and u^{F₂} (red), the beacon graph's edges and both encoded
+paths at that time, from :func:`eventswarm.beacon_graph.beacon_graph` and
+:func:`eventswarm.graph_analysis.encoded_path`. Hovering a robot shows its
+id, state, ω and u. On the right, the time series of the run, with a line
+at the shown time. A slider and play/pause move through the snapshots: each
+snapshot is one Plotly animation frame, so no JavaScript is written here.
+
+The trace order of the figure is fixed (:data:`TRACES`): the browser tests
+find the drawn robots by it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import graph_analysis as ga
+from .arena import Arena
+from .beacon_graph import RunInputError, beacon_graph, load_run
+from .run import RunResult
+from .states import BEACON, F1, F2
+
+__all__ = [
+    "DEFAULT_MAX_FRAMES",
+    "SIZE_BUDGET",
+    "TRACES",
+    "ViewError",
+    "ViewReport",
+    "build_figure",
+    "frame_indices",
+    "load_for_view",
+    "write_view",
+]
+
+#: Snapshots shown at most by default: above it, every k-th snapshot is kept
+#: (the first and the last always), and the command says so.
+DEFAULT_MAX_FRAMES = 500
+#: The page's size budget [bytes]: ``paper-obstacle`` with a snapshot every
+#: second (401 frames) stays below it; a larger page gets a warning.
+SIZE_BUDGET = 10_000_000
+
+#: Names of the traces, in the figure's order. The first ones change with
+#: the frame; the time series after them do not, except their time markers.
+TRACES = (
+    "edges",
+    "u1",
+    "u2",
+    "path_st",
+    "path_ts",
+    "beacons_w1",
+    "beacons_w2",
+    "foragers_f1",
+    "foragers_f2",
+)
+_I = {name: k for k, name in enumerate(TRACES)}
+
+#: Time-series panels: title, then (column, label, colour) of each line.
+_PANELS: tuple[tuple[str, tuple[tuple[str, str, str], ...]], ...] = (
+    ("round trips", (("round_trips", "round trips", "#444444"),)),
+    (
+        "robots by state",
+        (
+            ("beacons", "beacons B", "#000000"),
+            ("foragers_f1", "foragers F₁", "#1f77b4"),
+            ("foragers_f2", "foragers F₂", "#ff7f0e"),
+        ),
+    ),
+    ("social entropy (of random)", (("entropy_normalised", "entropy", "#7f3f98"),)),
+    (
+        "radio (so far)",
+        (
+            ("radio.sent", "sent", "#444444"),
+            ("radio.delivered", "delivered", "#2ca02c"),
+            ("radio.capped", "capped", "#9467bd"),
+            ("radio.collided", "collided", "#d62728"),
+            ("radio.lost", "lost", "#8c564b"),
+        ),
+    ),
+)
+
+_STATE_LABEL = {BEACON: "B (beacon)", F1: "F₁ (to 𝒯)", F2: "F₂ (to 𝒮)"}
+_W_LABEL = {"w1": "ω<sup>F₁</sup>", "w2": "ω<sup>F₂</sup>"}
+
+
+class ViewError(ValueError):
+    """A run the view cannot show, or a missing optional dependency."""
+
+
+@dataclass(frozen=True)
+class ViewReport:
+    """What :func:`write_view` wrote.
+
+    Attributes
+    ----------
+    path : Path
+        The HTML file.
+    frames : int
+        Animation frames (snapshots shown).
+    snapshots : int
+        Snapshots in the run.
+    size : int
+        Size of the file [bytes].
+    seconds : float
+        Time taken to build and write it [s].
+    snapshot_every : float
+        The run's snapshot period [s].
+    """
+
+    path: Path
+    frames: int
+    snapshots: int
+    size: int
+    seconds: float
+    snapshot_every: float
+
+    @property
+    def thinned(self) -> bool:
+        """Whether some snapshots were left out."""
+        return self.frames < self.snapshots
+
+    @property
+    def over_budget(self) -> bool:
+        """Whether the page is larger than :data:`SIZE_BUDGET`."""
+        return self.size > SIZE_BUDGET
+
+
+def load_for_view(path: str | Path) -> RunResult:
+    """Read a run directory for the view, with a plain error for what it lacks.
+
+    Parameters
+    ----------
+    path : str or Path
+        A run directory.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    ViewError
+        If ``path`` is not a run directory, or has no snapshots or beacon record.
+    """
+    p = Path(path)
+    if p.is_dir() and (p / "config.toml").is_file() and not (p / "snapshots.npz").is_file():
+        raise ViewError(
+            f"{p} has no snapshots.npz, which the view is drawn from: sweeps leave it out unless "
+            "run with `eventswarm sweep --snapshots`; for smooth playback run with "
+            "`--set run.snapshot_every=1`"
+        )
+    try:
+        return load_run(p)
+    except RunInputError as exc:
+        raise ViewError(str(exc)) from None
+
+
+def frame_indices(count: int, max_frames: int) -> np.ndarray:
+    """Snapshots to show: all of them, or every k-th one, the last always.
+
+    Parameters
+    ----------
+    count : int
+        Snapshots in the run (≥ 1).
+    max_frames : int
+        Most frames to show (≥ 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Ascending snapshot indices, at most ``max_frames``, starting at 0 and
+        ending at ``count - 1``.
+    """
+    if count <= max_frames:
+        return np.arange(count)
+    step = math.ceil((count - 1) / (max_frames - 1))
+    idx = np.arange(0, count, step)
+    if idx[-1] != count - 1:
+        idx = np.append(idx, count - 1) if len(idx) < max_frames else np.append(idx[:-1], count - 1)
+    return idx
+
+
+def _segments(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polyline coordinates of segments a[i] → b[i], separated by NaN gaps."""
+    n = len(a)
+    xy = np.full((n, 3, 2), np.nan, dtype=np.float32)
+    xy[:, 0] = a
+    xy[:, 1] = b
+    flat = xy.reshape(-1, 2)
+    return flat[:, 0], flat[:, 1]
+
+
+def _path_text(path: ga.EncodedPath) -> str:
+    if path.reached:
+        return f"reached, {path.length:.2f} m"
+    return f"not reached ({path.end})"
+
+
+class _Frames:
+    """The changing traces of every frame, from the run's snapshots and beacon graph."""
+
+    def __init__(self, run: RunResult, reach: float) -> None:
+        self.run = run
+        self.reach = reach
+        self.arena = Arena.from_scenario(run.scenario)
+        snaps = run.snapshots
+        self.snaps = snaps
+        beacon = snaps["state"] == BEACON
+        w = snaps["weights"]
+        # One scale for the whole run, so that growth shows as growth.
+        self.w_top = [
+            float(w[..., s][beacon].max()) if beacon.any() and w[..., s][beacon].max() > 0 else 1.0
+            for s in (0, 1)
+        ]
+        g = np.hypot(snaps["guides"][..., 0], snaps["guides"][..., 1])
+        g_top = float(g[beacon].max()) if beacon.any() and g[beacon].max() > 0 else 1.0
+        a = run.scenario.arena
+        # The longest guide vector is drawn 6 % of the arena's larger side long.
+        self.u_scale = 0.06 * max(a.width, a.height) / g_top
+        # Foragers hold no ω and u in this model; if so in every snapshot of
+        # the run, their hover data is only their id, which keeps the page small.
+        foragers = (snaps["state"] == F1) | (snaps["state"] == F2)
+        self.forager_values = bool(w[foragers].any() or snaps["guides"][foragers].any())
+
+    def robots(self, k: int, mask: np.ndarray, values: bool = True) -> dict[str, Any]:
+        """Positions and hover data of the robots ``mask`` of snapshot ``k``.
+
+        The hover data (``customdata``) is, per robot, its id, ω^{F₁},
+        ω^{F₂}, u^{F₁} and u^{F₂}, or its id alone without ``values``.
+        """
+        snaps = self.snaps
+        ids = np.flatnonzero(mask)
+        pos = snaps["pos"][k][ids].astype(np.float32)
+        w = snaps["weights"][k][ids]
+        if values:
+            u = snaps["guides"][k][ids].reshape(-1, 4)
+            custom = np.column_stack([ids, w, u]).astype(np.float32)
+        else:
+            custom = ids.astype(np.float32).reshape(-1, 1)
+        return {"x": pos[:, 0], "y": pos[:, 1], "customdata": custom, "w": w}
+
+    def traces(self, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+        """Return the changing traces of snapshot ``k`` (in :data:`TRACES` order) and its counts."""
+        snaps = self.snaps
+        t = float(snaps["t"][k])
+        state = snaps["state"][k]
+        graph = beacon_graph(self.run, t, self.reach)
+        forth = ga.encoded_path(graph, self.arena, "nest")
+        back = ga.encoded_path(graph, self.arena, "target")
+        out: list[dict[str, Any]] = []
+        nodes = graph.nodes
+        ex, ey = _segments(
+            np.array([(nodes[a]["x"], nodes[a]["y"]) for a, _ in graph.edges()]).reshape(-1, 2),
+            np.array([(nodes[b]["x"], nodes[b]["y"]) for _, b in graph.edges()]).reshape(-1, 2),
+        )
+        out.append(
+            {"x": ex, "y": ey, "name": f"graph edges ≤ {self.reach:g}δ ({len(graph.edges)})"}
+        )
+        beacon = state == BEACON
+        at = snaps["pos"][k][beacon]
+        for s in (0, 1):
+            tip = at + snaps["guides"][k][beacon, s, :] * self.u_scale
+            x, y = _segments(at, tip)
+            size = np.tile(np.array([0, 7, 0], dtype=np.uint8), len(at))
+            out.append({"x": x, "y": y, "marker": {"size": size}})
+        for path, label in ((forth, "S→T"), (back, "T→S")):
+            pts = path.points.astype(np.float32).reshape(-1, 2)
+            out.append(
+                {
+                    "x": pts[:, 0],
+                    "y": pts[:, 1],
+                    "name": f"encoded path {label}: {_path_text(path)}",
+                }
+            )
+        b = self.robots(k, beacon)
+        for s in (0, 1):
+            w = b["w"][:, s]
+            trace = {
+                "x": b["x"],
+                "y": b["y"],
+                "marker": {
+                    "color": w.astype(np.float32),
+                    "size": (5.0 + 11.0 * w / self.w_top[s]).astype(np.float32),
+                },
+            }
+            # The ω^{F₁} trace carries the hover data of both (it stays on,
+            # transparent, while the ω^{F₂} one is shown): no copy of it.
+            if s == 0:
+                trace.update(customdata=b["customdata"], name=f"beacons ({len(b['x'])})")
+            out.append(trace)
+        counts = {"t": t, "beacons": int(beacon.sum()), "edges": graph.number_of_edges()}
+        for code, key in ((F1, "f1"), (F2, "f2")):
+            f = self.robots(k, state == code, self.forager_values)
+            out.append(
+                {
+                    "x": f["x"],
+                    "y": f["y"],
+                    "customdata": f["customdata"],
+                    "name": f"foragers {_STATE_LABEL[code].split(' ', 1)[0]} ({len(f['x'])})",
+                }
+            )
+            counts[key] = len(f["x"])
+        counts["path"] = f"S→T {_path_text(forth)} | T→S {_path_text(back)}"
+        return out, counts
+
+
+def _hover(state: str, values: bool = True) -> str:
+    """Hover template of a robot; without ``values`` its ω and u are all zero."""
+    if values:
+        held = (
+            "ω<sup>F₁</sup> %{customdata[1]:.4g}, ω<sup>F₂</sup> %{customdata[2]:.4g}<br>"
+            "u<sup>F₁</sup> (%{customdata[3]:.3f}, %{customdata[4]:.3f})<br>"
+            "u<sup>F₂</sup> (%{customdata[5]:.3f}, %{customdata[6]:.3f})<br>"
+        )
+    else:
+        held = (
+            "ω<sup>F₁</sup> 0, ω<sup>F₂</sup> 0<br>u<sup>F₁</sup> (0, 0)<br>"
+            "u<sup>F₂</sup> (0, 0) (foragers hold none)<br>"
+        )
+    return (
+        f"robot %{{customdata[0]:.0f}}<br>state {state}<br>{held}"
+        "x %{x:.2f} m, y %{y:.2f} m<extra></extra>"
+    )
+
+
+def _title(run: RunResult, counts: dict[str, Any]) -> str:
+    sc = run.scenario
+    return (
+        f"<b>{sc.name}</b> (seed {run.seed}, {sc.policy}, N = {sc.swarm.n})"
+        f" — t = {counts['t']:.1f} s: {counts['beacons']} beacons, "
+        f"{counts['f1']} F₁, {counts['f2']} F₂<br>"
+        f"<span style='font-size:12px'>encoded path {counts['path']}</span>"
+    )
+
+
+def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Walls, obstacles, 𝒮, 𝒯 and the regions of the faults, as layout shapes and labels."""
+    sc = run.scenario
+    a = sc.arena
+    ref = {"xref": "x", "yref": "y", "layer": "between"}
+    shapes: list[dict[str, Any]] = [
+        {
+            "type": "rect",
+            "x0": 0,
+            "y0": 0,
+            "x1": a.width,
+            "y1": a.height,
+            "line": {"color": "black", "width": 2},
+            **ref,
+        }
+    ]
+    for ob in a.obstacles:
+        path = "M " + " L ".join(f"{x:g},{y:g}" for x, y in ob.polygon) + " Z"
+        shapes.append(
+            {"type": "path", "path": path, "fillcolor": "#8c8c8c", "line": {"width": 0}, **ref}
+        )
+    labels: list[dict[str, Any]] = []
+
+    def disc(c: tuple[float, ...], r: float, colour: str, text: str, dash: str = "solid") -> None:
+        shapes.append(
+            {
+                "type": "circle",
+                "x0": c[0] - r,
+                "y0": c[1] - r,
+                "x1": c[0] + r,
+                "y1": c[1] + r,
+                "fillcolor": colour,
+                "opacity": 0.25,
+                "line": {"color": colour, "dash": dash},
+                **ref,
+            }
+        )
+        labels.append(
+            {
+                "x": c[0],
+                "y": c[1],
+                "text": text,
+                "showarrow": False,
+                "font": {"size": 16, "color": colour},
+                "xref": "x",
+                "yref": "y",
+            }
+        )
+
+    disc(sc.nest.center, sc.nest.radius, "#2ca02c", "𝒮")
+    disc(sc.target.center, sc.target.radius, "#d62728", "𝒯")
+    for fault in sc.faults:
+        if fault.kind == "move-target" and fault.center:
+            disc(
+                fault.center,
+                fault.radius or sc.target.radius,
+                "#d62728",
+                f"𝒯 from {fault.at:g} s",
+                "dash",
+            )
+        elif fault.polygon:
+            path = "M " + " L ".join(f"{x:g},{y:g}" for x, y in fault.polygon) + " Z"
+            shapes.append(
+                {
+                    "type": "path",
+                    "path": path,
+                    "line": {"color": "#9467bd", "dash": "dot"},
+                    **ref,
+                }
+            )
+            until = "" if math.isinf(fault.until) else f"–{fault.until:g}"
+            x, y = np.asarray(fault.polygon, dtype=float).mean(axis=0)
+            labels.append(
+                {
+                    "x": float(x),
+                    "y": float(y),
+                    "text": f"{fault.kind} {fault.at:g}{until} s",
+                    "showarrow": False,
+                    "font": {"size": 11, "color": "#9467bd"},
+                    "xref": "x",
+                    "yref": "y",
+                }
+            )
+    return shapes, labels
+
+
+def build_figure(
+    run: RunResult, reach: float = 1.0, max_frames: int = DEFAULT_MAX_FRAMES
+) -> tuple[Any, int]:
+    """Build the Plotly figure of a run: arena frames, switch, slider and time series.
+
+    Parameters
+    ----------
+    run : RunResult
+        A run with snapshots and a beacon record.
+    reach : float
+        Graph edges join beacons at most ``reach``·δ apart.
+    max_frames : int
+        Most snapshots to show (:func:`frame_indices`).
+
+    Returns
+    -------
+    figure : plotly.graph_objects.Figure
+        The figure, its first frame shown.
+    frames : int
+        Frames in it.
+
+    Raises
+    ------
+    ViewError
+        If Plotly is not installed.
+    """
+    try:
+        import plotly.graph_objects as go
+        from plotly.subplots import make_subplots
+    except ImportError:
+        raise ViewError(
+            'the view needs Plotly: pip install "eventswarm[view]" (or pip install plotly)'
+        ) from None
+    sc = run.scenario
+    snaps = run.snapshots
+    keep = frame_indices(len(snaps["t"]), max_frames)
+    frames_data = _Frames(run, reach)
+    rows = len(_PANELS)
+    fig = make_subplots(
+        rows=rows,
+        cols=2,
+        column_widths=[0.64, 0.36],
+        specs=[[{"rowspan": rows}, {}], *[[None, {}] for _ in range(rows - 1)]],
+        subplot_titles=["", *(p[0] for p in _PANELS)],
+        horizontal_spacing=0.07,
+        vertical_spacing=0.07,
+    )
+    first, counts = frames_data.traces(int(keep[0]))
+    arena = {"row": 1, "col": 1}
+    fig.add_trace(
+        go.Scatter(
+            mode="lines",
+            line={"color": "#b0b0b0", "width": 1},
+            hoverinfo="skip",
+            legendgroup="graph",
+            **first[_I["edges"]],
+        ),
+        **arena,
+    )
+    for s, (colour, name) in enumerate(
+        (("#2ca02c", "u<sup>F₁</sup> (to 𝒮)"), ("#d62728", "u<sup>F₂</sup> (to 𝒯)"))
+    ):
+        d = first[_I["u1"] + s]
+        fig.add_trace(
+            go.Scatter(
+                x=d["x"],
+                y=d["y"],
+                mode="lines+markers",
+                line={"color": colour, "width": 1.3},
+                marker={"symbol": "arrow", "angleref": "previous", "color": colour, **d["marker"]},
+                name=f"guide vectors {name}",
+                hoverinfo="skip",
+            ),
+            **arena,
+        )
+    for colour, key in (("#1f4e9c", "path_st"), ("#e377c2", "path_ts")):
+        fig.add_trace(
+            go.Scatter(
+                mode="lines+markers",
+                line={"color": colour, "width": 2.5},
+                marker={"size": 3, "color": colour},
+                hoverinfo="skip",
+                **first[_I[key]],
+            ),
+            **arena,
+        )
+    for s, key in enumerate(("w1", "w2")):
+        d = first[_I["beacons_w1"] + s]
+        hover: dict[str, Any] = (
+            {
+                "customdata": d["customdata"],
+                "name": d["name"],
+                "hovertemplate": _hover(_STATE_LABEL[BEACON]),
+            }
+            if s == 0
+            else {"hoverinfo": "skip", "showlegend": False, "visible": False}
+        )
+        fig.add_trace(
+            go.Scatter(
+                x=d["x"],
+                y=d["y"],
+                mode="markers",
+                marker={
+                    **d["marker"],
+                    "colorscale": "Viridis",
+                    "cmin": 0.0,
+                    "cmax": frames_data.w_top[s],
+                    "line": {"color": "black", "width": 0.6},
+                    "colorbar": {
+                        "title": {"text": _W_LABEL[key], "side": "top"},
+                        "x": 0.6,
+                        "xanchor": "left",
+                        "len": 0.5,
+                        "y": 0.5,
+                        "thickness": 12,
+                    },
+                },
+                legendgroup="beacons",
+                **hover,
+            ),
+            **arena,
+        )
+    for code, colour in ((F1, "#1f77b4"), (F2, "#ff7f0e")):
+        d = first[_I["foragers_f1"] + code - F1]
+        fig.add_trace(
+            go.Scatter(
+                mode="markers",
+                marker={"color": colour, "size": 7, "line": {"color": "white", "width": 0.5}},
+                hovertemplate=_hover(_STATE_LABEL[code], frames_data.forager_values),
+                **d,
+            ),
+            **arena,
+        )
+
+    ts = run.timeseries
+    duration = float(sc.run.duration)
+    markers: list[tuple[float, float]] = []
+    for r, (_, lines) in enumerate(_PANELS, start=1):
+        lo, hi = math.inf, -math.inf
+        for col, label, colour in lines:
+            if col not in ts:
+                continue
+            y = pd.to_numeric(ts[col], errors="coerce").to_numpy(dtype=float)
+            if np.isfinite(y).any():
+                lo, hi = min(lo, float(np.nanmin(y))), max(hi, float(np.nanmax(y)))
+            fig.add_trace(
+                go.Scatter(
+                    x=ts["t"].to_numpy(dtype=float),
+                    y=y,
+                    mode="lines",
+                    name=label,
+                    line={"color": colour, "width": 1.5},
+                    legend=f"legend{r + 1}",
+                    showlegend=len(lines) > 1,
+                    hovertemplate=f"{label} %{{y:.4g}} at t = %{{x:.0f}} s<extra></extra>",
+                ),
+                row=r,
+                col=2,
+            )
+        if not math.isfinite(lo):
+            lo, hi = 0.0, 1.0
+        if hi <= lo:
+            hi = lo + 1.0
+        markers.append((lo, hi))
+        # Room above the lines for a panel's legend, which runs along its top.
+        top = hi + (0.35 if len(lines) > 1 else 0.05) * (hi - lo)
+        fig.update_xaxes(range=[0.0, duration], row=r, col=2)
+        fig.update_yaxes(range=[lo - 0.05 * (hi - lo), top], row=r, col=2)
+    n_static = len(fig.data)
+    t0 = counts["t"]
+    for r, (lo, hi) in enumerate(markers, start=1):
+        fig.add_trace(
+            go.Scatter(
+                x=[t0, t0],
+                y=[lo, hi],
+                mode="lines",
+                line={"color": "#d62728", "width": 1.5, "dash": "dot"},
+                hoverinfo="skip",
+                showlegend=False,
+            ),
+            row=r,
+            col=2,
+        )
+    marker_idx = list(range(n_static, n_static + len(markers)))
+    changing = list(range(len(TRACES))) + marker_idx
+
+    frames = []
+    for k in keep.tolist():
+        data, c = frames_data.traces(k)
+        data = data + [{"x": [c["t"], c["t"]]} for _ in markers]
+        frames.append(
+            go.Frame(
+                name=str(k),
+                data=[go.Scatter(**d) for d in data],
+                traces=changing,
+                layout={"title": {"text": _title(run, c)}},
+            )
+        )
+    fig.frames = frames
+
+    a = sc.arena
+    shapes, labels = _arena_shapes(run)
+    fig.update_xaxes(
+        range=[-0.05, a.width + 0.05], title_text="x [m]", row=1, col=1, constrain="domain"
+    )
+    fig.update_yaxes(
+        range=[-0.05, a.height + 0.05],
+        title_text="y [m]",
+        scaleanchor="x",
+        scaleratio=1,
+        row=1,
+        col=1,
+        constrain="domain",
+    )
+    for r in range(1, rows + 1):
+        fig.update_xaxes(title_text="t [s]" if r == rows else None, row=r, col=2)
+    play = {
+        "frame": {"duration": 120, "redraw": True},
+        "fromcurrent": True,
+        "transition": {"duration": 0},
+        "mode": "immediate",
+    }
+    pause = {"frame": {"duration": 0, "redraw": False}, "mode": "immediate"}
+    step_args = {
+        "frame": {"duration": 0, "redraw": True},
+        "mode": "immediate",
+        "transition": {"duration": 0},
+    }
+    i_w1, i_w2 = _I["beacons_w1"], _I["beacons_w2"]
+    legends = {
+        f"legend{r + 1}": {
+            "orientation": "h",
+            "x": fig.layout[f"xaxis{r + 1}"].domain[0],
+            "xanchor": "left",
+            "y": fig.layout[f"yaxis{r + 1}"].domain[1],
+            "yanchor": "top",
+            "font": {"size": 10},
+            "bgcolor": "rgba(255,255,255,0.7)",
+        }
+        for r in range(1, rows + 1)
+    }
+    fig.update_layout(
+        title={"text": _title(run, counts), "x": 0.01, "y": 0.98, "font": {"size": 15}},
+        template="plotly_white",
+        width=1400,
+        height=860,
+        margin={"l": 60, "r": 20, "t": 90, "b": 185},
+        hovermode="closest",
+        shapes=shapes,
+        annotations=[*fig.layout.annotations, *labels],
+        legend={
+            "orientation": "h",
+            "x": 0.0,
+            "y": -0.235,
+            "yanchor": "top",
+            "font": {"size": 11},
+        },
+        **legends,
+        updatemenus=[
+            {
+                "type": "buttons",
+                "direction": "left",
+                "x": 0.0,
+                "y": -0.135,
+                "xanchor": "left",
+                "yanchor": "top",
+                "pad": {"t": 0, "r": 10},
+                "showactive": False,
+                "buttons": [
+                    {"label": "▶ play", "method": "animate", "args": [None, play]},
+                    {"label": "❚❚ pause", "method": "animate", "args": [[None], pause]},
+                ],
+            },
+            {
+                "type": "buttons",
+                "direction": "left",
+                "x": 0.64,
+                "y": 1.0,
+                "xanchor": "right",
+                "yanchor": "bottom",
+                "pad": {"b": 4},
+                "active": 0,
+                "buttons": [
+                    {
+                        "label": "beacons by ω<sup>F₁</sup>",
+                        "method": "restyle",
+                        "args": [
+                            {
+                                "visible": [True, False],
+                                "marker.opacity": [1.0, 1.0],
+                                "marker.showscale": [True, True],
+                            },
+                            [i_w1, i_w2],
+                        ],
+                    },
+                    {
+                        "label": "beacons by ω<sup>F₂</sup>",
+                        "method": "restyle",
+                        "args": [
+                            {
+                                "visible": [True, True],
+                                "marker.opacity": [0.0, 1.0],
+                                "marker.showscale": [False, True],
+                            },
+                            [i_w1, i_w2],
+                        ],
+                    },
+                ],
+            },
+        ],
+        sliders=[
+            {
+                "active": 0,
+                "x": 0.12,
+                "len": 0.52,
+                "y": -0.1,
+                "yanchor": "top",
+                "pad": {"t": 0},
+                "currentvalue": {
+                    "prefix": "t = ",
+                    "suffix": " s",
+                    "font": {"size": 14, "color": "#2a3f5f"},
+                },
+                # One step per frame: their labels would overlap, so only the
+                # current one is shown, above the slider.
+                "font": {"color": "rgba(0,0,0,0)", "size": 1},
+                "ticklen": 0,
+                "minorticklen": 0,
+                "steps": [
+                    {
+                        "label": f"{float(snaps['t'][k]):g}",
+                        "method": "animate",
+                        "args": [[str(k)], step_args],
+                    }
+                    for k in keep.tolist()
+                ],
+            }
+        ],
+    )
+    return fig, len(frames)
+
+
+def write_view(
+    run: RunResult | str | Path,
+    out: str | Path,
+    reach: float = 1.0,
+    max_frames: int = DEFAULT_MAX_FRAMES,
+) -> ViewReport:
+    """Write the interactive page of a run as one self-contained HTML file.
+
+    Parameters
+    ----------
+    run : RunResult or path
+        A run, or its run directory.
+    out : str or Path
+        The HTML file to write.
+    reach : float
+        Graph edges join beacons at most ``reach``·δ apart.
+    max_frames : int
+        Most snapshots to show; above, every k-th one (:func:`frame_indices`).
+
+    Returns
+    -------
+    ViewReport
+
+    Raises
+    ------
+    ViewError
+        If the run cannot be shown, Plotly is missing, or ``max_frames`` < 2.
+    """
+    start = time.perf_counter()
+    if max_frames < 2:
+        raise ViewError(f"--max-frames {max_frames}: show at least 2 frames")
+    if not isinstance(run, RunResult):
+        run = load_for_view(run)
+    try:
+        fig, frames = build_figure(run, reach, max_frames)
+    except RunInputError as exc:
+        raise ViewError(str(exc)) from None
+    out = Path(out)
+    fig.write_html(
+        out,
+        include_plotlyjs=True,
+        full_html=True,
+        auto_play=False,
+        config={"displaylogo": False, "responsive": False},
+        div_id="view",
+    )
+    return ViewReport(
+        path=out,
+        frames=frames,
+        snapshots=len(run.snapshots["t"]),
+        size=out.stat().st_size,
+        seconds=time.perf_counter() - start,
+        snapshot_every=float(run.scenario.run.snapshot_every),
+    )

@@ -42,6 +42,7 @@ __all__ = [
     "build_figure",
     "frame_indices",
     "load_for_view",
+    "run_notes",
     "write_view",
 ]
 
@@ -339,10 +340,46 @@ def _title(run: RunResult, counts: dict[str, Any]) -> str:
     sc = run.scenario
     return (
         f"<b>{sc.name}</b> (seed {run.seed}, {sc.policy}, N = {sc.swarm.n})"
-        f" — t = {counts['t']:.1f} s: {counts['beacons']} beacons, "
+        f" — t = {counts['t']:.1f} s: {counts['beacons']} "
+        f"beacon{'' if counts['beacons'] == 1 else 's'}, "
         f"{counts['f1']} F₁, {counts['f2']} F₂<br>"
         f"<span style='font-size:12px'>encoded path {counts['path']}</span>"
     )
+
+
+def _fault_text(fault: Any) -> str:
+    """One fault, in a few words: kind, when, where."""
+    until = "" if math.isinf(fault.until) else f"–{fault.until:g}"
+    if fault.kind == "kill-beacons":
+        what = f"{fault.share:.0%} of the beacons" if fault.share else "the beacons in a region"
+        return f"kill-beacons at {fault.at:g} s ({what})"
+    if fault.kind == "failures":
+        return f"failures {fault.at:g}{until or '–end'} s ({fault.rate:g} per robot and s)"
+    if fault.kind == "blackout":
+        where = "in a region" if fault.polygon else "everywhere"
+        return f"blackout {fault.at:g}{until or '–end'} s ({where})"
+    if fault.kind == "move-target":
+        return f"𝒯 moves at {fault.at:g} s"
+    return f"{fault.kind} at {fault.at:g} s"
+
+
+def run_notes(run: RunResult) -> str:
+    """Describe the body, the extensions and the faults of a run in one line.
+
+    The encoded paths are those of the scenario's 𝒮 and 𝒯: after a
+    ``move-target`` fault the line says so.
+    """
+    sc = run.scenario
+    ext = sc.extensions
+    parts = [f"{sc.motion.body} bodies", f"{sc.clock.mode} clocks"]
+    if math.isfinite(ext.retire_after):
+        parts.append(f"beacons retire after {ext.retire_after:g} s")
+    if ext.move_gain > 0:
+        parts.append(f"beacons move (gain {ext.move_gain:g})")
+    parts.extend(_fault_text(f) for f in sc.faults)
+    if any(f.kind == "move-target" for f in sc.faults):
+        parts.append("encoded paths aim at the first 𝒯")
+    return " · ".join(parts)
 
 
 def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
@@ -633,6 +670,21 @@ def build_figure(
 
     a = sc.arena
     shapes, labels = _arena_shapes(run)
+    labels.append(
+        {
+            "x": 0.0,
+            "y": 1.0,
+            "xref": "paper",
+            "yref": "paper",
+            "xanchor": "left",
+            "yanchor": "bottom",
+            "yshift": 8,
+            "showarrow": False,
+            "align": "left",
+            "text": run_notes(run),
+            "font": {"size": 11, "color": "#555555"},
+        }
+    )
     fig.update_xaxes(
         range=[-0.05, a.width + 0.05], title_text="x [m]", row=1, col=1, constrain="domain"
     )

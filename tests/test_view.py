@@ -1,0 +1,486 @@
+"""``eventswarm view``: the page's content, its errors, and the page in a real browser.
+
+The browser tests drive Debian's headless Chromium with Selenium, through
+``/usr/bin/chromedriver`` (never a downloaded driver). Without them they are
+skipped, with the reason, except under CI (``CI=true``), whose ``.ci/run``
+installs the browser: there a missing browser fails the tests.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import scenario
+
+from eventswarm.cli import main
+from eventswarm.run import simulate, write_run
+from eventswarm.states import BEACON, F1, F2
+from eventswarm.view import (
+    SIZE_BUDGET,
+    TRACES,
+    ViewReport,
+    build_figure,
+    frame_indices,
+    run_notes,
+    write_view,
+)
+from eventswarm.view_cli import report_lines
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMEDRIVER = Path("/usr/bin/chromedriver")
+#: Traces that draw robots, one marker each (the ω^{F₂} beacons are a copy).
+ROBOT_TRACES = {
+    TRACES.index("beacons_w1"): BEACON,
+    TRACES.index("foragers_f1"): F1,
+    TRACES.index("foragers_f2"): F2,
+}
+
+
+def _call(capsys, *argv: object) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return int(exc.value.code), out, err
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    """A short paper-obstacle run with a snapshot every second."""
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
+    out = tmp_path_factory.mktemp("view") / "run"
+    write_run(simulate(sc, 0), out, picture=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def page(run_dir):
+    out = run_dir / "view.html"
+    write_view(run_dir, out)
+    return out
+
+
+# --- the page's content, without a browser -------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("count", "most"), [(1, 2), (5, 5), (6, 5), (401, 500), (401, 50), (1000, 7)]
+)
+def test_frame_indices_keep_the_ends_and_at_most_max_frames(count, most):
+    idx = frame_indices(count, most)
+    assert idx[0] == 0 and idx[-1] == count - 1
+    assert len(idx) <= most and np.all(np.diff(idx) > 0)
+    if count <= most:
+        assert len(idx) == count
+
+
+def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
+    out = tmp_path / "v.html"
+    code, stdout, err = _call(capsys, "view", run_dir, "--out", out)
+    assert code == 0, err
+    assert stdout.startswith(f"wrote {out} (81 frames of the run's 81 snapshots, one every 1 s;")
+    html = out.read_text(encoding="utf-8")
+    # Every script is inline: nothing is fetched when the page opens.
+    assert re.search(r"<script[^>]*\bsrc=", html) is None
+    assert re.search(r"<link[^>]*\bhref=", html) is None
+    assert "Plotly.newPlot" in html and len(html) > 3_000_000  # plotly.js is embedded
+    code, stdout, _ = _call(capsys, "view", run_dir)
+    assert code == 0 and (run_dir / "view.html").is_file()
+
+
+def _robots_per_frame(fig) -> list[dict[int, int]]:
+    out = []
+    for frame in fig.frames:
+        data = dict(zip(frame.traces, frame.data, strict=True))
+        out.append({state: len(data[i].x) for i, state in ROBOT_TRACES.items()})
+    return out
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        ("paper-obstacle", "policy=random-walk"),
+        ("paper-obstacle", "policy=static"),
+        ("real-robots",),
+        ("particle-moving-beacons", "extensions.retire_after=10.0"),
+        (
+            "paper-open",
+            'faults=[{kind = "kill-beacons", at = 12.0, polygon = [[0.0, 0.0], [1.5, 0.0], [1.5, 2.5], [0.0, 2.5]]}]',
+        ),
+        (
+            "paper-open",
+            'faults=[{kind = "blackout", at = 10.0, until = 20.0, polygon = [[1.0, 0.0], [2.0, 0.0], [2.0, 2.5], [1.0, 2.5]]}]',
+        ),
+        ("paper-open", 'faults=[{kind = "failures", at = 10.0, rate = 0.05}]'),
+        (
+            "paper-open",
+            'faults=[{kind = "move-target", at = 12.0, center = [2.5, 0.5], radius = 0.25}]',
+        ),
+    ],
+    ids=[
+        "random-walk",
+        "static",
+        "real-robots",
+        "moving-retiring",
+        "kill-region",
+        "blackout",
+        "failures",
+        "move-target",
+    ],
+)
+def test_every_policy_body_extension_and_fault_gets_a_page(case, tmp_path):
+    name, *sets = case
+    sc = scenario(name, "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0", *sets)
+    run = simulate(sc, 0)
+    fig, frames = build_figure(run)
+    snaps = run.snapshots
+    assert frames == len(snaps["t"]) == len(fig.frames)
+    for k, drawn in enumerate(_robots_per_frame(fig)):
+        for state, count in drawn.items():
+            assert count == int(np.count_nonzero(snaps["state"][k] == state)), (k, state)
+    labels = " ".join(str(a.text) for a in fig.layout.annotations)
+    assert run_notes(run) in labels and sc.motion.body in labels
+    for fault in sc.faults:
+        assert (fault.kind if fault.kind != "move-target" else "𝒯 moves") in labels
+
+
+def test_page_stays_within_the_budget_and_thins_above_max_frames(run_dir, tmp_path):
+    report = write_view(run_dir, tmp_path / "v.html", max_frames=10)
+    assert report.frames == 10 and report.snapshots == 81 and report.thinned
+    line, warnings = report_lines(report)
+    assert "10 frames of the run's 81 snapshots" in line
+    assert any("--max-frames" in w for w in warnings)
+    assert report.size < SIZE_BUDGET and not report.over_budget
+    big = ViewReport(Path("x.html"), 401, 401, SIZE_BUDGET + 1, 1.0, 10.0)
+    _, warnings = report_lines(big)
+    assert any("budget" in w for w in warnings)
+    assert any("run.snapshot_every=1" in w for w in warnings)
+
+
+@pytest.mark.slow
+def test_paper_obstacle_with_a_snapshot_every_second_is_below_the_budget(tmp_path):
+    sc = scenario("paper-obstacle", "run.snapshot_every=1.0")
+    out = tmp_path / "run"
+    write_run(simulate(sc, 0), out, picture=False)
+    report = write_view(out, tmp_path / "v.html")
+    assert report.frames == 401 and not report.thinned
+    assert report.size < SIZE_BUDGET, report.size
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["view", "{tmp}"], "not a run directory"),
+        (["view", "{tmp}/nowhere"], "not a run directory"),
+        (["view", "{nosnap}"], "sweep --snapshots"),
+        (["view", "{nosnap}"], "run.snapshot_every"),
+        (["view", "{norecord}"], "no beacon record"),
+        (["view", "{run}", "--out", "{tmp}/v.png"], ".html"),
+        (["view", "{run}", "--out", "{tmp}/no/such/dir/v.html"], "does not exist"),
+        (["view", "{run}", "--max-frames", "1"], "--max-frames"),
+        (["view", "{run}", "--reach", "0"], "--reach"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needle):
+    nosnap = tmp_path / "nosnap"
+    shutil.copytree(run_dir, nosnap)
+    (nosnap / "snapshots.npz").unlink()
+    norecord = tmp_path / "norecord"
+    shutil.copytree(run_dir, norecord)
+    (norecord / "beacons.parquet").unlink()
+    subs = {"{run}": run_dir, "{tmp}": tmp_path, "{nosnap}": nosnap, "{norecord}": norecord}
+    for k, v in subs.items():
+        args = [a.replace(k, str(v)) for a in args]
+    code, _, err = _call(capsys, *args)
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
+    assert needle in err
+
+
+# --- the page in a real browser ------------------------------------------------------------
+
+
+def _browser_missing() -> str | None:
+    if not CHROMIUM.exists() or not CHROMEDRIVER.exists():
+        return (
+            f"no browser: the browser tests need Debian's chromium and chromium-driver "
+            f"({CHROMIUM}, {CHROMEDRIVER}): apt-get install -y chromium chromium-driver"
+        )
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        return 'no selenium: pip install ".[test]"'
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = _browser_missing()
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"CI installs the browser (.ci/run), yet {missing}")
+        pytest.skip(missing)
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    profile = tempfile.mkdtemp(prefix="eventswarm-chromium-")
+    for flag in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--window-size=1450,1000",
+        f"--user-data-dir={profile}",
+    ):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    # An explicit driver path: Selenium Manager never looks for (or downloads) one.
+    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
+    try:
+        yield driver
+    finally:
+        driver.quit()
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+def _open(driver, page: Path, timeout: float = 60.0) -> float:
+    """Load the page and wait until the figure and its frames are drawn; return the seconds."""
+    start = time.perf_counter()
+    driver.get(page.resolve().as_uri())
+    while time.perf_counter() - start < timeout:
+        if driver.execute_script(
+            "var g = document.getElementById('view');"
+            "return !!(g && g._fullLayout && g._transitionData"
+            " && g._transitionData._frames.length > 0"
+            " && document.querySelectorAll('.slider-rail-rect').length == 1);"
+        ):
+            return time.perf_counter() - start
+        time.sleep(0.05)
+    raise AssertionError(f"{page} was not drawn within {timeout} s")
+
+
+#: Per trace drawn on the arena: its index and its points' data coordinates.
+_DRAWN = """
+var g = document.getElementById('view'), xa = g._fullLayout.xaxis, ya = g._fullLayout.yaxis;
+var out = {};
+document.querySelectorAll('.subplot.xy .scatterlayer .trace').forEach(function (t) {
+  var i = t.__data__[0].trace.index, pts = [];
+  t.querySelectorAll('path.point').forEach(function (p) {
+    var m = /translate\\(([-0-9.e]+),\\s*([-0-9.e]+)\\)/.exec(p.getAttribute('transform'));
+    if (m) pts.push([xa.p2d(parseFloat(m[1])), ya.p2d(parseFloat(m[2]))]);
+  });
+  out[i] = pts;
+});
+return out;
+"""
+
+
+def _drawn_robots(driver) -> dict[int, np.ndarray]:
+    """State → positions of the robots drawn now, read from the page's SVG."""
+    drawn = driver.execute_script(_DRAWN)
+    return {
+        state: np.asarray(drawn.get(str(i), []), dtype=float).reshape(-1, 2)
+        for i, state in ROBOT_TRACES.items()
+    }
+
+
+def _slider_to(driver, k: int) -> None:
+    """Click the slider's rail where step ``k`` is, as a user would."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+
+    rail = driver.find_element(By.CSS_SELECTOR, ".slider-rail-rect")
+    tick_x = driver.execute_script(
+        "var r = document.querySelectorAll('.slider-tick-rect')[arguments[0]].getBoundingClientRect();"
+        "return r.left + r.width / 2;",
+        k,
+    )
+    box = driver.execute_script("return arguments[0].getBoundingClientRect().toJSON();", rail)
+    dx = tick_x - (box["left"] + box["width"] / 2)
+    ActionChains(driver).move_to_element_with_offset(rail, int(round(dx)), 0).click().perform()
+    time.sleep(0.5)
+
+
+def _shown(driver) -> tuple[int, str, str]:
+    """The slider's active step, the time it shows, and the figure's title."""
+    return driver.execute_script(
+        "var g = document.getElementById('view');"
+        "return [g._fullLayout.sliders[0].active,"
+        " document.querySelector('.slider-group .slider-label')"
+        "   ? document.querySelector('.slider-group .slider-label').textContent : '',"
+        " document.querySelector('.g-gtitle').textContent];"
+    )
+
+
+def _oracle(run_dir: Path) -> dict[str, np.ndarray]:
+    with np.load(run_dir / "snapshots.npz") as npz:
+        return {k: npz[k] for k in npz.files}
+
+
+def _match(drawn: np.ndarray, expected: np.ndarray, tol: float = 0.01) -> bool:
+    """Whether the drawn points are the expected ones, in any order (to within ``tol`` m)."""
+    if drawn.shape != expected.shape:
+        return False
+    if not len(drawn):
+        return True
+    d = np.hypot(*(drawn[:, None, :] - expected[None, :, :]).transpose(2, 0, 1))
+    return bool(np.all(d.min(axis=1) < tol) and np.all(d.min(axis=0) < tol))
+
+
+def test_page_loads_without_console_errors(browser, page, run_dir):
+    seconds = _open(browser, page)
+    logs = browser.get_log("browser")
+    assert [e for e in logs if e["level"] in ("SEVERE", "WARNING")] == [], logs
+    frames = browser.execute_script(
+        "return document.getElementById('view')._transitionData._frames.length;"
+    )
+    assert frames == len(_oracle(run_dir)["t"])
+    print(f"{page.name}: {page.stat().st_size / 1e6:.1f} MB, drawn in {seconds:.1f} s")
+
+
+@pytest.mark.parametrize("k", [37, 12])
+def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, run_dir, k):
+    snaps = _oracle(run_dir)
+    _open(browser, page)
+    _slider_to(browser, k)
+    active, label, title = _shown(browser)
+    t = float(snaps["t"][k])
+    assert active == k
+    assert label == f"t = {t:g} s"
+    assert f"t = {t:.1f} s" in title
+    drawn = _drawn_robots(browser)
+    for state, xy in drawn.items():
+        expected = snaps["pos"][k][snaps["state"][k] == state]
+        assert _match(xy, expected), (state, len(xy), len(expected))
+    assert browser.get_log("browser") == []
+
+
+@pytest.mark.parametrize("k", [0, 25, 80])
+def test_the_robots_drawn_are_the_snapshots(browser, page, run_dir, k):
+    snaps = _oracle(run_dir)
+    _open(browser, page)
+    if k:
+        _slider_to(browser, k)
+    assert _shown(browser)[0] == k
+    drawn = _drawn_robots(browser)
+    state = snaps["state"][k]
+    assert sum(len(xy) for xy in drawn.values()) == int(np.count_nonzero(state >= 0))
+    for s, xy in drawn.items():
+        assert len(xy) == int(np.count_nonzero(state == s)), s
+
+
+def _isolated(snaps: dict[str, np.ndarray], k: int, state: int) -> int:
+    """The robot in ``state`` at snapshot ``k`` farthest from every other robot drawn."""
+    pos, states = snaps["pos"][k], snaps["state"][k]
+    active = np.flatnonzero(states >= 0)
+    best, far = -1, -1.0
+    for i in np.flatnonzero(states == state):
+        others = active[active != i]
+        gap = float(np.hypot(*(pos[others] - pos[i]).T).min()) if len(others) else math.inf
+        if state == BEACON and not snaps["weights"][k][i].any():
+            continue
+        if gap > far:
+            best, far = int(i), gap
+    assert best >= 0, f"no robot in state {state} at snapshot {k}"
+    return best
+
+
+def _hover(driver, xy: np.ndarray) -> str:
+    """Move the mouse onto the robot drawn at ``xy`` and return the hover label's lines."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+
+    plot = driver.find_element(By.CSS_SELECTOR, ".draglayer .xy .nsewdrag")
+    px, py, box = driver.execute_script(
+        "var g = document.getElementById('view'), xa = g._fullLayout.xaxis,"
+        " ya = g._fullLayout.yaxis, r = g.getBoundingClientRect();"
+        "return [r.left + xa._offset + xa.d2p(arguments[0]),"
+        " r.top + ya._offset + ya.d2p(arguments[1]),"
+        " arguments[2].getBoundingClientRect().toJSON()];",
+        float(xy[0]),
+        float(xy[1]),
+        plot,
+    )
+    dx = px - (box["left"] + box["width"] / 2)
+    dy = py - (box["top"] + box["height"] / 2)
+    ActionChains(driver).move_to_element_with_offset(plot, int(round(dx)), int(round(dy))).perform()
+    for _ in range(40):
+        lines = driver.execute_script(
+            "return Array.from(document.querySelectorAll('.hoverlayer .hovertext tspan.line'))"
+            ".map(function (s) { return s.textContent; });"
+        )
+        if lines:
+            return "\n".join(lines)
+        time.sleep(0.05)
+    raise AssertionError(f"no hover label at {xy}")
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
+
+
+@pytest.mark.parametrize(("k", "state"), [(45, BEACON), (45, F1), (75, F2)])
+def test_hovering_a_robot_shows_its_values(browser, page, run_dir, k, state):
+    snaps = _oracle(run_dir)
+    i = _isolated(snaps, k, state)
+    _open(browser, page)
+    _slider_to(browser, k)
+    assert _shown(browser)[0] == k
+    text = _hover(browser, snaps["pos"][k][i])
+    lines = text.split("\n")
+    assert lines[0] == f"robot {i}", text
+    assert lines[1].startswith(f"state {dict([(BEACON, 'B'), (F1, 'F₁'), (F2, 'F₂')])[state]}")
+    w = _numbers(lines[2].replace("F₁", "").replace("F₂", ""))
+    u1 = _numbers(lines[3].replace("F₁", ""))
+    u2 = _numbers(lines[4].replace("F₂", ""))
+    np.testing.assert_allclose(w, snaps["weights"][k][i], rtol=1e-3, atol=1e-6)
+    np.testing.assert_allclose(u1, snaps["guides"][k][i, 0], atol=1e-3)
+    np.testing.assert_allclose(u2, snaps["guides"][k][i, 1], atol=1e-3)
+    np.testing.assert_allclose(_numbers(lines[-1]), snaps["pos"][k][i], atol=0.006)
+
+
+def test_the_switch_colours_beacons_by_the_other_weight(browser, page, run_dir):
+    from selenium.webdriver.common.by import By
+
+    snaps = _oracle(run_dir)
+    k = 50
+    _open(browser, page)
+    _slider_to(browser, k)
+    buttons = [
+        b
+        for b in browser.find_elements(By.CSS_SELECTOR, ".updatemenu-button")
+        if "beacons by" in b.text
+    ]
+    assert len(buttons) == 2
+    buttons[1].click()
+    time.sleep(0.5)
+    title = browser.execute_script(
+        "return Array.from(document.querySelectorAll('.colorbar .cbtitle text'))"
+        ".map(function (e) { return e.textContent; });"
+    )
+    assert [t.replace("\u200b", "") for t in title] == ["ωF₂"]
+    # The beacons drawn in colour are those of the snapshot, now by ω^{F₂} …
+    colours = browser.execute_script(
+        "var out = [];"
+        "document.querySelectorAll('.subplot.xy .scatterlayer .trace').forEach(function (t) {"
+        "  if (t.__data__[0].trace.index == arguments[0]) t.querySelectorAll('path.point')"
+        "    .forEach(function (p) { out.push(p.style.fill); }); });"
+        "return out;",
+        TRACES.index("beacons_w2"),
+    )
+    assert len(colours) == int(np.count_nonzero(snaps["state"][k] == BEACON))
+    # … and hovering still shows the beacon's values.
+    i = _isolated(snaps, k, BEACON)
+    assert _hover(browser, snaps["pos"][k][i]).split("\n")[0] == f"robot {i}"

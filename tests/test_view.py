@@ -472,15 +472,20 @@ def test_the_switch_colours_beacons_by_the_other_weight(browser, page, run_dir):
     )
     assert [t.replace("\u200b", "") for t in title] == ["ωF₂"]
     # The beacons drawn in colour are those of the snapshot, now by ω^{F₂} …
-    colours = browser.execute_script(
-        "var out = [];"
+    drawn = browser.execute_script(
+        "var want = arguments[0], out = {};"
         "document.querySelectorAll('.subplot.xy .scatterlayer .trace').forEach(function (t) {"
-        "  if (t.__data__[0].trace.index == arguments[0]) t.querySelectorAll('path.point')"
-        "    .forEach(function (p) { out.push(p.style.fill); }); });"
-        "return out;",
-        TRACES.index("beacons_w2"),
+        "  var i = t.__data__[0].trace.index;"
+        "  out[i] = Array.from(t.querySelectorAll('path.point')).map(function (p) {"
+        "    return [p.style.fill, p.style.opacity]; }); });"
+        "return [out[want[0]] || [], out[want[1]] || []];",
+        [TRACES.index("beacons_w1"), TRACES.index("beacons_w2")],
     )
-    assert len(colours) == int(np.count_nonzero(snaps["state"][k] == BEACON))
+    by_w1, by_w2 = drawn
+    beacons = int(np.count_nonzero(snaps["state"][k] == BEACON))
+    assert len(by_w2) == len(by_w1) == beacons
+    # The ω^{F₁} markers stay for the hover, transparent; the ω^{F₂} ones are seen.
+    assert {o for _, o in by_w1} == {"0"} and "0" not in {o for _, o in by_w2}
     # … and hovering still shows the beacon's values.
     i = _isolated(snaps, k, BEACON)
     assert _hover(browser, snaps["pos"][k][i]).split("\n")[0] == f"robot {i}"

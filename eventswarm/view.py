@@ -322,8 +322,8 @@ def _hover(state: str, values: bool = True) -> str:
     if values:
         held = (
             "ω<sup>F₁</sup> %{customdata[1]:.4g}, ω<sup>F₂</sup> %{customdata[2]:.4g}<br>"
-            "u<sup>F₁</sup> (%{customdata[3]:.3f}, %{customdata[4]:.3f})<br>"
-            "u<sup>F₂</sup> (%{customdata[5]:.3f}, %{customdata[6]:.3f})<br>"
+            "u<sup>F₁</sup> (%{customdata[3]:.3g}, %{customdata[4]:.3g})<br>"
+            "u<sup>F₂</sup> (%{customdata[5]:.3g}, %{customdata[6]:.3g})<br>"
         )
     else:
         held = (

@@ -381,19 +381,24 @@ def test_the_robots_drawn_are_the_snapshots(browser, page, run_dir, k):
         assert len(xy) == int(np.count_nonzero(state == s)), s
 
 
-def _isolated(snaps: dict[str, np.ndarray], k: int, state: int) -> int:
-    """The robot in ``state`` at snapshot ``k`` farthest from every other robot drawn."""
+def _isolated(snaps: dict[str, np.ndarray], k: int, state: int, gap: float = 0.06) -> int:
+    """A robot in ``state`` at snapshot ``k`` at least ``gap`` m from every other robot drawn.
+
+    Of those, the one with the largest weights (a beacon with small weights
+    would let a wrong weight pass for a right one).
+    """
     pos, states = snaps["pos"][k], snaps["state"][k]
     active = np.flatnonzero(states >= 0)
-    best, far = -1, -1.0
+    best, top = -1, -1.0
     for i in np.flatnonzero(states == state):
         others = active[active != i]
-        gap = float(np.hypot(*(pos[others] - pos[i]).T).min()) if len(others) else math.inf
-        if state == BEACON and not snaps["weights"][k][i].any():
-            continue
-        if gap > far:
-            best, far = int(i), gap
-    assert best >= 0, f"no robot in state {state} at snapshot {k}"
+        near = float(np.hypot(*(pos[others] - pos[i]).T).min()) if len(others) else math.inf
+        w = snaps["weights"][k][i]
+        if near >= gap and float(w.max() if state == BEACON else 0.0) > top:
+            best, top = int(i), float(w.max()) if state == BEACON else 0.0
+    assert best >= 0, f"no robot in state {state} at snapshot {k} stands alone"
+    if state == BEACON:
+        assert top > 0.01, f"the beacons at snapshot {k} have small weights: choose a later one"
     return best
 
 
@@ -431,7 +436,7 @@ def _numbers(text: str) -> list[float]:
     return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)]
 
 
-@pytest.mark.parametrize(("k", "state"), [(45, BEACON), (45, F1), (75, F2)])
+@pytest.mark.parametrize(("k", "state"), [(70, BEACON), (80, BEACON), (45, F1), (75, F2)])
 def test_hovering_a_robot_shows_its_values(browser, page, run_dir, k, state):
     snaps = _oracle(run_dir)
     i = _isolated(snaps, k, state)
@@ -445,9 +450,10 @@ def test_hovering_a_robot_shows_its_values(browser, page, run_dir, k, state):
     w = _numbers(lines[2].replace("F₁", "").replace("F₂", ""))
     u1 = _numbers(lines[3].replace("F₁", ""))
     u2 = _numbers(lines[4].replace("F₂", ""))
-    np.testing.assert_allclose(w, snaps["weights"][k][i], rtol=1e-3, atol=1e-6)
-    np.testing.assert_allclose(u1, snaps["guides"][k][i, 0], atol=1e-3)
-    np.testing.assert_allclose(u2, snaps["guides"][k][i, 1], atol=1e-3)
+    # The page shows 4 significant digits of ω and 3 of u.
+    np.testing.assert_allclose(w, snaps["weights"][k][i], rtol=1e-3, atol=1e-12)
+    np.testing.assert_allclose(u1, snaps["guides"][k][i, 0], rtol=5e-3, atol=1e-12)
+    np.testing.assert_allclose(u2, snaps["guides"][k][i, 1], rtol=5e-3, atol=1e-12)
     np.testing.assert_allclose(_numbers(lines[-1]), snaps["pos"][k][i], atol=0.006)
 
 

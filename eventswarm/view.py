@@ -65,6 +65,7 @@ TRACES = (
     "beacons_w2",
     "foragers_f1",
     "foragers_f2",
+    "clock",
 )
 _I = {name: k for k, name in enumerate(TRACES)}
 
@@ -203,6 +204,23 @@ def _segments(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return flat[:, 0], flat[:, 1]
 
 
+def _placeholder(trace: dict[str, Any]) -> dict[str, Any]:
+    """Give a trace with no point one undrawn (NaN) point.
+
+    Plotly leaves a trace without points out of the legend, and frames are
+    played without redrawing it (which is what keeps playback fast): a trace
+    empty in the first frame, like the foragers F₂, would never get its entry.
+    """
+    if "x" not in trace or len(trace["x"]):
+        return trace
+    out = dict(trace, x=np.full(1, np.nan, np.float32), y=np.full(1, np.nan, np.float32))
+    if "customdata" in trace:
+        out["customdata"] = np.full((1, trace["customdata"].shape[1]), np.nan, np.float32)
+    if "marker" in trace:
+        out["marker"] = {k: np.zeros(1, np.float32) for k in trace["marker"]}
+    return out
+
+
 def _path_text(path: ga.EncodedPath) -> str:
     if path.reached:
         return f"reached, {path.length:.2f} m"
@@ -266,9 +284,7 @@ class _Frames:
             np.array([(nodes[a]["x"], nodes[a]["y"]) for a, _ in graph.edges()]).reshape(-1, 2),
             np.array([(nodes[b]["x"], nodes[b]["y"]) for _, b in graph.edges()]).reshape(-1, 2),
         )
-        out.append(
-            {"x": ex, "y": ey, "name": f"graph edges ≤ {self.reach:g}δ ({len(graph.edges)})"}
-        )
+        out.append({"x": ex, "y": ey})
         beacon = state == BEACON
         at = snaps["pos"][k][beacon]
         for s in (0, 1):
@@ -276,15 +292,9 @@ class _Frames:
             x, y = _segments(at, tip)
             size = np.tile(np.array([0, 7, 0], dtype=np.uint8), len(at))
             out.append({"x": x, "y": y, "marker": {"size": size}})
-        for path, label in ((forth, "S→T"), (back, "T→S")):
+        for path in (forth, back):
             pts = path.points.astype(np.float32).reshape(-1, 2)
-            out.append(
-                {
-                    "x": pts[:, 0],
-                    "y": pts[:, 1],
-                    "name": f"encoded path {label}: {_path_text(path)}",
-                }
-            )
+            out.append({"x": pts[:, 0], "y": pts[:, 1]})
         b = self.robots(k, beacon)
         for s in (0, 1):
             w = b["w"][:, s]
@@ -299,22 +309,16 @@ class _Frames:
             # The ω^{F₁} trace carries the hover data of both (it stays on,
             # transparent, while the ω^{F₂} one is shown): no copy of it.
             if s == 0:
-                trace.update(customdata=b["customdata"], name=f"beacons ({len(b['x'])})")
+                trace["customdata"] = b["customdata"]
             out.append(trace)
         counts = {"t": t, "beacons": int(beacon.sum()), "edges": graph.number_of_edges()}
         for code, key in ((F1, "f1"), (F2, "f2")):
             f = self.robots(k, state == code, self.forager_values)
-            out.append(
-                {
-                    "x": f["x"],
-                    "y": f["y"],
-                    "customdata": f["customdata"],
-                    "name": f"foragers {_STATE_LABEL[code].split(' ', 1)[0]} ({len(f['x'])})",
-                }
-            )
+            out.append({"x": f["x"], "y": f["y"], "customdata": f["customdata"]})
             counts[key] = len(f["x"])
         counts["path"] = f"S→T {_path_text(forth)} | T→S {_path_text(back)}"
-        return out, counts
+        out.append({"text": [_clock(counts, self.reach)]})
+        return [_placeholder(d) for d in out], counts
 
 
 def _hover(state: str, values: bool = True) -> str:
@@ -336,14 +340,22 @@ def _hover(state: str, values: bool = True) -> str:
     )
 
 
-def _title(run: RunResult, counts: dict[str, Any]) -> str:
+def _clock(counts: dict[str, Any], reach: float) -> str:
+    """Return the text above the arena: time, counts, edges and encoded paths of a frame."""
+    b = counts["beacons"]
+    return (
+        f"<b>t = {counts['t']:.1f} s</b>: {b} beacon{'' if b == 1 else 's'}, "
+        f"{counts['f1']} F₁, {counts['f2']} F₂, {counts['edges']} edges ≤ {reach:g}δ<br>"
+        f"encoded path {counts['path']}"
+    )
+
+
+def _title(run: RunResult) -> str:
     sc = run.scenario
     return (
-        f"<b>{sc.name}</b> (seed {run.seed}, {sc.policy}, N = {sc.swarm.n})"
-        f" — t = {counts['t']:.1f} s: {counts['beacons']} "
-        f"beacon{'' if counts['beacons'] == 1 else 's'}, "
-        f"{counts['f1']} F₁, {counts['f2']} F₂<br>"
-        f"<span style='font-size:12px'>encoded path {counts['path']}</span>"
+        f"<b>{sc.name}</b> (seed {run.seed}, {sc.policy}, N = {sc.swarm.n}, "
+        f"T = {sc.run.duration:g} s)<br>"
+        f"<span style='font-size:12px;color:#555555'>{run_notes(run)}</span>"
     )
 
 
@@ -522,7 +534,7 @@ def build_figure(
             mode="lines",
             line={"color": "#b0b0b0", "width": 1},
             hoverinfo="skip",
-            legendgroup="graph",
+            name=f"graph edges ≤ {reach:g}δ",
             **first[_I["edges"]],
         ),
         **arena,
@@ -543,9 +555,13 @@ def build_figure(
             ),
             **arena,
         )
-    for colour, key in (("#1f4e9c", "path_st"), ("#e377c2", "path_ts")):
+    for colour, key, label in (
+        ("#1f4e9c", "path_st", "encoded path S→T"),
+        ("#e377c2", "path_ts", "encoded path T→S"),
+    ):
         fig.add_trace(
             go.Scatter(
+                name=label,
                 mode="lines+markers",
                 line={"color": colour, "width": 2.5},
                 marker={"size": 3, "color": colour},
@@ -559,7 +575,7 @@ def build_figure(
         hover: dict[str, Any] = (
             {
                 "customdata": d["customdata"],
-                "name": d["name"],
+                "name": "beacons",
                 "hovertemplate": _hover(_STATE_LABEL[BEACON]),
             }
             if s == 0
@@ -597,10 +613,25 @@ def build_figure(
                 mode="markers",
                 marker={"color": colour, "size": 7, "line": {"color": "white", "width": 0.5}},
                 hovertemplate=_hover(_STATE_LABEL[code], frames_data.forager_values),
+                name=f"foragers {_STATE_LABEL[code].split(' ', 1)[0]}",
                 **d,
             ),
             **arena,
         )
+    fig.add_trace(
+        go.Scatter(
+            x=[0.0],
+            y=[sc.arena.height + 0.05],
+            mode="text",
+            textposition="top right",
+            textfont={"size": 13, "color": "#2a3f5f"},
+            cliponaxis=False,
+            hoverinfo="skip",
+            showlegend=False,
+            **first[_I["clock"]],
+        ),
+        **arena,
+    )
 
     ts = run.timeseries
     duration = float(sc.run.duration)
@@ -663,28 +694,12 @@ def build_figure(
                 name=str(k),
                 data=[go.Scatter(**d) for d in data],
                 traces=changing,
-                layout={"title": {"text": _title(run, c)}},
             )
         )
     fig.frames = frames
 
     a = sc.arena
     shapes, labels = _arena_shapes(run)
-    labels.append(
-        {
-            "x": 0.0,
-            "y": 1.0,
-            "xref": "paper",
-            "yref": "paper",
-            "xanchor": "left",
-            "yanchor": "bottom",
-            "yshift": 8,
-            "showarrow": False,
-            "align": "left",
-            "text": run_notes(run),
-            "font": {"size": 11, "color": "#555555"},
-        }
-    )
     fig.update_xaxes(
         range=[-0.05, a.width + 0.05], title_text="x [m]", row=1, col=1, constrain="domain"
     )
@@ -700,14 +715,14 @@ def build_figure(
     for r in range(1, rows + 1):
         fig.update_xaxes(title_text="t [s]" if r == rows else None, row=r, col=2)
     play = {
-        "frame": {"duration": 120, "redraw": True},
+        "frame": {"duration": 120, "redraw": False},
         "fromcurrent": True,
         "transition": {"duration": 0},
         "mode": "immediate",
     }
     pause = {"frame": {"duration": 0, "redraw": False}, "mode": "immediate"}
     step_args = {
-        "frame": {"duration": 0, "redraw": True},
+        "frame": {"duration": 0, "redraw": False},
         "mode": "immediate",
         "transition": {"duration": 0},
     }
@@ -725,11 +740,11 @@ def build_figure(
         for r in range(1, rows + 1)
     }
     fig.update_layout(
-        title={"text": _title(run, counts), "x": 0.01, "y": 0.98, "font": {"size": 15}},
+        title={"text": _title(run), "x": 0.01, "y": 0.985, "font": {"size": 15}},
         template="plotly_white",
         width=1400,
         height=860,
-        margin={"l": 60, "r": 20, "t": 90, "b": 185},
+        margin={"l": 60, "r": 20, "t": 110, "b": 185},
         hovermode="closest",
         shapes=shapes,
         annotations=[*fig.layout.annotations, *labels],

@@ -99,7 +99,7 @@ def _robots_per_frame(fig) -> list[dict[int, int]]:
     out = []
     for frame in fig.frames:
         data = dict(zip(frame.traces, frame.data, strict=True))
-        out.append({state: len(data[i].x) for i, state in ROBOT_TRACES.items()})
+        out.append({state: int(np.isfinite(data[i].x).sum()) for i, state in ROBOT_TRACES.items()})
     return out
 
 
@@ -145,7 +145,7 @@ def test_every_policy_body_extension_and_fault_gets_a_page(case, tmp_path):
     for k, drawn in enumerate(_robots_per_frame(fig)):
         for state, count in drawn.items():
             assert count == int(np.count_nonzero(snaps["state"][k] == state)), (k, state)
-    labels = " ".join(str(a.text) for a in fig.layout.annotations)
+    labels = " ".join([str(a.text) for a in fig.layout.annotations] + [fig.layout.title.text])
     assert run_notes(run) in labels and sc.motion.body in labels
     for fault in sc.faults:
         assert (fault.kind if fault.kind != "move-target" else "𝒯 moves") in labels
@@ -314,13 +314,14 @@ def _slider_to(driver, k: int) -> None:
 
 
 def _shown(driver) -> tuple[int, str, str]:
-    """The slider's active step, the time it shows, and the figure's title."""
+    """The slider's active step, the time it shows, and the text above the arena."""
     return driver.execute_script(
-        "var g = document.getElementById('view');"
+        "var g = document.getElementById('view'), clock = '', want = arguments[0];"
+        "document.querySelectorAll('.subplot.xy .scatterlayer .trace').forEach(function (t) {"
+        "  if (t.__data__[0].trace.index == want) clock = t.textContent; });"
         "return [g._fullLayout.sliders[0].active,"
-        " document.querySelector('.slider-group .slider-label')"
-        "   ? document.querySelector('.slider-group .slider-label').textContent : '',"
-        " document.querySelector('.g-gtitle').textContent];"
+        " document.querySelector('.slider-group .slider-label').textContent, clock];",
+        TRACES.index("clock"),
     )
 
 
@@ -355,11 +356,12 @@ def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, run_dir, k
     snaps = _oracle(run_dir)
     _open(browser, page)
     _slider_to(browser, k)
-    active, label, title = _shown(browser)
+    active, label, clock = _shown(browser)
     t = float(snaps["t"][k])
+    beacons = int(np.count_nonzero(snaps["state"][k] == BEACON))
     assert active == k
     assert label == f"t = {t:g} s"
-    assert f"t = {t:.1f} s" in title
+    assert clock.startswith(f"t = {t:.1f} s: {beacons} beacon"), clock
     drawn = _drawn_robots(browser)
     for state, xy in drawn.items():
         expected = snaps["pos"][k][snaps["state"][k] == state]

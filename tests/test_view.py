@@ -95,6 +95,18 @@ def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
     assert code == 0 and (run_dir / "view.html").is_file()
 
 
+@pytest.mark.parametrize("found", [True, False])
+def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monkeypatch, found):
+    opened: list[str] = []
+    monkeypatch.setattr(
+        "eventswarm.view_cli.webbrowser.open", lambda uri: opened.append(uri) or found
+    )
+    out = tmp_path / "v.html"
+    code, _, err = _call(capsys, "view", run_dir, "--out", out, "--open")
+    assert code == 0 and opened == [out.resolve().as_uri()]
+    assert ("no web browser found" in err) is not found
+
+
 def _robots_per_frame(fig) -> list[dict[int, int]]:
     out = []
     for frame in fig.frames:

@@ -321,8 +321,14 @@ def _slider_to(driver, k: int) -> None:
     )
     box = driver.execute_script("return arguments[0].getBoundingClientRect().toJSON();", rail)
     dx = tick_x - (box["left"] + box["width"] / 2)
+    before = _shown(driver)[2]
     ActionChains(driver).move_to_element_with_offset(rail, int(round(dx)), 0).click().perform()
-    time.sleep(0.5)
+    # Plotly animates asynchronously: wait until the text above the arena
+    # changes (a slow machine), then a moment for the rest of the frame.
+    start = time.perf_counter()
+    while _shown(driver)[2] == before and time.perf_counter() - start < 10.0:
+        time.sleep(0.05)
+    time.sleep(0.3)
 
 
 def _shown(driver) -> tuple[int, str, str]:
@@ -435,7 +441,7 @@ def _hover(driver, xy: np.ndarray) -> str:
     dx = px - (box["left"] + box["width"] / 2)
     dy = py - (box["top"] + box["height"] / 2)
     ActionChains(driver).move_to_element_with_offset(plot, int(round(dx)), int(round(dy))).perform()
-    for _ in range(40):
+    for _ in range(200):  # up to 10 s
         lines = driver.execute_script(
             "return Array.from(document.querySelectorAll('.hoverlayer .hovertext tspan.line'))"
             ".map(function (s) { return s.textContent; });"

@@ -579,7 +579,7 @@ def build_figure(
                 "hovertemplate": _hover(_STATE_LABEL[BEACON]),
             }
             if s == 0
-            else {"hoverinfo": "skip", "showlegend": False, "visible": False}
+            else {"hoverinfo": "skip", "showlegend": False, "visible": False, "name": "beacons"}
         )
         fig.add_trace(
             go.Scatter(
@@ -789,6 +789,7 @@ def build_figure(
                                 "visible": [True, False],
                                 "marker.opacity": [1.0, 1.0],
                                 "marker.showscale": [True, True],
+                                "showlegend": [True, False],
                             },
                             [i_w1, i_w2],
                         ],
@@ -801,6 +802,8 @@ def build_figure(
                                 "visible": [True, True],
                                 "marker.opacity": [0.0, 1.0],
                                 "marker.showscale": [False, True],
+                                # The legend shows the beacons seen, not the transparent ones.
+                                "showlegend": [False, True],
                             },
                             [i_w1, i_w2],
                         ],

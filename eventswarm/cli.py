@@ -363,7 +363,7 @@ def animate(
 )
 def view(run_dir: str, out: str | None, open_page: bool, reach: float, max_frames: int) -> None:
     """Write an interactive page of RUN_DIR: one HTML file that works offline."""
-    from .view_cli import view_command
+    from eventswarm.view.command import view_command
 
     view_command(run_dir, out, open_page, reach, max_frames)
 

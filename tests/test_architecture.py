@@ -42,7 +42,9 @@ ALLOWED = {
         "rundir",
         "studies",
         "figures",
+        "view",
     },
+    "view": {"core", "model", "config", "space", "metrics", "graph", "run", "rundir"},
     "api": {"config", "run", "studies"},
     "scenarios": set(),
 }

@@ -21,18 +21,11 @@ import pytest
 from conftest import scenario
 
 from eventswarm.cli import main
+from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import simulate, write_run
-from eventswarm.states import BEACON, F1, F2
-from eventswarm.view import (
-    SIZE_BUDGET,
-    TRACES,
-    ViewReport,
-    build_figure,
-    frame_indices,
-    run_notes,
-    write_view,
-)
-from eventswarm.view_cli import report_lines
+from eventswarm.view.command import report_lines
+from eventswarm.view.frames import SIZE_BUDGET, TRACES, ViewReport, frame_indices
+from eventswarm.view.page import build_figure, run_notes, write_view
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
@@ -99,7 +92,7 @@ def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
 def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monkeypatch, found):
     opened: list[str] = []
     monkeypatch.setattr(
-        "eventswarm.view_cli.webbrowser.open", lambda uri: opened.append(uri) or found
+        "eventswarm.view.command.webbrowser.open", lambda uri: opened.append(uri) or found
     )
     out = tmp_path / "v.html"
     code, _, err = _call(capsys, "view", run_dir, "--out", out, "--open")

@@ -6,8 +6,8 @@ arena at one snapshot: walls, obstacles, the nest 𝒮 and the target 𝒯 (and
 the regions of the faults), foragers coloured by state, beacons coloured and
 sized by ω^{F₁} or ω^{F₂} (a switch above the plot) with their guide vectors
 u^{F₁} (green) and u^{F₂} (red), the beacon graph's edges and both encoded
-paths at that time, from :func:`eventswarm.beacon_graph.beacon_graph` and
-:func:`eventswarm.graph_analysis.encoded_path`. Hovering a robot shows its
+paths at that time, from :func:`eventswarm.graph.build.beacon_graph` and
+:func:`eventswarm.graph.measures.encoded_path`. Hovering a robot shows its
 id, state, ω and u. On the right, the time series of the run, with a line
 at the shown time. A slider and play/pause move through the snapshots: each
 snapshot is one Plotly animation frame, so no JavaScript is written here.
@@ -20,334 +20,31 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from . import graph_analysis as ga
-from .arena import Arena
-from .beacon_graph import RunInputError, beacon_graph, load_run
-from .run import RunResult
-from .states import BEACON, F1, F2
-
-__all__ = [
-    "DEFAULT_MAX_FRAMES",
-    "SIZE_BUDGET",
-    "TRACES",
-    "ViewError",
-    "ViewReport",
-    "build_figure",
-    "frame_indices",
-    "load_for_view",
-    "run_notes",
-    "write_view",
-]
-
-#: Snapshots shown at most by default: above it, every k-th snapshot is kept
-#: (the first and the last always), and the command says so.
-DEFAULT_MAX_FRAMES = 500
-#: The page's size budget [bytes]: ``paper-obstacle`` with a snapshot every
-#: second (401 frames) stays below it; a larger page gets a warning.
-SIZE_BUDGET = 10_000_000
-
-#: Names of the traces, in the figure's order. The first ones change with
-#: the frame; the time series after them do not, except their time markers.
-TRACES = (
-    "edges",
-    "u1",
-    "u2",
-    "path_st",
-    "path_ts",
-    "beacons_w1",
-    "beacons_w2",
-    "foragers_f1",
-    "foragers_f2",
-    "clock",
-)
-_I = {name: k for k, name in enumerate(TRACES)}
-
-#: Time-series panels: title, then (column, label, colour) of each line.
-_PANELS: tuple[tuple[str, tuple[tuple[str, str, str], ...]], ...] = (
-    ("round trips", (("round_trips", "round trips", "#444444"),)),
-    (
-        "robots by state",
-        (
-            ("beacons", "beacons B", "#000000"),
-            ("foragers_f1", "foragers F₁", "#1f77b4"),
-            ("foragers_f2", "foragers F₂", "#ff7f0e"),
-        ),
-    ),
-    ("social entropy (of random)", (("entropy_normalised", "entropy", "#7f3f98"),)),
-    (
-        "radio (so far)",
-        (
-            ("radio.sent", "sent", "#444444"),
-            ("radio.delivered", "delivered", "#2ca02c"),
-            ("radio.capped", "capped", "#9467bd"),
-            ("radio.collided", "collided", "#d62728"),
-            ("radio.lost", "lost", "#8c564b"),
-        ),
-    ),
+from eventswarm.graph.build import RunInputError
+from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.run import RunResult
+from eventswarm.view.frames import (
+    DEFAULT_MAX_FRAMES,
+    PANELS,
+    STATE_LABEL,
+    TRACE_INDEX,
+    TRACES,
+    W_LABEL,
+    Frames,
+    ViewError,
+    ViewReport,
+    frame_indices,
+    hover_template,
+    load_for_view,
 )
 
-_STATE_LABEL = {BEACON: "B (beacon)", F1: "F₁ (to 𝒯)", F2: "F₂ (to 𝒮)"}
-_W_LABEL = {"w1": "ω<sup>F₁</sup>", "w2": "ω<sup>F₂</sup>"}
-
-
-class ViewError(ValueError):
-    """A run the view cannot show, or a missing optional dependency."""
-
-
-@dataclass(frozen=True)
-class ViewReport:
-    """What :func:`write_view` wrote.
-
-    Attributes
-    ----------
-    path : Path
-        The HTML file.
-    frames : int
-        Animation frames (snapshots shown).
-    snapshots : int
-        Snapshots in the run.
-    size : int
-        Size of the file [bytes].
-    seconds : float
-        Time taken to build and write it [s].
-    snapshot_every : float
-        The run's snapshot period [s].
-    """
-
-    path: Path
-    frames: int
-    snapshots: int
-    size: int
-    seconds: float
-    snapshot_every: float
-
-    @property
-    def thinned(self) -> bool:
-        """Whether some snapshots were left out."""
-        return self.frames < self.snapshots
-
-    @property
-    def over_budget(self) -> bool:
-        """Whether the page is larger than :data:`SIZE_BUDGET`."""
-        return self.size > SIZE_BUDGET
-
-
-def load_for_view(path: str | Path) -> RunResult:
-    """Read a run directory for the view, with a plain error for what it lacks.
-
-    Parameters
-    ----------
-    path : str or Path
-        A run directory.
-
-    Returns
-    -------
-    RunResult
-
-    Raises
-    ------
-    ViewError
-        If ``path`` is not a run directory, or has no snapshots or beacon record.
-    """
-    p = Path(path)
-    if p.is_dir() and (p / "config.toml").is_file() and not (p / "snapshots.npz").is_file():
-        raise ViewError(
-            f"{p} has no snapshots.npz, which the view is drawn from: sweeps leave it out unless "
-            "run with `eventswarm sweep --snapshots`; for smooth playback run with "
-            "`--set run.snapshot_every=1`"
-        )
-    try:
-        return load_run(p)
-    except RunInputError as exc:
-        raise ViewError(str(exc)) from None
-
-
-def frame_indices(count: int, max_frames: int) -> np.ndarray:
-    """Snapshots to show: all of them, or every k-th one, the last always.
-
-    Parameters
-    ----------
-    count : int
-        Snapshots in the run (≥ 1).
-    max_frames : int
-        Most frames to show (≥ 2).
-
-    Returns
-    -------
-    numpy.ndarray
-        Ascending snapshot indices, at most ``max_frames``, starting at 0 and
-        ending at ``count - 1``.
-    """
-    if count <= max_frames:
-        return np.arange(count)
-    step = math.ceil((count - 1) / (max_frames - 1))
-    idx = np.arange(0, count, step)
-    if idx[-1] != count - 1:
-        idx = np.append(idx, count - 1) if len(idx) < max_frames else np.append(idx[:-1], count - 1)
-    return idx
-
-
-def _segments(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Polyline coordinates of segments a[i] → b[i], separated by NaN gaps."""
-    n = len(a)
-    xy = np.full((n, 3, 2), np.nan, dtype=np.float32)
-    xy[:, 0] = a
-    xy[:, 1] = b
-    flat = xy.reshape(-1, 2)
-    return flat[:, 0], flat[:, 1]
-
-
-def _placeholder(trace: dict[str, Any]) -> dict[str, Any]:
-    """Give a trace with no point one undrawn (NaN) point.
-
-    Plotly leaves a trace without points out of the legend, and frames are
-    played without redrawing it (which is what keeps playback fast): a trace
-    empty in the first frame, like the foragers F₂, would never get its entry.
-    """
-    if "x" not in trace or len(trace["x"]):
-        return trace
-    out = dict(trace, x=np.full(1, np.nan, np.float32), y=np.full(1, np.nan, np.float32))
-    if "customdata" in trace:
-        out["customdata"] = np.full((1, trace["customdata"].shape[1]), np.nan, np.float32)
-    if "marker" in trace:
-        out["marker"] = {k: np.zeros(1, np.float32) for k in trace["marker"]}
-    return out
-
-
-def _path_text(path: ga.EncodedPath) -> str:
-    if path.reached:
-        return f"reached, {path.length:.2f} m"
-    return f"not reached ({path.end})"
-
-
-class _Frames:
-    """The changing traces of every frame, from the run's snapshots and beacon graph."""
-
-    def __init__(self, run: RunResult, reach: float) -> None:
-        self.run = run
-        self.reach = reach
-        self.arena = Arena.from_scenario(run.scenario)
-        snaps = run.snapshots
-        self.snaps = snaps
-        beacon = snaps["state"] == BEACON
-        w = snaps["weights"]
-        # One scale for the whole run, so that growth shows as growth.
-        self.w_top = [
-            float(w[..., s][beacon].max()) if beacon.any() and w[..., s][beacon].max() > 0 else 1.0
-            for s in (0, 1)
-        ]
-        g = np.hypot(snaps["guides"][..., 0], snaps["guides"][..., 1])
-        g_top = float(g[beacon].max()) if beacon.any() and g[beacon].max() > 0 else 1.0
-        a = run.scenario.arena
-        # The longest guide vector is drawn 6 % of the arena's larger side long.
-        self.u_scale = 0.06 * max(a.width, a.height) / g_top
-        # Foragers hold no ω and u in this model; if so in every snapshot of
-        # the run, their hover data is only their id, which keeps the page small.
-        foragers = (snaps["state"] == F1) | (snaps["state"] == F2)
-        self.forager_values = bool(w[foragers].any() or snaps["guides"][foragers].any())
-
-    def robots(self, k: int, mask: np.ndarray, values: bool = True) -> dict[str, Any]:
-        """Positions and hover data of the robots ``mask`` of snapshot ``k``.
-
-        The hover data (``customdata``) is, per robot, its id, ω^{F₁},
-        ω^{F₂}, u^{F₁} and u^{F₂}, or its id alone without ``values``.
-        """
-        snaps = self.snaps
-        ids = np.flatnonzero(mask)
-        pos = snaps["pos"][k][ids].astype(np.float32)
-        w = snaps["weights"][k][ids]
-        if values:
-            u = snaps["guides"][k][ids].reshape(-1, 4)
-            custom = np.column_stack([ids, w, u]).astype(np.float32)
-        else:
-            custom = ids.astype(np.float32).reshape(-1, 1)
-        return {"x": pos[:, 0], "y": pos[:, 1], "customdata": custom, "w": w}
-
-    def traces(self, k: int) -> tuple[list[dict[str, Any]], dict[str, Any]]:
-        """Return the changing traces of snapshot ``k`` (in :data:`TRACES` order) and its counts."""
-        snaps = self.snaps
-        t = float(snaps["t"][k])
-        state = snaps["state"][k]
-        graph = beacon_graph(self.run, t, self.reach)
-        forth = ga.encoded_path(graph, self.arena, "nest")
-        back = ga.encoded_path(graph, self.arena, "target")
-        out: list[dict[str, Any]] = []
-        nodes = graph.nodes
-        ex, ey = _segments(
-            np.array([(nodes[a]["x"], nodes[a]["y"]) for a, _ in graph.edges()]).reshape(-1, 2),
-            np.array([(nodes[b]["x"], nodes[b]["y"]) for _, b in graph.edges()]).reshape(-1, 2),
-        )
-        out.append({"x": ex, "y": ey})
-        beacon = state == BEACON
-        at = snaps["pos"][k][beacon]
-        for s in (0, 1):
-            tip = at + snaps["guides"][k][beacon, s, :] * self.u_scale
-            x, y = _segments(at, tip)
-            size = np.tile(np.array([0, 7, 0], dtype=np.uint8), len(at))
-            out.append({"x": x, "y": y, "marker": {"size": size}})
-        for path in (forth, back):
-            pts = path.points.astype(np.float32).reshape(-1, 2)
-            out.append({"x": pts[:, 0], "y": pts[:, 1]})
-        b = self.robots(k, beacon)
-        for s in (0, 1):
-            w = b["w"][:, s]
-            trace = {
-                "x": b["x"],
-                "y": b["y"],
-                "marker": {
-                    "color": w.astype(np.float32),
-                    "size": (5.0 + 11.0 * w / self.w_top[s]).astype(np.float32),
-                },
-            }
-            # The ω^{F₁} trace carries the hover data of both (it stays on,
-            # transparent, while the ω^{F₂} one is shown): no copy of it.
-            if s == 0:
-                trace["customdata"] = b["customdata"]
-            out.append(trace)
-        counts = {"t": t, "beacons": int(beacon.sum()), "edges": graph.number_of_edges()}
-        for code, key in ((F1, "f1"), (F2, "f2")):
-            f = self.robots(k, state == code, self.forager_values)
-            out.append({"x": f["x"], "y": f["y"], "customdata": f["customdata"]})
-            counts[key] = len(f["x"])
-        counts["path"] = f"S→T {_path_text(forth)} | T→S {_path_text(back)}"
-        out.append({"text": [_clock(counts, self.reach)]})
-        return [_placeholder(d) for d in out], counts
-
-
-def _hover(state: str, values: bool = True) -> str:
-    """Hover template of a robot; without ``values`` its ω and u are all zero."""
-    if values:
-        held = (
-            "ω<sup>F₁</sup> %{customdata[1]:.4g}, ω<sup>F₂</sup> %{customdata[2]:.4g}<br>"
-            "u<sup>F₁</sup> (%{customdata[3]:.3g}, %{customdata[4]:.3g})<br>"
-            "u<sup>F₂</sup> (%{customdata[5]:.3g}, %{customdata[6]:.3g})<br>"
-        )
-    else:
-        held = (
-            "ω<sup>F₁</sup> 0, ω<sup>F₂</sup> 0<br>u<sup>F₁</sup> (0, 0)<br>"
-            "u<sup>F₂</sup> (0, 0) (foragers hold none)<br>"
-        )
-    return (
-        f"robot %{{customdata[0]:.0f}}<br>state {state}<br>{held}"
-        "x %{x:.2f} m, y %{y:.2f} m<extra></extra>"
-    )
-
-
-def _clock(counts: dict[str, Any], reach: float) -> str:
-    """Return the text above the arena: time, counts, edges and encoded paths of a frame."""
-    b = counts["beacons"]
-    return (
-        f"<b>t = {counts['t']:.1f} s</b>: {b} beacon{'' if b == 1 else 's'}, "
-        f"{counts['f1']} F₁, {counts['f2']} F₂, {counts['edges']} edges ≤ {reach:g}δ<br>"
-        f"encoded path {counts['path']}"
-    )
+__all__ = ["build_figure", "run_notes", "write_view"]
 
 
 def _title(run: RunResult) -> str:
@@ -516,14 +213,14 @@ def build_figure(
     sc = run.scenario
     snaps = run.snapshots
     keep = frame_indices(len(snaps["t"]), max_frames)
-    frames_data = _Frames(run, reach)
-    rows = len(_PANELS)
+    frames_data = Frames(run, reach)
+    rows = len(PANELS)
     fig = make_subplots(
         rows=rows,
         cols=2,
         column_widths=[0.64, 0.36],
         specs=[[{"rowspan": rows}, {}], *[[None, {}] for _ in range(rows - 1)]],
-        subplot_titles=["", *(p[0] for p in _PANELS)],
+        subplot_titles=["", *(p[0] for p in PANELS)],
         horizontal_spacing=0.07,
         vertical_spacing=0.07,
     )
@@ -535,14 +232,14 @@ def build_figure(
             line={"color": "#b0b0b0", "width": 1},
             hoverinfo="skip",
             name=f"graph edges ≤ {reach:g}δ",
-            **first[_I["edges"]],
+            **first[TRACE_INDEX["edges"]],
         ),
         **arena,
     )
     for s, (colour, name) in enumerate(
         (("#2ca02c", "u<sup>F₁</sup> (to 𝒮)"), ("#d62728", "u<sup>F₂</sup> (to 𝒯)"))
     ):
-        d = first[_I["u1"] + s]
+        d = first[TRACE_INDEX["u1"] + s]
         fig.add_trace(
             go.Scatter(
                 x=d["x"],
@@ -566,17 +263,17 @@ def build_figure(
                 line={"color": colour, "width": 2.5},
                 marker={"size": 3, "color": colour},
                 hoverinfo="skip",
-                **first[_I[key]],
+                **first[TRACE_INDEX[key]],
             ),
             **arena,
         )
     for s, key in enumerate(("w1", "w2")):
-        d = first[_I["beacons_w1"] + s]
+        d = first[TRACE_INDEX["beacons_w1"] + s]
         hover: dict[str, Any] = (
             {
                 "customdata": d["customdata"],
                 "name": "beacons",
-                "hovertemplate": _hover(_STATE_LABEL[BEACON]),
+                "hovertemplate": hover_template(STATE_LABEL[BEACON]),
             }
             if s == 0
             else {"hoverinfo": "skip", "showlegend": False, "visible": False, "name": "beacons"}
@@ -593,7 +290,7 @@ def build_figure(
                     "cmax": frames_data.w_top[s],
                     "line": {"color": "black", "width": 0.6},
                     "colorbar": {
-                        "title": {"text": _W_LABEL[key], "side": "top"},
+                        "title": {"text": W_LABEL[key], "side": "top"},
                         "x": 0.6,
                         "xanchor": "left",
                         "len": 0.5,
@@ -607,13 +304,13 @@ def build_figure(
             **arena,
         )
     for code, colour in ((F1, "#1f77b4"), (F2, "#ff7f0e")):
-        d = first[_I["foragers_f1"] + code - F1]
+        d = first[TRACE_INDEX["foragers_f1"] + code - F1]
         fig.add_trace(
             go.Scatter(
                 mode="markers",
                 marker={"color": colour, "size": 7, "line": {"color": "white", "width": 0.5}},
-                hovertemplate=_hover(_STATE_LABEL[code], frames_data.forager_values),
-                name=f"foragers {_STATE_LABEL[code].split(' ', 1)[0]}",
+                hovertemplate=hover_template(STATE_LABEL[code], frames_data.forager_values),
+                name=f"foragers {STATE_LABEL[code].split(' ', 1)[0]}",
                 **d,
             ),
             **arena,
@@ -628,7 +325,7 @@ def build_figure(
             cliponaxis=False,
             hoverinfo="skip",
             showlegend=False,
-            **first[_I["clock"]],
+            **first[TRACE_INDEX["clock"]],
         ),
         **arena,
     )
@@ -636,7 +333,7 @@ def build_figure(
     ts = run.timeseries
     duration = float(sc.run.duration)
     markers: list[tuple[float, float]] = []
-    for r, (_, lines) in enumerate(_PANELS, start=1):
+    for r, (_, lines) in enumerate(PANELS, start=1):
         lo, hi = math.inf, -math.inf
         for col, label, colour in lines:
             if col not in ts:
@@ -726,7 +423,7 @@ def build_figure(
         "mode": "immediate",
         "transition": {"duration": 0},
     }
-    i_w1, i_w2 = _I["beacons_w1"], _I["beacons_w2"]
+    i_w1, i_w2 = TRACE_INDEX["beacons_w1"], TRACE_INDEX["beacons_w2"]
     legends = {
         f"legend{r + 1}": {
             "orientation": "h",

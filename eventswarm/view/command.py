@@ -1,4 +1,4 @@
-"""What ``eventswarm view`` says and does around :func:`eventswarm.view.write_view`."""
+"""What ``eventswarm view`` says and does around :func:`eventswarm.view.page.write_view`."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from .view import SIZE_BUDGET, ViewError, ViewReport, write_view
+from eventswarm.view.frames import SIZE_BUDGET, ViewError, ViewReport
+from eventswarm.view.page import write_view
 
 __all__ = ["report_lines", "view_command"]
 

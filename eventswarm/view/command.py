@@ -22,7 +22,7 @@ def report_lines(report: ViewReport) -> tuple[str, list[str]]:
     Parameters
     ----------
     report : ViewReport
-        What :func:`eventswarm.view.write_view` returned.
+        What :func:`eventswarm.view.page.write_view` returned.
 
     Returns
     -------

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from conftest import ROOT
 
 from eventswarm.config.params import (
     ArenaParams,
@@ -647,3 +648,12 @@ def test_swarm_size_upper_bound() -> None:
 def test_long_carrier_sense_backoff_warns() -> None:
     _, warnings = scenario_from_dict({"radio": {"csma": True, "backoff": 0.5, "max_retries": 3}})
     assert any("radio.max_retries*radio.backoff" in w for w in warnings)
+
+
+def test_a_source_checkout_finds_its_built_in_scenarios():
+    # Imported from a checkout that is not installed (a script run from the
+    # repository root), the catalogue reads the top-level scenarios/ directory.
+    from eventswarm.config.catalog import _checkout_directory
+
+    assert _checkout_directory() == ROOT / "scenarios"
+    assert (_checkout_directory() / "paper-obstacle.toml").is_file()

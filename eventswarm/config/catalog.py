@@ -17,13 +17,19 @@ __all__ = ["builtin_scenarios", "describe", "find_builtin"]
 _SUFFIX = ".toml"
 
 
+def _checkout_directory() -> Path:
+    """The top-level ``scenarios/`` directory of the source checkout this module is in."""
+    # eventswarm/config/catalog.py -> the checkout's root.
+    return Path(__file__).resolve().parents[2] / "scenarios"
+
+
 def _directory() -> Traversable:
     try:
         return files("eventswarm.scenarios")
     except ModuleNotFoundError:
         # Imported from a source checkout that is not installed: the files
         # are in its top-level scenarios/ directory.
-        return Path(__file__).resolve().parent.parent / "scenarios"
+        return _checkout_directory()
 
 
 def builtin_scenarios() -> dict[str, Traversable]:

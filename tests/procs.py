@@ -3,7 +3,21 @@
 from __future__ import annotations
 
 import os
+import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
+
+#: The eventswarm command, run by this interpreter.
+EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
+
+
+def wait_for(condition: Callable[[], object], timeout: float = 300.0) -> None:
+    """Poll ``condition`` until it is true; fail the test after ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.01)
 
 
 def table() -> dict[int, tuple[int, int, str]]:

@@ -651,9 +651,14 @@ def test_long_carrier_sense_backoff_warns() -> None:
 
 
 def test_a_source_checkout_finds_its_built_in_scenarios():
-    # Imported from a checkout that is not installed (a script run from the
-    # repository root), the catalogue reads the top-level scenarios/ directory.
-    from eventswarm.config.catalog import _checkout_directory
+    # A script run from the repository root imports the checkout's package
+    # (the current directory comes first on sys.path), which has no
+    # eventswarm.scenarios: the catalogue reads the top-level scenarios/.
+    import subprocess
+    import sys
 
-    assert _checkout_directory() == ROOT / "scenarios"
-    assert (_checkout_directory() / "paper-obstacle.toml").is_file()
+    code = "from eventswarm.config.catalog import builtin_scenarios; print(sorted(builtin_scenarios()))"
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout
+    assert "'paper-obstacle'" in out and "'faults-study'" in out

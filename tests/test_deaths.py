@@ -11,15 +11,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pandas as pd
 import pytest
 from conftest import SCENARIOS
-from procs import workers
+from procs import EVENTSWARM, wait_for, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
-EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
 ARGS = [
     "sweep",
     OPEN,
@@ -31,13 +29,6 @@ ARGS = [
     "swarm.n=10,11,12",
     "--no-progress",
 ]
-
-
-def _wait(condition, timeout: float = 300.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "timed out"
-        time.sleep(0.01)
 
 
 def test_a_killed_worker_is_a_failed_row_and_the_study_finishes(tmp_path):
@@ -52,7 +43,7 @@ def test_a_killed_worker_is_a_failed_row_and_the_study_finishes(tmp_path):
     )
     try:
         # The first worker holds the first run from the moment it exists.
-        _wait(lambda: workers(proc.pid))
+        wait_for(lambda: workers(proc.pid))
         os.kill(workers(proc.pid)[0], signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
@@ -118,7 +109,7 @@ def dask_nanny_cluster(tmp_path):
         )
     ]
     try:
-        _wait(scheduler_file.exists)
+        wait_for(scheduler_file.exists)
         procs.append(
             subprocess.Popen(
                 [
@@ -153,7 +144,7 @@ def dask_nanny_cluster(tmp_path):
 
 def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
     scheduler_file, nanny, worker_tmp = dask_nanny_cluster
-    _wait(lambda: json.loads(scheduler_file.read_text() or "{}").get("address"))
+    wait_for(lambda: json.loads(scheduler_file.read_text() or "{}").get("address"))
     address = json.loads(scheduler_file.read_text())["address"]
     out = tmp_path / "study"
     # The first run is long enough to be killed while it runs; the others are short.
@@ -166,7 +157,7 @@ def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
     )
     try:
         # A run has started when its temporary directory appears on the worker.
-        _wait(lambda: any(worker_tmp.glob("eventswarm-*")), timeout=90)
+        wait_for(lambda: any(worker_tmp.glob("eventswarm-*")), timeout=90)
         (worker,) = _children(nanny)
         os.kill(worker, signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=120)

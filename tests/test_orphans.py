@@ -9,15 +9,12 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
-import time
 
 import pandas as pd
 from conftest import SCENARIOS
-from procs import in_group, workers
+from procs import EVENTSWARM, in_group, wait_for, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
-EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
 # One run far too long to finish (minutes), two short ones.
 ARGS = [
     "sweep",
@@ -30,13 +27,6 @@ ARGS = [
     "2",
     "--no-progress",
 ]
-
-
-def _wait(condition, timeout: float = 300.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "timed out"
-        time.sleep(0.02)
 
 
 def _start(out) -> subprocess.Popen[str]:
@@ -59,12 +49,12 @@ def _finished(out) -> list[str]:
 def test_no_process_outlives_a_sweep_killed_with_sigkill(tmp_path):
     proc = _start(tmp_path / "study")
     try:
-        _wait(lambda: len(workers(proc.pid)) == 2)
-        _wait(lambda: len(_finished(tmp_path / "study")) >= 1)
+        wait_for(lambda: len(workers(proc.pid)) == 2)
+        wait_for(lambda: len(_finished(tmp_path / "study")) >= 1)
         os.kill(proc.pid, signal.SIGKILL)  # the sweep alone, not its process group
         # Its standard output and error close only when no process holds them.
         proc.communicate(timeout=30)
-        _wait(lambda: not in_group(proc.pid), timeout=10)
+        wait_for(lambda: not in_group(proc.pid), timeout=10)
     finally:
         for pid in in_group(proc.pid):
             os.kill(pid, signal.SIGKILL)
@@ -77,10 +67,10 @@ def test_sigterm_stops_a_sweep_as_sigint_does(tmp_path):
     out = tmp_path / "study"
     proc = _start(out)
     try:
-        _wait(lambda: len(_finished(out)) == 2)
+        wait_for(lambda: len(_finished(out)) == 2)
         os.kill(proc.pid, signal.SIGTERM)
         _, stderr = proc.communicate(timeout=30)
-        _wait(lambda: not in_group(proc.pid), timeout=10)
+        wait_for(lambda: not in_group(proc.pid), timeout=10)
     finally:
         for pid in in_group(proc.pid):
             os.kill(pid, signal.SIGKILL)

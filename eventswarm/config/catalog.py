@@ -18,7 +18,7 @@ _SUFFIX = ".toml"
 
 
 def _checkout_directory() -> Path:
-    """The top-level ``scenarios/`` directory of the source checkout this module is in."""
+    """Return the top-level ``scenarios/`` directory of the source checkout this module is in."""
     # eventswarm/config/catalog.py -> the checkout's root.
     return Path(__file__).resolve().parents[2] / "scenarios"
 

@@ -22,18 +22,17 @@ import pandas as pd
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import load_scenario
 from eventswarm.run import RunResult, read_run, simulate, write_run
-from eventswarm.studies.study import resolve_study
+from eventswarm.studies.study import (
+    StudyError,
+    expand,
+    is_study_file,
+    resolve_study,
+    study_from_grid,
+)
 from eventswarm.studies.sweep import dask_executor, local_executor, results_table
 from eventswarm.studies.sweep import sweep as _sweep
 
 __all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
-
-
-def _grid_value(value: Any) -> str:
-    # A grid value as --grid writes it: TOML, so that strings keep their quotes.
-    import tomli_w
-
-    return tomli_w.dumps({"v": value}).split("=", 1)[1].strip()
 
 
 def sweep(
@@ -81,15 +80,20 @@ def sweep(
         ``OUT/results.parquet``: a row per run, its grid values, seed, status
         and every key of ``metrics.json``.
     """
-    grids = [
-        f"{k}={','.join(_grid_value(v) for v in values)}" for k, values in (grid or {}).items()
-    ]
     spec: str | int | None
     if seeds is None or isinstance(seeds, int):
         spec = seeds
     else:
         spec = ",".join(str(int(s)) for s in seeds)
-    study, runs, _ = resolve_study(scenario, grids, spec, overrides)
+    if is_study_file(scenario):
+        if grid:
+            raise StudyError(
+                "grid: cannot be combined with a study file; edit its [[study.grid]] tables"
+            )
+        study, runs, _ = resolve_study(scenario, (), spec, overrides)
+    else:
+        study = study_from_grid(scenario, grid or {}, 1 if spec is None else spec, overrides)
+        runs, _ = expand(study)
     executor = dask_executor(scheduler) if scheduler else local_executor(workers)
     _sweep(study, runs, out, executor, snapshots=snapshots)
     return results_table(runs, out)

@@ -100,3 +100,25 @@ def test_a_sweep_of_a_study_file_runs_its_own_grids(tmp_path: Path) -> None:
         (9, 0),
         (9, 1),
     ]
+
+
+def test_a_grid_of_list_values_from_python(tmp_path: Path) -> None:
+    # Python values go into the grid as they are: a list-valued key (the nest's
+    # centre) is not split at its commas.
+    centres = [[0.6, 1.25], [0.7, 1.0]]
+    table = es.sweep(
+        "paper-open",
+        grid={"nest.center": centres},
+        seeds=1,
+        out=tmp_path / "s",
+        overrides=["run.duration=5", "swarm.n=6"],
+        workers=1,
+    )
+    assert (table["status"] == "ok").all() and len(table) == 2
+    import tomllib
+
+    got = sorted(
+        tomllib.loads((tmp_path / "s" / d / "config.toml").read_text())["nest"]["center"]
+        for d in table["run_dir"]
+    )
+    assert got == sorted(centres)

@@ -54,6 +54,7 @@ from eventswarm.config.scenario import (
 )
 
 __all__ = [
+    "study_from_grid",
     "Run",
     "Study",
     "StudyError",
@@ -289,11 +290,32 @@ def study_from_args(
         if key in grid:
             raise StudyError(f"grid {key}: given twice")
         grid[key] = values
+    return study_from_grid(scenario, grid, seeds, overrides, where="--grid")
+
+
+def study_from_grid(
+    scenario: str | Path,
+    grid: Mapping[str, Sequence[Any]],
+    seeds: str | int | Sequence[int] = 1,
+    overrides: Sequence[str] = (),
+    where: str = "grid",
+) -> Study:
+    """Build the study of a scenario over ``grid``: dotted keys to the values they take (their product).
+
+    The values are Python values (a list for a list-valued key such as
+    ``nest.center``), as a study file's ``[[study.grid]]`` table holds them.
+    """
+    if not isinstance(grid, Mapping):
+        raise StudyError(f"{where}: expected a table of keys and their values")
+    values = {
+        str(k): list(v) if isinstance(v, Sequence) and not isinstance(v, str) else v
+        for k, v in grid.items()
+    }
     return Study(
         scenarios=(locate(scenario).resolve(),),
         seeds=parse_seeds(seeds),
         overrides=tuple(overrides),
-        grids=(_check_grid(grid, "--grid"),),
+        grids=(_check_grid(values, where),),
         labels=("grid0",),
     )
 

@@ -12,6 +12,22 @@ from pathlib import Path
 EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
 
 
+def stop_all(procs: list) -> None:
+    """Stop the process groups of ``procs`` (last started first): SIGTERM, then SIGKILL after 10 s."""
+    import signal
+    import subprocess
+
+    for p in reversed(procs):
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGTERM)
+    for p in reversed(procs):
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+
+
 def wait_for(condition: Callable[[], object], timeout: float = 300.0) -> None:
     """Poll ``condition`` until it is true; fail the test after ``timeout`` seconds."""
     deadline = time.monotonic() + timeout

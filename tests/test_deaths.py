@@ -15,7 +15,7 @@ import sys
 import pandas as pd
 import pytest
 from conftest import SCENARIOS
-from procs import EVENTSWARM, wait_for, workers
+from procs import EVENTSWARM, stop_all, wait_for, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 ARGS = [
@@ -131,15 +131,7 @@ def dask_nanny_cluster(tmp_path):
         )
         yield scheduler_file, procs[1].pid, tmp_path / "worker-tmp"
     finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        stop_all(procs)
 
 
 def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):

@@ -13,6 +13,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from conftest import SCENARIOS
+from procs import stop_all
 
 from eventswarm.cli import main
 
@@ -440,15 +441,7 @@ def dask_cluster(tmp_path):
         )
         yield address
     finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGTERM)
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        stop_all(procs)
 
 
 def test_a_dask_cluster_gives_the_local_table_row_for_row(capsys, tmp_path, dask_cluster):

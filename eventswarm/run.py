@@ -56,6 +56,7 @@ from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
 from eventswarm.rundir import check_target, swap_in, write_manifest
 from eventswarm.swarm.env import SwarmEnv
+from eventswarm.swarm.policies import COMPILED
 
 __all__ = ["METRIC_KEYS", "RunResult", "read_run", "simulate", "write_run"]
 
@@ -240,6 +241,9 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     final = world.recorder.rows[-1]
     counters = world.medium.counters()
     spurious = world.state.spurious()
+    arrivals, paid = world.state.rewards()
+    # Only the self-guided swarm rewards arrivals; other policies have none to count.
+    rewarded = sc.policy in COMPILED
     m: dict[str, Any] = {
         "seed": int(seed),
         "seed_entropy": world.streams.entropy,
@@ -265,6 +269,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.moved_distance": 0.0
         if world.extensions is None
         else world.extensions.moved_distance,
+        "rewards.arrivals": arrivals if rewarded else None,
+        "rewards.paid": paid if rewarded else None,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),

@@ -81,22 +81,24 @@ def test_reward_uses_the_magnitude_of_the_noise():
 
 
 @pytest.mark.parametrize(
-    ("state", "region", "gamma", "best_own"),
+    ("state", "region", "sent", "gamma", "best_own"),
     [
-        (F1, "nest", R, 0.54),  # F1 in 𝒮: γ = r
-        (F1, "target", 0.0, 0.54),  # F1 in 𝒯: γ = 0 (and it turns to F2)
-        (F2, "target", R, 0.99),  # F2 in 𝒯: γ = r
-        (F2, "nest", 0.0, 0.99),  # F2 in 𝒮: γ = 0 (and it turns to F1)
+        (F1, "nest", F1, R, 0.54),  # F1 in 𝒮: stays F1, γ = r
+        (F2, "target", F2, R, 0.99),  # F2 in 𝒯: stays F2, γ = r
+        # Algorithm 2's order: the transition is checked first, so a forager that
+        # reaches its goal switches, then rewards the new state's weights with γ = r.
+        (F1, "target", F2, R, 0.99),  # F1 reaches 𝒯: Δ^{F2} = r + λ max ω̃^{F2}
+        (F2, "nest", F1, R, 0.54),  # F2 reaches 𝒮: Δ^{F1} = r + λ max ω̃^{F1}
     ],
 )
-def test_reward_in_the_regions(state, region, gamma, best_own):
+def test_reward_in_the_regions(state, region, sent, gamma, best_own):
     probe = world()
     xy = probe.nest if region == "nest" else probe.target
     c = forager_hearing(state, xy=xy)
     c.controlled_draws(uniforms=[0.9], normals=[0.0])
     out = c.step(0)
-    # The packet carries the state the reward is for: the one held during the cycle.
-    assert out.payload[0] == state
+    # The packet carries the state the reward is for: the one the robot is in after the check.
+    assert out.payload[0] == sent
     assert out.payload[1] == pytest.approx(gamma + LAM * best_own, rel=1e-12)
 
 

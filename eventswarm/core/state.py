@@ -79,7 +79,9 @@ LINKS_USED = 27
 SPURIOUS = 28  #: three counters: channel, motion, other
 POOL_AT = 31  #: read position of each random pool (POOLS of them)
 RECEPTIONS = 36  #: reception rows in use
-PI_SIZE = 37
+ARRIVALS = 37  #: foragers' arrivals: F₁ → F₂ in 𝒯 and F₂ → F₁ in 𝒮
+PAID = 38  #: arrivals whose next forager packet carried γ = r
+PI_SIZE = 39
 
 LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, LOSS_EXTERNAL = 0, 1, 2, 3
 
@@ -157,6 +159,9 @@ class RunState:
         Packets it sent.
     heard
         Receptions at it by outcome, shape (n, 6), columns in radio.medium.CAUSES order.
+    arrived
+        1 from a forager's arrival (a switch F₁ → F₂ in 𝒯 or F₂ → F₁ in 𝒮)
+        until its next forager packet.
 
     The reception pool, parameters and shared arrays:
 
@@ -201,6 +206,7 @@ class RunState:
     live: np.ndarray
     sent_by: np.ndarray
     heard: np.ndarray
+    arrived: np.ndarray
     qf: np.ndarray
     qi: np.ndarray
     pf: np.ndarray
@@ -235,6 +241,10 @@ class RunState:
         """Return the spurious beacons so far by cause: (channel, motion, other)."""
         a, b, c = self.pi[SPURIOUS : SPURIOUS + 3].tolist()
         return int(a), int(b), int(c)
+
+    def rewards(self) -> tuple[int, int]:
+        """Return (arrivals, paid): foragers' arrivals so far, and those whose next packet carried γ = r."""
+        return int(self.pi[ARRIVALS]), int(self.pi[PAID])
 
 
 #: The fields of :class:`RunState`, in the order kernels store them.
@@ -302,6 +312,7 @@ def new_state(
         live=none.copy(),
         sent_by=np.zeros(n, dtype=np.int64),
         heard=np.zeros((n, 6), dtype=np.int64),
+        arrived=np.zeros(n, dtype=np.int64),
         qf=qf,
         qi=qi,
         pf=np.zeros(PF_SIZE),
@@ -365,6 +376,7 @@ STATE_TYPE = _StoreType(
         ("live", _I1),
         ("sent_by", _I1),
         ("heard", _I2),
+        ("arrived", _I1),
         ("qf", _F2),
         ("qi", _I2),
         ("pf", _F1),
@@ -408,6 +420,7 @@ def _make(
     live: np.ndarray,
     sent_by: np.ndarray,
     heard: np.ndarray,
+    arrived: np.ndarray,
     qf: np.ndarray,
     qi: np.ndarray,
     pf: np.ndarray,
@@ -447,6 +460,7 @@ def _make(
     s.live = live
     s.sent_by = sent_by
     s.heard = heard
+    s.arrived = arrived
     s.qf = qf
     s.qi = qi
     s.pf = pf

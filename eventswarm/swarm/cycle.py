@@ -5,8 +5,9 @@ cycles under the ``self-guided`` policy (Algorithms 1 and 2 of the paper):
 
 1. drain what it heard in the window that just ended (:func:`eventswarm.radio.rules.drain`);
 2. as a beacon, update ω^s and u^s from the foragers heard; as a forager,
-   become a beacon if it heard none, otherwise compute its reward Δ, its
-   velocity signal, its transition and its next heading;
+   become a beacon if it heard none, otherwise check its transition from
+   where it is, then compute its reward Δ and its velocity signal in the
+   state it is in now, then its next heading (Algorithm 2's order);
 3. broadcast (beacon: ω and u of both states; forager: s, Δ and ṽ).
 
 The equations are those of :mod:`eventswarm.model.equations`, compiled from the
@@ -26,6 +27,7 @@ from eventswarm.core.jit import kernel
 from eventswarm.core.state import (
     BEACON_HOOK,
     BEACON_HOOK_DUE,
+    ARRIVALS,
     BECAME_BEACON,
     CAP_FIRST,
     DONE,
@@ -38,6 +40,7 @@ from eventswarm.core.state import (
     NEST,
     NOT_RUN,
     OLD_STATE_SHIFT,
+    PAID,
     POOL_AT,
     POOL_NORMAL,
     POOL_UNIFORM,
@@ -207,13 +210,21 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
 
 @kernel(internal=True)
 def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
-    """Algorithm 2: reward, transition and velocity of a forager; its packet is left in ``s.out``.
+    """Algorithm 2: transition, then reward and packet in the state now, then velocity.
+
+    The order is the paper's. Its loop ends with the check of
+    ``eq:statetrans`` from the position reached, so the cycle that follows
+    broadcasts Δ in the new state, and ``eq:v2`` turns the *next* velocity
+    round. Here the check that ends one iteration opens the event of the
+    next: a forager that reaches 𝒯 as F₁ becomes F₂ and, in the same event,
+    broadcasts Δ^{F₂} with γ = r (it is in 𝒯), then turns round. The packet
+    is left in ``s.out``.
 
     Returns the event's code and the receivers found (−1: not queried).
     """
     rows = drain(s, i, t, KIND_BEACON, 0, False)
-    state = s.role[i]
-    old = (state + 1) << OLD_STATE_SHIFT
+    old_state = s.role[i]
+    old = (old_state + 1) << OLD_STATE_SHIFT
     m = rows.size
     if m == 0:
         # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
@@ -224,6 +235,14 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     x, y = s.pos[i, 0], s.pos[i, 1]
     in_nest = alg.in_disc(x, y, s.pf[NEST], s.pf[NEST + 1], s.pf[NEST + 2])
     in_target = alg.in_disc(x, y, s.pf[TARGET], s.pf[TARGET + 1], s.pf[TARGET + 2])
+    code = DONE
+    state = alg.transition(old_state, True, in_nest, in_target)
+    if state != old_state:
+        set_role(s, i, state)
+        s.pi[ARRIVALS] += 1
+        s.arrived[i] = 1
+        code = SWITCHED | old
+
     k_own, k_opp = state - 1, 2 - state  # payload slots of ω^s and ω^{s̄}
     own = np.empty(m)
     opp = np.empty(m)
@@ -237,6 +256,11 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
         guides[a, 1] = s.qf[q, Q_PAYLOAD + 3 + 2 * k_opp]
         release(s, q)
     delta = alg.reward(state, in_nest, in_target, own, s.pf[LAM], s.pf[REWARD])
+    if s.arrived[i]:
+        # The first packet after an arrival: did it carry γ = r?
+        s.arrived[i] = 0
+        if alg.reward_gamma(state, in_nest, in_target, s.pf[REWARD]) > 0.0:
+            s.pi[PAID] += 1
 
     alpha = s.heading[i]
     if s.pi[HEADING_SIGNAL]:
@@ -254,12 +278,9 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     s.last_xy[i, 1] = y
     s.last_t[i] = s.motion_time[0]
 
-    code = DONE
-    new = alg.transition(state, True, in_nest, in_target)
-    if new != state:
+    if state != old_state:
+        # eq:v2: the state has just changed, so the next velocity is the reverse.
         s.heading[i] = alg.turnaround(alpha)
-        set_role(s, i, new)
-        code = SWITCHED | old
     else:
         gx = gy = math.nan
         if draw(s, POOL_UNIFORM) >= s.pf[EPSILON]:

@@ -255,7 +255,7 @@ def graph(
     try:
         run = load_run(run_dir)
         out = summary(run, at, reach)
-        g = beacon_graph(run, at, reach) if export or picture else None
+        g = beacon_graph(run, at, reach, blocked=True) if export or picture else None
     except RunInputError as exc:
         raise click.ClickException(str(exc)) from None
     # The analysis is printed first: a bad export path does not lose it.
@@ -281,7 +281,8 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
     return "\n".join(
         [
             f"{run_dir} at t = {m['t']:g} s (ω and u from the snapshot at {m['snapshot_t']:g} s)",
-            f"  beacons {m['beacons']} | edges {m['edges']} | components {m['components']}"
+            f"  beacons {m['beacons']} | edges {m['edges']} ({m['edges_blocked']} through obstacles left out)"
+            f" | components {m['components']}"
             f" | coverage {100 * m['coverage']:.1f} % of free space",
             f"  gradient: Spearman ω^F1 ~ hops from S {_fmt(m['gradient.spearman_f1'], '', 2)},"
             f" ω^F2 ~ hops from T {_fmt(m['gradient.spearman_f2'], '', 2)} | falling edges"

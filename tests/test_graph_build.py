@@ -101,11 +101,21 @@ def test_record_replays_moves_and_removals():
     assert beacons_at(rec, 0.5).index.tolist() == [0]
 
 
+def _crosses_obstacle(sc, p, q) -> bool:
+    """Whether the segment p–q runs through the inside of an obstacle (shapely's overlay)."""
+    from shapely.geometry import LineString, Polygon
+
+    line = LineString([p, q])
+    return any(line.intersection(Polygon(o.polygon)).length > 1e-12 for o in sc.arena.obstacles)
+
+
 def test_graph_of_a_run_has_the_snapshot_beacons_and_edges_within_reach(run_dir):
     run = load_run(run_dir)
     snaps = run.snapshots
+    blocked_seen = 0
     for reach in (1.0, 2.0):
         g = beacon_graph(run, 40.0, reach)
+        marked = beacon_graph(run, 40.0, reach, blocked=True)
         k = int(np.flatnonzero(snaps["t"] == 40.0)[0])
         ids = np.flatnonzero(snaps["state"][k] == BEACON)
         assert sorted(g.nodes) == ids.tolist()
@@ -115,7 +125,17 @@ def test_graph_of_a_run_has_the_snapshot_beacons_and_edges_within_reach(run_dir)
             assert g.nodes[a]["u2y"] == snaps["guides"][k, a, 1, 1]
             for b in ids:
                 if a < b:
-                    assert g.has_edge(a, b) == (np.hypot(*(pos[a] - pos[b])) <= reach * DELTA)
+                    near = np.hypot(*(pos[a] - pos[b])) <= reach * DELTA
+                    through = _crosses_obstacle(run.scenario, pos[a], pos[b])
+                    blocked_seen += near and through
+                    # Within range and clear of the obstacle: an edge robots can travel.
+                    assert g.has_edge(a, b) == (near and not through)
+                    assert marked.has_edge(a, b) == near
+                    if near:
+                        assert marked.edges[a, b]["kind"] == ("blocked" if through else "clear")
+        assert g.graph["blocked_edges"] == marked.number_of_edges() - g.number_of_edges()
+    # The run has pairs in range across the obstacle, so the test has something to leave out.
+    assert blocked_seen > 0
     history = graph_history(run)
     assert [h.graph["t"] for h in history] == snaps["t"].tolist()
     assert [h.number_of_nodes() for h in history] == np.count_nonzero(
@@ -137,6 +157,23 @@ def test_hop_distances_from_every_source_at_once():
     g.add_edge(1, 9)
     g.nodes[9]["covers_nest"] = True
     assert ga.hop_distances(g, "nest") == {0: 0, 9: 0, 1: 1, 2: 2, 3: 3, 4: 4}
+
+
+def test_measures_do_not_follow_edges_through_obstacles():
+    # A chain 𝒮 – 1 – 2 – 3 – 𝒯, and a blocked shortcut 0 – 3 that would make 3 one hop from 𝒮.
+    xs = [0.45, 1.2, 1.5, 1.8, 2.55]
+    g = _graph(
+        [(i, x, 1.25, [4.0, 3.0, 2.0, 1.5, 1.0][i], 0, (0, 0), (0, 0)) for i, x in enumerate(xs)],
+        edges=[(0, 1), (1, 2), (2, 3), (3, 4)],
+        t=0.0,
+    )
+    g.add_edge(0, 3, kind="blocked")
+    assert ga.hop_distances(g, "nest") == {0: 0, 1: 1, 2: 2, 3: 3, 4: 4}
+    # ω^{F₁} = 4, 3, 2, 4.5, 1: it falls along three of the four clear edges
+    # (not 2 → 3); the blocked edge 0 – 3, where it rises, is not counted (3/5 if it were).
+    g.nodes[3]["w1"] = 4.5
+    assert ga.falling_share(g, "nest") == pytest.approx(3 / 4)
+    assert ga.evolution([g], _open_arena())["edges"].tolist() == [4]
 
 
 def test_spearman_and_falling_share_have_the_known_sign():

@@ -394,11 +394,14 @@ def test_the_robots_drawn_are_the_snapshots(browser, page, run_dir, k):
         assert len(xy) == int(np.count_nonzero(state == s)), s
 
 
-def _isolated(snaps: dict[str, np.ndarray], k: int, state: int, gap: float = 0.06) -> int:
+def _isolated(
+    snaps: dict[str, np.ndarray], k: int, state: int, gap: float = 0.06, must: bool = True
+) -> int:
     """A robot in ``state`` at snapshot ``k`` at least ``gap`` m from every other robot drawn.
 
     Of those, the one with the largest weights (a beacon with small weights
-    would let a wrong weight pass for a right one).
+    would let a wrong weight pass for a right one). With ``must=False``, −1
+    if there is none.
     """
     pos, states = snaps["pos"][k], snaps["state"][k]
     active = np.flatnonzero(states >= 0)
@@ -409,6 +412,8 @@ def _isolated(snaps: dict[str, np.ndarray], k: int, state: int, gap: float = 0.0
         w = snaps["weights"][k][i]
         if near >= gap and float(w.max() if state == BEACON else 0.0) > top:
             best, top = int(i), float(w.max()) if state == BEACON else 0.0
+    if not must:
+        return best
     assert best >= 0, f"no robot in state {state} at snapshot {k} stands alone"
     if state == BEACON:
         assert top > 0.01, f"the beacons at snapshot {k} have small weights: choose a later one"
@@ -452,6 +457,9 @@ def _numbers(text: str) -> list[float]:
 @pytest.mark.parametrize(("k", "state"), [(70, BEACON), (80, BEACON), (45, F1), (75, F2)])
 def test_hovering_a_robot_shows_its_values(browser, page, run_dir, k, state):
     snaps = _oracle(run_dir)
+    # The snapshot nearest k (later first) with a robot in that state standing alone.
+    order = sorted(range(len(snaps["t"])), key=lambda j: (abs(j - k), j < k))
+    k = next(j for j in order if _isolated(snaps, j, state, must=False) >= 0)
     i = _isolated(snaps, k, state)
     _open(browser, page)
     _slider_to(browser, k)

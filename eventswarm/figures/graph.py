@@ -64,8 +64,18 @@ def draw_beacon_graph(
         -1, 2
     )
     where = {n: k for k, n in enumerate(nodes)}
-    segs = [(xy[where[a]], xy[where[b]]) for a, b in graph.edges()]
-    ax.add_collection(LineCollection(segs, colors="0.35", linewidths=0.8, zorder=2))
+    for kind, style in (
+        ("clear", {"colors": "0.35"}),
+        ("blocked", {"colors": "tab:red", "linestyles": ":"}),
+    ):
+        segs = [
+            (xy[where[a]], xy[where[b]])
+            for a, b, k in graph.edges(data="kind")
+            if (k or "clear") == kind
+        ]
+        if segs:
+            # Edges that cross an obstacle (if the graph keeps them) are dotted, in red.
+            ax.add_collection(LineCollection(segs, linewidths=0.8, zorder=2, **style))
     w = np.array([graph.nodes[n][weight] for n in nodes], dtype=float)
     top = vmax if vmax is not None else (float(w.max()) if w.size and w.max() > 0 else 1.0)
     dots = ax.scatter(

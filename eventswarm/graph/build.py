@@ -48,6 +48,7 @@ GRAPH_KEYS = (
     "beacons",
     "edges",
     "components",
+    "edges_blocked",
     "coverage",
     "gradient.spearman_f1",
     "gradient.spearman_f2",
@@ -228,7 +229,7 @@ def _check_time(run: RunResult, t: float | None) -> float:
 
 
 def beacon_graph(
-    run: RunResult | str | Path, t: float | None = None, reach: float = 1.0
+    run: RunResult | str | Path, t: float | None = None, reach: float = 1.0, blocked: bool = False
 ) -> nx.Graph:
     """Build the beacon graph of a run at time ``t``.
 
@@ -240,7 +241,11 @@ def beacon_graph(
         Time [s], in [first snapshot, T]; default: the last snapshot (T).
     reach : float
         Edges join beacons at most ``reach``·δ apart (default 1: beacons that
-        could hear each other).
+        could hear each other) whose segment stays in free space.
+    blocked : bool
+        Also keep the pairs within range whose segment crosses an obstacle,
+        as edges of kind ``"blocked"`` (for export and display; the measures
+        of :mod:`eventswarm.graph.measures` leave them out).
 
     Returns
     -------
@@ -251,9 +256,16 @@ def beacon_graph(
         ``in_nest``, ``in_target`` (lies in 𝒮 / 𝒯) and ``covers_nest``,
         ``covers_target`` (within δ of a point of 𝒮 / 𝒯, so heard from
         inside it). ω and u are those of the last snapshot at or before t
-        (zero for a beacon created after it). Edges carry their ``length``
-        [m]. Graph attributes (all scalars, so that GraphML can hold them):
-        ``t``, ``snapshot_t``, ``range`` (δ), ``reach``, ``v0``, ``tau``,
+        (zero for a beacon created after it); positions are those at t, so
+        with moving beacons and t between snapshots a beacon's ω and u are
+        up to ``run.snapshot_every`` older than its position. Edges carry
+        their ``length`` [m] and ``kind``: ``"clear"`` (the segment between
+        the two beacons stays in free space: robots can travel it) or
+        ``"blocked"`` (it crosses an obstacle; only with ``blocked=True``).
+        The radio reaches through obstacles, but the graph describes where
+        robots can go. Graph attributes (all scalars, so that GraphML can
+        hold them): ``t``, ``snapshot_t``, ``range`` (δ), ``reach``,
+        ``blocked_edges`` (pairs in range left out or marked as blocked), ``v0``, ``tau``,
         ``w_min``, ``nest_x``, ``nest_y``, ``nest_r``, ``target_x``,
         ``target_y``, ``target_r``.
 
@@ -310,9 +322,12 @@ def beacon_graph(
         )
     pairs = range_pairs(xy, reach * delta)
     lengths = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T) if len(pairs) else np.empty(0)
+    clear = Arena.from_scenario(sc).segments_free(xy[pairs[:, 0]], xy[pairs[:, 1]])
+    graph.graph["blocked_edges"] = int(np.count_nonzero(~clear))
     graph.add_edges_from(
-        (int(ids[a]), int(ids[b]), {"length": float(d)})
-        for (a, b), d in zip(pairs.tolist(), lengths.tolist(), strict=True)
+        (int(ids[a]), int(ids[b]), {"length": float(d), "kind": "clear" if ok else "blocked"})
+        for (a, b), d, ok in zip(pairs.tolist(), lengths.tolist(), clear.tolist(), strict=True)
+        if ok or blocked
     )
     return graph
 
@@ -393,6 +408,7 @@ def summary(
         "beacons": graph.number_of_nodes(),
         "edges": graph.number_of_edges(),
         "components": nx.number_connected_components(graph),
+        "edges_blocked": graph.graph["blocked_edges"],
         "coverage": ga.coverage(graph, arena),
         "gradient.spearman_f1": _none_if_nan(grad["spearman_f1"]),
         "gradient.spearman_f2": _none_if_nan(grad["spearman_f2"]),

@@ -41,6 +41,7 @@ __all__ = [
     "falling_share",
     "gradient",
     "hop_distances",
+    "passable",
     "settle_time",
     "spearman_gradient",
 ]
@@ -60,13 +61,27 @@ Region = Literal["nest", "target"]
 _COVERS = {"nest": "covers_nest", "target": "covers_target"}
 
 
+def passable(graph: nx.Graph) -> nx.Graph:
+    """Return a read-only view of ``graph`` without its edges of kind ``"blocked"``.
+
+    Edges that cross an obstacle (``beacon_graph(..., blocked=True)``) join
+    beacons a robot cannot travel between in a straight line, so the
+    measures of the graph leave them out.
+    """
+
+    def clear(a: int, b: int) -> bool:
+        return bool(graph.edges[a, b].get("kind", "clear") != "blocked")
+
+    return nx.subgraph_view(graph, filter_edge=clear)
+
+
 def hop_distances(graph: nx.Graph, region: Region) -> dict[int, int]:
     """Hop distance of every beacon from the beacons covering a region.
 
     Parameters
     ----------
     graph : networkx.Graph
-        A beacon graph.
+        A beacon graph; edges of kind ``"blocked"`` are not followed.
     region : {"nest", "target"}
         𝒮 or 𝒯. The sources (hop 0) are the beacons with ``covers_nest``
         (resp. ``covers_target``): those within δ of a point of the region,
@@ -84,7 +99,8 @@ def hop_distances(graph: nx.Graph, region: Region) -> dict[int, int]:
     sources = sorted(n for n, c in graph.nodes(data=_COVERS[region]) if c)
     if not sources:
         return {}
-    return {n: hop for hop, layer in enumerate(nx.bfs_layers(graph, sources)) for n in layer}
+    layers = nx.bfs_layers(passable(graph), sources)
+    return {n: hop for hop, layer in enumerate(layers) for n in layer}
 
 
 def _slot(region: Region) -> str:
@@ -120,7 +136,8 @@ def falling_share(graph: nx.Graph, region: Region) -> float:
 
     Over the edges whose two ends are connected to the region and lie at
     different hop distances from it: the share whose end nearer the region
-    has the strictly larger weight (ω^{F₁} for 𝒮, ω^{F₂} for 𝒯).
+    has the strictly larger weight (ω^{F₁} for 𝒮, ω^{F₂} for 𝒯). Edges of
+    kind ``"blocked"`` do not count.
 
     Returns
     -------
@@ -130,7 +147,7 @@ def falling_share(graph: nx.Graph, region: Region) -> float:
     hops = hop_distances(graph, region)
     key = _slot(region)
     falls = total = 0
-    for a, b in graph.edges():
+    for a, b in passable(graph).edges():
         if a not in hops or b not in hops or hops[a] == hops[b]:
             continue
         near, far = (a, b) if hops[a] < hops[b] else (b, a)
@@ -494,8 +511,8 @@ def evolution(history: Sequence[nx.Graph], arena: Arena) -> pd.DataFrame:
         {
             "t": [float(g.graph["t"]) for g in history],
             "beacons": [g.number_of_nodes() for g in history],
-            "edges": [g.number_of_edges() for g in history],
-            "components": [nx.number_connected_components(g) for g in history],
+            "edges": [passable(g).number_of_edges() for g in history],
+            "components": [nx.number_connected_components(passable(g)) for g in history],
             "coverage": [coverage(g, arena) for g in history],
         }
     )

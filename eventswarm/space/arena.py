@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 from scipy.ndimage import distance_transform_edt
-from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
+from shapely.geometry import MultiPolygon, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from eventswarm.config.params import ArenaParams, RegionParams
@@ -395,11 +395,33 @@ class Arena:
             the interior of any obstacle; touching an obstacle's boundary,
             a vertex or running along an edge is allowed.
         """
-        pa = np.asarray(a, dtype=float).reshape(2)
-        pb = np.asarray(b, dtype=float).reshape(2)
-        if np.array_equal(pa, pb):
-            return bool(shapely.intersects_xy(self.free, pa[0], pa[1]))
-        return bool(self.free.covers(LineString([pa, pb])))
+        pa = np.asarray(a, dtype=float).reshape(1, 2)
+        pb = np.asarray(b, dtype=float).reshape(1, 2)
+        return bool(self.segments_free(pa, pb)[0])
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Test, for many segments at once, whether each stays in free space.
+
+        Parameters
+        ----------
+        a, b : numpy.ndarray
+            End points, shape ``(m, 2)`` each.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(m,)``, bool: as :meth:`segment_free`, segment by segment.
+        """
+        pa = np.asarray(a, dtype=float).reshape(-1, 2)
+        pb = np.asarray(b, dtype=float).reshape(-1, 2)
+        out = np.empty(len(pa), dtype=bool)
+        point = np.all(pa == pb, axis=1)
+        if point.any():
+            out[point] = shapely.intersects_xy(self.free, pa[point, 0], pa[point, 1])
+        if (~point).any():
+            lines = shapely.linestrings(np.stack([pa[~point], pb[~point]], axis=1))
+            out[~point] = shapely.covers(self.free, lines)
+        return out
 
     # --------------------------------------------------------------- sampling
 

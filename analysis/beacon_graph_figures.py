@@ -104,6 +104,14 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
                 )
             }
         )
+        # The gradient had the edges through obstacles been kept (as before they were left out).
+        through = beacon_graph(run, reach=2.0, blocked=True)
+        row["edges_blocked_2delta"] = through.graph["blocked_edges"]
+        for a, b in through.edges():
+            through.edges[a, b]["kind"] = "clear"
+        kept = ga.gradient(through)
+        row["gradient.spearman_f1_2delta_through"] = kept["spearman_f1"]
+        row["gradient.spearman_f2_2delta_through"] = kept["spearman_f2"]
         # Where a failed walk stopped: how far from a wall or the obstacle.
         arena = Arena.from_scenario(run.scenario)
         g = beacon_graph(run)
@@ -116,6 +124,25 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
             row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def blocked_text(df: pd.DataFrame) -> str:
+    """How much leaving out the edges through obstacles moves the 2δ gradient, per scenario."""
+    parts = []
+    for name, g in df.groupby("scenario", sort=False):
+        n = int(g["edges_blocked_2delta"].sum())
+        if n == 0:
+            parts.append(f"{name}: no pair of beacons within 2δ across an obstacle")
+            continue
+        parts.append(
+            f"{name}: {n} pairs within 2δ across the obstacle over {len(g)} seeds, left out; with them "
+            f"kept, the median Spearman ω^F1 ~ hops would be "
+            f"{g['gradient.spearman_f1_2delta_through'].median():.3f} instead of "
+            f"{g['gradient.spearman_f1_2delta'].median():.3f}, ω^F2 "
+            f"{g['gradient.spearman_f2_2delta_through'].median():.3f} instead of "
+            f"{g['gradient.spearman_f2_2delta'].median():.3f}"
+        )
+    return "\n\nEdges through obstacles: " + "; ".join(parts) + "."
 
 
 def _median(x: pd.Series) -> str:
@@ -229,25 +256,28 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
         s = run.snapshots
         conv = ga.convergence(s["t"], s["state"] == BEACON, s["weights"], s["guides"])
         label = f"{name}, seed {run.seed}" + (
-            f", settled at {conv.time:g} s" if conv.time is not None else ""
+            f", settled at {conv.time:g} s" if conv.settled else ", not settled by T"
         )
         # The long run repeats the first 400 s of seed 0: drawn under it, thinner.
         long = run.scenario.run.duration > 1000
         style = {"lw": 0.8, "zorder": 1, "alpha": 0.8} if long else {"lw": 1.4, "zorder": 2}
-        axes[0].plot(conv.t, conv.delta_w, label=label, **style)
-        axes[1].plot(conv.t, conv.delta_u, label=label, **style)
+        # The tolerances apply to the trailing means, which are what is drawn.
+        axes[0].plot(conv.t, conv.smooth_w, label=label, **style)
+        axes[1].plot(conv.t, conv.smooth_u, label=label, **style)
         if long:
             late = conv.t > 1000.0
             long_level = (
-                float(np.median(conv.delta_w[late])),
-                float(np.median(conv.delta_u[late])),
+                float(np.nanmedian(conv.smooth_w[late])),
+                float(np.nanmedian(conv.smooth_u[late])),
             )
     for ax, tol, what in ((axes[0], ga.TOL_W, "ω"), (axes[1], ga.TOL_U, "u")):
         ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
         ax.set_yscale("log")
         ax.set_xscale("log")
         ax.set_xlabel("t [s]")
-        ax.set_title(f"largest relative change of {what} per second", fontsize=10)
+        ax.set_title(
+            f"largest relative change of {what} per second, {ga.SMOOTH:g}-s mean", fontsize=10
+        )
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
@@ -352,9 +382,9 @@ def main() -> None:
 
     table = seed_table(df)
     table += (
-        f"\n\nIn the 2000-s run, the median relative rates of change after t = 1000 s are "
-        f"{level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and {level[1]:.4f}/s for u "
-        f"(tolerance {ga.TOL_U:g}/s)."
+        f"\n\nIn the 2000-s run, the median {ga.SMOOTH:g}-s trailing means of the relative rates "
+        f"of change after t = 1000 s are {level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and "
+        f"{level[1]:.4f}/s for u (tolerance {ga.TOL_U:g}/s)." + blocked_text(df)
     )
     replace_block(doc(out, "docs/beacon-graph.md"), "seeds", table)
     print(table)

@@ -299,7 +299,11 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
                 m["path.return_length_ratio"],
             ),
             "  convergence: "
-            + (f"settled from {settled:g} s" if settled is not None else "not settled"),
+            + (
+                f"settled from {settled:g} s"
+                if m["convergence.settled"]
+                else "not settled (rates not below the tolerances for long enough by the end)"
+            ),
         ]
     )
 

@@ -293,29 +293,74 @@ def test_settle_time_of_synthetic_series():
     assert ga.settle_time(t[:1], np.empty(0), 0.6) is None
 
 
-def test_convergence_of_weights_that_settle_at_a_known_time():
-    t = np.arange(0.0, 110.0, 10.0)
+def test_trailing_mean_over_a_window_of_time():
+    t = np.arange(10.0, 70.0, 10.0)  # interval ends; the first interval starts at 0
+    x = np.array([6.0, 0.0, 3.0, 3.0, 9.0, np.nan])
+    # Window 30 s: the intervals ending in (t − 30, t]; undefined before t = 30.
+    got = ga.trailing_mean(t, x, 30.0)
+    np.testing.assert_allclose(got[:5], [np.nan, np.nan, 3.0, 2.0, 5.0])
+    assert np.isnan(got[5])
+    np.testing.assert_array_equal(ga.trailing_mean(t, x, 10.0)[:5], x[:5])
+
+
+def _settling(t, t_settle, wobble=0.0):
+    """Three beacons: ω of robot 0 grows to 2 until t_settle, then wobbles by ±wobble."""
     s, n = len(t), 3
     present = np.ones((s, n), dtype=bool)
     weights = np.zeros((s, n, 2))
-    weights[:, 0, 0] = 2.0 * np.minimum(t, 40.0) / 40.0  # grows to 2 until t = 40
+    weights[:, 0, 0] = 2.0 * np.minimum(t, t_settle) / t_settle
+    weights[:, 0, 0] += wobble * (t > t_settle) * (-1.0) ** np.arange(s)
     weights[:, 1, 1] = 1.0
     guides = np.zeros((s, n, 2, 2))
     guides[:, 1, 1] = (0.3, 0.4)  # |u| = 0.5, constant
+    return present, weights, guides
+
+
+def test_convergence_of_weights_that_settle_at_a_known_time():
+    t = np.arange(0.0, 410.0, 10.0)
+    present, weights, guides = _settling(t, 40.0)
     # Robot 2 becomes a beacon at t = 70 with ω = 2: not a change.
     present[:7, 2] = False
     weights[7:, 2, 0] = 2.0
-    conv = ga.convergence(t, present, weights, guides, tol_w=0.01, tol_u=0.01)
+    conv = ga.convergence(
+        t, present, weights, guides, tol_w=0.001, tol_u=0.01, smooth=30.0, hold=200.0
+    )
     np.testing.assert_allclose(conv.delta_w[:4], [0.5 / 10 / w for w in (1.0, 1.0, 1.5, 2.0)])
     np.testing.assert_array_equal(conv.delta_w[4:], 0.0)
     np.testing.assert_array_equal(conv.delta_u, 0.0)
-    assert conv.time == 40.0
+    # The 30-s mean of the rates is 0 once its window holds only intervals after
+    # t = 40: the interval ending at 70 is the first whose window (40, 70] is all
+    # zeros; the one ending at 60 still holds (30, 40], a mean of 0.025 / 3 > 0.001.
+    # So the rates are below the tolerance in every interval after t = 60.
+    assert conv.time == 60.0 and conv.settled
+    # The same weights seen only up to t = 250: settled from 60 s for 190 s < 200 s, so not known.
+    upto = t <= 250.0
+    short = ga.convergence(
+        t[upto], present[upto], weights[upto], guides[upto], 0.001, 0.01, smooth=30.0, hold=200.0
+    )
+    assert short.time is None and not short.settled
     # Without weights there is nothing to settle: undefined, not converged.
-    still = ga.convergence(t, present, np.zeros_like(weights), guides, tol_w=0.01, tol_u=0.01)
-    assert np.all(np.isnan(still.delta_w)) and still.time is None
+    still = ga.convergence(t, present, np.zeros_like(weights), guides, 0.01, 0.01, 30.0, 200.0)
+    assert np.all(np.isnan(still.delta_w)) and still.time is None and not still.settled
     # A guide vector that keeps turning never settles.
     guides[:, 1, 1] = np.column_stack((0.5 * np.cos(t / 5), 0.5 * np.sin(t / 5)))
-    assert ga.convergence(t, present, weights, guides, tol_w=0.01, tol_u=0.01).time is None
+    assert not ga.convergence(t, present, weights, guides, 0.01, 0.01, 30.0, 200.0).settled
+
+
+def test_fluctuations_below_the_tolerance_on_average_count_as_settled():
+    # After t = 100, ω of robot 0 wobbles by ±0.02 around 2 every 10 s: a
+    # relative rate of 0.04 / 10 / 2.02 ≈ 0.00198/s per interval, below 0.0025.
+    # One spike of 3× that in a single interval is smoothed away by a 100-s mean.
+    t = np.arange(0.0, 1010.0, 10.0)
+    present, weights, guides = _settling(t, 100.0, wobble=0.02)
+    weights[60, 0, 0] += 0.04
+    conv = ga.convergence(t, present, weights, guides, 0.0025, 0.01, smooth=100.0, hold=200.0)
+    assert conv.settled
+    assert np.nanmax(conv.delta_w[t[1:] > 150]) > 0.0025  # the spike is above, alone
+    assert 150.0 <= conv.time <= 220.0
+    # Wobbles 50 % larger are above the tolerance on average: never settled.
+    present, weights, guides = _settling(t, 100.0, wobble=0.03)
+    assert not ga.convergence(t, present, weights, guides, 0.0025, 0.01, 100.0, 200.0).settled
 
 
 # -- coverage, export, summary -----------------------------------------------------------

@@ -63,6 +63,7 @@ GRAPH_KEYS = (
     "path.return_length",
     "path.return_length_ratio",
     "convergence.time",
+    "convergence.settled",
     "convergence.delta_w",
     "convergence.delta_u",
 )
@@ -423,6 +424,7 @@ def summary(
         "path.return_length": _none_if_nan(back.length),
         "path.return_length_ratio": _none_if_nan(back.length_ratio),
         "convergence.time": conv.time,
+        "convergence.settled": conv.settled,
         "convergence.delta_w": _none_if_nan(float(conv.delta_w[-1]) if len(conv.delta_w) else None),
         "convergence.delta_u": _none_if_nan(float(conv.delta_u[-1]) if len(conv.delta_u) else None),
     }

@@ -30,6 +30,8 @@ from eventswarm.model import equations as alg
 from eventswarm.space.arena import Arena
 
 __all__ = [
+    "HOLD",
+    "SMOOTH",
     "TOL_U",
     "TOL_W",
     "Convergence",
@@ -44,18 +46,27 @@ __all__ = [
     "passable",
     "settle_time",
     "spearman_gradient",
+    "trailing_mean",
 ]
 
-#: Default tolerance of the relative rate of change of ω [1/s]: the largest
-#: change of a beacon's weight between two snapshots, per second, as a share
-#: of the largest weight. A 2000-s paper-obstacle run settles at about a quarter
-#: of it (docs/beacon-graph.md).
-TOL_W = 0.005
-#: Default tolerance of the relative rate of change of u [1/s], as for ω with
-#: the length of the largest guide vector. Guide vectors stay noisier than
-#: weights (they average noisy velocities): the same run settles at about
-#: 0.6 of it.
-TOL_U = 0.01
+#: Default tolerance of the relative rate of change of ω [1/s], applied to its
+#: trailing mean over :data:`SMOOTH`: the largest change of a beacon's weight
+#: between two snapshots, per second, as a share of the largest weight. It is
+#: 1.2 times the largest trailing mean after t = 1000 s in 16 runs of 2000 s
+#: (both arenas, both bodies, seeds 0–3; ``analysis/convergence_tolerance.py``),
+#: so that a swarm whose weights only fluctuate stays below it.
+TOL_W = 0.006
+#: Default tolerance of the relative rate of change of u [1/s], chosen as for
+#: ω with the length of the longest guide vector. Guide vectors average noisy
+#: velocities and stay noisier than weights.
+TOL_U = 0.012
+#: Window of the trailing mean of the rates [s]: a rate spikes whenever one
+#: beacon is visited by an unusual forager, so a single interval says little.
+SMOOTH = 100.0
+#: How long the smoothed rates must have stayed below their tolerances by the
+#: end of the series for the weights to count as settled [s]; a shorter stretch
+#: cannot be told from a lull.
+HOLD = 200.0
 
 Region = Literal["nest", "target"]
 _COVERS = {"nest": "covers_nest", "target": "covers_target"}
@@ -359,7 +370,7 @@ def _clipped_length(
 
 @dataclass(frozen=True)
 class Convergence:
-    """How fast the weights and guide vectors still change, snapshot to snapshot.
+    """How fast the weights and guide vectors still change, snapshot to snapshot, and whether they settled.
 
     Attributes
     ----------
@@ -372,16 +383,58 @@ class Convergence:
         snapshots or every weight at t_k is 0.
     delta_u : numpy.ndarray
         The same for ‖u^s_b(t_k) − u^s_b(t_{k−1})‖, relative to the longest u at t_k [1/s].
+    smooth_w, smooth_u : numpy.ndarray
+        Their trailing means over the intervals ending in (t_k − smooth, t_k]
+        (:func:`trailing_mean`); NaN until the window is covered.
     time : float or None
-        :func:`settle_time` of both series together: the first snapshot time
-        after which ``delta_w < tol_w`` and ``delta_u < tol_u`` in every
-        interval (a NaN is not below); None if the last interval is not below both.
+        When both smoothed rates fell below their tolerances for good: the
+        first t_k after which ``smooth_w < tol_w`` and ``smooth_u < tol_u`` in
+        every interval (:func:`settle_time`), if that stretch lasts at least
+        ``hold`` to the last snapshot; None otherwise.
+    settled : bool
+        Whether ``time`` is defined: False means the weights had not settled
+        by the end of the series, or not for long enough to tell (censored).
     """
 
     t: np.ndarray
     delta_w: np.ndarray
     delta_u: np.ndarray
+    smooth_w: np.ndarray
+    smooth_u: np.ndarray
     time: float | None
+    settled: bool
+
+
+def trailing_mean(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
+    """Mean of ``x`` over the samples at times in (t_k − window, t_k], for each k.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times, ascending, shape ``(K,)`` (the end times of the intervals).
+    x : numpy.ndarray
+        Values, shape ``(K,)``; a NaN makes every mean that includes it NaN.
+    window : float
+        Length of the window [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(K,)``; NaN where the window reaches back before the first
+        interval (its start, t_0 minus one interval, is after t_k − window).
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    out = np.full(len(x), np.nan)
+    if len(x) == 0:
+        return out
+    start = t[0] - (t[1] - t[0] if len(t) > 1 else 0.0)
+    sums = np.concatenate(([0.0], np.cumsum(x)))
+    first = np.searchsorted(t, t - window, side="right")
+    for k in range(len(x)):
+        if t[k] - window >= start - 1e-9:
+            out[k] = (sums[k + 1] - sums[first[k]]) / (k + 1 - first[k])
+    return out
 
 
 def settle_time(t: np.ndarray, changes: np.ndarray, tol: float) -> float | None:
@@ -425,8 +478,10 @@ def convergence(
     guides: np.ndarray,
     tol_w: float = TOL_W,
     tol_u: float = TOL_U,
+    smooth: float = SMOOTH,
+    hold: float = HOLD,
 ) -> Convergence:
-    """Largest change of ω and of u between snapshots, and when it settles.
+    """Largest change of ω and of u between snapshots, and whether and when it settles.
 
     Parameters
     ----------
@@ -439,7 +494,12 @@ def convergence(
     guides : numpy.ndarray
         (u^{F₁}, u^{F₂}) per snapshot and robot, shape ``(S, N, 2, 2)``.
     tol_w, tol_u : float
-        Tolerances of the relative rates [1/s] (defaults :data:`TOL_W`, :data:`TOL_U`).
+        Tolerances of the smoothed relative rates [1/s] (defaults :data:`TOL_W`, :data:`TOL_U`).
+    smooth : float
+        Window of their trailing means [s] (default :data:`SMOOTH`).
+    hold : float
+        How long they must have stayed below the tolerances by the last
+        snapshot [s] (default :data:`HOLD`).
 
     Returns
     -------
@@ -457,11 +517,15 @@ def convergence(
         diff_u = np.hypot(step_u[..., 0], step_u[..., 1])
         dw.append(_relative_rate(diff_w, float(now_w.max()) if now_w.size else 0.0, dt))
         du.append(_relative_rate(diff_u, float(now_u.max()) if now_u.size else 0.0, dt))
+    ends = np.asarray(t[1:], dtype=float)
     delta_w, delta_u = np.asarray(dw, dtype=float), np.asarray(du, dtype=float)
+    smooth_w, smooth_u = trailing_mean(ends, delta_w, smooth), trailing_mean(ends, delta_u, smooth)
     # One series that is below 1 exactly where both are below their tolerances.
-    both_ok = np.maximum(delta_w / tol_w, delta_u / tol_u)
+    both_ok = np.maximum(smooth_w / tol_w, smooth_u / tol_u)
+    time = settle_time(t, both_ok, 1.0)
+    settled = time is not None and float(t[-1]) - time >= hold - 1e-9
     return Convergence(
-        np.asarray(t[1:], dtype=float), delta_w, delta_u, settle_time(t, both_ok, 1.0)
+        ends, delta_w, delta_u, smooth_w, smooth_u, time if settled else None, settled
     )
 
 

@@ -25,9 +25,9 @@ import numpy as np
 
 from eventswarm.core.jit import kernel
 from eventswarm.core.state import (
+    ARRIVALS,
     BEACON_HOOK,
     BEACON_HOOK_DUE,
-    ARRIVALS,
     BECAME_BEACON,
     CAP_FIRST,
     DONE,

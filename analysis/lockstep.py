@@ -8,12 +8,14 @@ from true positions (a k-d tree of all positions per cycle), and there is no
 airtime, loss, collision or per-robot clock. What it keeps of the model:
 
 - batch release from the nest; the first robot is the initial beacon;
-- foragers: become a beacon when no beacon is within δ; reward
-  Δ = γ + λ max ω̃^s; the state switch at 𝒮/𝒯 with a turnaround; with
+- foragers: become a beacon when no beacon is within δ; in Algorithm 2's
+  order, the state switch at 𝒮/𝒯 first, then the reward Δ = γ + λ max ω̃^s
+  in the state now, then the turnaround after a switch; with
   probability ε, or when the guidance is undefined, an exploration turn
   α + N(0, turn_std²); otherwise the heading of Σ ω̃^{s̄} u^{s̄};
-- beacons: the weight and guide updates from at most ``max_signals`` foragers
-  per state heard (a uniform random subset), with ṽ = μ·(displacement / τ);
+- beacons: the weight and guide updates from at most ``max_signals`` forager
+  packets heard, both states together (a uniform random subset, as the
+  simulator's drain), with ṽ = μ·(displacement / τ);
 - the multiplicative noise μ ~ N(1, σ²) per (sender, receiver) pair;
 - point bodies moved every ``motion.dt`` by the same avoidance rule
   (reflection about the nearest wall or obstacle edge within ``motion.sense``)
@@ -183,7 +185,9 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         bf = (state[j] == BEACON) & (sent_s[i] > 0)
         if bf.any():
             bi, bj, bmu = i[bf], j[bf], mu[bf]
-            keep = _groupwise_rank(bj * 3 + sent_s[bi], rng.random(bi.size)) < a.max_signals
+            # The cap is on all the forager packets a beacon drains, as in the
+            # simulator's drain, not per state.
+            keep = _groupwise_rank(bj, rng.random(bi.size)) < a.max_signals
             bi, bj, bmu = bi[keep], bj[keep], bmu[keep]
             for s in (F1, F2):
                 sel = sent_s[bi] == s
@@ -196,10 +200,17 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
                 u[got, s - 1, 0] = (1 - a.rho) * u[got, s - 1, 0] - a.rho * mvx
                 u[got, s - 1, 1] = (1 - a.rho) * u[got, s - 1, 1] - a.rho * mvy
 
-        # Foragers: read the beacons in range.
+        # Foragers: read the beacons in range; in Algorithm 2's order, check the
+        # transition first, then reward and guide in the state now.
         fb = is_f[j] & (state[i] == BEACON)
         fi, fj, fmu = i[fb], j[fb], mu[fb]
         heard = np.bincount(fj, minlength=n) > 0
+        x, y = pos[:, 0], pos[:, 1]
+        in_s = (x - cs[0]) ** 2 + (y - cs[1]) ** 2 <= rs * rs
+        in_t = (x - ct[0]) ** 2 + (y - ct[1]) ** 2 <= rt * rt
+        flip = is_f & heard & (((state == F2) & in_s) | ((state == F1) & in_t))
+        switches += int(np.count_nonzero(flip))
+        state[flip] = 3 - state[flip]
         s_f = state[fj]
         own = np.abs(fmu) * w[fi, s_f - 1]
         opp = np.abs(fmu) * w[fi, 2 - s_f]
@@ -210,9 +221,6 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         gx = np.bincount(fj, opp * u[fi, 2 - s_f, 0], n)
         gy = np.bincount(fj, opp * u[fi, 2 - s_f, 1], n)
 
-        x, y = pos[:, 0], pos[:, 1]
-        in_s = (x - cs[0]) ** 2 + (y - cs[1]) ** 2 <= rs * rs
-        in_t = (x - ct[0]) ** 2 + (y - ct[1]) ** 2 <= rt * rt
         gamma = np.where(((state == F1) & in_s) | ((state == F2) & in_t), a.r, 0.0)
         new_beacon = is_f & ~heard
         sent_s = np.where(is_f & heard, state, INACTIVE)
@@ -220,11 +228,8 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         sent_v = (pos - last) / tau
         last = pos.copy()
 
-        flip = is_f & heard & (((state == F2) & in_s) | ((state == F1) & in_t))
-        stay = is_f & heard & ~flip
-        switches += int(np.count_nonzero(flip))
         heading[flip] = heading[flip] + math.pi
-        state[flip] = 3 - state[flip]
+        stay = is_f & heard & ~flip
         explore = stay & (
             (rng.random(n) < a.eps) | (top_opp < a.w_min) | ((gx == 0.0) & (gy == 0.0))
         )

@@ -13,8 +13,6 @@ stable contract documented in ``docs/outputs.md``:
     one row per ``run.sample_every`` seconds;
 ``trips.parquet``
     every change of state (releases included);
-``beacons.parquet``
-    every change of the beacon set, with its time, robot, kind and position;
 ``snapshots.npz``
     positions, headings, states, weights and guide vectors every
     ``run.snapshot_every`` seconds;
@@ -84,6 +82,8 @@ METRIC_KEYS = (
     "beacons.spurious_other",
     "beacons.retired",
     "beacons.moved_distance",
+    "rewards.arrivals",
+    "rewards.paid",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",

@@ -41,6 +41,8 @@ LABELS: dict[str, tuple[str, str]] = {
     "beacons.spurious_other": ("spurious beacons, other", ""),
     "beacons.retired": ("beacons retired", ""),
     "beacons.moved_distance": ("distance moved by beacons", "m"),
+    "rewards.arrivals": ("arrivals at 𝒮 or 𝒯", ""),
+    "rewards.paid": ("arrivals rewarded γ = r", ""),
     "faults.<i>.at": ("time of fault <i>", "s"),
     "faults.<i>.rate_before": ("trip rate before fault <i>", "1/s"),
     "faults.<i>.recovery_s": ("recovery time after fault <i>", "s"),

@@ -127,8 +127,10 @@ def run(
     from tqdm import tqdm
 
     show = sys.stderr.isatty() if progress is None else progress
+    # A fault run is simulated twice, the second time without its faults (its twin).
+    twice = bool(sc.faults) and sc.run.fault_twin
     with tqdm(
-        total=sc.run.duration,
+        total=sc.run.duration * (2 if twice else 1),
         unit="sim s",
         disable=not show,
         leave=False,
@@ -181,20 +183,37 @@ def _effects(m: dict[str, Any], result: Any) -> list[str]:
         killed = int((result.beacons["kind"] == "killed").sum())
     parts = []
     for i in range(len(result.scenario.faults)):
-        kind, at = m[f"faults.{i}.kind"], m[f"faults.{i}.at"]
-        before, back = m[f"faults.{i}.rate_before"], m[f"faults.{i}.recovery_s"]
-        rate = "n/a" if before is None else f"{before:.2f}/s"
-        if back is None:
-            done = "not recovered by T" if before else "recovery undefined (no trips before)"
-        else:
-            done = f"recovered in {back:.1f} s"
-        parts.append(f"{kind} at {at:g} s: trip rate before {rate}, {done}")
+        parts.append(_fault_effect(m, i))
     kinds = {f.kind for f in result.scenario.faults}
     if kinds & {"kill-beacons", "failures"}:
         parts.append(f"{killed} beacons killed")
     if parts:
         lines.append(f"  faults: {' | '.join(parts)}")
     return lines
+
+
+def _fault_effect(m: dict[str, Any], i: int) -> str:
+    """Return what fault ``i`` cost the run, against its twin, as one summary phrase."""
+    kind, at = m[f"faults.{i}.kind"], m[f"faults.{i}.at"]
+    lost, share = m[f"faults.{i}.deficit"], m[f"faults.{i}.deficit_share"]
+    back, recovered = m[f"faults.{i}.recovery_s"], m[f"faults.{i}.recovered"]
+    text = f"{kind} at {at:g} s: "
+    if lost is None:
+        text += "no twin run (run.fault_twin = false)"
+    else:
+        pct = "" if share is None else f" ({100 * share:.0f} %)"
+        text += f"{lost:g} round trips fewer than its twin{pct}"
+    if kind == "move-target":
+        done = (
+            f"first round trip to the new target after {back:.1f} s"
+            if recovered
+            else ("no round trip to the new target by T")
+        )
+    elif recovered is None:
+        return text
+    else:
+        done = f"recovered in {back:.1f} s" if recovered else "not recovered by T"
+    return f"{text}, {done}"
 
 
 @cli.command()

@@ -31,6 +31,7 @@ stable contract documented in ``docs/outputs.md``:
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import json
 import math
@@ -58,7 +59,7 @@ from eventswarm.rundir import check_target, swap_in, write_manifest
 from eventswarm.swarm.env import SwarmEnv
 from eventswarm.swarm.policies import COMPILED
 
-__all__ = ["METRIC_KEYS", "RunResult", "read_run", "simulate", "write_run"]
+__all__ = ["METRIC_KEYS", "RunResult", "fault_free", "read_run", "simulate", "write_run"]
 
 #: Keys always present in ``metrics.json``.
 METRIC_KEYS = (
@@ -144,6 +145,12 @@ def simulate(
 ) -> RunResult:
     """Run ``scenario`` with ``seed`` and return its result.
 
+    A scenario with faults is run a second time without them (its twin,
+    :func:`fault_free`), unless ``run.fault_twin`` is false: the
+    ``faults.<i>.*`` measures compare the two trip logs
+    (:func:`eventswarm.metrics.recovery.fault_metrics`). The twin is run after
+    the run, from its own environment, and changes nothing of it.
+
     Parameters
     ----------
     scenario : Scenario
@@ -152,7 +159,8 @@ def simulate(
         Seed of every random stream; the same scenario and seed give the same
         result, apart from ``sim.wall_s``.
     progress : callable, optional
-        Called with the simulated time every ``chunk`` simulated seconds.
+        Called with the simulated time every ``chunk`` simulated seconds; while
+        the twin runs, with T plus its simulated time (so up to 2T in all).
     chunk : float
         Simulated seconds between two progress calls.
 
@@ -196,6 +204,33 @@ def _fewer_collections() -> Iterator[None]:
 
 def _simulate(scenario: Scenario, seed: int, progress: Progress | None, chunk: float) -> RunResult:
     wall = time.perf_counter()
+    world = _run_world(scenario, seed, progress, chunk, 0.0)
+    result = _result(world, seed)
+    trips = world.recorder.trips()
+    del world  # the twin need not share memory with the finished run
+    if scenario.faults:
+        twin = None
+        if scenario.run.fault_twin:
+            horizon = scenario.run.duration
+            twin = _run_world(fault_free(scenario), seed, progress, chunk, horizon).recorder.trips()
+        result.metrics.update(fault_metrics(scenario.faults, trips, scenario.run.duration, twin))
+    result.metrics["sim.wall_s"] = time.perf_counter() - wall
+    return result
+
+
+def fault_free(scenario: Scenario) -> Scenario:
+    """Return ``scenario`` without its faults: the twin a fault run is measured against.
+
+    Every fault draws from its own random stream and does nothing before its
+    time, so with the same seed the twin is the same run up to the first fault.
+    """
+    return dataclasses.replace(scenario, faults=())
+
+
+def _run_world(
+    scenario: Scenario, seed: int, progress: Progress | None, chunk: float, offset: float
+) -> SwarmEnv:
+    """Build the run's environment, run it to T and close it; ``progress`` gets ``offset + t``."""
     world = SwarmEnv(scenario, seed)
     horizon = scenario.run.duration
     t = 0.0
@@ -203,7 +238,7 @@ def _simulate(scenario: Scenario, seed: int, progress: Progress | None, chunk: f
         t = min(horizon, t + chunk)
         world.run(until=t)
         if progress is not None:
-            progress(t)
+            progress(offset + t)
     # SimPy stops before the events at the horizon: take the final sample and
     # snapshot explicitly, at T.
     rec = world.recorder
@@ -212,9 +247,7 @@ def _simulate(scenario: Scenario, seed: int, progress: Progress | None, chunk: f
     if not rec.snapshot_t or rec.snapshot_t[-1] < horizon:
         rec.snapshot()
     world.finish()
-    result = _result(world, seed)
-    result.metrics["sim.wall_s"] = time.perf_counter() - wall
-    return result
+    return world
 
 
 def _result(world: SwarmEnv, seed: int) -> RunResult:
@@ -282,7 +315,6 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         ),
         "sim.cycles": world.cycles,
         "sim.wall_s": 0.0,
-        **fault_metrics(sc.faults, trips, horizon),
     }
     medium = world.medium
     robots = pd.DataFrame({"robot": np.arange(n), "state": states, "sent": medium.sent_by})

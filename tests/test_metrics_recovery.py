@@ -1,4 +1,4 @@
-"""Recovery measures on synthetic trip series with known answers."""
+"""Recovery against the fault-free twin, on hand-built leg times with answers worked out by hand."""
 
 from __future__ import annotations
 
@@ -7,18 +7,43 @@ import pytest
 
 from eventswarm.config.params import FaultParams
 from eventswarm.metrics.recovery import (
+    deficit,
     fault_metrics,
     leg_times,
     rate_before,
     recovery_time,
+    round_trips_from,
     trip_rate,
 )
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
+
+#: W and q of the hand-worked cases: (t − 10, t] must hold 16 of the twin's 20 legs.
+W, Q = 10.0, 0.8
 
 
 def _legs(*spans: tuple[float, float, float]) -> np.ndarray:
     """Leg end times every ``step`` seconds over [start, stop)."""
     return np.concatenate([np.arange(a, b, step) for a, b, step in spans])
+
+
+#: The twin: a leg every 0.5 s up to 300 s, so every window (t − 10, t] with t ≥ 10 holds 20.
+TWIN = _legs((0.5, 300.25, 0.5))
+
+#: The run: the twin's legs up to the fault at 100 s, none until 150 s, a burst of 16 legs
+#: 0.1 s apart from 150 s, none again until 200 s, then the twin's rate from 200.5 s.
+RUN = _legs((0.5, 100.25, 0.5), (150.0, 151.55, 0.1), (200.5, 300.25, 0.5))
+
+
+def _log(legs: np.ndarray) -> dict[str, np.ndarray]:
+    """A trip log of one robot whose forager switches are at ``legs``."""
+    n = legs.size
+    frm = np.where(np.arange(n) % 2 == 0, F1, F2)
+    return {
+        "t": np.concatenate([[0.0], legs]),
+        "robot": np.zeros(n + 1, dtype=np.int64),
+        "from": np.concatenate([[INACTIVE], frm]),
+        "to": np.concatenate([[F1], np.where(frm == F1, F2, F1)]),
+    }
 
 
 def test_trip_rate_counts_half_legs_in_a_half_open_window():
@@ -30,69 +55,101 @@ def test_trip_rate_counts_half_legs_in_a_half_open_window():
     assert rate_before(legs, 0.0, 10.0) is None
 
 
-def test_gap_then_full_rate_recovers_when_the_trailing_window_holds_enough_legs_again():
-    # One round trip per second (a leg every 0.5 s) up to 100 s, nothing until
-    # 150 s, then the same rate again. W = 10 s, q = 0.8: (t − 10, t] needs 16
-    # legs. The first window wholly after the fault, (100, 110], holds none,
-    # and 16 again at t = 157.5 (the 16th leg from 150): recovery after 57.5 s.
-    legs = _legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5))
-    level = rate_before(legs, 100.0, 10.0)
-    assert level == pytest.approx(1.0)
-    assert recovery_time(legs, 100.0, 10.0, 0.8, level, 300.0) == pytest.approx(57.5)
-    # q = 1 needs 20 legs: the 20th is at 159.5.
-    assert recovery_time(legs, 100.0, 10.0, 1.0, level, 300.0) == pytest.approx(59.5)
+def test_a_brief_return_is_not_a_recovery_a_sustained_one_is():
+    # After the fault the run is level (16 legs in the window) up to 102.5 s only. The
+    # burst makes it level from 151.5 s (its 16th leg) until 160 s, when the burst's
+    # first leg leaves the window: 8.5 s, less than W. From 200.5 s it holds 16 legs
+    # again at 208 s and stays level to T: recovered at 208 s, 108 s after the fault.
+    assert recovery_time(RUN, TWIN, 100.0, W, Q, 300.0) == pytest.approx(108.0)
+    # q = 1 needs all 20 legs: the 20th after 200 s is at 210 s.
+    assert recovery_time(RUN, TWIN, 100.0, W, 1.0, 300.0) == pytest.approx(110.0)
 
 
-def test_a_late_drop_counts_from_the_fault_and_windows_are_open_on_the_left():
-    # The rate holds for 20 s after the fault, then stops for 50 s: the
-    # trailing window drops below 16 legs at 122.5 and is back at 177.5.
-    legs = _legs((0.5, 120.25, 0.5), (170.0, 300.0, 0.5))
-    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == pytest.approx(77.5)
-    # A lone leg at 147: (147, 157] does not hold it, so the window first
-    # holds 16 legs at 157.5, not 157.
-    legs = np.sort(np.concatenate([_legs((0.5, 100.25, 0.5), (150.0, 300.0, 0.5)), [147.0]]))
-    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == pytest.approx(57.5)
-
-
-def test_the_drop_is_looked_for_in_windows_after_the_fault():
-    # A lull of 3 s just after the fault, then a faster rate: only windows
-    # that still hold trips from before the fault, like (93.5, 103.5], fall
-    # below 16 legs; (100, 110] holds 27.
-    legs = _legs((0.5, 100.25, 0.5), (100.5, 101.25, 0.5), (104.0, 300.0, 0.25))
-    assert recovery_time(legs, 100.0, 10.0, 0.8, 1.0, 300.0) == 0.0
-    assert recovery_time(legs, 295.0, 10.0, 0.8, 1.0, 300.0) is None
-
-
-def test_no_drop_is_zero_never_is_none_and_recovery_must_come_by_the_end():
-    steady = _legs((0.5, 300.25, 0.5))
-    assert recovery_time(steady, 100.0, 10.0, 0.8, 1.0, 300.0) == 0.0
+def test_recovery_is_censored_at_t_when_the_level_stretch_is_shorter_than_w():
+    # Level from 208 s: by T = 217.9 s it has lasted 9.9 s, by T = 218 s exactly W.
+    assert recovery_time(RUN, TWIN, 100.0, W, Q, 217.9) is None
+    assert recovery_time(RUN, TWIN, 100.0, W, Q, 218.0) == pytest.approx(108.0)
+    # A fault too late for any stretch of W before T.
+    assert recovery_time(RUN, TWIN, 295.0, W, Q, 300.0) is None
+    # A run that stops for good never recovers.
     dead = _legs((0.5, 100.25, 0.5))
-    assert recovery_time(dead, 100.0, 10.0, 0.8, 1.0, 300.0) is None
-    late = _legs((0.5, 100.25, 0.5), (295.0, 400.0, 0.5))
-    # Back to 16 legs at 302.5, after the end of a 300 s run.
-    assert recovery_time(late, 100.0, 10.0, 0.8, 1.0, 300.0) is None
-    assert recovery_time(late, 100.0, 10.0, 0.8, 1.0, 310.0) == pytest.approx(202.5)
-    assert recovery_time(steady, 100.0, 10.0, 0.8, 0.0, 300.0) is None
-    assert recovery_time(steady, 100.0, 10.0, 0.8, None, 300.0) is None
+    assert recovery_time(dead, TWIN, 100.0, W, Q, 300.0) is None
 
 
-@pytest.mark.parametrize("seed", range(4))
+def test_no_loss_is_zero_and_a_twin_without_legs_is_matched_by_anything():
+    assert recovery_time(TWIN, TWIN, 100.0, W, Q, 300.0) == 0.0
+    # The run level with its twin for the 32.5 s after the fault (its window holds
+    # 16 legs up to 132.5 s): 0, however it does later (the deficit tells that).
+    late = _legs((0.5, 130.25, 0.5))
+    assert recovery_time(late, TWIN, 100.0, W, Q, 300.0) == 0.0
+    # Neither run nor twin has a leg after the fault: the run cannot be behind.
+    dead = _legs((0.5, 100.25, 0.5))
+    assert recovery_time(dead, dead, 100.0, W, Q, 300.0) == 0.0
+    # The twin stops at 150 s: the run is level from the window (t − 10, t] that no
+    # longer holds a leg of the twin, t = 160 s, although it made none since 100 s.
+    stops = _legs((0.5, 150.25, 0.5))
+    assert recovery_time(dead, stops, 100.0, W, Q, 300.0) == pytest.approx(60.0)
+
+
+def test_the_deficit_is_the_twins_round_trips_minus_the_runs_from_the_fault_on():
+    # From 100 s (inclusive) the twin ends 401 legs, the run 1 + 16 + 200 = 217.
+    assert round_trips_from(TWIN, 100.0) == 200.5
+    assert round_trips_from(RUN, 100.0) == 108.5
+    assert deficit(RUN, TWIN, 100.0) == 92.0
+    # The two are the same before the fault: the same difference over the whole run.
+    assert deficit(RUN, TWIN, 0.0) == 92.0
+    assert deficit(TWIN, RUN, 100.0) == -92.0
+
+
+def test_fault_metrics_compares_the_run_with_its_twin():
+    fault = FaultParams(kind="kill-beacons", at=100.0, share=0.5, window=W, recover=Q)
+    m = fault_metrics([fault], _log(RUN), 300.0, _log(TWIN))
+    assert m["faults.0.kind"] == "kill-beacons" and m["faults.0.at"] == 100.0
+    assert m["faults.0.rate_before"] == pytest.approx(1.0)  # 20 legs in (90, 100]
+    assert m["faults.0.deficit"] == 92.0
+    assert m["faults.0.deficit_share"] == pytest.approx(92.0 / 200.5)
+    assert m["faults.0.recovery_s"] == pytest.approx(108.0)
+    assert m["faults.0.recovered"] is True
+    censored = fault_metrics([fault], _log(RUN[RUN <= 217.9]), 217.9, _log(TWIN[TWIN <= 217.9]))
+    assert censored["faults.0.recovery_s"] is None and censored["faults.0.recovered"] is False
+    # A twin without round trips after the fault: no share of them.
+    dead = _log(_legs((0.5, 99.75, 0.5)))
+    idle = fault_metrics([fault], dead, 300.0, dead)
+    assert idle["faults.0.deficit"] == 0.0 and idle["faults.0.deficit_share"] is None
+    assert idle["faults.0.recovery_s"] == 0.0 and idle["faults.0.recovered"] is True
+
+
+def test_without_a_twin_the_twin_based_keys_are_null():
+    fault = FaultParams(kind="kill-beacons", at=100.0, share=0.5, window=W, recover=Q)
+    m = fault_metrics([fault], _log(RUN), 300.0, None)
+    assert m["faults.0.rate_before"] == pytest.approx(1.0)
+    for key in ("deficit", "deficit_share", "recovery_s", "recovered"):
+        assert m[f"faults.0.{key}"] is None, key
+
+
+@pytest.mark.parametrize("seed", range(3))
 def test_recovery_time_equals_a_brute_force_scan(seed):
     rng = np.random.default_rng(seed)
-    before = np.sort(rng.uniform(0.0, 100.0, 150))
-    after = np.sort(rng.uniform(100.0 + rng.uniform(5, 60), 300.0, 300))
-    legs = np.concatenate([before, after])
     at, w, q, horizon = 100.0, 12.0, 0.7, 300.0
-    level = rate_before(legs, at, w)
-    got = recovery_time(legs, at, w, q, level, horizon)
-    # Oracle: the trailing rate on a fine grid of times, counted directly.
-    grid = np.arange(at + w, horizon, 0.004)
-    rate = np.array([np.count_nonzero((legs > t - w) & (legs <= t)) for t in grid]) / 2.0 / w
-    ok = rate >= q * level - 1e-12
-    dip = np.flatnonzero(~ok)[0]
-    back = dip + np.flatnonzero(ok[dip:])[0]
-    assert got is not None
-    assert got == pytest.approx(grid[back] - at, abs=0.0045)
+    twin = np.sort(rng.uniform(0.0, horizon, 500))
+    gap = rng.uniform(5, 60)
+    run = np.concatenate(
+        [twin[twin < at], np.sort(rng.uniform(at + gap, horizon, int(rng.integers(200, 400))))]
+    )
+    got = recovery_time(run, twin, at, w, q, horizon)
+    # Oracle: being level on a fine grid of times, counted directly, and the first grid
+    # time from which it holds for w.
+    step = 0.01
+    grid = np.arange(at, horizon, step)
+
+    def counts(legs: np.ndarray) -> np.ndarray:
+        return np.array([np.count_nonzero((legs > t - w) & (legs <= t)) for t in grid])
+
+    level = counts(run) >= q * counts(twin)
+    span = int(round(w / step))
+    starts = [k for k in range(len(grid) - span + 1) if level[k : k + span].all()]
+    assert got is not None and starts
+    assert got == pytest.approx(grid[starts[0]] - at, abs=1.5 * step)
 
 
 def test_legs_are_forager_switches_only():
@@ -113,8 +170,22 @@ def test_move_target_recovers_at_the_first_round_trip_begun_after_the_move():
         "to": [F1, F1, F2, F1, F2, F1],
     }
     fault = FaultParams(kind="move-target", at=50.0, center=(1.0, 1.0))
-    m = fault_metrics([fault], trips, 100.0)
-    assert m["faults.0.kind"] == "move-target" and m["faults.0.at"] == 50.0
-    assert m["faults.0.recovery_s"] == pytest.approx(25.0)
-    # (20, 50] holds one leg: half a round trip in 30 s.
-    assert m["faults.0.rate_before"] == pytest.approx(0.5 / 30.0)
+    # The twin, which keeps the old target, makes four legs after 50 s.
+    twin = {
+        "t": [0.0, 0.0, 40.0, 55.0, 58.0, 70.0, 80.0, 90.0],
+        "robot": [0, 1, 0, 0, 1, 1, 0, 1],
+        "from": [INACTIVE, INACTIVE, F1, F2, F1, F2, F1, F1],
+        "to": [F1, F1, F2, F1, F2, F1, F2, F2],
+    }
+    for log in (twin, None):
+        m = fault_metrics([fault], trips, 100.0, log)
+        assert m["faults.0.kind"] == "move-target" and m["faults.0.at"] == 50.0
+        assert m["faults.0.recovery_s"] == pytest.approx(25.0)
+        assert m["faults.0.recovered"] is True
+        # (20, 50] holds one leg: half a round trip in 30 s.
+        assert m["faults.0.rate_before"] == pytest.approx(0.5 / 30.0)
+    m = fault_metrics([fault], trips, 100.0, twin)
+    # Legs from 50 s: the twin's at 55, 58, 70, 80 and 90; the run's at 55, 60 and 75.
+    assert m["faults.0.deficit"] == 1.0
+    assert m["faults.0.deficit_share"] == pytest.approx(1.0 / 2.5)
+    assert fault_metrics([fault], trips, 100.0, None)["faults.0.deficit"] is None

@@ -266,13 +266,12 @@ def test_run_summary_says_what_faults_and_extensions_did(capsys, tmp_path):
     assert f"moved {m['beacons.moved_distance']:.2f} m" in ext
     (faults,) = [line for line in lines if line.startswith("  faults:")]
     assert "kill-beacons at 60 s" in faults and f"{killed} beacons killed" in faults
-    back, before = m["faults.0.recovery_s"], m["faults.0.rate_before"]
-    if back is not None:
+    assert f"{m['faults.0.deficit']:g} round trips fewer than its twin" in faults
+    back = m["faults.0.recovery_s"]
+    if m["faults.0.recovered"]:
         assert f"recovered in {back:.1f} s" in faults
-    elif before:
-        assert f"trip rate before {before:.2f}/s, not recovered by T" in faults
     else:
-        assert "recovery undefined (no trips before)" in faults
+        assert back is None and "not recovered by T" in faults
 
 
 def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, run_dir):

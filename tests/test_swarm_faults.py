@@ -7,9 +7,11 @@ import pandas as pd
 import pytest
 from conftest import SCENARIOS, scenario
 
+from eventswarm import run as run_module
 from eventswarm.cli import main
 from eventswarm.config.scenario import ScenarioError
-from eventswarm.model.states import BEACON, INACTIVE
+from eventswarm.metrics.recovery import leg_times, recovery_time
+from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.run import simulate
 from eventswarm.swarm.env import SwarmEnv
 
@@ -198,3 +200,41 @@ def test_bad_fault_tables_are_refused_with_a_one_line_error_naming_the_key(capsy
 def test_bad_extension_values_are_refused(ext, key):
     with pytest.raises(ScenarioError, match=f"^{key}"):
         scenario("paper-open", f"extensions.{ext}")
+
+
+def _round_trips_from(trips: pd.DataFrame, at: float) -> float:
+    """Half the F₁ ↔ F₂ switches at t ≥ at, counted here from the trip log itself."""
+    after = trips[trips.t >= at]
+    legs = ((after["from"] == F1) & (after.to == F2)) | ((after["from"] == F2) & (after.to == F1))
+    return int(legs.sum()) / 2.0
+
+
+def test_a_fault_run_is_measured_against_the_same_seed_without_it(plain, monkeypatch):
+    res = _run(FAULTS["kill-beacons"], 1)
+    twin = plain[1]  # the same scenario and seed, without the fault
+    lost = _round_trips_from(twin.trips, AT) - _round_trips_from(res.trips, AT)
+    assert lost > 0
+    m = res.metrics
+    assert m["faults.0.deficit"] == lost
+    assert m["faults.0.deficit_share"] == pytest.approx(lost / _round_trips_from(twin.trips, AT))
+    legs = [leg_times(r.trips.t, r.trips["from"], r.trips.to) for r in (res, twin)]
+    assert m["faults.0.recovery_s"] == recovery_time(*legs, AT, 30.0, 0.8, 80.0)
+    assert m["faults.0.recovered"] is (m["faults.0.recovery_s"] is not None)
+    # run.fault_twin = false builds one environment, not two, and changes only the
+    # measures against the twin.
+    built = []
+    real = run_module.SwarmEnv
+
+    def counted(*args, **kwargs):
+        built.append(args[0].faults)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(run_module, "SwarmEnv", counted)
+    alone = _run(FAULTS["kill-beacons"], 1, "run.fault_twin=false")
+    assert len(built) == 1 and built[0]
+    twin_keys = {f"faults.0.{k}" for k in ("deficit", "deficit_share", "recovery_s", "recovered")}
+    assert all(alone.metrics[k] is None for k in twin_keys)
+    same = lambda r: {k: v for k, v in r.metrics.items() if k not in twin_keys | {"sim.wall_s"}}  # noqa: E731
+    assert same(alone) == same(res)
+    pd.testing.assert_frame_equal(alone.trips, res.trips)
+    pd.testing.assert_frame_equal(alone.timeseries, res.timeseries)

@@ -45,6 +45,7 @@ class RunParams:
     snapshot_every: float = 10.0  # swarm-state snapshot period [s]
     entropy_samples: int = 8  # random layouts averaged for the entropy normaliser
     log_links: bool = False  # keep a per-link table of receptions
+    fault_twin: bool = True  # with faults: also run the fault-free twin they are measured against
 
 
 @dataclass(frozen=True)
@@ -170,8 +171,8 @@ class FaultParams:
     rate: float = 0.0  # failures: failure rate per robot [1/s]
     center: tuple[float, ...] = ()  # move-target: new centre [x, y] of 𝒯 [m]
     radius: float = 0.0  # move-target: new radius of 𝒯 [m]; 0 = unchanged
-    window: float = 30.0  # W, sliding window of the trip rate for recovery [s]
-    recover: float = 0.8  # share of the trip rate before the fault that counts as recovered
+    window: float = 30.0  # W, sliding window of the trip rate, and how long a recovery lasts [s]
+    recover: float = 0.8  # share of the twin's trip rate that counts as recovered
 
 
 @dataclass(frozen=True)

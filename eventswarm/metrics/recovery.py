@@ -1,20 +1,28 @@
-r"""How fast the swarm recovers from a fault, measured on its trip log.
+r"""What a fault cost a run, measured against its fault-free twin.
 
-The *trip rate* over a window (a, b] is the number of round trips completed
-in it per second: half the number of forager switches F₁ ↔ F₂ (each is the
-end of one leg, 𝒮 → 𝒯 or 𝒯 → 𝒮) with a < t ≤ b, divided by b − a.
+A run with faults is the same as the run of the same scenario and seed
+without them up to the first fault (its faults draw from their own random
+streams). That run, the *twin*, is what the swarm would have done; the
+measures here compare the two trip logs.
+
+Round trips are counted as the trip rate and ``round_trips`` count them:
+half the forager switches F₁ ↔ F₂ (each is the end of one leg, 𝒮 → 𝒯 or
+𝒯 → 𝒮). The *trip rate* over (a, b] is half the leg ends with a < t ≤ b,
+divided by b − a.
 
 For a fault at time t_f with window W and share q:
 
 * the rate before is the trip rate over (t_f − W, t_f] (over (0, t_f] if
-  t_f < W);
-* the trailing rate at t is the trip rate over (t − W, t];
-* the recovery time is 0 if the trailing rate stays at or above q times the
-  rate before in every window wholly after the fault (t ≥ t_f + W) until the
-  end of the run. Otherwise it drops below that level at some first
-  t_d ≥ t_f + W, and the recovery time is t_r − t_f for the first t_r > t_d
-  at which it is back at or above it; ``None`` if it is not back by the end
-  of the run, or if the rate before is 0.
+  t_f < W), the same in the run and its twin;
+* the deficit is the round trips of the twin minus those of the run at
+  t ≥ t_f. Before t_f the two logs are the same, so it is also the difference
+  over the whole run; it is negative if the run did more;
+* the trailing rate at t is the trip rate over (t − W, t]. The run is *level*
+  with its twin at t if its trailing rate is at or above q times the twin's;
+  where the twin completes no leg in (t − W, t], the run is level (it cannot
+  be behind). The recovery time is t_r − t_f for the first t_r ≥ t_f from
+  which the run stays level for at least W; ``None`` (censored) if there is
+  no such t_r with t_r + W ≤ T.
 
 For a target that moves at t_f, the recovery time is instead the time from
 t_f to the first round trip to the new target: the first F₂ → F₁ switch after
@@ -26,7 +34,6 @@ Everything here is a pure function of arrays; nothing knows of SimPy.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -37,7 +44,15 @@ from eventswarm.config.params import FaultParams
 from eventswarm.metrics import trips as metrics
 from eventswarm.model.states import F1, F2
 
-__all__ = ["fault_metrics", "leg_times", "rate_before", "recovery_time", "trip_rate"]
+__all__ = [
+    "deficit",
+    "fault_metrics",
+    "leg_times",
+    "rate_before",
+    "recovery_time",
+    "round_trips_from",
+    "trip_rate",
+]
 
 
 def leg_times(
@@ -65,74 +80,114 @@ def rate_before(legs: ArrayLike, at: float, window: float) -> float | None:
     return trip_rate(legs, start, at)
 
 
-def recovery_time(
-    legs: ArrayLike, at: float, window: float, share: float, level: float | None, horizon: float
-) -> float | None:
-    """Time from ``at`` until the trailing trip rate, having dropped, is back to ``share · level``.
+def round_trips_from(legs: ArrayLike, at: float) -> float:
+    """Round trips from ``at`` on: half the leg ends at t ≥ ``at``.
 
-    The trailing rate at t is the trip rate over (t − window, t]. The drop is
-    looked for in windows wholly after the fault (t ≥ ``at + window``), so that
-    trips under way at the fault, and the noise of a window that still holds
-    them, do not count as a drop or a recovery. If the trailing rate stays at
-    or above ``share · level`` from ``at + window`` to ``horizon``, the fault
-    did not lower it and the result is 0. Otherwise let t_d be the first such
-    time at which it is below; the result is t_r − ``at`` for the first
-    t_r > t_d at which it is at or above ``share · level`` again.
+    The instant ``at`` itself is included: a fault acts at ``at`` before the
+    robots' cycles of that instant, so a leg that ends then may already differ
+    from the twin's.
+    """
+    t = np.asarray(legs, dtype=float)
+    return int(np.count_nonzero(t >= at)) / 2.0
+
+
+def deficit(legs: ArrayLike, twin: ArrayLike, at: float) -> float:
+    """Round trips of the twin minus those of the run from ``at`` on (:func:`round_trips_from`).
+
+    Parameters
+    ----------
+    legs, twin : array_like of float
+        Leg end times of the run and of its fault-free twin (:func:`leg_times`).
+    at : float
+        Time of the fault [s].
+
+    Returns
+    -------
+    float
+        A multiple of 0.5; negative if the run did more round trips than its twin.
+    """
+    return round_trips_from(twin, at) - round_trips_from(legs, at)
+
+
+def _window_counts(
+    legs: NDArray[np.float64], window: float, t: NDArray[np.float64]
+) -> NDArray[np.intp]:
+    """Leg ends in (t − window, t] for each t, with the same ``legs + window`` as the breakpoints.
+
+    A leg at t_k is in the window from t_k (inclusive) until t_k + window
+    (exclusive). Comparing against the array ``legs + window`` itself, and not
+    ``t − window`` against ``legs``, makes a breakpoint t = t_k + window drop
+    leg k exactly, whatever the rounding of the sum.
+    """
+    return np.searchsorted(legs, t, side="right") - np.searchsorted(legs + window, t, side="right")
+
+
+def recovery_time(
+    legs: ArrayLike, twin: ArrayLike, at: float, window: float, share: float, horizon: float
+) -> float | None:
+    """Time from ``at`` until the run's trailing trip rate is back, for good, to ``share`` of its twin's.
+
+    The trailing rate at t is the trip rate over (t − ``window``, t]. The run
+    is level at t if its trailing rate is at or above ``share`` times the
+    twin's; a window in which the twin completes no leg counts as level. The
+    result is t_r − ``at`` for the first t_r ≥ ``at`` from which the run stays
+    level for at least ``window``: level at every t in [t_r, t_r + window).
 
     Parameters
     ----------
     legs : array_like of float
-        Sorted leg end times (:func:`leg_times`).
+        Leg end times of the run (:func:`leg_times`).
+    twin : array_like of float
+        Leg end times of its fault-free twin.
     at : float
         Time of the fault [s].
     window : float
-        W, the length of the sliding window [s].
+        W, the length of the sliding window, and of the stretch that counts as
+        recovered [s].
     share : float
-        q, the share of ``level`` that counts as recovered.
-    level : float or None
-        The trip rate before the fault (round trips per second).
+        q, the share of the twin's trailing rate that counts as level.
     horizon : float
-        End of the run [s].
+        End of the run, T [s].
 
     Returns
     -------
     float or None
-        t_r − at [s]; ``None`` if the rate drops and is not back by
-        ``horizon``, if ``at + window`` is after ``horizon``, or if ``level``
-        is ``None`` or 0.
+        t_r − at [s]; ``None`` if the run is not back by T: no stretch that
+        starts at or after ``at`` stays level for ``window`` and ends by T
+        (censored).
 
     Notes
     -----
-    The count of legs in (t − W, t] falls only at t = t_k + W (a leg leaves)
-    and rises only at t = t_k (a leg enters), so t_d is ``at + W`` or one of
-    the first, and t_r one of the second. Complexity: O(m log m) for m legs.
+    The window counts change only when a leg enters (t = t_k) or leaves
+    (t = t_k + W), of either log, and are constant, as is being level, from
+    one such breakpoint up to the next. Maximal level stretches run from a
+    breakpoint to a later one (or to T), and the first at least W long gives
+    t_r. Complexity: O(m log m) for m legs.
     """
-    if level is None or level <= 0.0:
+    run = np.sort(np.asarray(legs, dtype=float))
+    ref = np.sort(np.asarray(twin, dtype=float))
+    points = np.concatenate(([at], run, run + window, ref, ref + window))
+    points = np.unique(points[(points >= at) & (points < horizon)])
+    if points.size == 0:
         return None
-    t = np.asarray(legs, dtype=float)
-    # Leg counts are integers: the smallest count at the recovered rate.
-    need = math.ceil(share * level * 2.0 * window - 1e-9)
-
-    def count(ends: NDArray[np.float64]) -> NDArray[np.intp]:
-        return np.searchsorted(t, ends, side="right") - np.searchsorted(
-            t, ends - window, side="right"
-        )
-
-    first = at + window
-    if first > horizon:
-        return None
-    falls = np.concatenate(([first], t[(t > at) & (t + window <= horizon)] + window))
-    low = np.flatnonzero(count(falls) < need)
-    if low.size == 0:
-        return 0.0
-    dip = falls[low[0]]
-    rises = t[(t > dip) & (t <= horizon)]
-    back = np.flatnonzero(count(rises) >= need)
-    return float(rises[back[0]] - at) if back.size else None
+    mine = _window_counts(run, window, points)
+    theirs = _window_counts(ref, window, points)
+    # Counts are integers: the margin only absorbs the rounding of share · count.
+    level = mine + 1e-9 >= share * theirs
+    ends = np.append(points[1:], horizon)
+    # Maximal level stretches: [points[s], ends[e]) over consecutive level pieces s..e.
+    edges = np.diff(np.concatenate(([0], level.astype(np.int8), [0])))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    begin, end = points[starts], ends[stops]
+    long_enough = np.flatnonzero(end >= begin + window)
+    return float(begin[long_enough[0]] - at) if long_enough.size else None
 
 
 def fault_metrics(
-    faults: Sequence[FaultParams], trips: Mapping[str, ArrayLike], horizon: float
+    faults: Sequence[FaultParams],
+    trips: Mapping[str, ArrayLike],
+    horizon: float,
+    twin: Mapping[str, ArrayLike] | None,
 ) -> dict[str, Any]:
     """Return the ``faults.<i>.*`` keys of ``metrics.json`` for the faults of a run.
 
@@ -144,30 +199,49 @@ def fault_metrics(
         The trip log: arrays ``t``, ``robot``, ``from``, ``to``.
     horizon : float
         The run's duration T [s].
+    twin : mapping or None
+        The trip log of the same scenario and seed without any fault; ``None``
+        if it was not run (``run.fault_twin = false``).
 
     Returns
     -------
     dict
-        ``faults.<i>.kind``, ``faults.<i>.at``, ``faults.<i>.rate_before``
-        (round trips per second, or ``None``) and ``faults.<i>.recovery_s``
-        (seconds, or ``None``).
+        Per fault: ``kind``, ``at``, ``rate_before`` (round trips per second,
+        or ``None``), ``deficit`` (round trips), ``deficit_share``,
+        ``recovery_s`` (seconds) and ``recovered`` (bool). Without a twin,
+        ``deficit``, ``deficit_share``, ``recovery_s`` and ``recovered`` are
+        ``None``, except for a ``move-target``, whose ``recovery_s`` and
+        ``recovered`` need no twin.
     """
     t = np.asarray(trips["t"], dtype=float)
     fs, ts = np.asarray(trips["from"]), np.asarray(trips["to"])
     legs = leg_times(t, fs, ts)
+    ref = None if twin is None else leg_times(twin["t"], twin["from"], twin["to"])
     out: dict[str, Any] = {}
     for i, f in enumerate(faults):
-        level = rate_before(legs, f.at, f.window)
+        lost: float | None = None
+        share: float | None = None
+        recovery: float | None = None
+        recovered: bool | None = None
+        if ref is not None:
+            lost = deficit(legs, ref, f.at)
+            expected = round_trips_from(ref, f.at)
+            share = lost / expected if expected > 0 else None
         if f.kind == "move-target":
             after = t > f.at
             first = metrics.t_conv(
                 t[after], np.asarray(trips["robot"])[after], fs[after], ts[after]
             )
             recovery = None if first is None else first - f.at
-        else:
-            recovery = recovery_time(legs, f.at, f.window, f.recover, level, horizon)
+            recovered = recovery is not None
+        elif ref is not None:
+            recovery = recovery_time(legs, ref, f.at, f.window, f.recover, horizon)
+            recovered = recovery is not None
         out[f"faults.{i}.kind"] = f.kind
         out[f"faults.{i}.at"] = f.at
-        out[f"faults.{i}.rate_before"] = level
+        out[f"faults.{i}.rate_before"] = rate_before(legs, f.at, f.window)
+        out[f"faults.{i}.deficit"] = lost
+        out[f"faults.{i}.deficit_share"] = share
         out[f"faults.{i}.recovery_s"] = recovery
+        out[f"faults.{i}.recovered"] = recovered
     return out

@@ -12,8 +12,8 @@ second call only redraws), reads each sweep's ``results.parquet`` and run direct
 
 * ``docs/data/extensions-comparison.csv``, ``docs/data/faults.csv``: one row per run;
 * ``docs/img/extensions-*.png``: beacons, navigation delay and encoded-path length ratio by
-  variant, trip rate against time around each fault, recovery time against the share of
-  beacons killed;
+  variant, trip rate against time around each fault, round trips lost against the twin and
+  recovery time against the share of beacons killed;
 * the blocks ``comparison``, ``faults`` and ``findings`` of ``docs/extensions.md``.
 """
 
@@ -36,7 +36,7 @@ import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 from eventswarm.graph.build import summary  # noqa: E402
-from eventswarm.metrics.recovery import leg_times, rate_before, recovery_time  # noqa: E402
+from eventswarm.metrics.recovery import leg_times  # noqa: E402
 from eventswarm.studies.study import expand, load_study  # noqa: E402
 from eventswarm.studies.sweep import local_executor, sweep  # noqa: E402
 
@@ -180,24 +180,46 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
     return cmp_df, "\n".join(lines)
 
 
-def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float]:
-    """Rows of the fault study, its markdown table and the time of its faults."""
+def _censored_spread(values: pd.Series, bound: float, digits: int = 1) -> str:
+    """Median [25th, 75th percentile] of recovery times, a censored one (NaN) counting as > ``bound``.
+
+    A censored seed has not recovered by T: its time, if it ever comes, is longer than
+    ``bound``, so it ranks above every seed that recovered. A quantile that falls on one
+    is shown as ``> bound``.
+    """
+    v = np.sort(values.fillna(math.inf).to_numpy(dtype=float))
+    if v.size == 0:
+        return "none"
+    q1, med, q3 = np.percentile(v, [25, 50, 75], method="inverted_cdf")
+
+    def show(x: float) -> str:
+        return f"> {bound:g}" if math.isinf(x) else f"{x:.{digits}f}"
+
+    return f"{show(med)} [{show(q1)}, {show(q3)}]"
+
+
+def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float, float]:
+    """Rows of the fault study, its markdown table, the time of its faults and the censoring bound.
+
+    A seed not recovered by T (``faults.0.recovered`` false) could only recover later than
+    ``T − W − at`` after the fault: that is the bound its recovery time is shown above.
+    """
     faults = [json.loads(f) for f in df.faults]
     at = next(f[0]["at"] for f in faults if f)
+    window = next(f[0].get("window", WINDOW) for f in faults if f)
+    bound = float(df.duration.iloc[0]) - window - at
     rows = []
     for r, fl in zip(df.to_dict("records"), faults, strict=True):
-        if fl:
-            rate, recovery = r["faults.0.rate_before"], r["faults.0.recovery_s"]
-        else:
-            # The control: the same measures at the faults' time, in runs without one.
-            rate = rate_before(r["legs"], at, WINDOW)
-            recovery = recovery_time(r["legs"], at, WINDOW, 0.8, rate, r["duration"])
+        # The control has no fault: it is its own twin, with nothing to measure against.
         rows.append(
             {
                 "fault": _fault_name(fl),
                 "seed": r["seed"],
-                "rate_before": _float(rate),
-                "recovery_s": _float(recovery),
+                "rate_before": _float(r.get("faults.0.rate_before")) if fl else math.nan,
+                "deficit": _float(r.get("faults.0.deficit")) if fl else math.nan,
+                "deficit_share": _float(r.get("faults.0.deficit_share")) if fl else math.nan,
+                "recovered": bool(r["faults.0.recovered"]) if fl else None,
+                "recovery_s": _float(r.get("faults.0.recovery_s")) if fl else math.nan,
                 "round_trips": r["round_trips"],
                 "beacons_final": r["beacons.final"],
                 "foragers_final": r["foragers.final"],
@@ -205,18 +227,25 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float]:
         )
     fdf = pd.DataFrame(rows)
     lines = [
-        "| fault at 200 s | trips/s before | recovery [s] | recovered | beacons at T | foragers at T | round trips |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| fault at 200 s | trips/s before | round trips lost to it | share of the twin's lost | recovered "
+        f"| recovery [s] (not recovered: > {bound:g}) | beacons at T | foragers at T | round trips |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for fault in dict.fromkeys(fdf.fault):
         g = fdf[fdf.fault == fault]
-        rec = g.recovery_s
+        if fault.startswith("none"):
+            measured = "– | – | – | –"
+        else:
+            measured = (
+                f"{_spread(g.deficit, 0)} | {_spread(g.deficit_share, 2)} | "
+                f"{int(g.recovered.sum())}/{len(g)} | {_censored_spread(g.recovery_s, bound)}"
+            )
         lines.append(
-            f"| {fault} | {_spread(g.rate_before, 2)} | {_spread(rec.dropna())} | "
-            f"{int(rec.notna().sum())}/{len(g)} | {_spread(g.beacons_final, 0)} | {_spread(g.foragers_final, 0)} | "
+            f"| {fault} | {_spread(g.rate_before, 2) if not fault.startswith('none') else '–'} | "
+            f"{measured} | {_spread(g.beacons_final, 0)} | {_spread(g.foragers_final, 0)} | "
             f"{_spread(g.round_trips, 0)} |"
         )
-    return fdf, "\n".join(lines), at
+    return fdf, "\n".join(lines), at, bound
 
 
 def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
@@ -268,9 +297,23 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
     parts = []
     for fault in dict.fromkeys(kill.fault):
         g = kill[kill.fault == fault]
-        parts.append(f"{fault.split()[1]}: {int(g.recovery_s.notna().sum())}/{len(g)}")
+        parts.append(
+            f"{fault.split()[1]}: {100 * g.deficit_share.median():.0f} % lost, "
+            f"{int(g.recovered.sum())}/{len(g)} recovered"
+        )
     out.append(
-        f"- **Killed beacons** (share: seeds that recovered to 80 % of the trip rate): {', '.join(parts)}."
+        f"- **Killed beacons** (share killed: median share of the twin's round trips after {at:g} s "
+        f"that the run did not make; seeds level again with 80 % of the twin's trip rate for a "
+        f"whole window by T): {', '.join(parts)}."
+    )
+    by_seed = kill.assign(share=kill.fault.str.split().str[1].astype(float)).pivot_table(
+        index="seed", columns="share", values="deficit_share"
+    )
+    rising = int((by_seed.diff(axis=1).iloc[:, 1:] > 0).all(axis=1).sum())
+    medians = by_seed.median()
+    out.append(
+        f"  The median share lost {'rises' if medians.is_monotonic_increasing else 'does not rise'} "
+        f"with the share killed; seed by seed it rises in {rising}/{len(by_seed)} seeds."
     )
     base = fdf[fdf.fault == "none (control)"]
     if not base.empty:
@@ -284,25 +327,19 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
             f"{base.foragers_final.median():.0f} foragers; after the kill ({lost})."
         )
     for fault in dict.fromkeys(fdf.fault):
-        if fault.startswith("kill"):
+        if fault.startswith(("kill", "none")):
             continue
         g = fdf[fdf.fault == fault]
-        rec = g.recovery_s.dropna().astype(float)
+        rec = g.recovery_s[g.recovered.astype(bool)]
         when = f", median {rec.median():.1f} s" if len(rec) else ""
-        if fault.startswith("none"):
-            zero, made = int((rec == 0.0).sum()), rec[rec > 0.0]
-            made_text = f" (median {made.median():.1f} s)" if len(made) else ""
+        cost = f"{100 * g.deficit_share.median():.0f} % of the twin's round trips lost"
+        if fault == "move target":
             out.append(
-                f"- **No fault** (the control: the same measures at {at:g} s in runs without a fault): no drop "
-                f"in {zero}/{len(g)} seeds, a drop made up by T in {len(made)}/{len(g)}{made_text}, a drop not "
-                f"made up by T in {len(g) - len(rec)}/{len(g)}."
-            )
-        elif fault == "move target":
-            out.append(
-                f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds{when}."
+                f"- **{fault}**: a first round trip to the new target in {len(rec)}/{len(g)} seeds"
+                f"{when}; {cost} (the twin keeps the old target)."
             )
         else:
-            out.append(f"- **{fault}**: {len(rec)}/{len(g)} seeds recovered{when}.")
+            out.append(f"- **{fault}**: {cost}; {len(rec)}/{len(g)} seeds recovered{when}.")
     return "\n".join(out)
 
 
@@ -313,7 +350,9 @@ def _rate_curve(legs: list[float], grid: np.ndarray) -> np.ndarray:
     return (hi - lo) / 2.0 / WINDOW
 
 
-def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, at: float) -> None:
+def figures(
+    cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, at: float, bound: float
+) -> None:
     """Write the three figures of docs/extensions.md."""
     IMG.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
@@ -366,19 +405,31 @@ def figures(cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, 
 
     kill = fdf[fdf.fault.str.startswith("kill")].copy()
     kill["share"] = kill.fault.str.split().str[1].astype(float)
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    for share, g in kill.groupby("share"):
-        rec = g.recovery_s.dropna().astype(float)
-        if not rec.empty:
-            ax.scatter(np.full(len(rec), share), rec, color="C0", alpha=0.5)
-            ax.plot([share], [rec.median()], "k_", ms=18)
-        ax.annotate(f"{len(rec)}/{len(g)}", (share, -6), ha="center", fontsize=8)
     shares = sorted(kill.share.unique())
-    ax.set_xticks(shares)
-    ax.set_xlim(shares[0] - 0.1, shares[-1] + 0.1)
-    ax.set_ylim(bottom=-8)
-    ax.set_xlabel(f"share of beacons killed at {at:g} s (below: seeds recovered)")
-    ax.set_ylabel("recovery time [s] (seeds that recovered)")
+    fig, (ax_lost, ax_rec) = plt.subplots(1, 2, figsize=(10, 4))
+    for share, g in kill.groupby("share"):
+        lost = g.deficit_share.dropna().astype(float)
+        ax_lost.scatter(np.full(len(lost), share), 100 * lost, color="C0", alpha=0.5)
+        ax_lost.plot([share], [100 * lost.median()], "k_", ms=18)
+        done = g[g.recovered.astype(bool)].recovery_s.astype(float)
+        if not done.empty:
+            ax_rec.scatter(np.full(len(done), share), done, color="C0", alpha=0.5)
+        censored = len(g) - len(done)
+        if censored:
+            ax_rec.scatter([share], [bound], marker="^", color="C3", s=40)
+            ax_rec.annotate(f"{censored}", (share + 0.04, bound), va="center", fontsize=8)
+        ax_rec.annotate(f"{len(done)}/{len(g)}", (share, -12), ha="center", fontsize=8)
+    for ax in (ax_lost, ax_rec):
+        ax.set_xticks(shares)
+        ax.set_xlim(shares[0] - 0.1, shares[-1] + 0.1)
+        ax.set_xlabel(f"share of beacons killed at {at:g} s")
+    ax_lost.set_ylabel("round trips lost, % of the twin's after the fault")
+    # A run can do more round trips than its twin (a negative deficit): no clipping at 0.
+    ax_lost.axhline(0.0, color="k", lw=0.6)
+    ax_rec.set_ylim(-18, bound + 15)
+    ax_rec.axhline(bound, color="C3", lw=0.8, ls=":")
+    ax_rec.set_ylabel(f"recovery time [s] (▲: not recovered by T, > {bound:g} s)")
+    ax_rec.set_xlabel(f"share of beacons killed at {at:g} s (below: seeds recovered)")
     fig.tight_layout()
     fig.savefig(IMG / "extensions-recovery.png", dpi=110)
     plt.close(fig)
@@ -399,18 +450,22 @@ def main() -> None:
     c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
     f_df = run_study("faults-study.toml", f_out, args.workers, snapshots=False)
     cmp_df, cmp_md = comparison(c_df, c_out)
-    fdf, f_md, at = faults_table(f_df)
+    fdf, f_md, at, bound = faults_table(f_df)
     DATA.mkdir(parents=True, exist_ok=True)
     cmp_df.to_csv(DATA / "extensions-comparison.csv", index=False)
     fdf.to_csv(DATA / "faults.csv", index=False)
-    figures(cmp_df, list(f_df.legs), fdf, at)
+    figures(cmp_df, list(f_df.legs), fdf, at, bound)
     seeds = sorted(cmp_df.seed.unique())
     note = (
         f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
         "(k/n): only k of n seeds have a value."
     )
+    f_note = (
+        f"{note} Each fault run is measured against its twin, the same seed without the fault "
+        "(the control row); a seed not recovered by T counts as recovering later than any that did."
+    )
     replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
-    replace_block(DOC, "faults", f"{note}\n\n{f_md}")
+    replace_block(DOC, "faults", f"{f_note}\n\n{f_md}")
     replace_block(DOC, "findings", findings(cmp_df, fdf, at))
     print(cmp_md)
     print(f_md)

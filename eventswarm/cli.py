@@ -173,7 +173,8 @@ def _effects(m: dict[str, Any], result: Any) -> list[str]:
     ext = result.scenario.extensions
     if ext.retire_after != float("inf") or ext.move_gain > 0:
         lines.append(
-            f"  extensions: {m['beacons.retired']} beacons retired | beacons moved "
+            f"  extensions: {m['beacons.retired']} beacons retired "
+            f"({m['beacons.rebeaconed']} of them beacons again) | beacons moved "
             f"{m['beacons.moved_distance']:.2f} m in all"
         )
     killed = 0

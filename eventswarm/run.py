@@ -50,6 +50,7 @@ from threadpoolctl import threadpool_limits
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import dump_scenario, load_scenario
 from eventswarm.core import jit
+from eventswarm.metrics import beacons as beacon_metrics
 from eventswarm.metrics import trips as metrics
 from eventswarm.metrics.recovery import fault_metrics
 from eventswarm.model.states import BEACON, F1, F2
@@ -83,7 +84,10 @@ METRIC_KEYS = (
     "beacons.spurious_motion",
     "beacons.spurious_other",
     "beacons.retired",
+    "beacons.rebeaconed",
     "beacons.moved_distance",
+    "beacons.path_distance",
+    "beacons.idle_share",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -237,7 +241,9 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         trips_n, delay, paper = 0.0, {"all": None, "foragers": None}, None
         per_agent, per_agent_count = None, 0
 
-    length, _ = world.arena.shortest_path()
+    length, polyline = world.arena.shortest_path()
+    at_end = np.flatnonzero(states == BEACON)
+    rec = world.recorder
     final = world.recorder.rows[-1]
     counters = world.medium.counters()
     spurious = world.state.spurious()
@@ -266,9 +272,17 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.spurious_motion": spurious[1],
         "beacons.spurious_other": spurious[2],
         "beacons.retired": 0 if world.extensions is None else world.extensions.retired,
+        "beacons.rebeaconed": 0 if world.extensions is None else world.extensions.rebeaconed,
         "beacons.moved_distance": 0.0
         if world.extensions is None
         else world.extensions.moved_distance,
+        "beacons.path_distance": beacon_metrics.path_distance(
+            world.motion.pos[at_end],
+            world.arena.nest_center,
+            polyline,
+            world.arena.target_center,
+        ),
+        "beacons.idle_share": beacon_metrics.idle_share(rec.last_visit[at_end], rec.idle_start),
         "rewards.arrivals": arrivals if rewarded else None,
         "rewards.paid": paid if rewarded else None,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),

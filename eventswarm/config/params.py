@@ -45,6 +45,7 @@ class RunParams:
     snapshot_every: float = 10.0  # swarm-state snapshot period [s]
     entropy_samples: int = 8  # random layouts averaged for the entropy normaliser
     log_links: bool = False  # keep a per-link table of receptions
+    idle_window: float = 30.0  # W of beacons.idle_share: no forager within δ in [T − W, T) [s]
 
 
 @dataclass(frozen=True)
@@ -149,11 +150,17 @@ class RegionParams:
 class ExtensionParams:
     """The extensions of the paper's Section VI (see ``docs/extensions.md``)."""
 
-    retire_after: float = (
-        math.inf
-    )  # a beacon without forager updates for this long turns forager [s]; inf = never
-    move_gain: float = 0.0  # k, beacon velocity k(û^{F₁} + û^{F₂}) [m/s]; 0 = static beacons
+    retire_after: float = math.inf  # retire after meeting retire_rule this long [s]; inf = never
+    retire_rule: str = "idle"  # "idle": no forager update | "weight": max ω < retire_weight
+    retire_weight: float = 0.1  # "weight" rule: threshold on max(ω^{F₁}, ω^{F₂})
+    retire_hold: float = 0.0  # a retired robot may not become a beacon again for this long [s]
+    move_gain: float = 0.0  # k: [m/s] for "bisector", [1] for "sum"; 0 = static beacons
+    move_rule: str = "bisector"  # "bisector": v_b = k(û^{F₁} + û^{F₂}) | "sum": k(u^{F₁} + u^{F₂})
     move_speed_max: float = 0.05  # cap on the speed of a moving beacon [m/s]
+    move_both: bool = False  # move only once both guide vectors u^{F₁}, u^{F₂} are non-zero
+    move_dead_band: float = 0.0  # a beacon whose v_b is slower than this stands still [m/s]
+    move_decay: float = math.inf  # k decays as k·exp(−age/move_decay), age as a beacon [s]
+    move_stale: float = math.inf  # a beacon without a forager update this long stands still [s]
 
 
 @dataclass(frozen=True)

@@ -43,6 +43,7 @@ _rule(
     "run.duration",
     "run.sample_every",
     "run.snapshot_every",
+    "run.idle_window",
     "swarm.release_every",
     "clock.tau",
     "radio.range",
@@ -55,7 +56,10 @@ _rule(
     "nest.radius",
     "target.radius",
     "extensions.retire_after",
+    "extensions.retire_weight",
     "extensions.move_speed_max",
+    "extensions.move_decay",
+    "extensions.move_stale",
 )
 _rule(
     lambda v: v >= 0,
@@ -76,7 +80,9 @@ _rule(
     "radio.backoff",
     "radio.max_retries",
     "motion.sense",
+    "extensions.retire_hold",
     "extensions.move_gain",
+    "extensions.move_dead_band",
 )
 _rule(
     lambda v: 0 <= v <= 1,
@@ -101,7 +107,9 @@ _rule(
 _rule(lambda v: v >= 1, "must be >= 1", "run.entropy_samples")
 
 #: Float keys that may be infinite (all others must be finite).
-_INFINITE_OK = frozenset({"radio.capture", "extensions.retire_after"})
+_INFINITE_OK = frozenset(
+    {"radio.capture", "extensions.retire_after", "extensions.move_decay", "extensions.move_stale"}
+)
 
 #: ``dotted key -> allowed strings``.
 _CHOICES: dict[str, tuple[str, ...]] = {
@@ -112,6 +120,8 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "algorithm.cap_policy": ("random", "first"),
     "algorithm.velocity_signal": ("heading", "displacement"),
     "radio.csma_fallback": ("send", "drop"),
+    "extensions.retire_rule": ("idle", "weight"),
+    "extensions.move_rule": ("bisector", "sum"),
 }
 
 

@@ -162,6 +162,10 @@ class RunState:
     arrived
         1 from a forager's arrival (a switch F₁ → F₂ in 𝒯 or F₂ → F₁ in 𝒮)
         until its next forager packet.
+    hold_until
+        The time before which it does not become a beacon although it hears
+        none (a retired beacon's hold, ``extensions.retire_hold``; −∞ for
+        every other robot) [s].
 
     The reception pool, parameters and shared arrays:
 
@@ -207,6 +211,7 @@ class RunState:
     sent_by: np.ndarray
     heard: np.ndarray
     arrived: np.ndarray
+    hold_until: np.ndarray
     qf: np.ndarray
     qi: np.ndarray
     pf: np.ndarray
@@ -313,6 +318,7 @@ def new_state(
         sent_by=np.zeros(n, dtype=np.int64),
         heard=np.zeros((n, 6), dtype=np.int64),
         arrived=np.zeros(n, dtype=np.int64),
+        hold_until=never.copy(),
         qf=qf,
         qi=qi,
         pf=np.zeros(PF_SIZE),
@@ -377,6 +383,7 @@ STATE_TYPE = _StoreType(
         ("sent_by", _I1),
         ("heard", _I2),
         ("arrived", _I1),
+        ("hold_until", _F1),
         ("qf", _F2),
         ("qi", _I2),
         ("pf", _F1),
@@ -421,6 +428,7 @@ def _make(
     sent_by: np.ndarray,
     heard: np.ndarray,
     arrived: np.ndarray,
+    hold_until: np.ndarray,
     qf: np.ndarray,
     qi: np.ndarray,
     pf: np.ndarray,
@@ -461,6 +469,7 @@ def _make(
     s.sent_by = sent_by
     s.heard = heard
     s.arrived = arrived
+    s.hold_until = hold_until
     s.qf = qf
     s.qi = qi
     s.pf = pf

@@ -28,6 +28,10 @@ from eventswarm.model.states import BEACON, F1, F2
 __all__ = [
     "in_disc",
     "beacon_velocity",
+    "beacon_velocity_sum",
+    "dead_band",
+    "decayed_gain",
+    "may_become_beacon",
     "exploration_heading",
     "guidance",
     "guidance_vector",
@@ -298,14 +302,23 @@ def turnaround(alpha: float) -> float:
 
 
 @jitable
+def _capped(vx: float, vy: float, v_max: float) -> Vec:
+    """Return (vx, vy) scaled down to speed ``v_max`` if it is faster; the direction is kept."""
+    speed = hypot(vx, vy)
+    if speed > v_max:
+        return vx * v_max / speed, vy * v_max / speed
+    return vx, vy
+
+
+@jitable
 def beacon_velocity(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
     r"""Velocity of a moving beacon, v_b = k (û^{F₁} + û^{F₂}), its speed capped at ``v_max``.
 
     The extension of Section VI ("beacons move to more transited areas"), in
-    the form of the authors' prototype: the beacon moves along the bisector of
-    its two normalised guide vectors û = u / ‖u‖ (a zero u contributes
-    nothing), with gain ``k`` [m/s]. The speed ‖v_b‖ is at most ``v_max``
-    [m/s]; the direction is kept.
+    the form of the authors' prototype (``extensions.move_rule = "bisector"``):
+    the beacon moves along the bisector of its two normalised guide vectors
+    û = u / ‖u‖ (a zero u contributes nothing), with gain ``k`` [m/s]. The
+    speed ‖v_b‖ is at most ``v_max`` [m/s]; the direction is kept.
     """
     bx = by = 0.0
     for ux, uy in (u1, u2):
@@ -313,8 +326,51 @@ def beacon_velocity(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
         if norm > 0.0:
             bx += ux / norm
             by += uy / norm
-    vx, vy = k * bx, k * by
-    speed = hypot(vx, vy)
-    if speed > v_max:
-        vx, vy = vx * v_max / speed, vy * v_max / speed
-    return vx, vy
+    return _capped(k * bx, k * by, v_max)
+
+
+@jitable
+def beacon_velocity_sum(u1: Vec, u2: Vec, k: float, v_max: float) -> Vec:
+    r"""Velocity of a moving beacon, v_b = k (u^{F₁} + u^{F₂}), its speed capped at ``v_max``.
+
+    ``extensions.move_rule = "sum"``: the guide vectors are not normalised,
+    so the speed grows with the evidence (‖u^s‖ grows from 0 towards the
+    foragers' speed v₀ as consistent forager packets arrive, eq:nupdate) and
+    vanishes where foragers cross the beacon straight through
+    (u^{F₁} = −u^{F₂}). The gain ``k`` has no unit; ``v_max`` is in m/s.
+    """
+    return _capped(k * (u1[0] + u2[0]), k * (u1[1] + u2[1]), v_max)
+
+
+@jitable
+def dead_band(v: Vec, band: float) -> Vec:
+    """Return ``v``, or the zero vector if its speed ‖v‖ is below ``band`` [m/s].
+
+    ``extensions.move_dead_band``: a beacon whose guide vectors nearly cancel
+    stands still instead of drifting at a small speed for ever.
+    """
+    if hypot(v[0], v[1]) < band:
+        return 0.0, 0.0
+    return v
+
+
+@jitable
+def decayed_gain(k: float, age: float, decay: float) -> float:
+    """Return the gain k·exp(−age/decay) of a beacon ``age`` seconds old (``extensions.move_decay``).
+
+    With ``decay`` infinite the gain stays ``k``: a beacon settles only with a finite one.
+    """
+    if decay == math.inf:
+        return k
+    return k * math.exp(-age / decay)
+
+
+@jitable
+def may_become_beacon(t: float, hold_until: float) -> bool:
+    """Whether a forager that hears no beacon at time ``t`` becomes one (``eq:statetrans``, first case).
+
+    ``hold_until`` is the end of its hold (``extensions.retire_hold``): a
+    retired beacon stays a forager until then, even where it hears no
+    beacon. For every other robot it is −∞.
+    """
+    return t >= hold_until

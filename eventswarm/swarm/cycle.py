@@ -5,7 +5,8 @@ cycles under the ``self-guided`` policy (Algorithms 1 and 2 of the paper):
 
 1. drain what it heard in the window that just ended (:func:`eventswarm.radio.rules.drain`);
 2. as a beacon, update ω^s and u^s from the foragers heard; as a forager,
-   become a beacon if it heard none, otherwise check its transition from
+   become a beacon if it heard none (and is not a retired beacon in its
+   hold), otherwise check its transition from
    where it is, then compute its reward Δ and its velocity signal in the
    state it is in now, then its next heading (Algorithm 2's order);
 3. broadcast (beacon: ω and u of both states; forager: s, Δ and ṽ).
@@ -25,9 +26,9 @@ import numpy as np
 
 from eventswarm.core.jit import kernel
 from eventswarm.core.state import (
+    ARRIVALS,
     BEACON_HOOK,
     BEACON_HOOK_DUE,
-    ARRIVALS,
     BECAME_BEACON,
     CAP_FIRST,
     DONE,
@@ -226,8 +227,10 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     old_state = s.role[i]
     old = (old_state + 1) << OLD_STATE_SHIFT
     m = rows.size
-    if m == 0:
-        # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon.
+    if m == 0 and alg.may_become_beacon(t, s.hold_until[i]):
+        # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon
+        # (unless it is a retired beacon still in its hold: it then forages
+        # on with nothing heard, and explores).
         near = _become_beacon(s, i, t)
         _beacon_packet(s, i)
         return BECAME_BEACON | old, near

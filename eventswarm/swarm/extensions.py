@@ -6,21 +6,34 @@ role), and a moving beacon sets its body's heading and speed and lets
 :mod:`eventswarm.space.motion` move it, so walls, obstacles and the avoidance
 of disc bodies apply to it unchanged.
 
-Retirement (``extensions.retire_after``)
-    A beacon whose weights received no update from any forager (no forager
-    packet was handed to it at a cycle) for ``retire_after`` seconds, counted
-    from its last update or from the time it became a beacon, turns back into
-    a forager at its first cycle at or after that instant: state F₁, a heading
-    drawn uniformly in (−π, π] from the ``extensions`` random stream, speed
-    v₀. It forgets ω and u (a forager holds none), stays silent in that cycle
-    and, like any forager, may become a beacon again by the rule of
-    ``eq:statetrans``.
-Moving beacons (``extensions.move_gain``)
+Retirement (``extensions.retire_after``, ``extensions.retire_rule``)
+    A beacon that has met the rule's condition for ``retire_after`` seconds
+    turns back into a forager at its first cycle at or after that instant:
+    state F₁, a heading drawn uniformly in (−π, π] from the ``extensions``
+    random stream, speed v₀. Under ``"idle"`` the condition is that its
+    weights received no update from any forager (no forager packet was
+    handed to it at a cycle), counted from its last update or from the time
+    it became a beacon; under ``"weight"`` (the prototype's wording: "weights
+    lower than a specific threshold for too long") it is
+    max(ω^{F₁}, ω^{F₂}) < ``retire_weight``, counted from the cycle at which
+    that began (or from the time it became a beacon). It forgets ω and u (a
+    forager holds none), stays silent in that cycle and, like any forager,
+    may become a beacon again by the rule of ``eq:statetrans`` — but not
+    before ``retire_hold`` seconds have passed
+    (:func:`eventswarm.model.equations.may_become_beacon`).
+Moving beacons (``extensions.move_gain``, ``extensions.move_rule``)
     At each of its cycles a beacon sets its velocity to
-    ``k (û^{F₁} + û^{F₂})`` (:func:`eventswarm.model.equations.beacon_velocity`),
-    the bisector of its two normalised guide vectors, as the authors'
-    prototype did, with its speed capped at ``extensions.move_speed_max``. It
-    keeps broadcasting while it moves.
+    ``k (û^{F₁} + û^{F₂})`` (``"bisector"``,
+    :func:`eventswarm.model.equations.beacon_velocity`, as the authors'
+    prototype did) or ``k (u^{F₁} + u^{F₂})`` (``"sum"``,
+    :func:`~eventswarm.model.equations.beacon_velocity_sum`), with its speed
+    capped at ``extensions.move_speed_max``. The gain k may decay with the
+    beacon's age (``move_decay``, :func:`~eventswarm.model.equations.decayed_gain`);
+    the beacon stands still while one of its guide vectors is zero
+    (``move_both``), while it has had no forager update for ``move_stale``
+    seconds, or while its velocity is below ``move_dead_band``
+    (:func:`~eventswarm.model.equations.dead_band`). It keeps broadcasting
+    while it moves.
 """
 
 from __future__ import annotations
@@ -41,6 +54,20 @@ __all__ = ["Extensions"]
 _EPS = 1e-9
 
 
+def retire_due(t: float, since: float, after: float) -> bool:
+    """Whether a beacon whose retirement condition has held since ``since`` retires at ``t``.
+
+    It retires once the condition has held for ``after`` seconds
+    (``extensions.retire_after``); clocks are sums of floats, hence the slack.
+    """
+    return t - since >= after - _EPS
+
+
+def weights_low(w1: float, w2: float, threshold: float) -> bool:
+    """Whether the ``"weight"`` retirement condition holds: max(ω^{F₁}, ω^{F₂}) < ``threshold``."""
+    return max(w1, w2) < threshold
+
+
 class Extensions:
     """Retirement and motion of the beacons of one run.
 
@@ -51,7 +78,7 @@ class Extensions:
     v0 : float
         The foragers' speed v₀ [m/s] (a retired beacon moves at it).
     state : RunState
-        The run's arrays.
+        The run's arrays (a retired beacon's hold is written into them).
     motion : Motion
         The bodies (a moving beacon sets its heading and speed).
     recorder : Recorder
@@ -63,6 +90,9 @@ class Extensions:
     ----------
     retired : int
         Beacons that turned back into foragers (``beacons.retired``).
+    rebeaconed : int
+        Retirements after which the same robot became a beacon again
+        (``beacons.rebeaconed``).
     moved_distance : float
         Total length [m] of the polylines through the positions of every
         moving beacon at its cycles (``beacons.moved_distance``).
@@ -79,16 +109,23 @@ class Extensions:
     ) -> None:
         self.motion = motion
         self.recorder = recorder
+        self.state = state
         self.v0 = v0
-        p = params
-        self.retire_after = p.retire_after
-        self.gain = p.move_gain
-        self.speed_max = p.move_speed_max
+        self.params = params
+        self.velocity_rule = (
+            alg.beacon_velocity_sum if params.move_rule == "sum" else alg.beacon_velocity
+        )
         n = state.role.shape[0]
         #: Time of each beacon's last forager update, or of its becoming a beacon.
         self.since = [0.0] * n
+        #: Time each beacon became one (the age of ``move_decay``).
+        self.born = [0.0] * n
+        #: Since when each beacon's weights have been below ``retire_weight`` (None: they are not).
+        self.low_since: list[float | None] = [None] * n
         self._at: list[tuple[float, float] | None] = [None] * n
+        self._was_retired = [False] * n
         self.retired = 0
+        self.rebeaconed = 0
         self.moved_distance = 0.0
         self._rng = rng
 
@@ -99,7 +136,12 @@ class Extensions:
 
     def became_beacon(self, i: int, t: float) -> None:
         """Start the clocks of robot ``i``, a beacon from time ``t``."""
-        self.since[i] = t
+        self.since[i] = self.born[i] = t
+        # A new beacon holds ω = 0: below any threshold from the start.
+        self.low_since[i] = t
+        if self._was_retired[i]:
+            self._was_retired[i] = False
+            self.rebeaconed += 1
         x, y = self.motion.pos[i].tolist()
         self._at[i] = (x, y)
 
@@ -119,20 +161,44 @@ class Extensions:
             Whether a forager's packet updated its weights at this cycle.
         """
         i = robot.i
+        p = self.params
         self._record_move(i, t)
         if updated:
             self.since[i] = t
-        elif t - self.since[i] >= self.retire_after - _EPS:
+        if p.retire_rule == "weight":
+            w1, w2 = robot.w
+            if not weights_low(w1, w2, p.retire_weight):
+                self.low_since[i] = None
+            elif self.low_since[i] is None:
+                self.low_since[i] = t
+            low = self.low_since[i]
+            due = low is not None and retire_due(t, low, p.retire_after)
+        else:
+            due = not updated and retire_due(t, self.since[i], p.retire_after)
+        if due:
             self._retire(robot, t)
             return True
-        if self.gain > 0.0:
+        if p.move_gain > 0.0:
             motion = self.motion
-            vx, vy = alg.beacon_velocity(robot.u[0], robot.u[1], self.gain, self.speed_max)
+            vx, vy = self.velocity(robot, t)
             speed = math.hypot(vx, vy)
             motion.speed[i] = speed
             if speed > 0.0:
                 motion.heading[i] = math.atan2(vy, vx)
         return False
+
+    def velocity(self, robot: Robot, t: float) -> tuple[float, float]:
+        """Return the velocity v_b [m/s] beacon ``robot`` takes at its cycle at ``t``."""
+        i = robot.i
+        p = self.params
+        u1, u2 = robot.u
+        if p.move_both and (u1 == (0.0, 0.0) or u2 == (0.0, 0.0)):
+            return 0.0, 0.0
+        if t - self.since[i] >= p.move_stale - _EPS:
+            return 0.0, 0.0
+        k = alg.decayed_gain(p.move_gain, t - self.born[i], p.move_decay)
+        v = self.velocity_rule(u1, u2, k, p.move_speed_max)
+        return alg.dead_band(v, p.move_dead_band)
 
     def finish(self, t: float, beacons: list[int]) -> None:
         """Log, at the end of the run, the last moves of the working ``beacons``."""
@@ -153,7 +219,12 @@ class Extensions:
         x, y = motion.pos[i].tolist()
         self.recorder.beacon_event(t, i, "retired", x, y)
         self.retired += 1
+        self._was_retired[i] = True
         self._at[i] = None
+        self.low_since[i] = None
+        if self.params.retire_hold > 0.0:
+            # The cycle at t + hold, a sum of floats, must count as the end of the hold.
+            self.state.hold_until[i] = t + self.params.retire_hold - _EPS
         robot.w = [0.0, 0.0]
         robot.u = [(0.0, 0.0), (0.0, 0.0)]
         # Its first velocity signal as a forager covers its motion as one.

@@ -2,7 +2,9 @@
 
 The recorder holds facts, not formulas: state switches as they happen, every
 change of the beacon set with its position, periodic samples of counts and of
-the foragers' social entropy, and periodic copies of the swarm state. Metrics are computed from these by
+the foragers' social entropy, periodic copies of the swarm state, and, over
+the last ``run.idle_window`` seconds, the last time a forager was within
+range δ of each beacon. Metrics are computed from these by
 :mod:`eventswarm.metrics.trips` after the run.
 """
 
@@ -15,6 +17,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import simpy
+from scipy.spatial import cKDTree
 
 from eventswarm.config.params import Scenario
 from eventswarm.core.state import RunState
@@ -90,7 +93,14 @@ class Recorder:
         self.snapshot_t: list[float] = []
         self._norm: dict[int, float] = {}
         self.h_min = scenario.motion.diameter
+        run = scenario.run
+        #: Start T − W of the window of ``beacons.idle_share`` [s].
+        self.idle_start = max(0.0, run.duration - run.idle_window)
+        #: Per robot, the last motion step in the window at which it was a
+        #: beacon with a forager within δ (−∞: none).
+        self.last_visit = np.full(scenario.swarm.n, -np.inf)
         env.process(self._run())
+        env.process(self._watch())
 
     def switch(self, t: float, i: int, old: int, new: int) -> None:
         """Log a change of state of robot ``i`` (releases included, from ``INACTIVE``)."""
@@ -162,6 +172,28 @@ class Recorder:
             if t == t_snap:
                 self.snapshot()
                 k_snap += 1
+
+    def _watch(self) -> Generator[simpy.Event, None, None]:
+        """Look, at every motion step of [T − W, T), for foragers within δ of each beacon."""
+        dt = self.scenario.motion.dt
+        k = math.ceil(self.idle_start / dt - 1e-9)
+        while k * dt < self.scenario.run.duration:
+            yield self.env.timeout(max(0.0, k * dt - self.env.now))
+            self.visit()
+            k += 1
+
+    def visit(self) -> None:
+        """Mark the beacons that have a forager within δ now (positions of the last motion step)."""
+        role = self.state.role
+        beacons = np.flatnonzero(role == BEACON)
+        foragers = np.flatnonzero((role == F1) | (role == F2))
+        if beacons.size == 0 or foragers.size == 0:
+            return
+        pos = self.motion.pos
+        near = cKDTree(pos[foragers]).query_ball_point(
+            pos[beacons], r=self.scenario.radio.range, return_length=True
+        )
+        self.last_visit[beacons[near > 0]] = self.env.now
 
     def normaliser(self, n: int) -> float:
         """Mean social entropy of ``n`` uniformly random points in free space (cached per n).

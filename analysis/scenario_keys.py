@@ -25,11 +25,35 @@ ROOT = Path(__file__).resolve().parent.parent
 FIELD = re.compile(r"^    (\w+): [^=#]+?(?:= (.+?))?\s+# (.+)$")
 
 
+def _logical_lines(text: str) -> list[str]:
+    """The lines of a source file, with a field that the formatter wrapped joined back into one."""
+    out: list[str] = []
+    lines = text.splitlines()
+    k = 0
+    while k < len(lines):
+        line = lines[k]
+        code = line.split("#", 1)[0]
+        depth = sum(code.count(c) for c in "([{") - sum(code.count(c) for c in ")]}")
+        while depth > 0 and k + 1 < len(lines):
+            k += 1
+            more = lines[k].strip()
+            line = (
+                f"{line.rstrip()} {more}"
+                if not line.rstrip().endswith(("[", "("))
+                else line.rstrip() + more
+            )
+            part = more.split("#", 1)[0]
+            depth += sum(part.count(c) for c in "([{") - sum(part.count(c) for c in ")]}")
+        out.append(line)
+        k += 1
+    return out
+
+
 def comments() -> dict[str, dict[str, tuple[str, str]]]:
     """Map class name → field → (default as written, comment)."""
     out: dict[str, dict[str, tuple[str, str]]] = {}
     current = None
-    for line in Path(params.__file__).read_text(encoding="utf-8").splitlines():
+    for line in _logical_lines(Path(params.__file__).read_text(encoding="utf-8")):
         if line.startswith("class "):
             current = line.split()[1].split("(")[0].rstrip(":")
             out[current] = {}

@@ -88,7 +88,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "motion.v0": ("speed v₀", "m/s"),
     "clock.tau": ("cycle τ", "s"),
     "extensions.retire_after": ("retire after", "s"),
-    "extensions.move_gain": ("move gain", "m/s"),
+    "extensions.move_gain": ("move gain k (m/s for the bisector rule, no unit for sum)", ""),
     "extensions.retire_hold": ("hold after retiring", "s"),
     "extensions.move_rule": ("moving rule", ""),
     "extensions.retire_rule": ("retirement rule", ""),

@@ -455,14 +455,18 @@ def main() -> None:
     cmp_df.to_csv(DATA / "extensions-comparison.csv", index=False)
     fdf.to_csv(DATA / "faults.csv", index=False)
     figures(cmp_df, list(f_df.legs), fdf, at, bound)
-    seeds = sorted(cmp_df.seed.unique())
-    note = (
-        f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] over seeds; "
-        "(k/n): only k of n seeds have a value."
-    )
+
+    def seed_note(seeds: list[int]) -> str:
+        return (
+            f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} per row); median [25th, 75th percentile] "
+            "over seeds; (k/n): only k of n seeds have a value."
+        )
+
+    note = seed_note(sorted(cmp_df.seed.unique()))
     f_note = (
-        f"{note} Each fault run is measured against its twin, the same seed without the fault "
-        "(the control row); a seed not recovered by T counts as recovering later than any that did."
+        f"{seed_note(sorted(fdf.seed.unique()))} Each fault run is measured against its twin, the "
+        "same seed without the fault (the control row); a seed not recovered by T counts as "
+        "recovering later than any that did."
     )
     replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
     replace_block(DOC, "faults", f"{f_note}\n\n{f_md}")

@@ -238,3 +238,34 @@ def test_the_shipped_rule_uses_fewer_beacons_than_static_ones_and_frees_them():
         assert shipped["beacons.rebeaconed"] <= 0.2 * shipped["beacons.retired"]
         assert shipped["beacons.idle_share"] <= static["beacons.idle_share"]
     assert np.median(ratios) <= 0.85
+
+
+@pytest.mark.parametrize(("W", "seed"), [(2.0, 4), (3.0, 5), (12.0, 4)])
+def test_idle_share_is_what_the_snapshots_show(W, seed):
+    """beacons.idle_share against the snapshots taken at the same instants, one τ apart.
+
+    With a snapshot every τ = 1 s, the beacons at T that had no forager within δ at any
+    snapshot of [T − W, T) while they were beacons are the idle ones (computed here with
+    plain distances, not a k-d tree). Short windows make every look count.
+    """
+    sc = scenario(
+        "paper-obstacle",
+        "swarm.n=60",
+        "run.duration=80",
+        "run.snapshot_every=1.0",
+        f"run.idle_window={W}",
+        'motion.body="particle"',
+    )
+    r = simulate(sc, seed)
+    snaps = r.snapshots
+    t, state, pos = snaps["t"], snaps["state"], snaps["pos"]
+    final = np.flatnonzero(state[-1] == BEACON)
+    seen = np.zeros(len(state[-1]), dtype=bool)
+    for k in np.flatnonzero((t >= 80.0 - W - 1e-9) & (t < 80.0 - 1e-9)):
+        foragers = pos[k][(state[k] == 1) | (state[k] == 2)]
+        for b in np.flatnonzero(state[k] == BEACON):
+            if len(foragers) and np.hypot(*(foragers - pos[k][b]).T).min() <= sc.radio.range:
+                seen[b] = True
+    expected = float(np.mean(~seen[final]))
+    assert 0.0 < expected < 1.0, expected  # the run has idle and visited beacons both
+    assert r.metrics["beacons.idle_share"] == pytest.approx(expected, abs=1e-12)

@@ -96,8 +96,8 @@ class Recorder:
         run = scenario.run
         #: Start T − W of the window of ``beacons.idle_share`` [s].
         self.idle_start = max(0.0, run.duration - run.idle_window)
-        #: Per robot, the last motion step in the window at which it was a
-        #: beacon with a forager within δ (−∞: none).
+        #: Per robot, the last look in the window (one every clock.tau) at
+        #: which it was a beacon with a forager within δ (−∞: none).
         self.last_visit = np.full(scenario.swarm.n, -np.inf)
         env.process(self._run())
         env.process(self._watch())
@@ -174,8 +174,14 @@ class Recorder:
                 k_snap += 1
 
     def _watch(self) -> Generator[simpy.Event, None, None]:
-        """Look, at every motion step of [T − W, T), for foragers within δ of each beacon."""
-        dt = self.scenario.motion.dt
+        """Look, every τ in [T − W, T), for foragers within δ of each beacon.
+
+        Once per τ is the rate at which a forager broadcasts, so a forager that
+        stays within δ of a beacon for a cycle is seen. Looking at every motion
+        step instead would cost a range query per step, a third of the run's
+        time for N = 3000 and W = 30 s of a 100-s run.
+        """
+        dt = self.scenario.clock.tau
         k = math.ceil(self.idle_start / dt - 1e-9)
         while k * dt < self.scenario.run.duration:
             yield self.env.timeout(max(0.0, k * dt - self.env.now))

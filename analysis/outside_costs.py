@@ -38,13 +38,13 @@ from eventswarm.run import simulate  # noqa: E402
 #: (label, module file, function name) of the rows, in table order.
 ROWS = (
     ("whole run (`simulate`)", "run.py", "simulate"),
-    ("robot events (`Robot._run`)", "robot.py", "_run"),
-    ("motion steps (`Motion.step`)", "motion.py", "step"),
-    ("time-series samples (`Recorder.sample`)", "recorder.py", "sample"),
-    ("of which the foragers' entropy (`social_entropy`)", "metrics.py", "social_entropy"),
-    ("of which the normaliser (`entropy_normaliser`)", "metrics.py", "entropy_normaliser"),
-    ("snapshots (`Recorder.snapshot`)", "recorder.py", "snapshot"),
-    ("release from the nest (`SwarmEnv._release`)", "world.py", "_release"),
+    ("robot events (`run_clock`)", "swarm/robot.py", "run_clock"),
+    ("motion steps (`Motion.step`)", "space/motion.py", "step"),
+    ("time-series samples (`Recorder.sample`)", "swarm/recorder.py", "sample"),
+    ("of which the foragers' entropy (`social_entropy`)", "metrics/entropy.py", "social_entropy"),
+    ("of which the normaliser (`entropy_normaliser`)", "metrics/entropy.py", "entropy_normaliser"),
+    ("snapshots (`Recorder.snapshot`)", "swarm/recorder.py", "snapshot"),
+    ("release from the nest (`SwarmEnv._release`)", "swarm/env.py", "_release"),
     ("building the result (`run._result`)", "run.py", "_result"),
 )
 
@@ -100,6 +100,9 @@ def main() -> None:
         "| --- | --- | --- |",
     ]
     for label, module, name in ROWS:
+        if not any(fn == name and path.endswith(f"eventswarm/{module}") for path, _, fn in stats):
+            # A row that matches nothing would print a silent zero: the code has moved.
+            raise SystemExit(f"no function {name} in eventswarm/{module}: update ROWS")
         calls, cum = 0, 0.0
         for (path, _, fn), (_, ncalls, _, ct, _) in stats.items():
             if fn == name and path.endswith(f"eventswarm/{module}"):

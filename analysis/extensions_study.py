@@ -22,8 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -34,11 +32,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
+from study_runs import spread, sweep_shipped  # noqa: E402
 
 from eventswarm.graph.build import summary  # noqa: E402
 from eventswarm.metrics.recovery import leg_times  # noqa: E402
-from eventswarm.studies.study import expand, load_study  # noqa: E402
-from eventswarm.studies.sweep import local_executor, sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "extensions.md"
@@ -57,55 +54,13 @@ def run_study(name: str, out: Path, workers: int, snapshots: bool) -> pd.DataFra
     The rows are those of ``results.parquet``, with ``legs`` (the times of the forager
     switches F₁ ↔ F₂, from ``trips.parquet``) added.
     """
-    study = load_study(ROOT / "scenarios" / name)
-    runs, _ = expand(study)
-    bar: Any = None
-    on_start: Callable[[int, int], None] | None = None
-    progress: Callable[[str, str], None] | None = None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        def on_start(total: int, todo: int) -> None:
-            nonlocal bar
-            bar = tqdm(total=todo, unit="run", desc=name)
-
-        def progress(run_id: str, status: str) -> None:
-            bar.update()
-
-    summ = sweep(
-        study,
-        runs,
-        out,
-        executor=local_executor(workers),
-        snapshots=snapshots,
-        progress=progress,
-        on_start=on_start,
-    )
-    if bar is not None:
-        bar.close()
-    df = pd.read_parquet(summ.table)
-    failed = df[df.status != "ok"]
-    if len(failed) or len(df) != len(runs):
-        print(
-            f"{name}: {len(failed)} failed runs, {len(runs) - len(df)} missing; they are left out",
-            file=sys.stderr,
-        )
-    df = df[df.status == "ok"].reset_index(drop=True)
+    df = sweep_shipped(name, out, workers, snapshots)
     legs = []
     for run_dir in df.run_dir:
         trips = pd.read_parquet(out / run_dir / "trips.parquet")
         legs.append(leg_times(trips.t, trips["from"], trips.to).tolist())
     df["legs"] = legs
     return df
-
-
-def _spread(values: pd.Series, digits: int = 1) -> str:
-    v = values.dropna()
-    if v.empty:
-        return "none"
-    q1, med, q3 = np.percentile(v, [25, 50, 75])
-    text = f"{med:.{digits}f} [{q1:.{digits}f}, {q3:.{digits}f}]"
-    return text if len(v) == len(values) else f"{text} ({len(v)}/{len(values)})"
 
 
 def _variant(retire_after: float, move_gain: float) -> str:
@@ -171,16 +126,16 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
         cmp_df.groupby(["scenario", "variant"]), key=lambda kv: (kv[0][0], order.index(kv[0][1]))
     ):
         lines.append(
-            f"| {scenario} | {variant} | {_spread(g.beacons_final, 0)} | {_spread(g.delay_foragers)} | "
-            f"{_spread(g.delay_all)} | {_spread(g.beacons_retired, 0)} | {_spread(g.moved_distance)} | "
-            f"{_spread(g.round_trips, 0)} | {int(g.path_reaches_target.sum())}/{len(g)} | "
-            f"{_spread(g.path_length_ratio, 2)} | {int(g.path_reaches_nest.sum())}/{len(g)} | "
-            f"{_spread(g.path_return_length_ratio, 2)} |"
+            f"| {scenario} | {variant} | {spread(g.beacons_final, 0)} | {spread(g.delay_foragers)} | "
+            f"{spread(g.delay_all)} | {spread(g.beacons_retired, 0)} | {spread(g.moved_distance)} | "
+            f"{spread(g.round_trips, 0)} | {int(g.path_reaches_target.sum())}/{len(g)} | "
+            f"{spread(g.path_length_ratio, 2)} | {int(g.path_reaches_nest.sum())}/{len(g)} | "
+            f"{spread(g.path_return_length_ratio, 2)} |"
         )
     return cmp_df, "\n".join(lines)
 
 
-def _censored_spread(values: pd.Series, bound: float, digits: int = 1) -> str:
+def _censoredspread(values: pd.Series, bound: float, digits: int = 1) -> str:
     """Median [25th, 75th percentile] of recovery times, a censored one (NaN) counting as > ``bound``.
 
     A censored seed has not recovered by T: its time, if it ever comes, is longer than
@@ -237,13 +192,13 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float, float]:
             measured = "– | – | – | –"
         else:
             measured = (
-                f"{_spread(g.deficit, 0)} | {_spread(g.deficit_share, 2)} | "
-                f"{int(g.recovered.sum())}/{len(g)} | {_censored_spread(g.recovery_s, bound)}"
+                f"{spread(g.deficit, 0)} | {spread(g.deficit_share, 2)} | "
+                f"{int(g.recovered.sum())}/{len(g)} | {_censoredspread(g.recovery_s, bound)}"
             )
         lines.append(
-            f"| {fault} | {_spread(g.rate_before, 2) if not fault.startswith('none') else '–'} | "
-            f"{measured} | {_spread(g.beacons_final, 0)} | {_spread(g.foragers_final, 0)} | "
-            f"{_spread(g.round_trips, 0)} |"
+            f"| {fault} | {spread(g.rate_before, 2) if not fault.startswith('none') else '–'} | "
+            f"{measured} | {spread(g.beacons_final, 0)} | {spread(g.foragers_final, 0)} | "
+            f"{spread(g.round_trips, 0)} |"
         )
     return fdf, "\n".join(lines), at, bound
 

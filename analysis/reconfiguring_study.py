@@ -21,17 +21,11 @@ so a second call only rewrites the table), reads its ``results.parquet`` and wri
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
-import numpy as np
 import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
-
-from eventswarm.studies.study import expand, load_study
-from eventswarm.studies.sweep import local_executor, sweep
+from study_runs import spread, sweep_shipped
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = "reconfiguring-study.toml"
@@ -54,34 +48,7 @@ COLUMNS = {
 
 def run_study(out: Path, workers: int) -> pd.DataFrame:
     """Sweep the study into ``out`` and return one row per run that succeeded."""
-    study = load_study(ROOT / "scenarios" / STUDY)
-    runs, _ = expand(study)
-    bar: Any = None
-    on_start: Callable[[int, int], None] | None = None
-    progress: Callable[[str, str], None] | None = None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        def on_start(total: int, todo: int) -> None:
-            nonlocal bar
-            bar = tqdm(total=todo, unit="run", desc=STUDY)
-
-        def progress(run_id: str, status: str) -> None:
-            bar.update()
-
-    summ = sweep(
-        study, runs, out, executor=local_executor(workers), progress=progress, on_start=on_start
-    )
-    if bar is not None:
-        bar.close()
-    df = pd.read_parquet(summ.table)
-    failed = df[df.status != "ok"]
-    if len(failed) or len(df) != len(runs):
-        print(
-            f"{STUDY}: {len(failed)} failed runs, {len(runs) - len(df)} missing; they are left out",
-            file=sys.stderr,
-        )
-    df = df[df.status == "ok"].reset_index(drop=True)
+    df = sweep_shipped(STUDY, out, workers)
     rows = pd.DataFrame(
         {
             "scenario": df["scenario"],
@@ -92,15 +59,6 @@ def run_study(out: Path, workers: int) -> pd.DataFrame:
         }
     )
     return rows
-
-
-def _spread(values: pd.Series, digits: int) -> str:
-    v = values.dropna()
-    if v.empty:
-        return "none"
-    q1, med, q3 = np.percentile(v, [25, 50, 75])
-    text = f"{med:.{digits}f} [{q1:.{digits}f}, {q3:.{digits}f}]"
-    return text if len(v) == len(values) else f"{text} ({len(v)}/{len(values)})"
 
 
 def table(rows: pd.DataFrame) -> tuple[str, pd.DataFrame]:
@@ -135,10 +93,10 @@ def table(rows: pd.DataFrame) -> tuple[str, pd.DataFrame]:
             )
             aim = "–" if rule == "static" else ("yes" if meets else "no")
             lines.append(
-                f"| {scenario} | {body} | {rule} | {_spread(h.beacons, 0)} | {rb:.2f} | "
-                f"{_spread(h.delay, 1)} | {rd:.2f} | {_spread(h.path_distance, 2)} | "
-                f"{_spread(h.idle_share, 2)} | {_spread(h.retired, 0)} | "
-                f"{_spread(h.rebeaconed, 0)} | {aim} |"
+                f"| {scenario} | {body} | {rule} | {spread(h.beacons, 0)} | {rb:.2f} | "
+                f"{spread(h.delay, 1)} | {rd:.2f} | {spread(h.path_distance, 2)} | "
+                f"{spread(h.idle_share, 2)} | {spread(h.retired, 0)} | "
+                f"{spread(h.rebeaconed, 0)} | {aim} |"
             )
     return "\n".join(lines), pd.DataFrame(ratios)
 

@@ -425,3 +425,23 @@ def test_paper_obstacle_weights_form_a_gradient_out_of_both_regions():
     arrived = [r["path.length_ratio"] for r in rows if r["path.reaches_target"]]
     assert len(arrived) >= 3
     assert np.median(arrived) < 1.3
+
+
+@pytest.mark.slow
+def test_convergence_is_censored_at_the_papers_horizon_and_settles_on_long_runs():
+    # docs/beacon-graph.md: in 16 runs of 2000 s the smoothed rates fall below the
+    # tolerances at about 230–325 s, so no run is known to have settled by T = 400 s
+    # (the 200-s hold does not fit), and every one has by T = 800 s. Seeds the
+    # tolerances were not set on (5–7), paper-open with point bodies, T = 1000 s,
+    # seen up to 400 s and to 1000 s.
+    for seed in (5, 6, 7):
+        sc = scenario("paper-open", 'motion.body="particle"', "run.duration=1000")
+        snaps = simulate(sc, seed).snapshots
+        t, present = snaps["t"], snaps["state"] == BEACON
+        upto = t <= 400.0
+        early = ga.convergence(
+            t[upto], present[upto], snaps["weights"][upto], snaps["guides"][upto]
+        )
+        late = ga.convergence(t, present, snaps["weights"], snaps["guides"])
+        assert not early.settled and early.time is None, seed
+        assert late.settled and 150.0 <= late.time <= 600.0, (seed, late.time)

@@ -167,8 +167,10 @@ def test_default_runs_are_unchanged():
 
     The runs were recorded from the code before the extensions, and recorded
     again when the robot event was compiled, which draws its random numbers in
-    another order (docs/performance.md), and when the forager cycle took
-    Algorithm 2's order (docs/model.md §4.1).
+    another order (docs/performance.md), when the forager cycle took
+    Algorithm 2's order (docs/model.md §4.1), and when the social entropy's
+    sum stopped depending on the host's BLAS kernel (its last bits;
+    docs/model.md §5).
     """
     for case in json.loads((ROOT / "tests" / "data" / "baseline_metrics.json").read_text()):
         res = simulate(scenario(case["scenario"], *case["set"]), case["seed"])

@@ -223,7 +223,10 @@ def _crossing(p: np.ndarray, q: np.ndarray, c: np.ndarray, r: float, leaving: bo
     """Where the segment p → q crosses the circle (c, r): leaving or entering the disc."""
     d = q - p
     f = p - c
-    a, b, c0 = float(d @ d), 2.0 * float(d @ f), float(f @ f) - r * r
+    # Products written out, not ``@``: a BLAS dot picks its kernel (FMA or not) by processor.
+    a = float(d[0] * d[0] + d[1] * d[1])
+    b = 2.0 * float(d[0] * f[0] + d[1] * f[1])
+    c0 = float(f[0] * f[0] + f[1] * f[1]) - r * r
     root = math.sqrt(max(b * b - 4.0 * a * c0, 0.0))
     s = (-b + root) / (2.0 * a) if leaving else (-b - root) / (2.0 * a)
     return p + min(1.0, max(0.0, s)) * d
@@ -336,7 +339,7 @@ def _slide(arena: Arena, x: np.ndarray, nxt: np.ndarray) -> np.ndarray | None:
         return None
     normal /= size
     d = nxt - x
-    into = float(d @ normal)
+    into = float(d[0] * normal[0] + d[1] * normal[1])  # not ``@``: see _crossing
     if into < 0.0:
         d = d - into * normal
     moved = x + d

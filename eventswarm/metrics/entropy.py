@@ -37,8 +37,12 @@ __all__ = ["entropy_normaliser", "social_entropy"]
 
 
 def _xlog2x(c: np.ndarray) -> np.ndarray:
-    """Return ``c * log2(c)`` elementwise for cluster sizes ``c >= 1``."""
-    return c * np.log2(c)
+    """Return ``c * log2(c)`` elementwise for cluster sizes ``c >= 1``.
+
+    ``math.log2`` is the C library's on every host; numpy's ``log2`` takes a
+    vectorised path on processors with AVX-512 that may round otherwise.
+    """
+    return c * np.fromiter(map(math.log2, c.tolist()), dtype=float, count=len(c))
 
 
 def social_entropy(points: ArrayLike, h_min: float = 0.04) -> float:
@@ -141,7 +145,9 @@ def _social_entropy(points: ArrayLike, h_min: float, merges: _Merger) -> float:
     np.maximum(h_before, 0.0, out=h_before)  # guard against -0.0 / rounding
     edges = np.maximum(heights, h_min)
     widths = np.diff(edges, prepend=h_min)
-    return float(np.dot(h_before, widths))
+    # An exactly rounded sum, not np.dot: BLAS picks its kernel (and its order of
+    # summation, FMA or not) by processor and thread count.
+    return math.fsum((h_before * widths).tolist())
 
 
 #: From this many points on, merges come from the Delaunay triangulation; below,

@@ -531,7 +531,12 @@ class Arena:
         """
         # sqrt of a uniform radius makes the density uniform in area.
         r = radius * np.sqrt(u)
-        return center + np.column_stack((r * np.cos(angle), r * np.sin(angle)))
+        # The C library's cos and sin: numpy's take a vectorised path on processors
+        # with AVX-512 that may round otherwise, and a release position is a trajectory.
+        a = np.asarray(angle, dtype=float).tolist()
+        cos = np.fromiter(map(math.cos, a), dtype=float, count=len(a))
+        sin = np.fromiter(map(math.sin, a), dtype=float, count=len(a))
+        return center + np.column_stack((r * cos, r * sin))
 
     def disc_rate(self, center: np.ndarray, radius: float, clearance: float = 0.0) -> float:
         """Return the share of a disc's area that is free space at ``clearance``.

@@ -138,7 +138,10 @@ def run(
         bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]",
     ) as bar:
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
-    write_run(result, out_dir, picture=picture)
+    try:
+        write_run(result, out_dir, picture=picture)
+    except RunDirError as exc:  # known only once written; the message says where the run is
+        raise click.ClickException(str(exc)) from None
     click.echo(_summary(result.metrics, out_dir, result))
 
 
@@ -614,9 +617,15 @@ def plot(
                 raise click.UsageError(f"{name}: a run directory is drawn against time only")
         fig, csv = plot_timeseries(directory, list(ys) or None, out=out, fmt=fmt, table=table)
     else:
-        # A plot that writes into DIR (the default) is refused while a sweep uses DIR.
-        inside = out is None or any(
-            Path(p).resolve().is_relative_to(Path(directory).resolve()) for p in (out, table) if p
+        # A plot that writes into DIR (the default) is refused while a sweep uses DIR;
+        # a directory that is no sweep's is only read (plot_study refuses it) and never locked.
+        inside = (Path(directory) / "study.toml").is_file() and (
+            out is None
+            or any(
+                Path(p).resolve().is_relative_to(Path(directory).resolve())
+                for p in (out, table)
+                if p
+            )
         )
         with study_lock(directory, "eventswarm plot") if inside else contextlib.nullcontext():
             fig, csv = plot_study(

@@ -34,6 +34,7 @@ import gc
 import json
 import math
 import os
+import secrets
 import shutil
 import time
 from collections.abc import Callable, Iterator
@@ -47,14 +48,24 @@ import pandas as pd
 from threadpoolctl import threadpool_limits
 
 from eventswarm.config.params import Scenario
-from eventswarm.config.scenario import dump_scenario, load_scenario
+from eventswarm.config.scenario import dump_scenario, load_scenario, scenario_to_dict
 from eventswarm.core import jit
 from eventswarm.metrics import beacons as beacon_metrics
 from eventswarm.metrics import trips as metrics
 from eventswarm.metrics.recovery import fault_metrics
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
-from eventswarm.rundir import check_target, swap_in, write_manifest
+from eventswarm.rundir import (
+    RunDirError,
+    check_target,
+    is_replaceable,
+    problem,
+    remove_leftovers,
+    run_identity,
+    swap_in,
+    temp_path,
+    write_manifest,
+)
 from eventswarm.swarm.env import SwarmEnv
 from eventswarm.swarm.policies import COMPILED
 
@@ -384,15 +395,22 @@ def write_run(
     # Written whole beside its final place, then swapped in: the directory holds
     # this run and nothing of an earlier one (see eventswarm.rundir).
     final = check_target(out)
-    out = final.absolute().with_name(f".tmp-{final.absolute().name}-{os.getpid()}")
-    shutil.rmtree(out, ignore_errors=True)
-    out.mkdir(parents=True)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    remove_leftovers(final.parent)  # of writers killed before they were done
+    tmp = temp_path(final)
+    tmp.mkdir()
     try:
-        _write_files(result, out, picture, snapshots)
-        write_manifest(out)
-        swap_in(out, final)
+        _write_files(result, tmp, picture, snapshots)
+        write_manifest(tmp, run_identity(scenario_to_dict(result.scenario), result.seed))
+        try:
+            swap_in(tmp, final, replaceable=is_replaceable)
+        except RunDirError as exc:
+            # Known only now (something appeared at ``out``): the run is kept beside it.
+            kept = final.with_name(f"{final.name}-{secrets.token_hex(4)}")
+            os.rename(tmp, kept)
+            raise RunDirError(f"{exc}; the run was written to {kept} instead") from None
     finally:
-        shutil.rmtree(out, ignore_errors=True)
+        shutil.rmtree(tmp, ignore_errors=True)
     return final
 
 
@@ -417,8 +435,16 @@ def _write_files(result: RunResult, out: Path, picture: bool, snapshots: bool) -
 
 
 def read_run(path: str | Path) -> RunResult:
-    """Read a run directory written by :func:`write_run`."""
+    """Read a run directory written by :func:`write_run`.
+
+    Raises
+    ------
+    eventswarm.rundir.RunDirError
+        If ``path`` is not a complete run directory (:func:`eventswarm.rundir.problem`).
+    """
     path = Path(path)
+    if (why := problem(path)) is not None:
+        raise RunDirError(f"{path} is not a complete run directory: {why}")
     scenario, _ = load_scenario(path / "config.toml")
     with open(path / "metrics.json", encoding="utf-8") as fh:
         m = json.load(fh)

@@ -1,31 +1,73 @@
-"""Run directories that are whole or absent: a manifest written last, and a swap into place.
+"""Run directories that are whole, absent, or known to be damaged; and what may replace them.
 
 Every run directory written by ``eventswarm run`` or by a sweep ends with
-``manifest.json``, written after every other file has been written and synced:
-the name, size and SHA-256 of each file. A directory is *complete* when its
-manifest is readable and every file it lists is there with that size and
-digest (:func:`problem` says what is wrong otherwise). A directory is written
-whole under a temporary name beside its final one and renamed into place
+``manifest.json``, written after every other file has been written and synced.
+It says that this package wrote the directory (``written_by``, ``kind``), which
+run it holds (``identity``: the scenario's name and digest, the seed and, in a
+sweep, the run id) and the name, size and SHA-256 of each file. A directory is
+*complete* when its manifest is readable, every file it lists is there with
+that size and digest, it holds no other file (but the pages and figures that
+``view`` and ``plot`` write into it, :data:`DERIVED`) and, when the reader
+knows which run it expects, the identity is that run's (:func:`problem` says
+what is wrong otherwise). A directory is written whole under a temporary name
+beside its final one (:func:`temp_path`) and renamed into place
 (:func:`swap_in`), so a reader sees the old run or the new one, never a mix.
 """
 
 from __future__ import annotations
 
+import errno
+import fnmatch
 import hashlib
 import json
 import os
+import re
+import secrets
 import shutil
+import socket
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MANIFEST", "manifest_bytes", "problem", "swap_in", "write_files", "write_manifest"]
+__all__ = [
+    "DERIVED",
+    "KIND",
+    "MANIFEST",
+    "TMP_PREFIX",
+    "WRITTEN_BY",
+    "discard",
+    "manifest_bytes",
+    "problem",
+    "read_identity",
+    "remove_leftovers",
+    "run_identity",
+    "scenario_digest",
+    "swap_in",
+    "temp_path",
+    "write_files",
+    "write_manifest",
+]
 
 #: Name of the manifest of a run directory.
 MANIFEST = "manifest.json"
 
+#: What the manifest of every run directory this package wrote says of it.
+WRITTEN_BY = "eventswarm"
+KIND = "run"
+
+#: Files that ``eventswarm view`` and ``eventswarm plot`` write into a run directory by
+#: default: derived from the run, not in its manifest, and replaced with it.
+DERIVED = ("view.html", "*-vs-t.png", "*-vs-t.svg", "*-vs-t.csv")
+
+#: Prefix of every temporary name given beside a run directory. Run directory names
+#: and run ids never start with ``.`` (:func:`safe_name`), so never with this.
+TMP_PREFIX = ".eventswarm-"
+
 #: Longest file name most file systems take, in bytes.
 NAME_MAX = 255
+
+#: Longest run directory name [bytes]: room is left for the temporary name's prefix.
+RUN_NAME_MAX = 200
 
 #: Free space below which no run directory is started [bytes].
 MIN_FREE = 1 << 20
@@ -35,14 +77,34 @@ def _digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def manifest_bytes(files: Mapping[str, bytes]) -> bytes:
-    """Return the text of the manifest of a run directory holding ``files`` (name to content)."""
+def scenario_digest(config: Mapping[str, Any]) -> str:
+    """Return the SHA-256 of a resolved scenario (:func:`~eventswarm.config.scenario.scenario_to_dict`)."""
+    import tomli_w
+
+    return _digest(tomli_w.dumps(dict(config)).encode())
+
+
+def run_identity(config: Mapping[str, Any], seed: int, run_id: str | None = None) -> dict[str, Any]:
+    """Return the identity a manifest records: scenario name and digest, seed, run id."""
+    identity: dict[str, Any] = {
+        "scenario": config.get("name"),
+        "scenario_digest": scenario_digest(config),
+        "seed": int(seed),
+    }
+    if run_id is not None:
+        identity["run_id"] = run_id
+    return identity
+
+
+def manifest_bytes(files: Mapping[str, bytes], identity: Mapping[str, Any]) -> bytes:
+    """Return the text of the manifest of run ``identity`` holding ``files`` (name to content)."""
     entries = {
         name: {"size": len(data), "sha256": _digest(data)}
         for name, data in sorted(files.items())
         if name != MANIFEST
     }
-    return (json.dumps({"files": entries}, indent=2) + "\n").encode()
+    manifest = {"written_by": WRITTEN_BY, "kind": KIND, "identity": dict(identity)}
+    return (json.dumps({**manifest, "files": entries}, indent=2) + "\n").encode()
 
 
 def _write(path: Path, data: bytes) -> None:
@@ -52,72 +114,204 @@ def _write(path: Path, data: bytes) -> None:
         os.fsync(fh.fileno())
 
 
-def write_files(directory: Path, files: Mapping[str, bytes]) -> None:
-    """Write ``files`` into ``directory`` (synced), then their manifest, last."""
+def write_files(directory: Path, files: Mapping[str, bytes], identity: Mapping[str, Any]) -> None:
+    """Write ``files`` into ``directory`` (synced), then the manifest of run ``identity``, last."""
     for name, data in files.items():
         if name != MANIFEST:
             _write(directory / name, data)
-    _write(directory / MANIFEST, manifest_bytes(files))
+    _write(directory / MANIFEST, manifest_bytes(files, identity))
 
 
-def write_manifest(directory: Path) -> None:
-    """Write the manifest of the files now in ``directory`` (after syncing them)."""
+def write_manifest(directory: Path, identity: Mapping[str, Any]) -> None:
+    """Write the manifest of run ``identity`` for the files now in ``directory`` (synced first)."""
     files = {}
     for path in sorted(directory.iterdir()):
         if path.is_file() and path.name != MANIFEST:
             with open(path, "rb") as fh:
                 files[path.name] = fh.read()
                 os.fsync(fh.fileno())
-    _write(directory / MANIFEST, manifest_bytes(files))
+    _write(directory / MANIFEST, manifest_bytes(files, identity))
 
 
-def problem(directory: Path) -> str | None:
-    """Say what makes ``directory`` an incomplete run directory, or return ``None`` if complete.
-
-    Complete: its manifest is readable and every file it lists is present with
-    the size and SHA-256 it records.
-    """
+def _manifest(directory: Path) -> tuple[dict[str, Any] | None, str]:
+    """Return the manifest of ``directory`` if this package wrote it, else ``None`` and why not."""
     try:
         manifest: Any = json.loads((directory / MANIFEST).read_bytes())
-        files = manifest["files"]
-        if not isinstance(files, dict):
-            raise TypeError
     except FileNotFoundError:
-        return f"no {MANIFEST} (it is written last)"
-    except (OSError, ValueError, KeyError, TypeError):
-        return f"unreadable {MANIFEST}"
+        return None, f"no {MANIFEST} (it is written last)"
+    except (OSError, ValueError):
+        return None, f"unreadable {MANIFEST}"
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
+        return None, f"unreadable {MANIFEST}"
+    if manifest.get("written_by") != WRITTEN_BY or manifest.get("kind") != KIND:
+        return None, f"{MANIFEST} does not say eventswarm wrote the run (an older or foreign one)"
+    if not isinstance(manifest.get("identity"), dict):
+        return None, f"{MANIFEST} does not say which run it holds"
+    return manifest, ""
+
+
+def read_identity(directory: str | Path) -> dict[str, Any] | None:
+    """Return the identity recorded in the manifest of ``directory``, or ``None``."""
+    manifest, _ = _manifest(Path(directory))
+    return None if manifest is None else dict(manifest["identity"])
+
+
+def _derived(name: str) -> bool:
+    return any(fnmatch.fnmatchcase(name, pattern) for pattern in DERIVED)
+
+
+def _entries(directory: Path, listed: Mapping[str, Any]) -> str | None:
+    """Say which entry of ``directory`` is not one of its manifest's files, or ``None``."""
+    for path in sorted(directory.iterdir()):
+        if path.name == MANIFEST or (path.name not in listed and _derived(path.name)):
+            continue
+        if path.name not in listed:
+            return f"{path.name} is not in its {MANIFEST}"
+        if path.is_symlink() or not path.is_file():
+            return f"{path.name} is not a regular file"
+    return None
+
+
+def problem(directory: str | Path, expect: Mapping[str, Any] | None = None) -> str | None:
+    """Say what makes ``directory`` an incomplete run directory, or return ``None`` if complete.
+
+    Complete: a real directory (not a link) whose manifest this package wrote,
+    every file it lists present with the size and SHA-256 it records, no other
+    file but :data:`DERIVED` ones, and an identity that has every key and value
+    of ``expect`` (the run the caller expects there).
+    """
+    directory = Path(directory)
+    if directory.is_symlink():
+        return "a symbolic link, not a run directory"
+    if not directory.is_dir():
+        return "not a directory" if directory.exists() else "missing"
+    manifest, why = _manifest(directory)
+    if manifest is None:
+        return why
+    identity = manifest["identity"]
+    for key, value in (expect or {}).items():
+        if identity.get(key) != value:
+            return (
+                f"its {MANIFEST} says it holds {key} {identity.get(key)!r}, not {value!r} "
+                "(a directory of another run)"
+            )
+    files = manifest["files"]
+    if (stray := _entries(directory, files)) is not None:
+        return stray
     for name, entry in files.items():
-        path = directory / name
+        if not isinstance(entry, dict) or not isinstance(entry.get("size"), int):
+            return f"unreadable {MANIFEST} (its entry of {name} is {entry!r})"
         try:
-            data = path.read_bytes()
+            data = (directory / name).read_bytes()
         except FileNotFoundError:
             return f"{name} is missing"
         except OSError as exc:
             return f"{name} cannot be read ({exc.strerror})"
-        if not isinstance(entry, dict) or len(data) != entry.get("size"):
-            return f"{name} has {len(data)} bytes, not {entry.get('size')}"
+        if len(data) != entry["size"]:
+            return f"{name} has {len(data)} bytes, not {entry['size']}"
         if _digest(data) != entry.get("sha256"):
             return f"{name} differs from what was written"
     return None
 
 
-def swap_in(tmp: Path, final: Path) -> None:
-    """Put the complete directory ``tmp`` at ``final``, replacing whatever was there, whole.
+def _host() -> str:
+    return _digest(socket.gethostname().encode())[:8]
 
-    The old directory is moved aside first and removed only once ``tmp`` is in
-    place, so an interruption leaves the old run or the new one (and at worst
-    a leftover ``.old-`` directory beside it), never a mix of both.
+
+def temp_path(final: Path, role: str = "tmp") -> Path:
+    """Return a new temporary name beside ``final``: ``tmp`` for a run being written, ``old`` for one replaced.
+
+    The name is unique to this writer (host, process id, a random token) and says
+    who owns it, so that :func:`remove_leftovers` can tell a leftover of a killed
+    writer from the work of a live one.
     """
-    if final.is_symlink() or final.is_file():
-        final.unlink()
-    if final.exists():
-        old = final.with_name(f".old-{final.name}")
-        shutil.rmtree(old, ignore_errors=True)
-        os.replace(final, old)
-        os.replace(tmp, final)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(tmp, final)
+    token = secrets.token_hex(4)
+    return final.with_name(f"{TMP_PREFIX}{role}-{_host()}-{os.getpid()}-{token}-{final.name}")
+
+
+_LEFTOVER = re.compile(re.escape(TMP_PREFIX) + r"(?:tmp|old)-([0-9a-f]{8})-(\d+)-[0-9a-f]{8}-")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def remove_leftovers(directory: Path) -> list[Path]:
+    """Remove the temporary directories in ``directory`` whose writer is provably dead.
+
+    A leftover is a directory named by :func:`temp_path` on this host whose
+    process no longer exists (a writer killed by SIGKILL, a power cut). Those of
+    live processes, of other hosts, and anything else are left alone.
+
+    Returns
+    -------
+    list of Path
+        What was removed.
+    """
+    removed: list[Path] = []
+    try:
+        entries = list(directory.iterdir())
+    except OSError:
+        return removed
+    for path in entries:
+        found = _LEFTOVER.match(path.name)
+        if found is None or found[1] != _host() or _alive(int(found[2])):
+            continue
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+            removed.append(path)
+    return removed
+
+
+def discard(path: Path) -> None:
+    """Remove ``path``, whatever it is; a symbolic link is removed, never what it points to."""
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        path.unlink(missing_ok=True)
+    elif path.exists():
+        shutil.rmtree(path)
+
+
+def swap_in(tmp: Path, final: Path, replaceable: Any = None) -> None:
+    """Put the complete directory ``tmp`` at ``final``, replacing what was there, whole.
+
+    What is there is first moved aside (to a :func:`temp_path` of its own) and
+    removed only once ``tmp`` is in place, so an interruption leaves the old
+    run or the new one (and at worst a leftover beside it, which
+    :func:`remove_leftovers` removes later), never a mix. Concurrent writers
+    to one ``final`` each move aside what they find, so that the last one wins
+    and none fails. ``replaceable(final)``, when given, is asked before
+    anything there is moved: if it says no, :class:`RunDirError` is raised and
+    ``tmp`` is left as it is.
+    """
+    aside = []
+    try:
+        for _ in range(1000):
+            try:
+                os.rename(tmp, final)  # onto nothing, or an empty directory
+                return
+            except OSError as exc:
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST, errno.ENOTDIR, errno.EISDIR):
+                    raise
+            if replaceable is not None and not replaceable(final):
+                raise RunDirError(
+                    f"{final} appeared while the run was written and is not a run directory"
+                )
+            old = temp_path(final, "old")
+            try:
+                os.rename(final, old)
+            except FileNotFoundError:  # another writer moved it first
+                continue
+            aside.append(old)
+        raise RunDirError(f"{final}: could not be replaced (other writers keep replacing it)")
+    finally:
+        for old in aside:
+            discard(old)
 
 
 class RunDirError(ValueError):
@@ -128,57 +322,73 @@ class RunDirError(ValueError):
 
 
 def is_replaceable(directory: Path) -> bool:
-    """Whether ``directory`` may be replaced by a new run: absent, empty, or a run directory.
+    """Whether ``directory`` may be replaced by a new run.
 
-    A run directory holds files only, among them ``config.toml`` (and, since
-    manifests exist, ``manifest.json``); anything else (a home directory, a
-    sweep directory) is never replaced.
+    Only if it is absent, an empty directory, or a run directory this package
+    wrote: a real directory whose manifest says so and lists every file in it
+    (but :data:`DERIVED` ones), subdirectories and links excluded. Anything else
+    (a project with a ``config.toml``, a web folder with a ``manifest.json``, a
+    sweep directory, a link) is never replaced.
     """
     if not directory.exists() and not directory.is_symlink():
         return True
     if not directory.is_dir() or directory.is_symlink():
         return False
-    entries = list(directory.iterdir())
-    if not entries:
+    if not any(directory.iterdir()):
         return True
-    names = {p.name for p in entries}
-    return all(p.is_file() for p in entries) and ("config.toml" in names or MANIFEST in names)
+    manifest, _ = _manifest(directory)
+    return manifest is not None and _entries(directory, manifest["files"]) is None
 
 
 def check_target(directory: str | Path) -> Path:
     """Check that a run can be written at ``directory``, before it is simulated.
 
+    Nothing is created: the directory and its missing parents are made when
+    the run is written.
+
+    Returns
+    -------
+    Path
+        The directory, absolute, with ``.`` and ``..`` resolved as written.
+
     Raises
     ------
     RunDirError
-        If ``directory`` exists and is not a run directory (it is never
-        replaced), or its parent cannot be created or written.
+        If ``directory`` names ``.`` or ``..``, exists and is not a run
+        directory this package wrote (it is never replaced), or its parent
+        cannot be created or written.
     """
-    directory = Path(directory)
-    name = directory.absolute().name
-    if len(name.encode()) > NAME_MAX:
+    text = os.fspath(directory)
+    final = Path(os.path.abspath(text))
+    if Path(os.path.normpath(text)).name in ("", ".", ".."):
+        raise RunDirError(
+            f"--out {text}: name the run directory itself, not . or .. (a run replaces "
+            "its directory whole)"
+        )
+    name = final.name
+    if len(name.encode()) > RUN_NAME_MAX:
         raise RunDirError(
             f"--out: the name {name[:40]}... is {len(name.encode())} bytes long; "
-            f"file names take at most {NAME_MAX}"
+            f"run directory names take at most {RUN_NAME_MAX}"
         )
-    if len(str(directory.absolute()).encode()) > 4000:
-        raise RunDirError(f"--out: the path is too long ({len(str(directory.absolute()))} bytes)")
-    if not is_replaceable(directory):
+    if len(str(final).encode()) > 4000:
+        raise RunDirError(f"--out: the path is too long ({len(str(final))} bytes)")
+    if not is_replaceable(final):
         raise RunDirError(
-            f"{directory} exists and is not a run directory; choose another --out "
-            "(a run replaces only an earlier run directory)"
+            f"{text} exists and is not a run directory written by eventswarm (its "
+            f"{MANIFEST} would say so and list every file in it); choose another --out"
         )
-    parent = directory.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise RunDirError(f"{parent}: cannot create it: {exc.strerror or exc}") from None
+    parent = final.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent  # created when the run is written
+    if not parent.is_dir():
+        raise RunDirError(f"{parent}: not a directory, cannot hold the run directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise RunDirError(f"{parent}: not writable")
     free = os.statvfs(parent)
     if free.f_bavail * free.f_frsize < MIN_FREE:
         raise RunDirError(f"{parent}: no space left on its file system (under 1 MiB free)")
-    return directory
+    return final
 
 
 def default_run_dir(scenario: Any, seed: int, overridden: bool) -> Path:

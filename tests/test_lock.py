@@ -122,3 +122,61 @@ def test_the_lock_of_a_killed_sweep_is_taken_over(capsys, tmp_path):
     assert code == 0, err
     assert "1 runs (0 already done, 1 run now)" in text
     assert not (out / ".lock").exists()
+
+
+def _entries(directory: Path) -> dict[str, str]:
+    """Every entry of ``directory``: a link's target, a file's content (links never followed).
+
+    And the directory's own modification time, which any entry created and removed again changes.
+    """
+    found = {".": str(directory.stat().st_mtime_ns)}
+    for p in sorted(directory.rglob("*")):
+        key = str(p.relative_to(directory))
+        if p.is_symlink():
+            found[key] = "-> " + os.readlink(p)
+        elif p.is_file():
+            found[key] = p.read_text()
+        else:
+            found[key] = "dir"
+    return found
+
+
+def test_a_lock_file_not_of_eventswarm_is_never_locked_rewritten_or_removed(capsys, tmp_path):
+    outside = tmp_path / "outside.txt"
+    outside.write_text("outside\n")
+    theirs, link = tmp_path / "theirs", tmp_path / "link"
+    theirs.mkdir()
+    (theirs / ".lock").write_text("another program's lock\n")
+    link.mkdir()
+    (link / ".lock").symlink_to(outside)
+    for directory, what in ((theirs, "something else in it"), (link, "a symbolic link")):
+        before = _entries(directory)
+        code, text, err = _call(capsys, "sweep", OPEN, *TINY, "--out", str(directory))
+        assert code == 2 and text == "" and err.count("\n") == 1, err
+        assert f"{directory / '.lock'} is {what}" in err and "left alone" in err
+        assert _entries(directory) == before
+    assert outside.read_text() == "outside\n"
+
+
+def test_a_refused_sweep_or_plot_creates_no_lock_and_removes_none(capsys, tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine\n")
+    held = tmp_path / "held"
+    held.mkdir()
+    (held / "notes.txt").write_text("mine\n")
+    (held / ".lock").write_text("another program's lock\n")
+    for directory in (mine, held):
+        before = _entries(directory)
+        code, _, err = _call(capsys, "sweep", OPEN, *TINY, "--out", str(directory))
+        assert code == 2 and "not empty and holds no study.toml" in err
+        code, _, err = _call(capsys, "plot", str(directory), "--y", "radio.sent")
+        assert code == 2 and err.count("\n") == 1, err
+        assert _entries(directory) == before
+    # A sweep directory of another study: refused before its lock is taken.
+    study = tmp_path / "study"
+    assert _call(capsys, "sweep", OPEN, *TINY, "--out", str(study), "--workers", "1")[0] == 0
+    before = _entries(study)
+    code, _, err = _call(capsys, "sweep", OPEN, *TINY, "--seeds", "2", "--out", str(study))
+    assert code == 2 and "holds a different study" in err
+    assert _entries(study) == before

@@ -52,18 +52,19 @@ def test_damaged_run_directories_are_redone_and_reported(capsys, tmp_path):
     (runs / "swarm.n=13_seed=0" / "config.toml").unlink()
     (runs / "swarm.n=14_seed=0" / "trips.parquet").unlink()
     (runs / "swarm.n=15_seed=0" / "manifest.json").write_text("{")
-    # A directory written before manifests existed is kept when what it holds is readable.
+    # Without a manifest (cut short, or of a version before manifests) nothing can be verified.
     (runs / "swarm.n=16_seed=0" / "manifest.json").unlink()
     code, text, err = _call(capsys, *ARGS, "--out", str(out))
     assert code == 0, err
-    assert "7 runs (1 already done, 6 run now), 0 failed" in text
+    assert "7 runs (0 already done, 7 run now), 0 failed" in text
     warnings = [line for line in err if "incomplete" in line]
-    assert len(warnings) == 6 and all("running it again" in w for w in warnings)
+    assert len(warnings) == 7 and all("running it again" in w for w in warnings)
     assert "swarm.n=10_seed=0 is incomplete (metrics.json has 40 bytes" in warnings[0]
     assert "(metrics.json has 4 bytes" in warnings[1] and "(metrics.json has 2 bytes" in warnings[2]
     assert "(config.toml is missing)" in warnings[3]
     assert "(trips.parquet is missing)" in warnings[4]
     assert "(unreadable manifest.json)" in warnings[5]
+    assert "(no manifest.json (it is written last))" in warnings[6]
     pd.testing.assert_frame_equal(_table(out), whole)
     # Every directory is complete again: a further resume has nothing to do.
     code, text, err = _call(capsys, *ARGS, "--out", str(out))

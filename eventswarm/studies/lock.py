@@ -8,7 +8,9 @@ told who holds it. The kernel releases an ``flock`` when its process ends, in
 whatever way, so the lock of a sweep killed by SIGKILL, or by the OOM killer,
 is free at once: the next sweep takes the file over and rewrites the holder.
 The lock file is removed when the holder releases it, so a directory holds
-``.lock`` only while it is in use (or after its user was killed).
+``.lock`` only while it is in use (or after its user was killed). A ``.lock``
+that is not such a file (a link, a file of another program) is left alone and
+the directory refused.
 
 The file descriptor is not inherited by child processes (Python opens files
 close-on-exec, and the sweep's workers fork from a server that never saw it),
@@ -21,7 +23,9 @@ import errno
 import fcntl
 import json
 import os
+import secrets
 import socket
+import stat
 import sys
 import time
 from collections.abc import Iterator
@@ -61,9 +65,129 @@ def _describe(directory: Path, info: dict[str, Any] | None) -> str:
     )
 
 
+def _is_record(data: bytes) -> bool:
+    """Whether ``data`` is a holder record this module wrote (else the file is someone else's)."""
+    try:
+        record = json.loads(data)
+    except ValueError:
+        return False
+    return isinstance(record, dict) and {"command", "pid", "host", "since"} <= set(record)
+
+
+def _record(command: str) -> bytes:
+    record = {
+        "command": command,
+        "pid": os.getpid(),
+        "host": socket.gethostname(),
+        "since": time.time(),
+        "argv": sys.argv,
+    }
+    return (json.dumps(record) + "\n").encode()
+
+
+def _busy(directory: Path) -> LockError:
+    return LockError(
+        _describe(directory, holder(directory))
+        + "; wait for it to end, or stop it, and start again"
+    )
+
+
+def _foreign(path: Path, what: str) -> LockError:
+    return LockError(
+        f"{path} is {what}, not the lock of an eventswarm sweep; it is left alone: "
+        "remove it, or choose another directory"
+    )
+
+
+def _flock(fd: int) -> bool:
+    """Take the exclusive ``flock`` of ``fd`` without waiting; ``False`` if another holds it."""
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            return False
+        raise
+    return True
+
+
+def _create(directory: Path, path: Path, command: str) -> int | None:
+    """Publish a new lock file holding our record, already locked; ``None`` if one appeared.
+
+    The file is written and locked under a name of its own, then linked to
+    ``.lock`` (a link fails if anything, a symbolic link included, is there), so
+    that nobody ever sees a ``.lock`` without its holder's record.
+    """
+    tmp = directory / f"{LOCK_NAME}.{os.getpid()}.{secrets.token_hex(4)}"
+    fd = os.open(tmp, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)  # nobody else knows the file yet
+        os.pwrite(fd, _record(command), 0)
+        os.link(tmp, path, follow_symlinks=False)
+    except FileExistsError:
+        os.close(fd)
+        return None
+    except BaseException:
+        os.close(fd)
+        raise
+    finally:
+        tmp.unlink(missing_ok=True)
+    return fd
+
+
+def _take_over(directory: Path, path: Path, command: str) -> int | None:
+    """Lock the existing ``.lock`` of a holder that is gone; ``None`` if it vanished meanwhile.
+
+    Raises
+    ------
+    LockError
+        If another process holds it, or it is not a lock file of this module
+        (a link, a directory, a file with something else in it).
+    """
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _foreign(path, "a symbolic link") from None
+        if exc.errno == errno.EISDIR:
+            raise _foreign(path, "a directory") from None
+        raise
+    try:
+        if not _flock(fd):
+            raise _busy(directory)
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise _foreign(path, "not a regular file")
+        # Read only once it is ours: a live holder has written its record before linking.
+        if not _is_record(os.pread(fd, 1 << 16, 0)):
+            raise _foreign(path, "a file with something else in it")
+        if not _same(fd, path):  # its holder removed it between our open and our flock
+            os.close(fd)
+            return None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, _record(command), 0)
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def _same(fd: int, path: Path) -> bool:
+    try:
+        return os.path.samestat(os.fstat(fd), os.stat(path, follow_symlinks=False))
+    except FileNotFoundError:
+        return False
+
+
 @contextmanager
 def study_lock(directory: str | Path, command: str = "eventswarm") -> Iterator[Path]:
     """Hold the lock of ``directory`` (which must exist) for the body of a ``with``.
+
+    The lock file is created only by a caller that has decided to use the
+    directory, is never a followed link, and is removed at the end only if it
+    is still the file this call locked. A ``.lock`` that this module did not
+    write (a link, a directory, a file of some other program) is never
+    locked, rewritten or removed.
 
     Parameters
     ----------
@@ -80,46 +204,22 @@ def study_lock(directory: str | Path, command: str = "eventswarm") -> Iterator[P
     Raises
     ------
     LockError
-        At once, without waiting, if another process holds the lock.
+        At once, without waiting, if another process holds the lock, or
+        ``DIR/.lock`` is not a lock file of this module.
     """
     directory = Path(directory)
     path = directory / LOCK_NAME
     while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            os.close(fd)
-            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise LockError(
-                    _describe(directory, holder(directory))
-                    + "; wait for it to end, or stop it, and start again"
-                ) from None
-            raise
-        # The holder before us may have removed the file between our open and
-        # our flock: then we hold a lock on a file nobody else will see. Retry.
-        try:
-            same = os.path.samestat(os.fstat(fd), os.stat(path))
-        except FileNotFoundError:
-            same = False
-        if same:
+        fd = _take_over(directory, path, command)
+        if fd is None:
+            fd = _create(directory, path, command)
+        if fd is not None:
             break
-        os.close(fd)
     try:
-        record = {
-            "command": command,
-            "pid": os.getpid(),
-            "host": socket.gethostname(),
-            "since": time.time(),
-            "argv": sys.argv,
-        }
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, (json.dumps(record) + "\n").encode(), 0)
         yield path
     finally:
-        # Removed while still held, so that nobody locks a file about to vanish.
-        try:
-            os.unlink(path)
-        except FileNotFoundError:
-            pass
+        # Removed while still held, so that nobody locks a file about to vanish; and only
+        # if it is still ours.
+        if _same(fd, path):
+            path.unlink(missing_ok=True)
         os.close(fd)

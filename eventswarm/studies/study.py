@@ -442,7 +442,8 @@ def _slug(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, int | str) or (isinstance(value, float) and math.isfinite(value)):
         text = str(value)
-        if re.fullmatch(r"[A-Za-z0-9._+-]+", text):
+        # Never a leading ".": a run id is never hidden, nor a temporary name's prefix.
+        if re.fullmatch(r"[A-Za-z0-9_+-][A-Za-z0-9._+-]*", text):
             return text
     # Lists, tables and odd strings: their short label (eventswarm.config.labels), made safe for a
     # file name, and a short digest that keeps the id unique.
@@ -470,7 +471,7 @@ def run_id(point: Mapping[str, Any], seed: int) -> str:
     return "_".join([*([values] if values else []), tail])
 
 
-#: Longest run id [bytes]: under the 255 of a file name, with room for ``.tmp-``.
+#: Longest run id [bytes]: under the 255 of a file name, with room for a temporary name's prefix.
 RUN_ID_MAX = 200
 
 
@@ -517,11 +518,19 @@ def expand(study: Study) -> tuple[list[Run], list[str]]:
     warnings: list[str] = []
     seen: set[str] = set()
     multi = len(study.scenarios) > 1
+    named: dict[str, Path] = {}
     for path in study.scenarios:
         try:
             name = _scenario_name(path)
         except ScenarioError as exc:
             raise StudyError(str(exc)) from None
+        if name in named:
+            # The scenario's name is its value in the grid and in the run ids: two would merge.
+            raise StudyError(
+                f"study.scenario: {named[name]} and {path} are both named {name!r}; "
+                "a study tells its scenarios apart by name: give each its own name"
+            )
+        named[name] = path
         for grid, label in zip(study.grids, study.labels, strict=True):
             for values in _product(grid):
                 point = {"scenario": name, **values} if multi else dict(values)

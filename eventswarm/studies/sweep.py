@@ -37,8 +37,18 @@ from typing import Any
 import pandas as pd
 import tomli_w
 
-from eventswarm.run import simulate, write_run
-from eventswarm.rundir import MANIFEST, problem, write_files
+from eventswarm.run import RunResult, simulate, write_run
+from eventswarm.rundir import (
+    MANIFEST,
+    TMP_PREFIX,
+    discard,
+    problem,
+    remove_leftovers,
+    run_identity,
+    swap_in,
+    temp_path,
+    write_files,
+)
 from eventswarm.studies.lock import LOCK_NAME, study_lock
 from eventswarm.studies.study import Run, Study, flatten, scenario_of, study_to_toml
 from eventswarm.studies.workers import Death, run_pool, sigterm_as_interrupt
@@ -125,21 +135,34 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
         "status": "ok",
         "error": None,
     }
-    with tempfile.TemporaryDirectory(prefix="eventswarm-") as tmp:
-        out = Path(tmp) / "run"
-        try:
-            result = simulate(scenario_of(run), run.seed)
-            write_run(result, out, picture=pictures, snapshots=snapshots)
-        except Exception as exc:  # a failing run is a result, not the end of the sweep
-            shutil.rmtree(out, ignore_errors=True)
-            out.mkdir()
-            (out / "config.toml").write_text(tomli_w.dumps(run.config), encoding="utf-8")
-            record["status"] = "failed"
-            record["error"] = f"{type(exc).__name__}: {exc}"
-            record["traceback"] = traceback.format_exc()
-        (out / "sweep.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
-        files = {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.is_file()}
+    # What workers killed on this host before they were done left behind.
+    remove_leftovers(Path(tempfile.gettempdir()))
+    try:
+        files = _run_files(simulate(scenario_of(run), run.seed), pictures, snapshots)
+    except Exception as exc:  # a failing run is a result, not the end of the sweep
+        files = {"config.toml": tomli_w.dumps(run.config).encode()}
+        record["status"] = "failed"
+        record["error"] = f"{type(exc).__name__}: {exc}"
+        record["traceback"] = traceback.format_exc()
+    files["sweep.json"] = (json.dumps(record, indent=2) + "\n").encode()
     return run.run_id, files
+
+
+def _run_files(result: RunResult, pictures: bool, snapshots: bool) -> dict[str, bytes]:
+    """Return the files of ``result``'s run directory (but its manifest, which the sweep writes).
+
+    They are written in a temporary directory made only now, after the run: a
+    worker killed while it simulates (a Ctrl-C of the sweep stops its workers
+    so) leaves nothing behind, and one killed while it writes leaves a
+    directory that names it, which a later task removes (:func:`remove_leftovers`).
+    """
+    tmp = temp_path(Path(tempfile.gettempdir()) / "sweep-run")
+    tmp.mkdir()
+    try:
+        out = write_run(result, tmp / "run", picture=pictures, snapshots=snapshots)
+        return {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.name != MANIFEST}
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def failed_task(run: Run, error: str) -> TaskResult:
@@ -162,38 +185,61 @@ def failed_task(run: Run, error: str) -> TaskResult:
     }
 
 
-def _store(runs_dir: Path, run_id: str, files: dict[str, bytes]) -> None:
-    """Write a run directory under a temporary name, then rename it into place."""
-    tmp = runs_dir / f"{_TMP}{run_id}"
-    # A leftover of a sweep killed while it wrote this run.
-    shutil.rmtree(tmp, ignore_errors=True)
+def _identity(run: Run) -> dict[str, Any]:
+    """Return the identity the manifest of ``run``'s directory records."""
+    return run_identity(run.config, run.seed, run.run_id)
+
+
+def _store(runs_dir: Path, run: Run, files: dict[str, bytes]) -> None:
+    """Write a run directory under a temporary name, then swap it into place."""
+    tmp = temp_path(runs_dir / run.run_id)
     tmp.mkdir()
-    # The manifest last: a directory without it, or whose files differ from it, is redone.
-    write_files(tmp, files)
-    os.replace(tmp, runs_dir / run_id)
+    try:
+        # The manifest last: a directory without it, or whose files differ from it, is redone.
+        write_files(tmp, files, _identity(run))
+        # Whatever is at the run's place (a file, a link: never followed) is replaced.
+        swap_in(tmp, runs_dir / run.run_id)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _incomplete(run_dir: Path) -> str | None:
-    """Say why ``run_dir`` is not a complete run directory of a sweep, or ``None``."""
-    why = problem(run_dir)
-    if why is not None and not (run_dir / MANIFEST).exists():
-        # Written before manifests existed: complete if what the table reads is readable.
-        try:
-            record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
-            tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8"))
-            if record["status"] == "ok":
-                metrics = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-                why = None if isinstance(metrics, dict) else "metrics.json holds no table"
-                for name in ("timeseries.parquet", "trips.parquet", "robots.parquet"):
-                    if not (run_dir / name).is_file():
-                        why = f"{name} is missing"
-            else:
-                why = None
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            why = f"{why}, and {type(exc).__name__}: {exc}"
-    if why is None and _status(run_dir) is None:
-        why = "unreadable sweep.json"
-    return why
+#: Files an ``ok`` run directory of a sweep holds, besides ``config.toml`` and ``sweep.json``.
+_OK_FILES = ("metrics.json", "timeseries.parquet", "trips.parquet", "robots.parquet")
+
+
+def _incomplete(run_dir: Path, run: Run) -> str | None:
+    """Say why ``run_dir`` is not a complete run directory of ``run``, or ``None``.
+
+    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.problem`),
+    and its ``sweep.json`` does too; an ``ok`` run has its metrics as a table.
+    A directory without a manifest (of a version before manifests, or cut
+    short) cannot be verified and is redone.
+    """
+    why = problem(run_dir, expect=_identity(run))
+    if why is not None:
+        return why
+    try:
+        record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
+        if not isinstance(record, dict):
+            return "sweep.json holds no table"
+        if record.get("run_id") != run.run_id or record.get("seed") != run.seed:
+            return f"its sweep.json names run {record.get('run_id')!r}, seed {record.get('seed')!r}"
+        if record.get("status") == "failed":
+            return None
+        if record.get("status") != "ok":
+            return f"sweep.json: status {record.get('status')!r}"
+        missing = [name for name in _OK_FILES if not (run_dir / name).is_file()]
+        if missing:
+            return f"{missing[0]} is missing"
+        if not isinstance(_metrics(run_dir), dict):
+            return "metrics.json holds no table"
+    except (OSError, ValueError) as exc:
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
+def _metrics(run_dir: Path) -> Any:
+    return json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
 
 
 def _status(run_dir: Path) -> str | None:
@@ -203,13 +249,20 @@ def _status(run_dir: Path) -> str | None:
         return None
 
 
-def _prepare(out: Path, text: str) -> Path:
-    """Create or reopen ``out`` for the study whose resolved form is ``text``."""
+def _check_out(out: Path, text: str) -> None:
+    """Refuse an ``out`` that holds anything but the study whose resolved form is ``text``.
+
+    Only reads: a refused sweep leaves ``out`` as it was.
+    """
     study_file = out / "study.toml"
+    if out.is_symlink() and not out.is_dir():
+        raise SweepError(f"--out {out}: a symbolic link to nothing; choose another --out")
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"--out {out}: not a directory; choose another --out")
     if study_file.exists():
         try:
             old = tomllib.loads(study_file.read_text(encoding="utf-8"))["study"]["digest"]
-        except (OSError, ValueError, KeyError):
+        except (OSError, ValueError, KeyError, TypeError):
             raise SweepError(f"{out}: unreadable study.toml; not a sweep directory") from None
         if old != tomllib.loads(text)["study"]["digest"]:
             raise SweepError(
@@ -218,6 +271,24 @@ def _prepare(out: Path, text: str) -> Path:
             )
     elif out.exists() and not _half_created(out):
         raise SweepError(f"{out} is not empty and holds no study.toml; choose another --out")
+
+
+def _remove_temporaries(runs_dir: Path) -> None:
+    """Remove what sweeps killed while they wrote a run left in ``runs``.
+
+    Run ids never start with ``.``, and the caller holds the study's lock, so a
+    temporary directory there is a dead sweep's (``.tmp-`` ones are of earlier
+    versions).
+    """
+    for path in runs_dir.iterdir():
+        if path.name.startswith((TMP_PREFIX, _TMP)) and path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _prepare(out: Path, text: str) -> Path:
+    """Create or reopen ``out`` for the study whose resolved form is ``text``."""
+    study_file = out / "study.toml"
+    _check_out(out, text)  # again, now that the lock is held
     runs_dir = out / "runs"
     if not study_file.exists():
         # study.toml first, whole (synced, then renamed): a directory without it is at
@@ -235,8 +306,8 @@ def _prepare(out: Path, text: str) -> Path:
 def _half_created(out: Path) -> bool:
     """Whether ``out`` holds nothing but what a first start interrupted before study.toml leaves."""
     for p in out.iterdir():
-        if p.name in (LOCK_NAME, f"{_TMP}study.toml"):
-            continue
+        if p.name in (LOCK_NAME, f"{_TMP}study.toml") or p.name.startswith(f"{LOCK_NAME}."):
+            continue  # the lock (and its name before it is published), a study.toml cut short
         if p.name == "runs" and p.is_dir() and not p.is_symlink() and not any(p.iterdir()):
             continue
         return False
@@ -419,38 +490,67 @@ def sweep(
         If ``out`` holds a different study or is not a sweep directory.
     """
     out = Path(out)
+    text = study_to_toml(study, runs)
+    _check_out(out, text)  # before anything is written into it, the lock included
     try:  # an unusable --out is found before anything runs
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise SweepError(f"--out {out}: cannot create it: {exc.strerror or exc}") from None
     # SIGTERM stops a sweep as SIGINT does: runs in flight are discarded, the table rebuilt.
     with study_lock(out, "eventswarm sweep"), sigterm_as_interrupt():
-        runs_dir = _prepare(out, study_to_toml(study, runs))
+        runs_dir = _prepare(out, text)
+        _remove_temporaries(runs_dir)
         todo = []
         for r in runs:
-            status = _status(runs_dir / r.run_id)
-            if (runs_dir / r.run_id).exists() and (why := _incomplete(runs_dir / r.run_id)):
-                # A directory damaged or cut short (a deleted file, a truncated one): redone.
-                if on_incomplete is not None:
-                    on_incomplete(r.run_id, why)
-                status = None
+            place = runs_dir / r.run_id
+            status = None
+            if place.exists() or place.is_symlink():
+                status = _status(place)
+                if why := _incomplete(place, r):
+                    # Damaged, cut short, or another run's: redone.
+                    if on_incomplete is not None:
+                        on_incomplete(r.run_id, why)
+                    status = None
             if status is None or (retry_failed and status == "failed"):
-                shutil.rmtree(runs_dir / r.run_id, ignore_errors=True)
+                discard(place)  # a link is removed, never what it points to
                 todo.append(r)
         if on_start is not None:
             on_start(len(runs), len(todo))
         execute = executor or local_executor()
-        done = 0
         try:
-            for run_id, files in execute(todo, pictures, snapshots):
-                _store(runs_dir, run_id, files)
-                done += 1
-                if progress is not None:
-                    progress(run_id, json.loads(files["sweep.json"])["status"])
+            done = _run_all(runs_dir, todo, execute, pictures, snapshots, progress)
         finally:
             table = write_results(runs, out)
         failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
         return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
+
+
+def _run_all(
+    runs_dir: Path,
+    todo: Sequence[Run],
+    execute: Executor,
+    pictures: bool,
+    snapshots: bool,
+    progress: Callable[[str, str], None] | None,
+) -> int:
+    """Run ``todo`` and store each run as it ends; return how many were stored."""
+    by_id = {r.run_id: r for r in todo}
+    done = 0
+    results = execute(todo, pictures, snapshots)
+    try:
+        for run_id, files in results:
+            _store(runs_dir, by_id[run_id], files)
+            done += 1
+            if progress is not None:
+                progress(run_id, json.loads(files["sweep.json"])["status"])
+    finally:
+        # The workers end here, however the sweep ends; then what they left in the
+        # temporary directory is provably theirs and dead.
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()
+        remove_leftovers(Path(tempfile.gettempdir()))
+    return done
 
 
 def _cell(value: Any) -> Any:
@@ -477,12 +577,13 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     rows = []
     for r in runs:
         run_dir = out / "runs" / r.run_id
-        if not run_dir.exists() or _incomplete(run_dir) is not None:
+        if not (run_dir.exists() or run_dir.is_symlink()) or _incomplete(run_dir, r) is not None:
             continue
         try:
             record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
             config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))
-        except (OSError, ValueError):
+            metrics = _metrics(run_dir) if record["status"] == "ok" else {}
+        except (OSError, ValueError, KeyError):
             continue
         config["scenario"] = config.get("name")
         row: dict[str, Any] = {k: _cell(config.get(k)) for k in keys}
@@ -493,11 +594,8 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
             error=record["error"],
             run_dir=f"runs/{r.run_id}",
         )
-        metrics_file = run_dir / "metrics.json"
-        if record["status"] == "ok" and metrics_file.exists():
-            metrics = json.loads(metrics_file.read_text(encoding="utf-8"))
-            for k, v in metrics.items():
-                row.setdefault(k, v)
+        for k, v in metrics.items():
+            row.setdefault(k, v)
         rows.append(row)
     return pd.DataFrame(rows)
 

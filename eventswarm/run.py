@@ -383,14 +383,19 @@ def write_run(
     ``picture`` and ``snapshots`` write ``final.png`` and ``snapshots.npz``;
     sweeps leave both out by default to keep thousands of runs small. The
     directory is written under a temporary name beside ``out``, ends with
-    ``manifest.json``, and replaces ``out`` whole: an earlier run directory
-    there is removed only once this one is complete, and none of its files
-    survive. A directory that is not a run directory is never replaced.
+    ``manifest.json`` (which names the run: scenario, its digest, seed), and
+    replaces ``out`` whole: an earlier run directory there is removed only
+    once this one is complete, and none of its files survive. Only a run
+    directory this package wrote is ever replaced
+    (:func:`eventswarm.rundir.is_replaceable`); temporary directories that
+    killed writers left beside ``out`` are removed.
 
     Raises
     ------
     eventswarm.rundir.RunDirError
-        If ``out`` exists and is not a run directory, or cannot be written.
+        If ``out`` exists and is not a run directory this package wrote, or
+        cannot be written. Should such a directory appear at ``out`` while the
+        run is written, the run is kept beside it, and the message says where.
     """
     # Written whole beside its final place, then swapped in: the directory holds
     # this run and nothing of an earlier one (see eventswarm.rundir).

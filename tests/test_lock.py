@@ -135,7 +135,7 @@ def _entries(directory: Path) -> dict[str, str]:
         if p.is_symlink():
             found[key] = "-> " + os.readlink(p)
         elif p.is_file():
-            found[key] = p.read_text()
+            found[key] = p.read_bytes().decode("latin-1")
         else:
             found[key] = "dir"
     return found
@@ -149,7 +149,10 @@ def test_a_lock_file_not_of_eventswarm_is_never_locked_rewritten_or_removed(caps
     (theirs / ".lock").write_text("another program's lock\n")
     link.mkdir()
     (link / ".lock").symlink_to(outside)
-    for directory, what in ((theirs, "something else in it"), (link, "a symbolic link")):
+    for directory, what in (
+        (theirs, "a file with something else in it"),
+        (link, "a symbolic link"),
+    ):
         before = _entries(directory)
         code, text, err = _call(capsys, "sweep", OPEN, *TINY, "--out", str(directory))
         assert code == 2 and text == "" and err.count("\n") == 1, err

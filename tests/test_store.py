@@ -336,11 +336,16 @@ def test_two_scenarios_of_one_name_are_refused_in_one_line(capsys, tmp_path):
 
 
 def test_a_scenario_named_like_a_temporary_keeps_its_run(capsys, tmp_path):
-    study = _two_scenarios(tmp_path, "x", ".tmp-x")
+    # In this order, on one worker, run .tmp-x is stored first, then run x (whose temporary
+    # name was once .tmp-x_seed=0).
+    study = _two_scenarios(tmp_path, ".tmp-x", "x")
     out = tmp_path / "o"
-    code, text, err = _call(capsys, "sweep", str(study), "--out", str(out), "--no-progress")
+    argv = ["sweep", str(study), "--out", str(out), "--no-progress", "--workers", "1"]
+    code, text, err = _call(capsys, *argv)
     assert code == 0, err
     assert "2 runs (0 already done, 2 run now), 0 failed" in text
     table = pd.read_parquet(out / "results.parquet")
     assert sorted(table["scenario"]) == [".tmp-x", "x"] and set(table["status"]) == {"ok"}
     assert not any(p.name.startswith(".") for p in (out / "runs").iterdir())
+    code, text, err = _call(capsys, *argv)
+    assert code == 0 and "2 already done, 0 run now" in text

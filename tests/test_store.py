@@ -183,7 +183,7 @@ def test_a_sweep_stopped_by_ctrl_c_leaves_nothing_in_the_temporary_directory(tmp
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     out = tmp_path / "study"
-    args = ["sweep", OPEN, "--set", "swarm.n=30", "--set", "run.duration=100", "--seeds", "8"]
+    args = ["sweep", OPEN, "--set", "swarm.n=50", "--set", "run.duration=400", "--seeds", "8"]
     proc = subprocess.Popen(
         [*EVENTSWARM, *args, "--workers", "2", "--no-progress", "--out", str(out)],
         env={**os.environ, "TMPDIR": str(tmp)},
@@ -195,7 +195,8 @@ def test_a_sweep_stopped_by_ctrl_c_leaves_nothing_in_the_temporary_directory(tmp
     try:
         # A first run is stored: both workers are now simulating the next ones (runs take
         # seconds), and are stopped in the middle of them.
-        wait_for(lambda: (out / "runs").is_dir() and any((out / "runs").iterdir()), timeout=600)
+        runs = out / "runs"
+        wait_for(lambda: runs.is_dir() and any(p.name[0] != "." for p in runs.iterdir()), 600)
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C sends: the whole process group
         _, err = proc.communicate(timeout=120)
     finally:

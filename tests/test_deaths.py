@@ -135,7 +135,7 @@ def dask_nanny_cluster(tmp_path):
 
 
 def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
-    scheduler_file, nanny, worker_tmp = dask_nanny_cluster
+    scheduler_file, nanny, _ = dask_nanny_cluster
     wait_for(lambda: json.loads(scheduler_file.read_text() or "{}").get("address"))
     address = json.loads(scheduler_file.read_text())["address"]
     out = tmp_path / "study"
@@ -148,8 +148,8 @@ def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
         text=True,
     )
     try:
-        # A run has started when its temporary directory appears on the worker.
-        wait_for(lambda: any(worker_tmp.glob("eventswarm-*")), timeout=90)
+        # The long run is on the worker (a run makes no file before it has simulated).
+        _wait_processing(address)
         (worker,) = _children(nanny)
         os.kill(worker, signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=120)
@@ -162,6 +162,14 @@ def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
     table = pd.read_parquet(out / "results.parquet").set_index("run_dir")
     assert list(table["status"]) == ["failed", "ok", "ok"]
     assert table.iloc[0]["error"].startswith("WorkerDied: Dask workers died running it")
+
+
+def _wait_processing(address: str) -> None:
+    """Wait until the Dask scheduler at ``address`` has a task running on a worker."""
+    from distributed import Client
+
+    with Client(address, timeout="30s") as client:
+        wait_for(lambda: any(client.processing().values()), timeout=90)
 
 
 def _children(pid: int) -> list[int]:

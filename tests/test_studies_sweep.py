@@ -534,7 +534,8 @@ def test_a_run_directory_appears_only_once_complete(tmp_path):
 
     with pytest.raises(OSError):
         sweep(study, runs, out, executor=crash_while_writing)
-    assert [p.name for p in (out / "runs").iterdir()] == [f".tmp-{runs[0].run_id}"]
+    # Nothing of it is in runs/: its temporary directory was removed, and no run directory made.
+    assert list((out / "runs").iterdir()) == []
 
     def in_process(todo, pictures, snapshots):
         for run in todo:

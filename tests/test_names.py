@@ -61,6 +61,6 @@ def test_an_unusable_out_is_refused_before_simulating(capsys, tmp_path):
     # A run of about a minute if it were simulated.
     long = ["--set", "swarm.n=10", "--set", "run.duration=400000", "--no-progress"]
     code, text, err = _call(capsys, "run", OPEN, *long, "--out", str(tmp_path / ("x" * 300)))
-    assert code == 2 and text == "" and "file names take at most 255" in err
+    assert code == 2 and text == "" and "run directory names take at most 200" in err
     assert err.count("\n") == 1 and time.monotonic() - start < 20
     assert list(tmp_path.iterdir()) == []

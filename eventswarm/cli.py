@@ -19,6 +19,7 @@ import click
 
 from eventswarm.config.catalog import builtin_scenarios, describe
 from eventswarm.config.scenario import ScenarioError, load_scenario
+from eventswarm.metrics.recovery import COLLAPSE_SHARE
 from eventswarm.run import simulate, write_run
 from eventswarm.space.placement import PlacementError
 from eventswarm.studies.lock import LockError, study_lock
@@ -163,6 +164,7 @@ def _summary(m: dict[str, Any], out_dir: Path, result: Any = None) -> str:
         f"  radio: {m['radio.sent']} sent, {m['radio.in_range']} in range, "
         f"{_fmt(None if ratio is None else 100 * ratio, ' %')} delivered, {m['radio.collided']} collided, "
         f"{m['radio.lost']} lost, {m['radio.capped']} capped",
+        *(_trip_rates(m, result) if result is not None else []),
         *(_effects(m, result) if result is not None else []),
         f"  wrote {out_dir}/",
     ]
@@ -190,7 +192,31 @@ def _effects(m: dict[str, Any], result: Any) -> list[str]:
         parts.append(f"{killed} beacons killed")
     if parts:
         lines.append(f"  faults: {' | '.join(parts)}")
+    lines.extend(_twin_note(m, len(result.scenario.faults)))
     return lines
+
+
+def _trip_rates(m: dict[str, Any], result: Any) -> list[str]:
+    """Summary line of the trip rate at the end against its peak, and of the stalled foragers."""
+    if m.get("trips.rate_final") is None:
+        return []
+    run = result.scenario.run
+    return [
+        f"  trip rate {100 * m['trips.rate_final']:.1f} round trips per 100 s in the last "
+        f"{run.rate_window:g} s (peak {100 * m['trips.rate_peak']:.1f}) | "
+        f"{m['foragers.stalled']} foragers without an arrival in the last {run.stall_window:g} s"
+    ]
+
+
+def _twin_note(m: dict[str, Any], faults: int) -> list[str]:
+    """Return a warning line when the fault-free twin lost its own path (``faults.<i>.twin_collapsed``)."""
+    if not any(m.get(f"faults.{i}.twin_collapsed") for i in range(faults)):
+        return []
+    share = 100 * COLLAPSE_SHARE
+    return [
+        f"  the twin itself collapsed: its last trip rate is below {share:.0f} % of its peak, "
+        "so the measures against it say little of the fault"
+    ]
 
 
 def _fault_effect(m: dict[str, Any], i: int) -> str:

@@ -51,7 +51,7 @@ from eventswarm.config.scenario import dump_scenario, load_scenario
 from eventswarm.core import jit
 from eventswarm.metrics import beacons as beacon_metrics
 from eventswarm.metrics import trips as metrics
-from eventswarm.metrics.recovery import fault_metrics
+from eventswarm.metrics.recovery import fault_metrics, twin_collapse
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
 from eventswarm.rundir import check_target, swap_in, write_manifest
@@ -89,7 +89,10 @@ METRIC_KEYS = (
     "beacons.idle_share",
     "rewards.arrivals",
     "rewards.paid",
+    "trips.rate_final",
+    "trips.rate_peak",
     "foragers.final",
+    "foragers.stalled",
     "entropy.final",
     "entropy.final_normalised",
     "radio.sent",
@@ -218,6 +221,8 @@ def _simulate(scenario: Scenario, seed: int, progress: Progress | None, chunk: f
             horizon = scenario.run.duration
             twin = _run_world(fault_free(scenario), seed, progress, chunk, horizon).recorder.trips()
         result.metrics.update(fault_metrics(scenario.faults, trips, scenario.run.duration, twin))
+        run = scenario.run
+        result.metrics.update(twin_collapse(scenario.faults, twin, run.duration, run.rate_window))
     result.metrics["sim.wall_s"] = time.perf_counter() - wall
     return result
 
@@ -263,11 +268,14 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     n = sc.swarm.n
 
     starts, ends = metrics.forager_stints(trips["t"], trips["robot"], trips["from"], trips["to"], n)
+    log = (trips["t"], trips["robot"], trips["from"], trips["to"])
+    rate_final, rate_peak = metrics.rate_summary(
+        trips["t"], trips["from"], trips["to"], horizon, sc.run.rate_window
+    )
     if tc is not None:
         trips_n = metrics.round_trips(trips["t"], trips["from"], trips["to"], tc, horizon)
         f_time = metrics.forager_time(starts, ends, tc, horizon)
         delay = metrics.navigation_delay(n, tc, horizon, trips_n, f_time)
-        log = (trips["t"], trips["robot"], trips["from"], trips["to"])
         paper = metrics.paper_navigation_delay(*log, n, tc, horizon)
         per_agent, per_agent_count = metrics.per_agent_navigation_delay(*log, n, tc, horizon)
     else:
@@ -318,7 +326,10 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.idle_share": beacon_metrics.idle_share(rec.last_visit[at_end], rec.idle_start),
         "rewards.arrivals": arrivals if rewarded else None,
         "rewards.paid": paid if rewarded else None,
+        "trips.rate_final": rate_final,
+        "trips.rate_peak": rate_peak,
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
+        "foragers.stalled": metrics.stalled_foragers(*log, horizon, sc.run.stall_window),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),
         **counters,

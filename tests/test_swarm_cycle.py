@@ -534,3 +534,40 @@ def test_a_packet_of_the_window_still_counts_when_the_beacon_sends_again_at_the_
 
 def test_the_window_starts_one_period_before_the_cycle():
     assert spurious_after(0.0, MIDDLE, "radio.loss=1.0")["channel"] == 1
+
+
+# -- the named choices of the exploration turn and of the arrival packet --------------------
+
+
+@pytest.mark.parametrize(
+    ("u", "alpha_u"), [(0.2, 0.6 * math.pi), (0.0, math.pi), (0.75, -0.5 * math.pi)]
+)
+def test_a_uniform_exploration_turn_is_drawn_from_the_uniform_pool(u, alpha_u):
+    # algorithm.turn = "uniform": α_u = π(1 − 2U), U ~ U[0, 1), on (−π, π]; no normal draw.
+    c = forager_hearing(F1, MIDDLE, 0.4, (B1, B2), 'algorithm.turn="uniform"')
+    c.controlled_draws(uniforms=[EPS - 0.01, u], normals=[0.8])
+    out = c.step(0)
+    assert angle_diff(out.heading, 0.4 + alpha_u) < 1e-12
+    assert (out.uniforms_drawn, out.normals_drawn) == (2, 0)
+
+
+@pytest.mark.parametrize(("rule", "factor"), [("inbound", 1.0), ("none", 0.0), ("outbound", -1.0)])
+@pytest.mark.parametrize(("state", "region"), [(F1, "target"), (F2, "nest")])
+def test_the_arrival_packet_carries_the_velocity_its_reading_names(rule, factor, state, region):
+    probe = world()
+    x, y = probe.target if region == "target" else probe.nest
+    c = forager_hearing(state, (x, y), 0.4, (B1, B2), f'algorithm.arrival_velocity="{rule}"')
+    c.moved(0, from_xy=(x - 0.1, y + 0.04), since=0.2, now=0.6)
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    out = c.step(0)
+    assert out.payload[0] == 3 - state  # the arrival packet, tagged with the new state
+    inbound = (0.1 / 0.4, -0.04 / 0.4)
+    assert out.payload[2:] == pytest.approx(tuple(factor * v for v in inbound), rel=1e-9, abs=0)
+
+
+@pytest.mark.parametrize("rule", ["none", "outbound"])
+def test_packets_without_an_arrival_carry_the_displacement_whatever_the_reading(rule):
+    c = forager_hearing(F1, MIDDLE, 0.4, (B1, B2), f'algorithm.arrival_velocity="{rule}"')
+    c.moved(0, from_xy=(MIDDLE[0] - 0.1, MIDDLE[1] + 0.04), since=0.2, now=0.6)
+    c.controlled_draws(uniforms=[0.9], normals=[0.0])
+    assert c.step(0).payload[2:] == pytest.approx((0.1 / 0.4, -0.04 / 0.4), rel=1e-9)

@@ -47,6 +47,8 @@ class RunParams:
     log_links: bool = False  # keep a per-link table of receptions
     fault_twin: bool = True  # with faults: also run the fault-free twin they are measured against
     idle_window: float = 30.0  # W of beacons.idle_share: no forager within δ in [T − W, T) [s]
+    rate_window: float = 100.0  # W of trips.rate_final and trips.rate_peak: windows ending at T [s]
+    stall_window: float = 100.0  # W of foragers.stalled: no arrival in 𝒮 or 𝒯 in (T − W, T] [s]
 
 
 @dataclass(frozen=True)
@@ -70,8 +72,12 @@ class AlgorithmParams:
     max_signals: int = 5  # signals a beacon processes per window (0 = no cap)
     cap_policy: str = "random"  # which signals survive the cap: "random" | "first"
     turn_std: float = 0.25  # std of the exploration turn α_u ~ N(0, turn_std²) [rad]
+    turn: str = "normal"  # density of α_u: "normal" N(0, turn_std²) | "uniform" on (−π, π]
     w_min: float = 1e-6  # guidance is undefined (→ random move) if no weight heard reaches this
     velocity_signal: str = "displacement"  # v_f sent by foragers: "displacement" | "heading"
+    arrival_velocity: str = (
+        "inbound"  # ṽ of the packet of an arrival: "inbound" | "none" | "outbound"
+    )
 
 
 @dataclass(frozen=True)

@@ -81,7 +81,11 @@ POOL_AT = 31  #: read position of each random pool (POOLS of them)
 RECEPTIONS = 36  #: reception rows in use
 ARRIVALS = 37  #: foragers' arrivals: F₁ → F₂ in 𝒯 and F₂ → F₁ in 𝒮
 PAID = 38  #: arrivals whose next forager packet carried γ = r
-PI_SIZE = 39
+TURN_UNIFORM = 39  #: 1: the exploration turn α_u is uniform on (−π, π]; 0: N(0, turn_std²)
+ARRIVAL_VELOCITY = 40  #: ṽ of an arrival packet: ARRIVAL_INBOUND, ARRIVAL_NONE or ARRIVAL_OUTBOUND
+PI_SIZE = 41
+
+ARRIVAL_INBOUND, ARRIVAL_NONE, ARRIVAL_OUTBOUND = 0, 1, 2
 
 LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, LOSS_EXTERNAL = 0, 1, 2, 3
 

@@ -52,7 +52,11 @@ __all__ = [
     "recovery_time",
     "round_trips_from",
     "trip_rate",
+    "twin_collapse",
 ]
+
+#: A twin has collapsed when the trip rate of its last window is below this share of its peak.
+COLLAPSE_SHARE = 0.5
 
 
 def leg_times(
@@ -245,3 +249,25 @@ def fault_metrics(
         out[f"faults.{i}.recovery_s"] = recovery
         out[f"faults.{i}.recovered"] = recovered
     return out
+
+
+def twin_collapse(
+    faults: Sequence[FaultParams],
+    twin: Mapping[str, ArrayLike] | None,
+    horizon: float,
+    window: float,
+) -> dict[str, bool | None]:
+    """Return ``faults.<i>.twin_collapsed``: whether the fault-free twin itself lost its path.
+
+    The twin has collapsed when its trip rate in the last window of
+    ``window`` seconds before T is below :data:`COLLAPSE_SHARE` of the largest
+    rate of its windows (:func:`eventswarm.metrics.trips.rate_summary`). A run
+    compared with a collapsed twin may then do as well as, or better than, its
+    twin for reasons that have nothing to do with its fault. ``None`` for
+    every fault when the twin was not run.
+    """
+    collapsed: bool | None = None
+    if twin is not None:
+        final, peak = metrics.rate_summary(twin["t"], twin["from"], twin["to"], horizon, window)
+        collapsed = bool(final < COLLAPSE_SHARE * peak)
+    return {f"faults.{i}.twin_collapsed": collapsed for i in range(len(faults))}

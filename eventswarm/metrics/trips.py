@@ -35,6 +35,9 @@ from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = [
     "forager_stints",
+    "rate_summary",
+    "stalled_foragers",
+    "window_rates",
     "forager_time",
     "navigation_delay",
     "paper_navigation_delay",
@@ -492,3 +495,95 @@ def forager_stints(
     starts = np.concatenate([release, [a for a, _ in later]])
     ends = np.concatenate([beacon_at, [b for _, b in later]])
     return starts, ends
+
+
+def window_rates(
+    times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike, horizon: float, window: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the swarm's trip rate in consecutive windows of length ``window`` that end at T.
+
+    The windows are (T − kW, T − (k − 1)W] for k = K, …, 1, with K = ⌊T/W⌋ (at
+    least 1; the first window starts at 0 when T < W). The rate in (a, b] is
+    half the forager switches with a < t ≤ b (the round trips completed in it)
+    divided by b − a, the rule of :mod:`eventswarm.metrics.recovery`. The
+    windows are aligned on T so that the last one is always whole; a remainder
+    T − KW at the start of the run is left out.
+
+    Parameters
+    ----------
+    times, from_states, to_states : array_like, shape (m,)
+        The trip log (releases and beacon switches are ignored).
+    horizon : float
+        T [s], > 0.
+    window : float
+        W [s], > 0.
+
+    Returns
+    -------
+    ends, rates : numpy.ndarray
+        The end of each window [s] and its rate [round trips per second], in
+        time order.
+    """
+    t, fs, ts = _log_arrays(times, from_states, to_states)
+    if not (horizon > 0 and window > 0):
+        raise ValueError(f"horizon and window must be > 0, got {horizon} and {window}")
+    legs = t.astype(float)[_forager_switch(fs, ts)]
+    count = max(1, math.floor(horizon / window + 1e-9))
+    ends = horizon - window * np.arange(count - 1, -1, -1)
+    starts = np.maximum(ends - window, 0.0)
+    legs = np.sort(legs)
+    done = np.searchsorted(legs, ends, side="right") - np.searchsorted(legs, starts, side="right")
+    return ends, done / 2.0 / (ends - starts)
+
+
+def rate_summary(
+    times: ArrayLike, from_states: ArrayLike, to_states: ArrayLike, horizon: float, window: float
+) -> tuple[float, float]:
+    """Return the trip rate of the last window and the largest of the windows (:func:`window_rates`).
+
+    Both in round trips per second; a run whose final rate is far below its
+    peak has lost its path.
+    """
+    _, rates = window_rates(times, from_states, to_states, horizon, window)
+    return float(rates[-1]), float(rates.max())
+
+
+def stalled_foragers(
+    times: ArrayLike,
+    robots: ArrayLike,
+    from_states: ArrayLike,
+    to_states: ArrayLike,
+    horizon: float,
+    window: float,
+) -> int:
+    """Count the foragers at T without a leg end (arrival in 𝒮 or 𝒯) in the last ``window`` seconds.
+
+    A robot is a forager at T if its last entry in the log switched it to F₁
+    or F₂. That entry is its last leg end, or, if it has made none since it
+    last began to forage, its release or its retirement as a beacon. It is
+    stalled if that entry is older than T − ``window`` (strictly).
+
+    Parameters
+    ----------
+    times, robots, from_states, to_states : array_like, shape (m,)
+        The trip log, time-ordered, releases included.
+    horizon : float
+        T [s].
+    window : float
+        W [s].
+
+    Returns
+    -------
+    int
+    """
+    t, r, _, ts = _log_arrays(times, robots, from_states, to_states)
+    if r.size == 0:
+        return 0
+    r = r.astype(np.intp)
+    # The last entry of each robot: the log is in time order, so the last index per robot.
+    order = np.arange(r.size)
+    last = np.full(int(r.max()) + 1, -1, dtype=np.intp)
+    np.maximum.at(last, r, order)
+    last = last[last >= 0]
+    foraging = (ts[last] == F1) | (ts[last] == F2)
+    return int(np.count_nonzero(foraging & (t[last].astype(float) < horizon - window)))

@@ -296,6 +296,32 @@ def exploration_heading(alpha: float, alpha_u: float) -> float:
 
 
 @jitable
+def uniform_turn(u01: float) -> float:
+    """Return an exploration turn α_u uniform on (−π, π] from a draw ``u01`` of U[0, 1).
+
+    The density Proposition 1 leans on: every heading is equally likely
+    after one exploration move (``algorithm.turn = "uniform"``).
+    """
+    return math.pi * (1.0 - 2.0 * u01)
+
+
+@jitable
+def arrival_velocity(vx: float, vy: float, rule: int) -> Vec:
+    """Return the ṽ an arrival packet carries, from the inbound velocity (vx, vy).
+
+    ``rule`` 0 (``"inbound"``, Algorithm 2 read literally): the velocity
+    travelled up to the check, which reached the goal; 1 (``"none"``): the
+    zero vector; 2 (``"outbound"``): the velocity after the turnaround of
+    ``eq:v2``, −(vx, vy).
+    """
+    if rule == 1:
+        return (0.0, 0.0)
+    if rule == 2:
+        return (-vx, -vy)
+    return (vx, vy)
+
+
+@jitable
 def turnaround(alpha: float) -> float:
     r"""Heading after a change of foraging state, v(k+1) = −v(k) (``eq:v2``)."""
     return wrap_angle(alpha + math.pi)

@@ -26,6 +26,7 @@ import numpy as np
 
 from eventswarm.core.jit import kernel
 from eventswarm.core.state import (
+    ARRIVAL_VELOCITY,
     ARRIVALS,
     BEACON_HOOK,
     BEACON_HOOK_DUE,
@@ -56,6 +57,7 @@ from eventswarm.core.state import (
     SWITCHED,
     TARGET,
     TURN_STD,
+    TURN_UNIFORM,
     UPDATED,
     V0,
     W_MIN,
@@ -284,13 +286,18 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     if state != old_state:
         # eq:v2: the state has just changed, so the next velocity is the reverse.
         s.heading[i] = alg.turnaround(alpha)
+        vx, vy = alg.arrival_velocity(vx, vy, s.pi[ARRIVAL_VELOCITY])
     else:
         gx = gy = math.nan
         if draw(s, POOL_UNIFORM) >= s.pf[EPSILON]:
             gx, gy = alg.guidance_vector(opp, guides, s.pf[V0], s.pf[W_MIN])
         if math.isnan(gx):
             # Exploration (probability ε), or no guidance to follow.
-            s.heading[i] = alg.exploration_heading(alpha, s.pf[TURN_STD] * draw(s, POOL_NORMAL))
+            if s.pi[TURN_UNIFORM]:
+                alpha_u = alg.uniform_turn(draw(s, POOL_UNIFORM))
+            else:
+                alpha_u = s.pf[TURN_STD] * draw(s, POOL_NORMAL)
+            s.heading[i] = alg.exploration_heading(alpha, alpha_u)
         else:
             s.heading[i] = math.atan2(gy, gx)
     s.out[0] = KIND_FORAGER

@@ -162,6 +162,8 @@ class SwarmEnv(simpy.Environment):
         pi[st.MAX_SIGNALS] = a.max_signals
         pi[st.CAP_FIRST] = a.cap_policy == "first"
         pi[st.HEADING_SIGNAL] = a.velocity_signal == "heading"
+        pi[st.TURN_UNIFORM] = a.turn == "uniform"
+        pi[st.ARRIVAL_VELOCITY] = ("inbound", "none", "outbound").index(a.arrival_velocity)
         pi[st.BEACON_HOOK] = self.extensions is not None
         pi[st.SEND_IN_PYTHON] = sc.radio.csma or self.medium.sends_in_python()
         for state in (INACTIVE, BEACON, F1, F1 + 1):

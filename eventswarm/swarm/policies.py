@@ -15,7 +15,8 @@ Policies (scenario key ``policy``):
     :func:`eventswarm.swarm.cycle.self_guided_cycle`.
 ``random-walk``
     The paper's baseline: every robot is a forager that turns by
-    α_u ~ N(0, ``algorithm.turn_std``²) every cycle; no beacons, no radio.
+    α_u ~ N(0, ``algorithm.turn_std``²) every cycle (uniform on (−π, π] with
+    ``algorithm.turn = "uniform"``); no beacons, no radio.
 ``static``
     Robots stay where they were placed and broadcast every cycle, for channel
     studies.
@@ -92,9 +93,13 @@ def random_walk(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int
     if new != s:
         motion.heading[i] = alg.turnaround(alpha)
     else:
-        motion.heading[i] = alg.exploration_heading(
-            alpha, ctx.algorithm.turn_std * ctx.rng.normal()
+        a = ctx.algorithm
+        turn = (
+            alg.uniform_turn(ctx.rng.random())
+            if a.turn == "uniform"
+            else a.turn_std * ctx.rng.normal()
         )
+        motion.heading[i] = alg.exploration_heading(alpha, turn)
     return None, new
 
 

@@ -12,7 +12,9 @@ airtime, loss, collision or per-robot clock. What it keeps of the model:
   order, the state switch at 𝒮/𝒯 first, then the reward Δ = γ + λ max ω̃^s
   in the state now, then the turnaround after a switch; with
   probability ε, or when the guidance is undefined, an exploration turn
-  α + N(0, turn_std²); otherwise the heading of Σ ω̃^{s̄} u^{s̄};
+  α + N(0, turn_std²) (uniform on (−π, π] with ``algorithm.turn = "uniform"``);
+  otherwise the heading of Σ ω̃^{s̄} u^{s̄}; the arrival packet's velocity as
+  ``algorithm.arrival_velocity`` reads it;
 - beacons: the weight and guide updates from at most ``max_signals`` forager
   packets heard, both states together (a uniform random subset, as the
   simulator's drain), with ṽ = μ·(displacement / τ);
@@ -48,6 +50,10 @@ class LockstepResult:
     motion_steps: int
     round_trips: float
     beacons: int
+    #: Time of every forager switch (F₁ ↔ F₂), in order: the leg ends of a trip log.
+    switch_times: np.ndarray | None = None
+    #: The swarm at T: ``pos``, ``state``, ``heading``, ``weights`` and ``guides`` (snapshot layout).
+    final: dict[str, np.ndarray] | None = None
 
 
 def _edges(scenario: Scenario) -> np.ndarray:
@@ -148,6 +154,7 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
     sent_v = np.zeros((n, 2))
     sent_s = np.full(n, INACTIVE)
     switches = 0
+    switch_times: list[float] = []
 
     def release(ids: np.ndarray) -> None:
         r = rs * np.sqrt(rng.uniform(0.0, 1.0, ids.size))
@@ -210,6 +217,7 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         in_t = (x - ct[0]) ** 2 + (y - ct[1]) ** 2 <= rt * rt
         flip = is_f & heard & (((state == F2) & in_s) | ((state == F1) & in_t))
         switches += int(np.count_nonzero(flip))
+        switch_times.extend([t] * int(np.count_nonzero(flip)))
         state[flip] = 3 - state[flip]
         s_f = state[fj]
         own = np.abs(fmu) * w[fi, s_f - 1]
@@ -226,6 +234,8 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         sent_s = np.where(is_f & heard, state, INACTIVE)
         sent_delta = gamma + a.lam * top_own
         sent_v = (pos - last) / tau
+        # The arrival packet's velocity, read as algorithm.arrival_velocity says.
+        sent_v[flip] *= {"inbound": 1.0, "none": 0.0, "outbound": -1.0}[a.arrival_velocity]
         last = pos.copy()
 
         heading[flip] = heading[flip] + math.pi
@@ -234,7 +244,11 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
             (rng.random(n) < a.eps) | (top_opp < a.w_min) | ((gx == 0.0) & (gy == 0.0))
         )
         guided = stay & ~explore
-        heading[explore] += a.turn_std * rng.standard_normal(int(np.count_nonzero(explore)))
+        k_explore = int(np.count_nonzero(explore))
+        if a.turn == "uniform":
+            heading[explore] += math.pi * (1.0 - 2.0 * rng.random(k_explore))
+        else:
+            heading[explore] += a.turn_std * rng.standard_normal(k_explore)
         heading[guided] = np.arctan2(gy[guided], gx[guided])
         heading[:] = (heading + math.pi) % (2 * math.pi) - math.pi
         state[new_beacon] = BEACON
@@ -288,4 +302,6 @@ def simulate_lockstep(scenario: Scenario, seed: int = 0) -> LockstepResult:
         motion_steps=steps,
         round_trips=switches / 2.0,
         beacons=int(np.count_nonzero(state == BEACON)),
+        switch_times=np.asarray(switch_times),
+        final={"pos": pos, "state": state, "heading": heading, "weights": w, "guides": u},
     )

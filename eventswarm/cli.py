@@ -204,7 +204,8 @@ def _trip_rates(m: dict[str, Any], result: Any) -> list[str]:
     return [
         f"  trip rate {100 * m['trips.rate_final']:.1f} round trips per 100 s in the last "
         f"{run.rate_window:g} s (peak {100 * m['trips.rate_peak']:.1f}) | "
-        f"{m['foragers.stalled']} foragers without an arrival in the last {run.stall_window:g} s"
+        f"{m['foragers.stalled']} of {m['foragers.final']} foragers without an arrival in the "
+        f"last {run.stall_window:g} s"
     ]
 
 

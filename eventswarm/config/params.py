@@ -75,9 +75,7 @@ class AlgorithmParams:
     turn: str = "normal"  # density of α_u: "normal" N(0, turn_std²) | "uniform" on (−π, π]
     w_min: float = 1e-6  # guidance is undefined (→ random move) if no weight heard reaches this
     velocity_signal: str = "displacement"  # v_f sent by foragers: "displacement" | "heading"
-    arrival_velocity: str = (
-        "inbound"  # ṽ of the packet of an arrival: "inbound" | "none" | "outbound"
-    )
+    arrival_velocity: str = "inbound"  # ṽ of an arrival packet: "inbound" | "none" | "outbound"
 
 
 @dataclass(frozen=True)

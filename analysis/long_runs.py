@@ -53,16 +53,12 @@ INSTRUMENTED = [
 LOCKSTEP_SEEDS = (0, 1, 2, 3)
 
 
-def run_dir(out: Path, run_id: str) -> Path:
-    return out / "runs" / run_id
-
-
 def load(out: Path, study: str, workers: int) -> pd.DataFrame:
     """Sweep ``study`` into ``out``; one row per run, with its rates per window and its directory."""
     df = sweep_shipped(study, out, workers, snapshots=True)
     rows = []
     for r in df.to_dict("records"):
-        d = run_dir(out, r["run_id"])
+        d = out / r["run_dir"]
         trips = pd.read_parquet(d / "trips.parquet")
         horizon = float(r["duration"])
         ends, rates = tm.window_rates(trips.t, trips["from"], trips["to"], horizon, WINDOW)
@@ -78,6 +74,7 @@ def load(out: Path, study: str, workers: int) -> pd.DataFrame:
                 "stalled": float(r["foragers.stalled"]),
                 "delay_400": delay_until(trips, int(r["n"]), 400.0),
                 "delay_T": delay_until(trips, int(r["n"]), horizon),
+                "wall": float(r["sim.wall_s"]),
             }
         )
     return pd.DataFrame(rows)
@@ -216,6 +213,11 @@ def reading(
         k = sum(collapsed(r["rates"]) for r in group)
         parts.append(f"{label}: {k} of {len(group)}")
     out.append("- lock-step, paper-obstacle, point bodies: " + "; ".join(parts) + ".")
+    walls = pd.concat([long.wall, both[both.key != "defaults"].wall])
+    out += [
+        "",
+        f"The {len(walls)} runs of the two studies took {walls.sum() / 60:.1f} minutes of run time in all (`sim.wall_s`).",
+    ]
     return "\n".join(out)
 
 

@@ -7,12 +7,13 @@ without the vectorised code under test.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import pytest
 from conftest import SCENARIOS, scenario
 
-from eventswarm.cli import main
+from eventswarm.cli import _twin_note, main
 from eventswarm.config.params import FaultParams
 from eventswarm.metrics.recovery import COLLAPSE_SHARE, twin_collapse
 from eventswarm.metrics.trips import rate_summary, stalled_foragers, window_rates
@@ -196,3 +197,30 @@ def test_bad_values_of_the_new_keys_are_one_clear_line(capsys, override):
     key = override.split("=")[0]
     lines = [line for line in err.splitlines() if "error" in line.lower() or key in line]
     assert any(key in line for line in lines) and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("flags", "warned"),
+    [((False, False), False), ((False, True), True), ((None, None), False), ((True, True), True)],
+)
+def test_the_run_summary_warns_of_a_collapsed_twin(flags, warned):
+    m = {f"faults.{i}.twin_collapsed": flag for i, flag in enumerate(flags)}
+    lines = _twin_note(m, len(flags))
+    assert bool(lines) is warned
+    if warned:
+        assert f"below {100 * COLLAPSE_SHARE:.0f} % of its peak" in lines[0]
+
+
+def test_the_run_summary_prints_the_rates_and_the_stalled_foragers(capsys, tmp_path):
+    args = ["run", str(SCENARIOS / "paper-open.toml"), "--no-progress", "--no-picture"]
+    args += ["--set", "swarm.n=50", "--set", "run.duration=90.0", "--set", "run.rate_window=20.0"]
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--out", str(tmp_path / "r")])
+    out, err = capsys.readouterr()
+    assert exc.value.code == 0, err
+    m = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert (
+        f"trip rate {100 * m['trips.rate_final']:.1f} round trips per 100 s in the last 20 s "
+        f"(peak {100 * m['trips.rate_peak']:.1f}) | {m['foragers.stalled']} of "
+        f"{m['foragers.final']} foragers without an arrival in the last 100 s"
+    ) in out

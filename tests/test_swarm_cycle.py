@@ -571,3 +571,12 @@ def test_packets_without_an_arrival_carry_the_displacement_whatever_the_reading(
     c.moved(0, from_xy=(MIDDLE[0] - 0.1, MIDDLE[1] + 0.04), since=0.2, now=0.6)
     c.controlled_draws(uniforms=[0.9], normals=[0.0])
     assert c.step(0).payload[2:] == pytest.approx((0.1 / 0.4, -0.04 / 0.4), rel=1e-9)
+
+
+def test_random_walk_turns_uniformly_when_asked():
+    c = world("random-walk", 'algorithm.turn="uniform"')
+    c.place(0, MIDDLE, F2, -1.0)
+    c.controlled_draws(uniforms=[0.2], normals=[0.6])
+    out = c.step(0)
+    assert angle_diff(out.heading, -1.0 + 0.6 * math.pi) < 1e-12
+    assert (out.uniforms_drawn, out.normals_drawn) == (1, 0)

@@ -95,7 +95,7 @@ def random_walk(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int
     else:
         a = ctx.algorithm
         turn = (
-            alg.uniform_turn(ctx.rng.random())
+            alg.uniform_turn(ctx.rng.uniform())
             if a.turn == "uniform"
             else a.turn_std * ctx.rng.normal()
         )

@@ -216,7 +216,8 @@ def reading(
     walls = pd.concat([long.wall, both[both.key != "defaults"].wall])
     out += [
         "",
-        f"The {len(walls)} runs of the two studies took {walls.sum() / 60:.1f} minutes of run time in all (`sim.wall_s`).",
+        f"The {len(walls)} runs of the two studies took {walls.sum() / 60:.1f} wall-clock minutes in all "
+        "(`sim.wall_s`, on a shared 2-core machine).",
     ]
     return "\n".join(out)
 

@@ -7,6 +7,9 @@ a *trip log*; :func:`navigation_delay` combines them into the two ratio-of-sums 
 used by default, :func:`paper_navigation_delay` evaluates the paper's per-agent
 formula literally, and :func:`per_agent_navigation_delay` averages it over the agents that
 made a round trip. :func:`forager_stints` finds when each robot foraged.
+:func:`window_rates` and :func:`rate_summary` give the trip rate in windows ending at T (its
+last value against its peak shows a swarm that lost its path), and :func:`stalled_foragers`
+counts the foragers without an arrival for a while.
 
 A trip log is four equal-length 1-D arrays describing state switches, in time order:
 ``times`` (s), ``robots`` (integer robot ids), ``from_states`` and ``to_states`` (codes of

@@ -42,6 +42,9 @@ _reach_option = click.option(
 )
 
 
+#: Highest ``animate --dpi``: 6 inches at 600 dpi is 3600 pixels, larger than any screen.
+_MAX_DPI = 600.0
+
 #: Where the warnings about the paper's assumptions are explained.
 _ASSUMPTIONS_DOC = "docs/model.md §4.17"
 
@@ -346,7 +349,11 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
     help="Frames (snapshots) per second.",
 )
 @click.option(
-    "--dpi", type=click.FloatRange(min=10.0), default=80.0, show_default=True, help="Resolution."
+    "--dpi",
+    type=click.FloatRange(min=10.0, max=_MAX_DPI),
+    default=80.0,
+    show_default=True,
+    help="Resolution (the figure is 6 inches wide).",
 )
 @_progress_option
 def animate(
@@ -369,6 +376,11 @@ def animate(
             animate_run(run, out, edges, fps, reach, dpi, progress=lambda k: bar.update(k - bar.n))
         except ValueError as exc:
             raise click.ClickException(str(exc)) from None
+        except MemoryError:
+            raise click.ClickException(
+                f"--dpi {dpi:g}: {count} frames of {6 * dpi:.0f} pixels wide do not fit in "
+                "memory; choose a smaller --dpi"
+            ) from None
     click.echo(f"wrote {out} ({count} frames)")
 
 
@@ -562,7 +574,7 @@ def sweep(
 
 
 @cli.command()
-@click.argument("directory", metavar="DIR", type=click.Path(file_okay=False, exists=True))
+@click.argument("directory", metavar="DIR", type=click.Path())
 @click.option("--x", "x", default=None, metavar="KEY", help="Grid key (or metric) on the x axis.")
 @click.option(
     "--y",
@@ -608,6 +620,10 @@ def plot(
     """
     from eventswarm.figures.study import plot_study, plot_timeseries
 
+    if not Path(directory).is_dir():
+        raise click.ClickException(
+            f"{directory}: no such directory (plot takes a sweep directory or a run directory)"
+        )
     if (Path(directory) / "timeseries.parquet").exists():
         for name, given in (("--x", x), ("--hue", hue), ("--col", col)):
             if given is not None:

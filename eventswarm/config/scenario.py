@@ -35,7 +35,7 @@ from typing import Any
 
 import tomli_w
 
-from eventswarm.config.catalog import find_builtin
+from eventswarm.config.catalog import builtin_scenarios, find_builtin
 from eventswarm.config.convert import (
     ScenarioError,
     build,
@@ -44,6 +44,7 @@ from eventswarm.config.convert import (
     parse_value,
     scenario_to_dict,
     show,
+    suggest,
     suggest_key,
     unknown_key,
 )
@@ -184,6 +185,17 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
     return out
 
 
+def _suggest_builtin(name: str) -> str:
+    """`` (did you mean '...'?)`` for a bare name close to a built-in scenario's, or ``""``."""
+    if "/" in name or "\\" in name:
+        return ""
+    stem = name.removesuffix(".toml")
+    # Compared whole (suggest compares dotted keys part by part): a name is one part.
+    names = {n.replace(".", "_"): n for n in builtin_scenarios()}
+    hint = suggest(stem.replace(".", "_"), list(names))
+    return hint and f" (did you mean '{names[hint.split(chr(39))[1]]}'?)"
+
+
 def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scenario, list[str]]:
     """Read a scenario TOML file, apply overrides and validate.
 
@@ -220,7 +232,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         raw = source.read_bytes()
     except FileNotFoundError:
         raise ScenarioError(
-            f"{path}: no such scenario file or built-in scenario (eventswarm scenarios lists them)"
+            f"{path}: no such scenario file or built-in scenario{_suggest_builtin(str(path))} "
+            "(eventswarm scenarios lists them)"
         ) from None
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None

@@ -41,7 +41,10 @@ def _study_table(directory: Path) -> tuple[pd.DataFrame, dict[str, Any], list[st
         raise StudyError(
             f"{directory}: no results.parquet; run eventswarm sweep --out {directory} first"
         )
-    table = pd.read_parquet(path)
+    table = _read_parquet(path)
+    lacking = [c for c in ("seed", "status") if c not in table.columns]
+    if lacking:
+        raise StudyError(f"{path}: not a sweep's results table (no column {', '.join(lacking)})")
     try:
         study = tomllib.loads((directory / "study.toml").read_text(encoding="utf-8"))["study"]
     except (OSError, ValueError, KeyError):
@@ -52,6 +55,15 @@ def _study_table(directory: Path) -> tuple[pd.DataFrame, dict[str, Any], list[st
     for grid in study.get("grid", []):
         keys += [k for k in grid if k != "label" and k not in keys]
     return table, dict(study.get("plot", {})), keys
+
+
+def _read_parquet(path: Path) -> pd.DataFrame:
+    """Read a Parquet file of a sweep or a run; a file that is not one is a one-line error."""
+    try:
+        return pd.read_parquet(path)
+    except Exception as exc:  # a garbled file raises whatever pyarrow raises
+        text = " ".join(str(exc).split())[:160]
+        raise StudyError(f"{path}: cannot read it ({type(exc).__name__}: {text})") from None
 
 
 def _varying(table: pd.DataFrame, keys: list[str]) -> list[str]:
@@ -213,6 +225,8 @@ def plot_study(
         where = {c: float(k) for k, c in enumerate(cats)}
         for i, y in enumerate(ys):
             ax = axes[place[i, j]]
+            # A point of fewer runs than the panel's fullest is drawn hollow and says so.
+            full, fewer = int(part[f"{y}.count"].max()) if len(part) else 0, False
             for k, hval in enumerate(hues):
                 colour = f"C{k}"
                 s = part if hue is None else part[part[hue] == hval]
@@ -233,6 +247,7 @@ def plot_study(
                         capsize=3,
                         label=label,
                     )
+                    fewer |= _mark_fewer(ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour)
                     ax.scatter(
                         r[x].map(where) + shift,
                         pd.to_numeric(r[y], errors="coerce"),
@@ -245,6 +260,9 @@ def plot_study(
                     s = s.sort_values(x)
                     xs = s[x]
                     ax.plot(xs, s[f"{y}.mean"], "o-", color=colour, label=label)
+                    fewer |= _mark_fewer(
+                        ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True
+                    )
                     ax.fill_between(
                         xs,
                         s[f"{y}.mean"] - s[f"{y}.std"],
@@ -265,6 +283,9 @@ def plot_study(
                         capsize=2,
                         label=label,
                     )
+                    fewer |= _mark_fewer(
+                        ax, s[f"{x}.mean"], s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True
+                    )
                 ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
             if categorical:
                 ax.set_xticks(
@@ -273,7 +294,7 @@ def plot_study(
                     fontsize="small",
                 )
                 ax.set_xlim(-0.6, len(cats) - 0.4)
-                _mark_missing(ax, part, x, y, where)
+                _mark_missing(ax, part, x, y, where, full)
             else:
                 lost = int((part["runs"] - part[f"{y}.count"]).sum())
                 if lost:
@@ -291,8 +312,12 @@ def plot_study(
             ax.set_xlabel(axis_label(x))
             if i == 0 and col is not None:
                 ax.set_title(f"{axis_label(col)} = {names.get(col, {}).get(cval, cval)}")
-            if hue is not None and i == 0 and j == 0:
-                ax.legend(title=axis_label(hue), fontsize="small")
+            if fewer:
+                ax.plot(
+                    [], [], "o", mfc="white", mec="0.3", label=f"mean of fewer than {full} runs"
+                )
+            if fewer or (hue is not None and i == 0 and j == 0):
+                ax.legend(title=axis_label(hue) if hue else None, fontsize="small")
     missing = _missing(summary, by, ys, names)
     if report is not None:
         for line in missing:
@@ -356,9 +381,11 @@ def _missing(
         if gaps.empty:
             continue
         where = []
-        for _, row in gaps.iterrows():
+        # As objects, a row keeps each column's type: swarm.n=49, not 49.0 (iterrows upcasts).
+        for _, row in gaps.astype(object).iterrows():
             point = ", ".join(f"{k}={names.get(k, {}).get(row[k], row[k])}" for k in by)
-            where.append(f"{point or 'all'} ({row['runs'] - row[f'{y}.count']} of {row['runs']})")
+            runs = int(row["runs"])
+            where.append(f"{point or 'all'} ({runs - int(row[f'{y}.count'])} of {runs})")
         lost = int((gaps["runs"] - gaps[f"{y}.count"]).sum())
         lines.append(
             f"{y}: no value in {lost} of {int(summary['runs'].sum())} runs, "
@@ -367,11 +394,44 @@ def _missing(
     return lines
 
 
-def _mark_missing(ax: Any, part: pd.DataFrame, x: str, y: str, where: dict[Any, float]) -> None:
-    """Write "k/n runs" under a category where only k of n runs have a value of ``y``."""
+def _mark_fewer(
+    ax: Any,
+    xs: pd.Series,
+    means: pd.Series,
+    counts: pd.Series,
+    full: int,
+    colour: str,
+    note: bool = False,
+) -> bool:
+    """Draw hollow the means of fewer than ``full`` runs; with ``note``, write "k/n" beside them.
+
+    Returns whether any point was marked. A mean of one run in three is no
+    estimate like the others: drawn like them it may set the axis unnoticed.
+    """
+    few = (counts < full) & (counts > 0)
+    if not few.any():
+        return False
+    ax.plot(xs[few], means[few], "o", mfc="white", mec=colour, mew=1.5, ls="none", zorder=5)
+    if note:
+        for px, py, c in zip(xs[few], means[few], counts[few], strict=True):
+            ax.annotate(
+                f"{int(c)}/{full}",
+                (px, py),
+                xytext=(4, 4),
+                textcoords="offset points",
+                fontsize="x-small",
+                color=colour,
+            )
+    return True
+
+
+def _mark_missing(
+    ax: Any, part: pd.DataFrame, x: str, y: str, where: dict[Any, float], full: int
+) -> None:
+    """Write "k/n runs" under a category whose mean of ``y`` is of k runs, fewer than ``full``."""
     for cat, pos in where.items():
         rows = part[part[x] == cat]
-        count, runs = int(rows[f"{y}.count"].sum()), int(rows["runs"].sum())
+        count, runs = int(rows[f"{y}.count"].sum()), max(int(rows["runs"].sum()), full)
         if count < runs:
             text = "no value" if count == 0 else f"{count}/{runs} runs"
             ax.annotate(
@@ -415,13 +475,28 @@ def plot_timeseries(
     Raises
     ------
     StudyError
-        If the directory has no time series, or a column is not in it.
+        If the directory has no time series, is not a run directory or is
+        damaged (:func:`eventswarm.graph.build.check_run_dir`), or a column
+        is not in it.
     """
+    from eventswarm.graph.build import RunInputError, check_run_dir
+
     run_dir = Path(run_dir)
     path = run_dir / "timeseries.parquet"
     if not path.exists():
         raise StudyError(f"{run_dir}: no timeseries.parquet; not a run directory")
-    series = pd.read_parquet(path)
+    try:
+        check_run_dir(run_dir)
+    except RunInputError as exc:
+        raise StudyError(str(exc)) from None
+    series = _read_parquet(path)
+    if "t" not in series:
+        raise StudyError(f"{path}: not a run's time series (no column t)")
+    try:
+        m = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
+        title = f"{m['scenario']}, N = {m['n']}, seed {m['seed']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        raise StudyError(f"{run_dir}/metrics.json: not a run's metrics (unreadable)") from None
     columns = []
     for y in ys or ["round_trips", "beacons", "entropy_normalised"]:
         name = y if y in series else y.replace(".", "_")
@@ -435,12 +510,6 @@ def plot_timeseries(
         ax.plot(series["t"], series[name], color="C0")
         ax.set_ylabel(axis_label(name))
     axes[-1, 0].set_xlabel(axis_label("t"))
-    title = run_dir.resolve().name
-    try:
-        m = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-        title = f"{m['scenario']}, N = {m['n']}, seed {m['seed']}"
-    except (OSError, ValueError, KeyError):
-        pass
     fig.suptitle(title, fontsize="medium")
     fig.tight_layout()
     figure = Path(out) if out else run_dir / f"{'+'.join(columns)}-vs-t.{fmt}"

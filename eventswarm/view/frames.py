@@ -139,17 +139,11 @@ def load_for_view(path: str | Path) -> RunResult:
     Raises
     ------
     ViewError
-        If ``path`` is not a run directory, or has no snapshots or beacon record.
+        If ``path`` is not a run directory, is damaged, or has no snapshots
+        or beacon record (:func:`eventswarm.graph.build.load_run`).
     """
-    p = Path(path)
-    if p.is_dir() and (p / "config.toml").is_file() and not (p / "snapshots.npz").is_file():
-        raise ViewError(
-            f"{p} has no snapshots.npz, which the view is drawn from: sweeps leave it out unless "
-            "run with `eventswarm sweep --snapshots`; for smooth playback run with "
-            "`--set run.snapshot_every=1`"
-        )
     try:
-        return load_run(p)
+        return load_run(path)
     except RunInputError as exc:
         raise ViewError(str(exc)) from None
 

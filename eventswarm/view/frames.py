@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from eventswarm.config import palette
 from eventswarm.graph import measures as ga
 from eventswarm.graph.build import RunInputError, beacon_graph, load_run
 from eventswarm.model.states import BEACON, F1, F2
@@ -54,26 +55,37 @@ TRACES = (
 )
 TRACE_INDEX = {name: k for k, name in enumerate(TRACES)}
 
-#: Time-series panels: title, then (column, label, colour) of each line.
-PANELS: tuple[tuple[str, tuple[tuple[str, str, str], ...]], ...] = (
-    ("round trips", (("round_trips", "round trips", "#444444"),)),
+#: Number formats of the hover text (d3-format): every measured value to 4
+#: significant digits, trailing zeros dropped; counts whole; times to 0.1 s,
+#: as the clock above the arena shows them.
+REAL, COUNT, TIME = ".4~g", ",.0f", ".1f"
+
+#: Time-series panels: title, y-axis label, then (column, label, colour, format) of each line.
+PANELS: tuple[tuple[str, str, tuple[tuple[str, str, str, str], ...]], ...] = (
+    ("round trips", "round trips", (("round_trips", "round trips", "#444444", REAL),)),
     (
         "robots by state",
+        "robots",
         (
-            ("beacons", "beacons B", "#000000"),
-            ("foragers_f1", "foragers F₁", "#1f77b4"),
-            ("foragers_f2", "foragers F₂", "#ff7f0e"),
+            ("beacons", "beacons B", palette.BEACON, COUNT),
+            ("foragers_f1", "foragers F₁", palette.FORAGER_F1, COUNT),
+            ("foragers_f2", "foragers F₂", palette.FORAGER_F2, COUNT),
         ),
     ),
-    ("social entropy (of random)", (("entropy_normalised", "entropy", "#7f3f98"),)),
+    (
+        "social entropy (of random)",
+        "H / H<sub>random</sub>",
+        (("entropy_normalised", "entropy", "#7f3f98", REAL),),
+    ),
     (
         "radio (so far)",
+        "packets",
         (
-            ("radio.sent", "sent", "#444444"),
-            ("radio.delivered", "delivered", "#2ca02c"),
-            ("radio.capped", "capped", "#9467bd"),
-            ("radio.collided", "collided", "#d62728"),
-            ("radio.lost", "lost", "#8c564b"),
+            ("radio.sent", "sent", "#444444", COUNT),
+            ("radio.delivered", "delivered", "#2ca02c", COUNT),
+            ("radio.capped", "capped", "#9467bd", COUNT),
+            ("radio.collided", "collided", "#d62728", COUNT),
+            ("radio.lost", "lost", "#8c564b", COUNT),
         ),
     ),
 )
@@ -188,7 +200,8 @@ def placeholder(trace: dict[str, Any]) -> dict[str, Any]:
 
     Plotly leaves a trace without points out of the legend, and frames are
     played without redrawing it (which is what keeps playback fast): a trace
-    empty in the first frame, like the foragers F₂, would never get its entry.
+    empty in the frame the page opens at, like the foragers F₂ early on, would never get its
+    entry.
     """
     if "x" not in trace or len(trace["x"]):
         return trace
@@ -311,12 +324,16 @@ class Frames:
 
 
 def hover_template(state: str, values: bool = True) -> str:
-    """Hover template of a robot; without ``values`` its ω and u are all zero."""
+    """Hover template of a robot; without ``values`` its ω and u are all zero.
+
+    Every value in the formats :data:`REAL` (ω, u, the position) and
+    :data:`COUNT` (the id).
+    """
     if values:
         held = (
-            "ω<sup>F₁</sup> %{customdata[1]:.4g}, ω<sup>F₂</sup> %{customdata[2]:.4g}<br>"
-            "u<sup>F₁</sup> (%{customdata[3]:.3g}, %{customdata[4]:.3g})<br>"
-            "u<sup>F₂</sup> (%{customdata[5]:.3g}, %{customdata[6]:.3g})<br>"
+            f"ω<sup>F₁</sup> %{{customdata[1]:{REAL}}}, ω<sup>F₂</sup> %{{customdata[2]:{REAL}}}<br>"
+            f"u<sup>F₁</sup> (%{{customdata[3]:{REAL}}}, %{{customdata[4]:{REAL}}})<br>"
+            f"u<sup>F₂</sup> (%{{customdata[5]:{REAL}}}, %{{customdata[6]:{REAL}}})<br>"
         )
     else:
         held = (
@@ -324,6 +341,6 @@ def hover_template(state: str, values: bool = True) -> str:
             "u<sup>F₂</sup> (0, 0) (foragers hold none)<br>"
         )
     return (
-        f"robot %{{customdata[0]:.0f}}<br>state {state}<br>{held}"
-        "x %{x:.2f} m, y %{y:.2f} m<extra></extra>"
+        f"robot %{{customdata[0]:{COUNT}}}<br>state {state}<br>{held}"
+        f"x %{{x:{REAL}}} m, y %{{y:{REAL}}} m<extra></extra>"
     )

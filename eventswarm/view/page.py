@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from eventswarm.config import palette
 from eventswarm.graph.build import RunInputError
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import RunResult
@@ -33,6 +34,7 @@ from eventswarm.view.frames import (
     DEFAULT_MAX_FRAMES,
     PANELS,
     STATE_LABEL,
+    TIME,
     TRACE_INDEX,
     TRACES,
     W_LABEL,
@@ -110,7 +112,13 @@ def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, 
     for ob in a.obstacles:
         path = "M " + " L ".join(f"{x:g},{y:g}" for x, y in ob.polygon) + " Z"
         shapes.append(
-            {"type": "path", "path": path, "fillcolor": "#8c8c8c", "line": {"width": 0}, **ref}
+            {
+                "type": "path",
+                "path": path,
+                "fillcolor": palette.OBSTACLE,
+                "line": {"width": 0},
+                **ref,
+            }
         )
     labels: list[dict[str, Any]] = []
 
@@ -140,14 +148,14 @@ def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, 
             }
         )
 
-    disc(sc.nest.center, sc.nest.radius, "#2ca02c", "𝒮")
-    disc(sc.target.center, sc.target.radius, "#d62728", "𝒯")
+    disc(sc.nest.center, sc.nest.radius, palette.NEST, "𝒮")
+    disc(sc.target.center, sc.target.radius, palette.TARGET, "𝒯")
     for fault in sc.faults:
         if fault.kind == "move-target" and fault.center:
             disc(
                 fault.center,
                 fault.radius or sc.target.radius,
-                "#d62728",
+                palette.TARGET,
                 f"𝒯 from {fault.at:g} s",
                 "dash",
             )
@@ -194,7 +202,7 @@ def build_figure(
     Returns
     -------
     figure : plotly.graph_objects.Figure
-        The figure, its first frame shown.
+        The figure, its last frame shown.
     frames : int
         Frames in it.
 
@@ -224,12 +232,13 @@ def build_figure(
         horizontal_spacing=0.07,
         vertical_spacing=0.07,
     )
-    first, counts = frames_data.traces(int(keep[0]))
+    # The page opens at the last snapshot, where the run has got to; play starts from the first.
+    first, counts = frames_data.traces(int(keep[-1]))
     arena = {"row": 1, "col": 1}
     fig.add_trace(
         go.Scatter(
             mode="lines",
-            line={"color": "#b0b0b0", "width": 1},
+            line={"color": palette.EDGE_FAINT, "width": 1},
             hoverinfo="skip",
             name=f"graph edges ≤ {reach:g}δ",
             **first[TRACE_INDEX["edges"]],
@@ -237,7 +246,7 @@ def build_figure(
         **arena,
     )
     for s, (colour, name) in enumerate(
-        (("#2ca02c", "u<sup>F₁</sup> (to 𝒮)"), ("#d62728", "u<sup>F₂</sup> (to 𝒯)"))
+        ((palette.GUIDE_F1, "u<sup>F₁</sup> (to 𝒮)"), (palette.GUIDE_F2, "u<sup>F₂</sup> (to 𝒯)"))
     ):
         d = first[TRACE_INDEX["u1"] + s]
         fig.add_trace(
@@ -253,8 +262,8 @@ def build_figure(
             **arena,
         )
     for colour, key, label in (
-        ("#1f4e9c", "path_st", "encoded path S→T"),
-        ("#e377c2", "path_ts", "encoded path T→S"),
+        (palette.PATH_ST, "path_st", "encoded path S→T"),
+        (palette.PATH_TS, "path_ts", "encoded path T→S"),
     ):
         fig.add_trace(
             go.Scatter(
@@ -303,7 +312,7 @@ def build_figure(
             ),
             **arena,
         )
-    for code, colour in ((F1, "#1f77b4"), (F2, "#ff7f0e")):
+    for code, colour in ((F1, palette.FORAGER_F1), (F2, palette.FORAGER_F2)):
         d = first[TRACE_INDEX["foragers_f1"] + code - F1]
         fig.add_trace(
             go.Scatter(
@@ -333,9 +342,9 @@ def build_figure(
     ts = run.timeseries
     duration = float(sc.run.duration)
     markers: list[tuple[float, float]] = []
-    for r, (_, lines) in enumerate(PANELS, start=1):
+    for r, (_, ylabel, lines) in enumerate(PANELS, start=1):
         lo, hi = math.inf, -math.inf
-        for col, label, colour in lines:
+        for col, label, colour, fmt in lines:
             if col not in ts:
                 continue
             y = pd.to_numeric(ts[col], errors="coerce").to_numpy(dtype=float)
@@ -350,7 +359,7 @@ def build_figure(
                     line={"color": colour, "width": 1.5},
                     legend=f"legend{r + 1}",
                     showlegend=len(lines) > 1,
-                    hovertemplate=f"{label} %{{y:.4g}} at t = %{{x:.0f}} s<extra></extra>",
+                    hovertemplate=f"{label} %{{y:{fmt}}} at t = %{{x:{TIME}}} s<extra></extra>",
                 ),
                 row=r,
                 col=2,
@@ -363,7 +372,12 @@ def build_figure(
         # Room above the lines for a panel's legend, which runs along its top.
         top = hi + (0.35 if len(lines) > 1 else 0.05) * (hi - lo)
         fig.update_xaxes(range=[0.0, duration], row=r, col=2)
-        fig.update_yaxes(range=[lo - 0.05 * (hi - lo), top], row=r, col=2)
+        fig.update_yaxes(
+            range=[lo - 0.05 * (hi - lo), top],
+            title={"text": ylabel, "font": {"size": 11}, "standoff": 2},
+            row=r,
+            col=2,
+        )
     n_static = len(fig.data)
     t0 = counts["t"]
     for r, (lo, hi) in enumerate(markers, start=1):
@@ -469,13 +483,15 @@ def build_figure(
                 ],
             },
             {
+                # In the row of play and pause, right of the slider, far from the arena:
+                # a robot's hover label, drawn over every button, reaches beyond the arena.
                 "type": "buttons",
                 "direction": "left",
-                "x": 0.64,
-                "y": 1.0,
-                "xanchor": "right",
-                "yanchor": "bottom",
-                "pad": {"b": 4},
+                "x": 0.655,
+                "y": -0.135,
+                "xanchor": "left",
+                "yanchor": "top",
+                "pad": {"t": 0, "r": 10},
                 "active": 0,
                 "buttons": [
                     {
@@ -510,7 +526,7 @@ def build_figure(
         ],
         sliders=[
             {
-                "active": 0,
+                "active": len(keep) - 1,
                 "x": 0.12,
                 "len": 0.52,
                 "y": -0.1,

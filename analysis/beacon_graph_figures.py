@@ -3,6 +3,7 @@
 Usage::
 
     python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2] [--docs]
+    python analysis/beacon_graph_figures.py --seed0-figures --docs   # the seed-0 figures only
 
 Runs ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
 0 … seeds − 1 and one 2000-s ``paper-obstacle`` run, and writes
@@ -53,6 +54,8 @@ SCENARIOS = ("paper-obstacle", "paper-open")
 TIMES = (50.0, 150.0, 400.0)
 WORK = Path(tempfile.gettempdir()) / "eventswarm-beacon-graph"
 REUSE = False
+#: The weights in mathtext: a literal "ω^F1" is not what a reader should see.
+W1, W2 = r"$\omega^{F_1}$", r"$\omega^{F_2}$"
 
 
 def run_one(job: tuple[str, int, tuple[str, ...]]) -> str:
@@ -210,8 +213,8 @@ def graph_panels(path: str, out: Path) -> None:
         ax.set_title(
             f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges", fontsize=10
         )
-    fig.colorbar(dots, ax=axes, shrink=0.85, label="ω^F1")
-    fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph (edges ≤ 2δ), coloured by ω^F1")
+    fig.colorbar(dots, ax=axes, shrink=0.85, label=W1)
+    fig.suptitle(f"{sc.name} (seed {run.seed}): the beacon graph (edges ≤ 2δ), coloured by {W1}")
     fig.savefig(out, dpi=90, bbox_inches="tight")
     plt.close(fig)
 
@@ -219,8 +222,8 @@ def graph_panels(path: str, out: Path) -> None:
 def omega_hops(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), sharey=True)
     panels: tuple[tuple[Region, str, str], ...] = (
-        ("nest", "w1", "ω^F1 against hops from S"),
-        ("target", "w2", "ω^F2 against hops from T"),
+        ("nest", "w1", rf"{W1} against hops from $\mathcal{{S}}$"),
+        ("target", "w2", rf"{W2} against hops from $\mathcal{{T}}$"),
     )
     for ax, (region, key, label) in zip(axes, panels, strict=True):
         for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
@@ -336,11 +339,20 @@ def path_figure(paths: dict[str, str], out: Path) -> None:
             loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False
         )
     fig.suptitle(
-        "Encoded paths (noise-free guidance, coloured by ω^F2) against the shortest path (dotted)"
+        f"Encoded paths (noise-free guidance, coloured by {W2}) against the shortest path (dotted)"
     )
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     plt.close(fig)
+
+
+def seed0_figures(first: dict[str, str]) -> None:
+    """Draw the figures of the seed-0 run of each scenario (``first``: name to run directory)."""
+    for name, path in first.items():
+        graph_panels(path, IMG / f"beacon-graph-{name}.png")
+    omega_hops(first, IMG / "beacon-graph-omega-hops.png")
+    path_figure(first, IMG / "beacon-graph-paths.png")
+    evolution_figure(first, IMG / "beacon-graph-evolution.png")
 
 
 def main() -> None:
@@ -348,6 +360,12 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--reuse", action="store_true", help=f"Reuse the runs already in {WORK}.")
+    ap.add_argument(
+        "--seed0-figures",
+        action="store_true",
+        help="Only the figures drawn from seed 0 (the graph panels, ω against hops, the paths, "
+        "the evolution): two runs, not the seed table, the long run or the animation.",
+    )
     add_output_options(ap, "beacon-graph-figures")
     args = ap.parse_args()
     global REUSE, IMG, DATA
@@ -355,6 +373,11 @@ def main() -> None:
     out = output_root(args)
     IMG, DATA = out / "docs" / "img", out / "docs" / "data"
     WORK.mkdir(parents=True, exist_ok=True)
+    if args.seed0_figures:
+        with ProcessPoolExecutor(args.workers) as pool:
+            runs = list(pool.map(run_one, [(name, 0, ()) for name in SCENARIOS]))
+        seed0_figures(dict(zip(SCENARIOS, runs, strict=True)))
+        return
     jobs: list[tuple[str, int, tuple[str, ...]]] = [
         (name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)
     ]
@@ -370,14 +393,10 @@ def main() -> None:
     df = seed_rows(seeds)
     DATA.mkdir(exist_ok=True)
     df.to_csv(DATA / "beacon-graph-seeds.csv", index=False)
-    for name, path in first.items():
-        graph_panels(path, IMG / f"beacon-graph-{name}.png")
-    omega_hops(first, IMG / "beacon-graph-omega-hops.png")
+    seed0_figures(first)
     level = convergence_curves(
         {**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png"
     )
-    path_figure(first, IMG / "beacon-graph-paths.png")
-    evolution_figure(first, IMG / "beacon-graph-evolution.png")
     animate_run(load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0)
 
     table = seed_table(df)

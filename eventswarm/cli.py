@@ -42,6 +42,15 @@ _reach_option = click.option(
 )
 
 
+def _deprecated(value: Any, old: str, new: str) -> Any:
+    """Say in one line that ``old`` is an old spelling of ``new`` (when given); pass its value on."""
+    if value is False:  # the flag's off form: --no-pictures is now --no-picture
+        old, new = f"--no-{old[2:]}", f"--no-{new[2:]}"
+    if value is not None:
+        click.echo(f"eventswarm: note: {old} is now {new} (the old spelling still works)", err=True)
+    return value
+
+
 #: Highest ``animate --dpi``: 6 inches at 600 dpi is 3600 pixels, larger than any screen.
 _MAX_DPI = 600.0
 
@@ -479,10 +488,18 @@ def _resolve_study(
     help="Seconds to reach the scheduler.",
 )
 @click.option(
-    "--pictures/--no-pictures",
+    "--picture/--no-picture",
+    "pictures",
     default=False,
     show_default=True,
-    help="Draw final.png of every run.",
+    help="Draw final.png of every run (as run --picture does).",
+)
+@click.option(
+    "--pictures/--no-pictures",
+    "pictures_old",
+    default=None,
+    hidden=True,
+    callback=lambda ctx, param, value: _deprecated(value, "--pictures", "--picture"),
 )
 @click.option(
     "--snapshots/--no-snapshots",
@@ -503,11 +520,13 @@ def sweep(
     scheduler_file: str | None,
     timeout: float,
     pictures: bool,
+    pictures_old: bool | None,
     snapshots: bool,
     retry_failed: bool,
     progress: bool | None,
 ) -> None:
     """Run SCENARIO over a grid of values and seeds, or the study file SCENARIO, into --out."""
+    pictures = pictures if pictures_old is None else pictures_old
     from tqdm import tqdm
 
     from eventswarm.studies.sweep import dask_executor, local_executor

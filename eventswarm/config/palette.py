@@ -13,6 +13,7 @@ __all__ = [
     "BLOCKED_EDGE",
     "EDGE",
     "EDGE_FAINT",
+    "FAULT",
     "FORAGER_F1",
     "FORAGER_F2",
     "GUIDE_F1",
@@ -42,5 +43,6 @@ EDGE = "#595959"
 BLOCKED_EDGE = TARGET
 #: Edges drawn under moving robots (the view, the animation): lighter, so the robots show.
 EDGE_FAINT = "#b0b0b0"
-#: Obstacles.
+#: Obstacles, and the regions of the faults (kill-beacons, blackout).
 OBSTACLE = "#8c8c8c"
+FAULT = "#9467bd"

@@ -18,9 +18,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from PIL import Image
 
+from eventswarm.config import palette
 from eventswarm.figures.state import (
     BEACON_LABEL,
     FORAGER_LABELS,
@@ -35,9 +37,9 @@ from eventswarm.run import RunResult
 __all__ = ["animate_run"]
 
 _COLOURS: dict[int, tuple[float, float, float, float]] = {
-    BEACON: (0.0, 0.0, 0.0, 1.0),
-    F1: (0.12, 0.47, 0.71, 1.0),
-    F2: (1.0, 0.5, 0.05, 1.0),
+    BEACON: to_rgba(palette.BEACON),
+    F1: to_rgba(palette.FORAGER_F1),
+    F2: to_rgba(palette.FORAGER_F2),
 }
 _HIDDEN = (0.0, 0.0, 0.0, 0.0)
 
@@ -59,12 +61,14 @@ class _Frames:
         draw_arena(ax, sc)
         ax.set_title(run_title(sc, run.seed, width=48), loc="left", fontsize="medium")
         # The legend is drawn once, with the arena, into the background of every frame.
-        ax.scatter([], [], s=30, c="black", label=BEACON_LABEL)
+        ax.scatter([], [], s=30, c=palette.BEACON, label=BEACON_LABEL)
         add_guide_key(ax)
         for code, label in zip((F1, F2), FORAGER_LABELS, strict=True):
             ax.scatter([], [], s=14, color=_COLOURS[code], label=label)
         if edges:
-            ax.plot([], [], color="0.6", lw=0.7, label=rf"beacons within {reach:g}$\delta$")
+            ax.plot(
+                [], [], color=palette.EDGE_FAINT, lw=0.7, label=rf"beacons within {reach:g}$\delta$"
+            )
         ax.legend(
             loc="upper center",
             bbox_to_anchor=(0.5, -0.12),
@@ -83,13 +87,15 @@ class _Frames:
         g = np.hypot(snaps["guides"][..., 0], snaps["guides"][..., 1])
         g_top = float(g[beacon].max()) if beacon.any() and g[beacon].max() > 0 else 1.0
         self.u_scale = 0.15 / g_top
-        self.links = LineCollection([], colors="0.6", linewidths=0.7, zorder=1, animated=True)
+        self.links = LineCollection(
+            [], colors=palette.EDGE_FAINT, linewidths=0.7, zorder=1, animated=True
+        )
         ax.add_collection(self.links)
         # Guide vectors as segments from each beacon: a quiver would build an
         # arrow for every robot in every frame, and costs several times more.
         self.guides = [
             LineCollection([], colors=c, linewidths=1.0, zorder=2, animated=True)
-            for c in ("tab:green", "tab:red")
+            for c in (palette.GUIDE_F1, palette.GUIDE_F2)
         ]
         for lines in self.guides:
             ax.add_collection(lines)

@@ -12,6 +12,7 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from eventswarm.config import palette
 from eventswarm.config.params import Scenario
 from eventswarm.figures.state import draw_arena, save_with_legend
 from eventswarm.graph.measures import EncodedPath, encoded_path
@@ -64,9 +65,18 @@ def draw_beacon_graph(
         -1, 2
     )
     where = {n: k for k, n in enumerate(nodes)}
+    reach = graph.graph.get("reach")
+    within = "" if reach is None else rf" $\leq {reach:g}\delta$"
     for kind, style in (
-        ("clear", {"colors": "0.35"}),
-        ("blocked", {"colors": "tab:red", "linestyles": ":"}),
+        ("clear", {"colors": palette.EDGE, "label": f"edges{within}"}),
+        (
+            "blocked",
+            {
+                "colors": palette.BLOCKED_EDGE,
+                "linestyles": ":",
+                "label": "in range, through an obstacle (no edge)",
+            },
+        ),
     ):
         segs = [
             (xy[where[a]], xy[where[b]])
@@ -140,8 +150,8 @@ def plot_beacon_graph(
     fig = Figure(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
     ax = fig.subplots()
     paths = [
-        (encoded_path(graph, arena, "nest"), "tab:blue", "encoded path S→T"),
-        (encoded_path(graph, arena, "target"), "tab:orange", "encoded path T→S"),
+        (encoded_path(graph, arena, "nest"), palette.PATH_ST, "encoded path S→T"),
+        (encoded_path(graph, arena, "target"), palette.PATH_TS, "encoded path T→S"),
     ]
     dots = draw_beacon_graph(ax, graph, scenario, weight, paths, arena.shortest_path()[1])
     fig.colorbar(dots, ax=ax, shrink=0.8, label=_WEIGHT_LABEL.get(weight, weight))

@@ -17,6 +17,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
+from eventswarm.config import palette
 from eventswarm.config.params import Scenario
 from eventswarm.model.states import BEACON, F1, F2
 
@@ -38,13 +39,18 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
     )
     for k, ob in enumerate(a.obstacles):
         ax.add_patch(
-            Polygon(ob.polygon, closed=True, color="0.55", label="obstacle" if k == 0 else None)
+            Polygon(
+                ob.polygon,
+                closed=True,
+                color=palette.OBSTACLE,
+                label="obstacle" if k == 0 else None,
+            )
         )
     ax.add_patch(
         Circle(
             scenario.nest.center,
             scenario.nest.radius,
-            color="tab:green",
+            color=palette.NEST,
             alpha=0.25,
             label=r"nest $\mathcal{S}$",
         )
@@ -53,7 +59,7 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
         Circle(
             scenario.target.center,
             scenario.target.radius,
-            color="tab:red",
+            color=palette.TARGET,
             alpha=0.25,
             label=r"target $\mathcal{T}$",
         )
@@ -73,7 +79,7 @@ FORAGER_LABELS = (r"forager $F_1$ (to $\mathcal{T}$)", r"forager $F_2$ (to $\mat
 
 def add_guide_key(ax: Axes) -> None:
     """Add legend entries for the guide-vector arrows (green u^{F₁}, red u^{F₂}) to ``ax``."""
-    for colour, label in zip(("tab:green", "tab:red"), GUIDE_LABELS, strict=True):
+    for colour, label in zip((palette.GUIDE_F1, palette.GUIDE_F2), GUIDE_LABELS, strict=True):
         ax.plot([], [], color=colour, marker=r"$\rightarrow$", ls="none", ms=11, label=label)
 
 
@@ -160,9 +166,9 @@ def plot_state(
     if b.any():
         w = weights[b].sum(axis=1)
         size = 4.0 + 60.0 * w / w.max() if w.max() > 0 else np.full(w.shape, 4.0)
-        ax.scatter(pos[b, 0], pos[b, 1], s=size, c="black", zorder=3, label=BEACON_LABEL)
+        ax.scatter(pos[b, 0], pos[b, 1], s=size, c=palette.BEACON, zorder=3, label=BEACON_LABEL)
         scale = 0.15 / max(float(np.abs(guides[b]).max()), 1e-12)
-        for s, colour in ((0, "tab:green"), (1, "tab:red")):
+        for s, colour in ((0, palette.GUIDE_F1), (1, palette.GUIDE_F2)):
             ax.quiver(
                 pos[b, 0],
                 pos[b, 1],
@@ -177,8 +183,8 @@ def plot_state(
             )
         add_guide_key(ax)
     for code, colour, label in (
-        (F1, "tab:blue", FORAGER_LABELS[0]),
-        (F2, "tab:orange", FORAGER_LABELS[1]),
+        (F1, palette.FORAGER_F1, FORAGER_LABELS[0]),
+        (F2, palette.FORAGER_F2, FORAGER_LABELS[1]),
     ):
         f = state == code
         if f.any():

@@ -165,7 +165,7 @@ def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, 
                 {
                     "type": "path",
                     "path": path,
-                    "line": {"color": "#9467bd", "dash": "dot"},
+                    "line": {"color": palette.FAULT, "dash": "dot"},
                     **ref,
                 }
             )
@@ -177,7 +177,7 @@ def _arena_shapes(run: RunResult) -> tuple[list[dict[str, Any]], list[dict[str, 
                     "y": float(y),
                     "text": f"{fault.kind} {fault.at:g}{until} s",
                     "showarrow": False,
-                    "font": {"size": 11, "color": "#9467bd"},
+                    "font": {"size": 11, "color": palette.FAULT},
                     "xref": "x",
                     "yref": "y",
                 }

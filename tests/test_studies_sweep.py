@@ -122,7 +122,7 @@ def test_pictures_and_snapshots_on_request(capsys, tmp_path):
         str(out),
         "--workers",
         "1",
-        "--pictures",
+        "--picture",
         "--snapshots",
         "--no-progress",
     )

@@ -384,7 +384,7 @@ def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, run_dir, k
 def test_the_robots_drawn_are_the_snapshots(browser, page, run_dir, k):
     snaps = _oracle(run_dir)
     _open(browser, page)
-    if k:
+    if k != len(snaps["t"]) - 1:  # the page opens at the last snapshot
         _slider_to(browser, k)
     assert _shown(browser)[0] == k
     drawn = _drawn_robots(browser)
@@ -522,3 +522,103 @@ def test_the_switch_colours_beacons_by_the_other_weight(browser, page, run_dir):
     # … and hovering still shows the beacon's values.
     i = _isolated(snaps, k, BEACON)
     assert _hover(browser, snaps["pos"][k][i]).split("\n")[0] == f"robot {i}"
+
+
+# --- what a new user sees first ------------------------------------------------------------
+
+#: The y-axis labels of the time-series panels, top to bottom (as the page should show them).
+Y_LABELS = ["round trips", "robots", "H / Hrandom", "packets"]
+#: The page committed in docs/ (docs/view.md says how it is made).
+DOCS_PAGE = Path(__file__).resolve().parent.parent / "docs" / "view" / "paper-obstacle.html"
+
+
+def _y_titles(driver) -> list[str]:
+    """The y-axis titles of the time-series panels (axes y2 … y5), as drawn."""
+    return driver.execute_script(
+        "return [2, 3, 4, 5].map(function (k) {"
+        "  var e = document.querySelector('.g-y' + k + 'title text');"
+        "  return e ? e.textContent.replace(/\u200b/g, '') : null; });"
+    )
+
+
+def _opens_at_the_last_snapshot(driver, snaps: dict[str, np.ndarray]) -> None:
+    last = len(snaps["t"]) - 1
+    t = float(snaps["t"][last])
+    active, label, clock = _shown(driver)
+    assert active == last and label == f"t = {t:g} s", (active, label)
+    assert clock.startswith(f"t = {t:.1f} s: "), clock
+    drawn = _drawn_robots(driver)
+    for state, xy in drawn.items():
+        assert _match(xy, snaps["pos"][last][snaps["state"][last] == state]), state
+
+
+def test_the_page_opens_at_the_last_snapshot_with_labelled_panels(browser, page, run_dir):
+    _open(browser, page)
+    _opens_at_the_last_snapshot(browser, _oracle(run_dir))
+    assert _y_titles(browser) == Y_LABELS
+
+
+def test_the_committed_page_opens_at_the_end_of_its_run(browser, tmp_path):
+    """docs/view/paper-obstacle.html, regenerated as docs/view.md says, is the current page."""
+    assert DOCS_PAGE.stat().st_size < SIZE_BUDGET
+    _open(browser, DOCS_PAGE)
+    logs = browser.get_log("browser")
+    assert [e for e in logs if e["level"] in ("SEVERE", "WARNING")] == [], logs
+    active, label, clock = _shown(browser)
+    # paper-obstacle, seed 0, a snapshot every second: 401 snapshots, the last at T = 400 s.
+    assert (active, label) == (400, "t = 400 s") and clock.startswith("t = 400.0 s: "), clock
+    assert _y_titles(browser) == Y_LABELS
+
+
+def _box(driver, css: str, text: str = "") -> list[dict[str, float]]:
+    return driver.execute_script(
+        "return Array.from(document.querySelectorAll(arguments[0]))"
+        ".filter(function (e) { return e.textContent.indexOf(arguments[1]) >= 0; })"
+        ".map(function (e) { return e.getBoundingClientRect().toJSON(); });",
+        css,
+        text,
+    )
+
+
+def _overlap(a: dict[str, float], b: dict[str, float]) -> bool:
+    return not (
+        a["right"] <= b["left"]
+        or b["right"] <= a["left"]
+        or a["bottom"] <= b["top"]
+        or b["bottom"] <= a["top"]
+    )
+
+
+def test_no_hover_label_covers_the_weight_switch(browser, run_dir, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+
+    from eventswarm.graph.build import load_run
+
+    # Robots along the arena's top and bottom edges and at its corners, where a hover
+    # label reaches furthest beyond the arena; the last snapshot is the one shown.
+    run = load_run(run_dir)
+    sc = run.scenario
+    snaps = run.snapshots
+    k = len(snaps["t"]) - 1
+    active = np.flatnonzero(snaps["state"][k] >= 0)
+    xs = np.linspace(0.03, sc.arena.width - 0.03, 6)
+    spots = [(x, y) for x in xs for y in (sc.arena.height - 0.02, 0.02)]
+    assert len(active) >= len(spots)
+    chosen = active[: len(spots)]
+    snaps["pos"][k][chosen] = np.asarray(spots)
+    out = tmp_path / "edges.html"
+    write_view(run, out)
+    _open(browser, out)
+    switch = _box(browser, ".updatemenu-button", "beacons by")
+    assert len(switch) == 2
+    body = browser.find_element(By.TAG_NAME, "body")
+    for xy in spots:
+        ActionChains(browser).move_to_element_with_offset(body, -600, -400).perform()
+        start = time.perf_counter()
+        while _box(browser, ".hoverlayer .hovertext") and time.perf_counter() - start < 5.0:
+            time.sleep(0.05)
+        assert _hover(browser, np.asarray(xy)).startswith("robot "), xy
+        (label,) = _box(browser, ".hoverlayer .hovertext")
+        for button in switch:
+            assert not _overlap(label, button), (xy, label, button)

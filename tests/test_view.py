@@ -572,8 +572,9 @@ def test_the_committed_page_opens_at_the_end_of_its_run(browser, tmp_path):
 
 def _box(driver, css: str, text: str = "") -> list[dict[str, float]]:
     return driver.execute_script(
+        "var want = arguments[1];"
         "return Array.from(document.querySelectorAll(arguments[0]))"
-        ".filter(function (e) { return e.textContent.indexOf(arguments[1]) >= 0; })"
+        ".filter(function (e) { return e.textContent.indexOf(want) >= 0; })"
         ".map(function (e) { return e.getBoundingClientRect().toJSON(); });",
         css,
         text,
@@ -595,18 +596,16 @@ def test_no_hover_label_covers_the_weight_switch(browser, run_dir, tmp_path):
 
     from eventswarm.graph.build import load_run
 
-    # Robots along the arena's top and bottom edges and at its corners, where a hover
-    # label reaches furthest beyond the arena; the last snapshot is the one shown.
+    # Foragers along the arena's top and bottom edges and at its corners, where a hover
+    # label reaches furthest beyond the arena, in every snapshot (whichever the page shows).
     run = load_run(run_dir)
     sc = run.scenario
     snaps = run.snapshots
-    k = len(snaps["t"]) - 1
-    active = np.flatnonzero(snaps["state"][k] >= 0)
     xs = np.linspace(0.03, sc.arena.width - 0.03, 6)
     spots = [(x, y) for x in xs for y in (sc.arena.height - 0.02, 0.02)]
-    assert len(active) >= len(spots)
-    chosen = active[: len(spots)]
-    snaps["pos"][k][chosen] = np.asarray(spots)
+    chosen = np.arange(len(spots))
+    snaps["pos"][:, chosen] = np.asarray(spots)
+    snaps["state"][:, chosen] = F1
     out = tmp_path / "edges.html"
     write_view(run, out)
     _open(browser, out)

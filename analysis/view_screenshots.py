@@ -44,7 +44,7 @@ def _driver():  # type: ignore[no-untyped-def]
         "--disable-gpu",
         "--disable-dev-shm-usage",
         "--hide-scrollbars",
-        "--window-size=1400,860",
+        "--window-size=1450,1000",
         f"--user-data-dir={profile}",
     ):
         options.add_argument(flag)

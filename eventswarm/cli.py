@@ -17,7 +17,7 @@ from typing import Any
 
 import click
 
-from eventswarm.config.catalog import builtin_scenarios, describe
+from eventswarm.config.catalog import builtin_scenarios, describe, find_builtin
 from eventswarm.config.scenario import ScenarioError, load_scenario
 from eventswarm.run import simulate, write_run
 from eventswarm.space.placement import PlacementError
@@ -534,6 +534,8 @@ def sweep(
 
     if scheduler and scheduler_file:
         raise click.UsageError("give --scheduler ADDRESS or --scheduler-file PATH, not both")
+    if not Path(study).exists() and find_builtin(study) is None:
+        load_scenario(study)  # neither a file nor a built-in: its one line, with a did-you-mean
     st, runs = _resolve_study(study, grids, seeds, overrides, compact=True)
     if scheduler or scheduler_file:
         executor = dask_executor(scheduler, timeout, scheduler_file=scheduler_file)

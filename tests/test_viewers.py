@@ -171,8 +171,11 @@ def test_animate_with_a_huge_dpi_is_one_line(capsys, run_dir, tmp_path):
     ("name", "meant"),
     [("paper-obstacel", "paper-obstacle"), ("real-robot", "real-robots"), ("zzz", None)],
 )
-def test_a_misspelt_built_in_scenario_gets_a_did_you_mean(capsys, name, meant):
-    err = _one_line_error(*_call(capsys, "run", name, "--no-progress")[::2])
+@pytest.mark.parametrize("command", ["run", "sweep", "validate"])
+def test_a_misspelt_built_in_scenario_gets_a_did_you_mean(capsys, tmp_path, name, meant, command):
+    extra = ["--out", tmp_path / "out"] if command == "sweep" else []
+    err = _one_line_error(*_call(capsys, command, name, *extra)[::2])
+    assert not (tmp_path / "out").exists()
     assert "no such scenario file or built-in scenario" in err
     if meant:
         assert f"(did you mean '{meant}'?)" in err

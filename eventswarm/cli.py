@@ -387,7 +387,7 @@ def animate(
             raise click.ClickException(str(exc)) from None
         except MemoryError:
             raise click.ClickException(
-                f"--dpi {dpi:g}: {count} frames of {6 * dpi:.0f} pixels wide do not fit in "
+                f"--dpi {dpi:g}: {count} frames {6 * dpi:.0f} pixels wide do not fit in "
                 "memory; choose a smaller --dpi"
             ) from None
     click.echo(f"wrote {out} ({count} frames)")

@@ -35,6 +35,7 @@ __all__ = [
     "RunInputError",
     "beacon_graph",
     "beacons_at",
+    "check_contents",
     "check_run",
     "check_run_dir",
     "graph_history",
@@ -128,9 +129,9 @@ def load_run(path: str | Path) -> RunResult:
     path = check_run_dir(path)
     if not (path / "snapshots.npz").is_file():
         raise RunInputError(
-            f"{path} has no snapshots.npz, which this is drawn from: sweeps leave it out unless "
-            "run with `eventswarm sweep --snapshots`; for smooth playback run with "
-            "`--set run.snapshot_every=1`"
+            f"{path} has no snapshots.npz (the swarm over time): sweeps leave it out unless run "
+            "with `eventswarm sweep --snapshots`; for smooth playback in `view` and `animate`, "
+            "run with `--set run.snapshot_every=1`"
         )
     if not (path / "beacons.parquet").is_file():
         raise RunInputError(
@@ -140,7 +141,7 @@ def load_run(path: str | Path) -> RunResult:
         run = read_run(path)
     except Exception as exc:  # a truncated file raises whatever its reader raises
         raise RunInputError(f"{path}: cannot read it: {type(exc).__name__}: {exc}") from None
-    check_run(run, str(path))
+    check_contents(run, str(path))
     return run
 
 
@@ -151,16 +152,29 @@ _SNAPSHOT_SHAPES = {"pos": (2,), "state": (), "weights": (2,), "guides": (2, 2)}
 
 
 def check_run(run: RunResult, name: str = "the run") -> None:
-    """Raise :class:`RunInputError` if ``run`` has no usable snapshots or beacon record.
-
-    Usable: every array of a snapshot present with one row per snapshot and
-    one entry per robot, times finite and ascending, and positions, weights
-    and guide vectors finite (a run never records NaN there); a beacon record
-    with the columns :data:`BEACON_COLUMNS`.
-    """
+    """Raise :class:`RunInputError` if ``run`` has no snapshots or no beacon record."""
     snaps = run.snapshots
     if snaps.get("t") is None or len(snaps["t"]) == 0 or "state" not in snaps:
         raise RunInputError(f"{name} has no snapshots")
+    if run.beacons is None:
+        raise RunInputError(
+            f"{name} has no beacon record (beacons.parquet): rerun it with this version"
+        )
+
+
+def check_contents(run: RunResult, name: str = "the run") -> None:
+    """Raise :class:`RunInputError` if a run read from disk holds what no run writes.
+
+    What a garbled or foreign file can hold and a manifest cannot vouch for
+    (a directory without one): every array of a snapshot present, with one
+    row per snapshot and one entry per robot; times finite and ascending;
+    positions, weights and guide vectors finite (a run never records NaN
+    there); a time series with its column ``t``; a beacon record with the
+    columns :data:`BEACON_COLUMNS`. Called by :func:`load_run`, once per read:
+    a run simulated in this process is not checked again.
+    """
+    check_run(run, name)
+    snaps = run.snapshots
     t = np.asarray(snaps["t"])
     if t.ndim != 1 or not np.issubdtype(t.dtype, np.number):
         raise RunInputError(
@@ -181,12 +195,9 @@ def check_run(run: RunResult, name: str = "the run") -> None:
         raise RunInputError(
             f"{name}: snapshots.npz is damaged: its times are not finite and ascending"
         )
-    if run.beacons is None:
-        raise RunInputError(
-            f"{name} has no beacon record (beacons.parquet): rerun it with this version"
-        )
     if run.timeseries is None or "t" not in run.timeseries.columns:
         raise RunInputError(f"{name}: timeseries.parquet is not a run's time series (no column t)")
+    assert run.beacons is not None  # check_run
     lacking = [c for c in BEACON_COLUMNS if c not in run.beacons.columns]
     if lacking:
         raise RunInputError(

@@ -4,13 +4,15 @@ The page is one self-contained HTML file, built with Plotly (plotly.js is
 embedded, so it works offline and can be sent by e-mail). On the left, the
 arena at one snapshot: walls, obstacles, the nest 𝒮 and the target 𝒯 (and
 the regions of the faults), foragers coloured by state, beacons coloured and
-sized by ω^{F₁} or ω^{F₂} (a switch above the plot) with their guide vectors
+sized by ω^{F₁} or ω^{F₂} (a switch beside the slider) with their guide vectors
 u^{F₁} (green) and u^{F₂} (red), the beacon graph's edges and both encoded
 paths at that time, from :func:`eventswarm.graph.build.beacon_graph` and
 :func:`eventswarm.graph.measures.encoded_path`. Hovering a robot shows its
 id, state, ω and u. On the right, the time series of the run, with a line
-at the shown time. A slider and play/pause move through the snapshots: each
-snapshot is one Plotly animation frame, so no JavaScript is written here.
+at the shown time. The page opens at the last snapshot; a slider and
+play/pause move through the snapshots: each snapshot is one Plotly animation
+frame, so no JavaScript is written here. The colours are those of the
+figures (:mod:`eventswarm.config.palette`).
 
 The trace order of the figure is fixed (:data:`TRACES`): the browser tests
 find the drawn robots by it.

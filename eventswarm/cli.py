@@ -17,7 +17,7 @@ from typing import Any
 
 import click
 
-from eventswarm.config.catalog import builtin_scenarios, describe
+from eventswarm.config.catalog import builtin_scenarios, describe, find_builtin
 from eventswarm.config.scenario import ScenarioError, load_scenario
 from eventswarm.metrics.recovery import COLLAPSE_SHARE
 from eventswarm.run import simulate, write_run
@@ -42,6 +42,18 @@ _reach_option = click.option(
     help="Edges join beacons within REACH times the range δ.",
 )
 
+
+def _deprecated(value: Any, old: str, new: str) -> Any:
+    """Say in one line that ``old`` is an old spelling of ``new`` (when given); pass its value on."""
+    if value is False:  # the flag's off form: --no-pictures is now --no-picture
+        old, new = f"--no-{old[2:]}", f"--no-{new[2:]}"
+    if value is not None:
+        click.echo(f"eventswarm: note: {old} is now {new} (the old spelling still works)", err=True)
+    return value
+
+
+#: Highest ``animate --dpi``: 6 inches at 600 dpi is 3600 pixels, larger than any screen.
+_MAX_DPI = 600.0
 
 #: Where the warnings about the paper's assumptions are explained.
 _ASSUMPTIONS_DOC = "docs/model.md §4.17"
@@ -376,7 +388,11 @@ def _graph_table(run_dir: str, m: dict[str, Any]) -> str:
     help="Frames (snapshots) per second.",
 )
 @click.option(
-    "--dpi", type=click.FloatRange(min=10.0), default=80.0, show_default=True, help="Resolution."
+    "--dpi",
+    type=click.FloatRange(min=10.0, max=_MAX_DPI),
+    default=80.0,
+    show_default=True,
+    help="Resolution (the figure is 6 inches wide).",
 )
 @_progress_option
 def animate(
@@ -399,6 +415,11 @@ def animate(
             animate_run(run, out, edges, fps, reach, dpi, progress=lambda k: bar.update(k - bar.n))
         except ValueError as exc:
             raise click.ClickException(str(exc)) from None
+        except MemoryError:
+            raise click.ClickException(
+                f"--dpi {dpi:g}: {count} frames {6 * dpi:.0f} pixels wide do not fit in "
+                "memory; choose a smaller --dpi"
+            ) from None
     click.echo(f"wrote {out} ({count} frames)")
 
 
@@ -497,10 +518,18 @@ def _resolve_study(
     help="Seconds to reach the scheduler.",
 )
 @click.option(
-    "--pictures/--no-pictures",
+    "--picture/--no-picture",
+    "pictures",
     default=False,
     show_default=True,
-    help="Draw final.png of every run.",
+    help="Draw final.png of every run (as run --picture does).",
+)
+@click.option(
+    "--pictures/--no-pictures",
+    "pictures_old",
+    default=None,
+    hidden=True,
+    callback=lambda ctx, param, value: _deprecated(value, "--pictures", "--picture"),
 )
 @click.option(
     "--snapshots/--no-snapshots",
@@ -521,11 +550,13 @@ def sweep(
     scheduler_file: str | None,
     timeout: float,
     pictures: bool,
+    pictures_old: bool | None,
     snapshots: bool,
     retry_failed: bool,
     progress: bool | None,
 ) -> None:
     """Run SCENARIO over a grid of values and seeds, or the study file SCENARIO, into --out."""
+    pictures = pictures if pictures_old is None else pictures_old
     from tqdm import tqdm
 
     from eventswarm.studies.sweep import dask_executor, local_executor
@@ -533,6 +564,8 @@ def sweep(
 
     if scheduler and scheduler_file:
         raise click.UsageError("give --scheduler ADDRESS or --scheduler-file PATH, not both")
+    if not Path(study).exists() and find_builtin(study) is None:
+        load_scenario(study)  # neither a file nor a built-in: its one line, with a did-you-mean
     st, runs = _resolve_study(study, grids, seeds, overrides, compact=True)
     if scheduler or scheduler_file:
         executor = dask_executor(scheduler, timeout, scheduler_file=scheduler_file)
@@ -592,7 +625,7 @@ def sweep(
 
 
 @cli.command()
-@click.argument("directory", metavar="DIR", type=click.Path(file_okay=False, exists=True))
+@click.argument("directory", metavar="DIR", type=click.Path())
 @click.option("--x", "x", default=None, metavar="KEY", help="Grid key (or metric) on the x axis.")
 @click.option(
     "--y",
@@ -638,6 +671,10 @@ def plot(
     """
     from eventswarm.figures.study import plot_study, plot_timeseries
 
+    if not Path(directory).is_dir():
+        raise click.ClickException(
+            f"{directory}: no such directory (plot takes a sweep directory or a run directory)"
+        )
     if (Path(directory) / "timeseries.parquet").exists():
         for name, given in (("--x", x), ("--hue", hue), ("--col", col)):
             if given is not None:

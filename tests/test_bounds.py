@@ -61,7 +61,7 @@ CASES = {
     "T of 1e12": (["run.duration=1e12"], "robot cycles"),
     "snapshots filling memory": (
         ["swarm.n=1000", "run.duration=1e6", "run.snapshot_every=0.05"],
-        "of memory, more than this machine's",
+        "of memory, more than this machine's memory",
     ),
     "4,000-vertex obstacle": ([_circle(4000)], "4,000 vertices in all; at most 1,000"),
 }
@@ -96,13 +96,17 @@ SWEEP = ["sweep", OPEN, *SMALL, "--no-progress"]
         (["--seeds", "99999999999"], "seeds: at most 100,000 seeds"),
         (["--seeds", "-1"], "seeds: a count must be >= 1, got -1"),
         (
+            ["--grid", "swarm.n=" + ",".join(map(str, range(10, 1010))), "--seeds", "101"],
+            "the study has 101,000 runs",
+        ),
+        (
             [
                 "--grid",
                 "swarm.n=" + ",".join(map(str, range(10, 1010))),
                 "--grid",
                 "radio.loss=" + ",".join(str(i / 1000) for i in range(1000)),
             ],
-            "the study has 1,000,000 runs",
+            "the study has 1,000,000 grid points",
         ),
         (["--scheduler", "tcp://127.0.0.1:9", "--timeout", "nan"], "--timeout: must be a finite"),
     ],
@@ -128,6 +132,12 @@ def test_deeply_nested_toml_is_one_line(capsys, tmp_path):
     deep.write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
     code, _, err = _call(capsys, "validate", str(deep))
     assert code == 2 and err == [f"eventswarm: error: {deep}: tables or arrays nested too deeply"]
+    # Tables nested by a dotted header: the parser takes them, the copy recursed once a level.
+    deep.write_text("[" + ".".join(["a"] * 5000) + "]\nx = 1\n")
+    code, _, err = _call(capsys, "validate", str(deep))
+    assert code == 2 and err == [
+        f"eventswarm: error: {deep}: tables or arrays nested too deeply (more than 32 levels)"
+    ]
 
 
 def test_discs_that_cannot_fit_are_warned_of():

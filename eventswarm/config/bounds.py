@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "crowding",
     "estimate",
     "memory_limit",
+    "memory_limits",
 ]
 
 #: Cells of the range-query grid (δ/2 wide) over the arena; one int64 each, allocated up front.
@@ -85,11 +87,102 @@ def estimate(scenario: Any) -> Estimate:
 
 
 def memory_limit() -> float:
-    """Return the physical memory of this machine [bytes] (infinite when unknown)."""
+    """Return the memory a run of this process may take [bytes] (infinite when unknown).
+
+    The least of :func:`memory_limits`.
+    """
+    return min(limit for _, limit in memory_limits())
+
+
+def memory_limits(cgroup_root: str | Path = "/sys/fs/cgroup") -> list[tuple[str, float]]:
+    """Every known limit on this process's memory [bytes], each with what sets it.
+
+    Physical memory; the address-space limit (``RLIMIT_AS``, ``ulimit -v``),
+    less what the process maps already; the memory limit of its control group
+    (cgroup v2 ``memory.max``, v1 ``memory.limit_in_bytes``) under ``cgroup_root``.
+    Limits that are not set are infinite.
+    """
+    limits: list[tuple[str, float]] = []
     try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+        limits.append(
+            (
+                "this machine's memory",
+                float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")),
+            )
+        )
     except (ValueError, OSError, AttributeError):
+        limits.append(("this machine's memory", math.inf))
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append(("the address-space limit (ulimit -v) left", float(soft) - _mapped()))
+    except (ImportError, OSError, ValueError):
+        pass
+    cgroup = _cgroup_limit(Path(cgroup_root))
+    if cgroup < math.inf:
+        limits.append(("the control group's memory limit", cgroup))
+    return limits
+
+
+def _mapped() -> float:
+    """Bytes of address space this process maps now (0 when unknown)."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[0])
+        return float(pages * os.sysconf("SC_PAGE_SIZE"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+#: A cgroup v1 limit at or above this (2**62) is the kernel's "no limit".
+_CGROUP_UNLIMITED = 2**62
+
+
+def _cgroup_limit(root: Path) -> float:
+    """Return the least memory limit of this process's cgroup (v2 or v1) and its mount's root."""
+    paths: list[Path] = [root / "memory.max", root / "memory" / "memory.limit_in_bytes"]
+    try:
+        for line in Path("/proc/self/cgroup").read_text().splitlines():
+            _, controllers, where = line.split(":", 2)
+            rel = where.lstrip("/")
+            if controllers == "":
+                paths += [root / rel / "memory.max", root / "unified" / rel / "memory.max"]
+            elif "memory" in controllers.split(","):
+                paths.append(root / "memory" / rel / "memory.limit_in_bytes")
+    except (OSError, ValueError):
+        pass
+    best = math.inf
+    for path in paths:
+        try:
+            text = path.read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < _CGROUP_UNLIMITED:
+            best = min(best, float(text))
+    return best
+
+
+def _cells(width: float, height: float, radio_range: float) -> float:
+    """Cells of the range-query grid, ``ceil(w / (δ/2)) * ceil(h / (δ/2))``, as a float.
+
+    Computed in logarithms first: with extreme sizes (an arena of 1e300 m, a range
+    of 5e-324 m, whose half is 0.0) the ratios overflow or divide by zero, and
+    the count is then only said to be out of reach (``inf``).
+    """
+    if not (width > 0 and height > 0 and radio_range > 0):
         return math.inf
+    log_cells = (
+        math.log10(width) + math.log10(height) - 2 * (math.log10(radio_range) - math.log10(2))
+    )
+    if not log_cells <= math.log10(MAX_ARENA_CELLS) + 1:  # far out of reach (or nan)
+        return 10.0**log_cells if log_cells < 300 else math.inf
+    cell = radio_range / 2
+    return float(math.ceil(width / cell) * math.ceil(height / cell))
+
+
+def _count(x: float) -> str:
+    return f"{x:.3g}" if math.isfinite(x) else "more than 1e+300"
 
 
 def _gib(x: float) -> str:
@@ -123,11 +216,11 @@ def check_bounds(scenario: Any, error: type[Exception] = ValueError) -> None:
                 f"steps), got {value:g}"
             )
     cell = sc.radio.range / 2
-    cells = math.ceil(sc.arena.width / cell) * math.ceil(sc.arena.height / cell)
+    cells = _cells(sc.arena.width, sc.arena.height, sc.radio.range)
     if not cells <= MAX_ARENA_CELLS:
         raise error(
             f"arena.width, arena.height: {sc.arena.width:g} m x {sc.arena.height:g} m is "
-            f"{cells:.3g} cells of radio.range/2 = {cell:g} m; at most {MAX_ARENA_CELLS:,}"
+            f"{_count(cells)} cells of radio.range/2 = {cell:g} m; at most {MAX_ARENA_CELLS:,}"
         )
     if sc.run.entropy_samples > MAX_ENTROPY_SAMPLES:
         raise error(
@@ -163,11 +256,11 @@ def check_bounds(scenario: Any, error: type[Exception] = ValueError) -> None:
             f"run.duration, motion.dt: T/dt = {est.motion_steps:.3g} motion steps; "
             f"at most {MAX_MOTION_STEPS:.3g}"
         )
-    limit = memory_limit()
+    what, limit = min(memory_limits(), key=lambda item: item[1])
     if est.memory > limit:
         raise error(
             f"swarm.n, run.duration, run.snapshot_every: the run needs about {_gib(est.memory)} "
-            f"of memory, more than this machine's {_gib(limit)}"
+            f"of memory, more than {what} ({_gib(limit)})"
         )
 
 

@@ -28,7 +28,10 @@ from eventswarm.config.params import Scenario
 
 __all__ = [
     "ScenarioError",
+    "MAX_DEPTH",
+    "MAX_FILE_BYTES",
     "build",
+    "check_nesting",
     "flat_keys",
     "key_types",
     "parse_value",
@@ -62,6 +65,37 @@ class ScenarioError(ValueError):
     def __init__(self, message: str, key: str | None = None) -> None:
         super().__init__(" ".join(str(message).split()))
         self.key = key
+
+
+#: Most levels of tables and arrays in a scenario or study (the deepest key of a scenario,
+#: a vertex of an obstacle, is 5 levels down); deeper data is refused before it is copied.
+MAX_DEPTH = 32
+#: Largest scenario or study file read [bytes]: 1000 obstacle vertices take some 40 kB.
+MAX_FILE_BYTES = 1_000_000
+
+
+def check_nesting(data: Any, where: str, limit: int = MAX_DEPTH) -> None:
+    """Refuse ``data`` nested more than ``limit`` levels deep, without recursing.
+
+    ``copy.deepcopy`` and the conversion recurse once per level, so data nested
+    thousands of levels deep (``[a.a.a....]``) would end in a ``RecursionError``.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``where`` and the limit.
+    """
+    stack = [(data, 0)]
+    while stack:
+        value, depth = stack.pop()
+        if depth > limit:
+            raise ScenarioError(
+                f"{where}: tables or arrays nested too deeply (more than {limit} levels)"
+            )
+        if isinstance(value, Mapping):
+            stack.extend((v, depth + 1) for v in value.values())
+        elif isinstance(value, list | tuple):
+            stack.extend((v, depth + 1) for v in value)
 
 
 # --------------------------------------------------------------------------- #

@@ -132,9 +132,19 @@ def _get(scenario: Scenario, key: str) -> Any:
     return value
 
 
+#: Longest ``description`` [characters]: it is copied into every run's ``config.toml``.
+MAX_DESCRIPTION = 10_000
+
+
 def _check_values(scenario: Scenario) -> None:
     if not scenario.name.strip():
         raise ScenarioError("name: must not be empty", key="name")
+    if len(scenario.description) > MAX_DESCRIPTION:
+        raise ScenarioError(
+            f"description: at most {MAX_DESCRIPTION:,} characters, got "
+            f"{len(scenario.description):,}",
+            key="description",
+        )
     for key, hint in key_types().items():
         value = _get(scenario, key)
         if hint is float and not math.isfinite(value):

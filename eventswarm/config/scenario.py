@@ -37,8 +37,10 @@ import tomli_w
 
 from eventswarm.config.catalog import find_builtin
 from eventswarm.config.convert import (
+    MAX_FILE_BYTES,
     ScenarioError,
     build,
+    check_nesting,
     flat_keys,
     key_types,
     parse_value,
@@ -56,6 +58,7 @@ __all__ = [
     "dump_scenario",
     "flat_keys",
     "load_scenario",
+    "read_scenario_data",
     "recorded_seed",
     "scenario_from_dict",
     "scenario_to_dict",
@@ -99,6 +102,7 @@ def scenario_from_dict(
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(f"scenario: expected a table, got {show(data)}")
+    check_nesting(data, "scenario")
     if "seed" in data:
         # The seed a run's config.toml records (recorded_seed): not part of the scenario.
         _check_seed(data["seed"])
@@ -159,6 +163,7 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
         of :func:`flat_keys` (whether or not it is present in ``data``).
 
     """
+    check_nesting(data, "scenario")  # before deepcopy, which recurses once per level
     out = copy.deepcopy(data)
     keys = key_types()
     for item in overrides:
@@ -210,6 +215,26 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         invalid.
 
     """
+    data, stem = read_scenario_data(path)
+    data = apply_overrides(data, overrides)
+    return scenario_from_dict(data, name=stem)
+
+
+def read_scenario_data(path: str | Path) -> tuple[dict[str, Any], str]:
+    """Read a scenario file (or a built-in scenario) as nested data, not yet validated.
+
+    Returns
+    -------
+    data : dict
+        As TOML reads it.
+    stem : str
+        The name of a scenario without a ``name`` key.
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read, is too large, not valid TOML, or nested too deeply.
+    """
     path = Path(path)
     source: Path | Traversable = path
     builtin = None if path.exists() else find_builtin(str(path))
@@ -217,7 +242,7 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         # A bare name such as "paper-obstacle" is a built-in scenario.
         source, path = builtin, Path(builtin.name)
     try:
-        raw = source.read_bytes()
+        raw = _read_capped(source)
     except FileNotFoundError:
         raise ScenarioError(
             f"{path}: no such scenario file or built-in scenario (eventswarm scenarios lists them)"
@@ -232,8 +257,20 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         raise ScenarioError(f"{path}: TOML syntax error: {exc}") from None
     except RecursionError:
         raise ScenarioError(f"{path}: tables or arrays nested too deeply") from None
-    data = apply_overrides(data, overrides)
-    return scenario_from_dict(data, name=path.stem)
+    check_nesting(data, str(path))
+    return data, path.stem
+
+
+def _read_capped(source: Path | Traversable) -> bytes:
+    """Read a scenario file, refusing one larger than :data:`MAX_FILE_BYTES` before parsing it."""
+    with source.open("rb") as fh:
+        raw = fh.read(MAX_FILE_BYTES + 1)
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(
+            f"{source}: larger than {MAX_FILE_BYTES:,} bytes; not a scenario file "
+            "(parsing it would take minutes)"
+        )
+    return raw
 
 
 def dump_scenario(scenario: Scenario, path: str | Path, seed: int | None = None) -> None:

@@ -31,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+import numbers
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -41,13 +42,15 @@ from typing import Any
 import tomli_w
 
 from eventswarm.config.catalog import find_builtin
-from eventswarm.config.convert import parse_value
+from eventswarm.config.convert import MAX_FILE_BYTES, check_nesting, parse_value
 from eventswarm.config.labels import value_label
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import (
     ScenarioError,
+    apply_overrides,
     flat_keys,
     load_scenario,
+    read_scenario_data,
     scenario_from_dict,
     scenario_to_dict,
     suggest_key,
@@ -206,18 +209,21 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
             ) from None
         if "," not in text:
             return parse_seeds(count)
-    elif isinstance(spec, bool):
+    elif isinstance(spec, bool) or not isinstance(spec, numbers.Integral | Sequence):
+        # A float (2.0, 7.9), a flag: neither a count nor a list, whatever it rounds to.
         raise StudyError(f"seeds: expected a count or a list of integers, got {spec!r}")
-    elif isinstance(spec, int):
-        if spec < 0:
-            raise StudyError(f"seeds: a count must be >= 1, got {spec}")
-        if spec > MAX_RUNS:
-            raise StudyError(f"seeds: at most {MAX_RUNS:,} seeds, got {spec:,}")
-        seeds = tuple(range(spec))
+    elif isinstance(spec, numbers.Integral):
+        count = int(spec)
+        if count < 0:
+            raise StudyError(f"seeds: a count must be >= 1, got {count}")
+        if count > MAX_RUNS:
+            raise StudyError(f"seeds: at most {MAX_RUNS:,} seeds, got {count:,}")
+        seeds = tuple(range(count))
     else:
-        if not all(isinstance(s, int) and not isinstance(s, bool) for s in spec):
+        # A list is the seeds themselves, even of one element ([3] is seed 3).
+        if not all(isinstance(s, numbers.Integral) and not isinstance(s, bool) for s in spec):
             raise StudyError(f"seeds: expected a list of integers, got {list(spec)!r}")
-        seeds = tuple(spec)
+        seeds = tuple(int(s) for s in spec)
     if not seeds:
         raise StudyError("seeds: zero seeds, nothing to run")
     if any(s < 0 for s in seeds):
@@ -236,8 +242,11 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
 
 #: Largest seed: the results table stores seeds as int64.
 MAX_SEED = 2**63 - 1
-#: Most runs in a study, counted before it is expanded (10⁵ runs take a minute to validate).
+#: Most runs in a study, counted before it is expanded.
 MAX_RUNS = 100_000
+#: Most scenarios a study validates (scenario files x grid points), counted before it is
+#: expanded: each is loaded and validated (a few ms), the seeds of a point are not.
+MAX_POINTS = 1_000
 
 
 def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -323,7 +332,10 @@ def study_from_grid(
 def is_study_file(path: str | Path) -> bool:
     """Whether ``path`` is a TOML file with a ``[study]`` table (else it is a scenario)."""
     try:
-        data = tomllib.loads(locate(path).read_text(encoding="utf-8"))
+        p = locate(path)
+        if p.stat().st_size > MAX_FILE_BYTES:  # not parsed: load_scenario refuses it
+            return False
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
         return False
     return isinstance(data.get("study"), dict)
@@ -352,7 +364,12 @@ def load_study(path: str | Path) -> Study:
     """
     path = locate(path)
     try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise StudyError(f"{path}: larger than {MAX_FILE_BYTES:,} bytes; not a study file")
         data = tomllib.loads(path.read_text(encoding="utf-8"))
+        check_nesting(data, str(path))
+    except ScenarioError as exc:
+        raise StudyError(str(exc)) from None
     except FileNotFoundError:
         raise StudyError(f"{path}: no such study file") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -394,7 +411,7 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: study.plot: expected a table")
     return Study(
         scenarios=tuple((path.parent / n).resolve() for n in names),
-        seeds=parse_seeds(_seeds_value(path, table["seeds"])),
+        seeds=_seeds_value(path, table["seeds"]),
         overrides=tuple(overrides),
         grids=tuple(grids),
         labels=tuple(labels),
@@ -402,13 +419,16 @@ def load_study(path: str | Path) -> Study:
     )
 
 
-def _seeds_value(path: Path, value: Any) -> Any:
-    # In a study file seeds are a TOML integer or array, never text ("3").
+def _seeds_value(path: Path, value: Any) -> tuple[int, ...]:
+    """Return the seeds of ``study.seeds``: a TOML integer or array, never text ("3")."""
     if isinstance(value, str):
         raise StudyError(
             f"{path}: study.seeds: expected a count or a list of integers, got the text {value!r}"
         )
-    return value
+    try:
+        return parse_seeds(value)
+    except StudyError as exc:
+        raise StudyError(f"{path}: study.{exc}") from None
 
 
 # --------------------------------------------------------------------------- #
@@ -504,11 +524,13 @@ def expand(study: Study) -> tuple[list[Run], list[str]]:
         If a point does not validate (unknown key, wrong type, value out of
         range), naming the point.
     """
-    count = (
-        len(study.scenarios)
-        * len(study.seeds)
-        * sum(math.prod(map(len, g.values())) for g in study.grids)
-    )
+    points = len(study.scenarios) * sum(math.prod(map(len, g.values())) for g in study.grids)
+    if points > MAX_POINTS:
+        raise StudyError(
+            f"the study has {points:,} grid points (grid values x scenarios), each a scenario "
+            f"to validate; at most {MAX_POINTS:,} (more seeds cost nothing to validate)"
+        )
+    count = points * len(study.seeds)
     if count > MAX_RUNS:
         raise StudyError(
             f"the study has {count:,} runs (grid points x seeds x scenarios); at most {MAX_RUNS:,}"
@@ -520,6 +542,8 @@ def expand(study: Study) -> tuple[list[Run], list[str]]:
     for path in study.scenarios:
         try:
             name = _scenario_name(path)
+            # Read once, validated at every point (reading is half the cost of a point).
+            data, stem = read_scenario_data(path)
         except ScenarioError as exc:
             raise StudyError(str(exc)) from None
         for grid, label in zip(study.grids, study.labels, strict=True):
@@ -527,7 +551,9 @@ def expand(study: Study) -> tuple[list[Run], list[str]]:
                 point = {"scenario": name, **values} if multi else dict(values)
                 sets = [f"{k}={_toml_text(v)}" for k, v in values.items()]
                 try:
-                    sc, warns = load_scenario(path, [*study.overrides, *sets])
+                    sc, warns = scenario_from_dict(
+                        apply_overrides(data, [*study.overrides, *sets]), name=stem
+                    )
                 except ScenarioError as exc:
                     where = ", ".join(sets) or "the scenario"
                     raise StudyError(f"{where}: {exc}") from None

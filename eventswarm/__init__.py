@@ -45,4 +45,5 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+    # The public names only, not this module's helpers (importlib, Any, ...).
+    return sorted([*__all__, "__version__"])

@@ -29,7 +29,14 @@ from eventswarm.studies.study import (
     resolve_study,
     study_from_grid,
 )
-from eventswarm.studies.sweep import dask_executor, local_executor, results_table
+from eventswarm.studies.sweep import (
+    RunsFailedError,
+    SweepError,
+    check_workers,
+    dask_executor,
+    local_executor,
+    results_table,
+)
 from eventswarm.studies.sweep import sweep as _sweep
 
 __all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
@@ -44,6 +51,7 @@ def sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     snapshots: bool = False,
+    scheduler_file: str | Path | None = None,
 ) -> pd.DataFrame:
     """Run a scenario over a grid of values and seeds; return the results table.
 
@@ -61,39 +69,62 @@ def sweep(
         Dotted scenario keys to the values they take; the study is the
         product of the keys (not with a study file).
     seeds : int or sequence of int, optional
-        How many seeds (0 … seeds − 1), or the seeds themselves; by default
-        one seed, or a study file's own.
+        How many seeds (an int K: 0 … K − 1), or the seeds themselves (a list:
+        ``[3]`` is seed 3); by default one seed, or a study file's own.
     out : str or Path
         The study directory.
     overrides : sequence of str
         ``KEY=VALUE`` overrides applied to every run.
     workers : int, optional
-        Local worker processes (default: every core).
+        Local worker processes, >= 1 (default: every core).
     scheduler : str, optional
         The address of a Dask scheduler to run on instead.
     snapshots : bool
         Keep ``snapshots.npz`` in every run directory.
+    scheduler_file : str or Path, optional
+        Instead of ``scheduler``: the file a Dask scheduler wrote
+        (``dask scheduler --scheduler-file PATH``).
 
     Returns
     -------
     pandas.DataFrame
         ``OUT/results.parquet``: a row per run, its grid values, seed, status
         and every key of ``metrics.json``.
+
+    Raises
+    ------
+    StudyError
+        On a bad study: an unknown key, seeds that are not a count or a list of
+        integers from 0 to 2**63 − 1, too many runs.
+    SweepError
+        If the sweep cannot start: ``workers`` not >= 1, another study in
+        ``out``, an unreachable scheduler.
+    LockError
+        If another sweep is running into ``out``.
+    RunsFailedError
+        If any run of the study failed (a :class:`SweepError`): its ``table``
+        attribute is the results table, failed rows included.
     """
-    spec: str | int | None
-    if seeds is None or isinstance(seeds, int):
-        spec = seeds
-    else:
-        spec = ",".join(str(int(s)) for s in seeds)
+    if scheduler and scheduler_file:
+        raise SweepError("give scheduler= or scheduler_file=, not both")
+    check_workers(workers)  # before the study is expanded: a mistake costs nothing
     if is_study_file(scenario):
         if grid:
             raise StudyError(
                 "grid: cannot be combined with a study file; edit its [[study.grid]] tables"
             )
-        study, runs, _ = resolve_study(scenario, (), spec, overrides)
+        study, runs, _ = resolve_study(scenario, (), seeds, overrides)
     else:
-        study = study_from_grid(scenario, grid or {}, 1 if spec is None else spec, overrides)
+        study = study_from_grid(scenario, grid or {}, 1 if seeds is None else seeds, overrides)
         runs, _ = expand(study)
-    executor = dask_executor(scheduler) if scheduler else local_executor(workers)
-    _sweep(study, runs, out, executor, snapshots=snapshots)
-    return results_table(runs, out)
+    if scheduler or scheduler_file:
+        executor = dask_executor(scheduler, scheduler_file=scheduler_file)
+    else:
+        executor = local_executor(workers)
+    summary = _sweep(study, runs, out, executor, snapshots=snapshots)
+    table = results_table(runs, out)
+    if summary.failed:
+        errors = table.loc[table["status"] == "failed", "error"]
+        first = str(errors.iloc[0]) if len(errors) else "unknown"
+        raise RunsFailedError(table, summary.failed, summary.total, first)
+    return table

@@ -138,7 +138,15 @@ def run(
         bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]",
     ) as bar:
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
-    write_run(result, out_dir, picture=picture)
+    import warnings
+
+    from eventswarm.run import PictureWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PictureWarning)
+        write_run(result, out_dir, picture=picture)
+    for w in caught:  # a picture that failed is one line; the run directory is complete
+        click.echo(f"eventswarm: warning: {out_dir / 'final.png'}: {w.message}", err=True)
     click.echo(_summary(result.metrics, out_dir, result))
 
 
@@ -442,7 +450,7 @@ def _resolve_study(
 )
 @click.option(
     "--workers",
-    type=click.IntRange(min=1),
+    type=int,
     default=None,
     help="Local worker processes [every core].",
 )

@@ -36,6 +36,7 @@ import math
 import os
 import shutil
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -47,18 +48,26 @@ import pandas as pd
 from threadpoolctl import threadpool_limits
 
 from eventswarm.config.params import Scenario
-from eventswarm.config.scenario import dump_scenario, load_scenario
+from eventswarm.config.scenario import ScenarioError, check_seed, dump_scenario, load_scenario
 from eventswarm.core import jit
 from eventswarm.metrics import beacons as beacon_metrics
 from eventswarm.metrics import trips as metrics
 from eventswarm.metrics.recovery import fault_metrics
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
-from eventswarm.rundir import check_target, swap_in, write_manifest
+from eventswarm.rundir import RunDirError, check_target, swap_in, write_manifest
 from eventswarm.swarm.env import SwarmEnv
 from eventswarm.swarm.policies import COMPILED
 
-__all__ = ["METRIC_KEYS", "RunResult", "fault_free", "read_run", "simulate", "write_run"]
+__all__ = [
+    "METRIC_KEYS",
+    "PictureWarning",
+    "RunResult",
+    "fault_free",
+    "read_run",
+    "simulate",
+    "write_run",
+]
 
 #: Keys always present in ``metrics.json``.
 METRIC_KEYS = (
@@ -171,7 +180,21 @@ def simulate(
     Returns
     -------
     RunResult
+
+    Raises
+    ------
+    eventswarm.config.scenario.ScenarioError
+        If ``scenario`` is not a :class:`Scenario` (a name or a path: load it
+        with :func:`eventswarm.config.scenario.load_scenario`), or ``seed`` is
+        not an integer from 0 to 2**63 − 1.
     """
+    if not isinstance(scenario, Scenario):
+        what = f"the {type(scenario).__name__} {scenario!r}"[:120]
+        raise ScenarioError(
+            f"simulate: expected a Scenario, got {what}; load a name or a file first: "
+            "scenario, warnings = load_scenario(NAME_OR_PATH)"
+        )
+    seed = check_seed(seed)
     # Compiled kernels are loaded (or, once per install, compiled) before the clock starts.
     jit.warm_up()
     # One BLAS thread: numpy's dot product splits long vectors across
@@ -411,19 +434,55 @@ def _write_files(result: RunResult, out: Path, picture: bool, snapshots: bool) -
     if snapshots:
         np.savez_compressed(out / "snapshots.npz", **result.snapshots)  # type: ignore[arg-type]
     if picture:
-        from eventswarm.figures.state import plot_state
+        _draw_final(result, out / "final.png")
 
-        plot_state(result.scenario, result.snapshots, -1, out / "final.png", seed=result.seed)
+
+class PictureWarning(UserWarning):
+    """``final.png`` could not be drawn; the run directory holds everything else."""
+
+
+def _draw_final(result: RunResult, path: Path) -> None:
+    """Draw ``final.png``, best effort: a picture that fails never loses the run."""
+    from eventswarm.figures.state import plot_state
+
+    try:
+        plot_state(result.scenario, result.snapshots, -1, path, seed=result.seed)
+    except Exception as exc:  # any drawing failure: the data are written, the picture is not
+        path.unlink(missing_ok=True)
+        warnings.warn(
+            PictureWarning(
+                f"final.png not drawn ({type(exc).__name__}: {' '.join(str(exc).split())}); "
+                "the run directory holds everything else"
+            ),
+            stacklevel=2,
+        )
 
 
 def read_run(path: str | Path) -> RunResult:
-    """Read a run directory written by :func:`write_run`."""
+    """Read a run directory written by :func:`write_run` (``eventswarm run``, or a sweep's run).
+
+    ``snapshots`` is empty for a run directory written without ``snapshots.npz``
+    (a sweep's run without ``--snapshots``).
+
+    Raises
+    ------
+    eventswarm.rundir.RunDirError
+        If ``path`` is not a run directory with results (no such directory,
+        no ``config.toml`` or ``metrics.json``: a sweep's failed run has neither results).
+    """
     path = Path(path)
+    if not path.is_dir():
+        raise RunDirError(f"{path}: no such run directory")
+    for name in ("config.toml", "metrics.json"):
+        if not (path / name).is_file():
+            raise RunDirError(f"{path}: not a run directory with results (no {name})")
     scenario, _ = load_scenario(path / "config.toml")
     with open(path / "metrics.json", encoding="utf-8") as fh:
         m = json.load(fh)
-    with np.load(path / "snapshots.npz") as npz:
-        snaps = {k: npz[k] for k in npz.files}
+    snaps: dict[str, np.ndarray] = {}
+    if (path / "snapshots.npz").is_file():
+        with np.load(path / "snapshots.npz") as npz:
+            snaps = {k: npz[k] for k in npz.files}
     links_path = path / "links.parquet"
     beacons_path = path / "beacons.parquet"
     return RunResult(

@@ -92,7 +92,7 @@ SWEEP = ["sweep", OPEN, *SMALL, "--no-progress"]
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--seeds", "18446744073709551616,1"], "seeds: at most 9223372036854775807 (2**63 - 1"),
+        (["--seeds", "18446744073709551616,1"], "seeds: must be from 0 to 2**63 - 1"),
         (["--seeds", "99999999999"], "seeds: at most 100,000 seeds"),
         (["--seeds", "-1"], "seeds: a count must be >= 1, got -1"),
         (

@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import copy
+import numbers
 import tomllib
 from collections.abc import Mapping, Sequence
 from importlib.resources.abc import Traversable
@@ -54,7 +55,9 @@ from eventswarm.config.rules import validate_scenario
 
 __all__ = [
     "ScenarioError",
+    "MAX_SEED",
     "apply_overrides",
+    "check_seed",
     "dump_scenario",
     "flat_keys",
     "load_scenario",
@@ -105,16 +108,36 @@ def scenario_from_dict(
     check_nesting(data, "scenario")
     if "seed" in data:
         # The seed a run's config.toml records (recorded_seed): not part of the scenario.
-        _check_seed(data["seed"])
+        check_seed(data["seed"])
         data = {k: v for k, v in data.items() if k != "seed"}
     base = Scenario() if "name" in data else Scenario(name=name)
     scenario = build(Scenario, data, "", base)
     return scenario, validate_scenario(scenario)
 
 
-def _check_seed(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ScenarioError(f"seed: expected an integer >= 0, got {show(value)}", key="seed")
+#: Largest seed: the results table stores seeds as int64.
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(value: Any, key: str = "seed") -> int:
+    """Return ``value`` as a seed: an integer from 0 to :data:`MAX_SEED` (not a bool, a float, text).
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``key`` and what was given.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ScenarioError(
+            f"{key}: expected an integer from 0 to 2**63 - 1, got {show(value)}", key=key
+        )
+    value = int(value)
+    if not 0 <= value <= MAX_SEED:
+        raise ScenarioError(
+            f"{key}: must be from 0 to 2**63 - 1 (the largest seed the results table stores "
+            f"as int64), got {value}",
+            key=key,
+        )
     return value
 
 
@@ -134,7 +157,7 @@ def recorded_seed(path: str | Path) -> int:
         data = tomllib.loads(p.read_text(encoding="utf-8")) if p.is_file() else {}
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return 0  # load_scenario has already reported what is wrong with the file
-    return _check_seed(data["seed"]) if "seed" in data else 0
+    return check_seed(data["seed"]) if "seed" in data else 0
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:

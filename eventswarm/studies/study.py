@@ -48,6 +48,7 @@ from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import (
     ScenarioError,
     apply_overrides,
+    check_seed,
     flat_keys,
     load_scenario,
     read_scenario_data,
@@ -228,11 +229,11 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
         raise StudyError("seeds: zero seeds, nothing to run")
     if any(s < 0 for s in seeds):
         raise StudyError(f"seeds: must be >= 0, got {list(seeds)}")
-    if any(s > MAX_SEED for s in seeds):
-        raise StudyError(
-            f"seeds: at most {MAX_SEED} (2**63 - 1, the largest seed the results table stores "
-            f"as int64; numpy's SeedSequence would take more), got {max(seeds)}"
-        )
+    for s in seeds:
+        try:
+            check_seed(s, "seeds")
+        except ScenarioError as exc:
+            raise StudyError(str(exc)) from None
     if len(seeds) > MAX_RUNS:
         raise StudyError(f"seeds: at most {MAX_RUNS:,} seeds, got {len(seeds):,}")
     if len(set(seeds)) != len(seeds):
@@ -240,8 +241,6 @@ def parse_seeds(spec: int | str | Sequence[int]) -> tuple[int, ...]:
     return seeds
 
 
-#: Largest seed: the results table stores seeds as int64.
-MAX_SEED = 2**63 - 1
 #: Most runs in a study, counted before it is expanded.
 MAX_RUNS = 100_000
 #: Most scenarios a study validates (scenario files x grid points), counted before it is
@@ -286,7 +285,7 @@ def _check_grid(grid: Mapping[str, Any], where: str) -> dict[str, list[Any]]:
 def study_from_args(
     scenario: str | Path,
     grids: Sequence[str] = (),
-    seeds: str | int = 1,
+    seeds: str | int | Sequence[int] = 1,
     overrides: Sequence[str] = (),
 ) -> Study:
     """Build the study of ``eventswarm sweep SCENARIO --grid ... --seeds ... --set ...``.
@@ -603,7 +602,7 @@ def scenario_of(run: Run) -> Scenario:
 def resolve_study(
     path: str | Path,
     grids: Sequence[str] = (),
-    seeds: str | int | None = None,
+    seeds: str | int | Sequence[int] | None = None,
     overrides: Sequence[str] = (),
 ) -> tuple[Study, list[Run], list[str]]:
     """Build the study of a study file, or of a scenario with grids, and expand it.

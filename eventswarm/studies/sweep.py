@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 import shutil
 import tempfile
@@ -45,8 +46,10 @@ from eventswarm.studies.workers import Death, run_pool, sigterm_as_interrupt
 
 __all__ = [
     "WALL_COLUMNS",
+    "RunsFailedError",
     "SweepError",
     "SweepSummary",
+    "check_workers",
     "dask_executor",
     "failed_task",
     "local_executor",
@@ -67,6 +70,45 @@ class SweepError(RuntimeError):
 
     def __init__(self, message: str) -> None:
         super().__init__(" ".join(str(message).split()))
+
+
+class RunsFailedError(SweepError):
+    """A sweep that ended with failed runs (:func:`eventswarm.sweep` raises it).
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        The results table, failed runs included (``status`` ``failed``, ``error``).
+    failed, total : int
+        Failed runs, and runs in the study.
+    first_error : str
+        The ``error`` of the first failed run.
+    """
+
+    def __init__(self, table: pd.DataFrame, failed: int, total: int, first_error: str) -> None:
+        super().__init__(
+            f"{failed} of {total} runs failed; the first: {first_error} "
+            "(the table is this exception's .table)"
+        )
+        self.table = table
+        self.failed = failed
+        self.total = total
+        self.first_error = first_error
+
+
+def check_workers(workers: Any) -> int | None:
+    """Return ``workers`` if it is a number of local worker processes (>= 1) or ``None``.
+
+    Raises
+    ------
+    SweepError
+        On 0, a negative number, a bool, a float or text.
+    """
+    if workers is None:
+        return None
+    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral) or workers < 1:
+        raise SweepError(f"workers: expected a number of processes >= 1, got {workers!r}")
+    return int(workers)
 
 
 @dataclass(frozen=True)
@@ -254,9 +296,10 @@ def local_executor(workers: int | None = None) -> Executor:
     replaced; the others go on (:func:`eventswarm.studies.workers.run_pool`). Workers
     end with the sweep, however it ends.
     """
+    chosen = check_workers(workers)
 
     def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
-        k = workers or os.cpu_count() or 1
+        k = chosen or os.cpu_count() or 1
         tasks = [(r, pictures, snapshots) for r in runs]
         for item in run_pool(run_task, tasks, k):
             if isinstance(item, Death):

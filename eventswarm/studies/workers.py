@@ -9,7 +9,9 @@ means (a sweep makes it a ``failed`` row).
 
 Workers never outlive the process that started them:
 
-- they are its direct children (``spawn``), and ask the kernel for SIGKILL
+- they are its direct children (``spawn``: a forked child would inherit the
+  parent's threads' locks -- numba's, Dask's, a notebook's -- held or not),
+  started without re-running the caller's ``__main__`` (:func:`_main_hidden`), and ask the kernel for SIGKILL
   when it dies (``prctl(PR_SET_PDEATHSIG)``, Linux);
 - a thread in each watches the parent (a ``pidfd`` where the system has
   one, else polling), for systems without ``PR_SET_PDEATHSIG``;
@@ -35,7 +37,6 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
-from pathlib import Path
 from typing import Any
 
 __all__ = ["Death", "describe_exit", "run_pool", "sigterm_as_interrupt"]
@@ -114,26 +115,35 @@ def _serve(conn: Connection, parent: int, function: Callable[..., Any]) -> None:
 
 
 @contextmanager
-def _main_from_no_file() -> Iterator[None]:
-    """Let worker processes start when ``__main__`` is not a file (stdin, ``-c``, a notebook).
+def _main_hidden() -> Iterator[None]:
+    """Start worker processes that never run the caller's ``__main__`` again.
 
-    A worker started by ``multiprocessing`` (forkserver, spawn) runs the
-    parent's ``__main__`` again from its file: with a script read from stdin
-    that file is ``<stdin>``, which does not exist, and every worker dies.
-    The workers need nothing from ``__main__`` (they run the function
-    they are given, from the package), so while they start, a
-    ``__main__`` whose file does not exist hides that name.
+    A process started by ``multiprocessing`` with ``spawn`` (or ``forkserver``)
+    first re-imports the parent's ``__main__`` -- from its file, or by module
+    name under ``python -m`` -- so that objects defined there can be unpickled.
+    A script without ``if __name__ == "__main__":`` would then run again in
+    every worker (its own sweep, refused by the lock: every run failed), and
+    a script read from stdin (``<stdin>``) cannot be re-read at all. The
+    workers need nothing from ``__main__``: they run a function of the
+    package on runs of the package. So while they start, ``__main__`` shows
+    neither its file nor its module spec, and the child leaves it alone.
     """
     main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if main is None or path is None or Path(path).is_file():
+    if main is None:
         yield
         return
-    del main.__file__
+    hidden = {
+        name: main.__dict__[name] for name in ("__file__", "__spec__") if name in main.__dict__
+    }
+    for name in hidden:
+        if name == "__spec__":
+            main.__spec__ = None
+        else:
+            del main.__file__
     try:
         yield
     finally:
-        main.__file__ = path
+        main.__dict__.update(hidden)
 
 
 class _Worker:
@@ -142,7 +152,7 @@ class _Worker:
         self.process = ctx.Process(
             target=_serve, args=(child, os.getpid(), function), name="eventswarm-worker"
         )
-        with _main_from_no_file():
+        with _main_hidden():
             self.process.start()
         child.close()
         self.task: int | None = None

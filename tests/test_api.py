@@ -2,17 +2,25 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from conftest import ROOT
 
 import eventswarm as es
+from eventswarm.config.scenario import ScenarioError
+from eventswarm.run import PictureWarning
+from eventswarm.rundir import RunDirError, problem
+from eventswarm.studies.study import StudyError
+from eventswarm.studies.sweep import RunsFailedError, SweepError
 
 SMALL = ["swarm.n=12", "run.duration=20"]
+SMALL_SWEEP = ["swarm.n=8", "run.duration=5"]
 
 
 def test_the_api_names_are_the_documented_ones() -> None:
@@ -122,3 +130,101 @@ def test_a_grid_of_list_values_from_python(tmp_path: Path) -> None:
         for d in table["run_dir"]
     )
     assert got == sorted(centres)
+
+
+def test_a_sweep_from_a_script_file_without_a_main_guard(tmp_path: Path) -> None:
+    # As docs/api.md promises: no `if __name__ == "__main__":`. The workers must not run the
+    # script again (they used to: each started its own sweep, refused by the lock).
+    script = tmp_path / "study.py"
+    marker = tmp_path / "started"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import eventswarm as es
+            with open({str(marker)!r}, "a") as fh:
+                fh.write("x")
+            t = es.sweep("paper-open", grid={{"swarm.n": [8, 10]}}, seeds=1,
+                         out={str(tmp_path / "s")!r}, overrides=["run.duration=5"], workers=2)
+            print(sorted(t["status"]))
+            """
+        )
+    )
+    proc = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=600, cwd=tmp_path
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip().splitlines()[-1] == "['ok', 'ok']"
+    assert marker.read_text() == "x"  # the script ran once, in the caller only
+
+
+def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
+    # 200 static bodies of 20 cm do not fit the arena: the scenario validates, placement raises.
+    with pytest.raises(RunsFailedError) as caught:
+        es.sweep(
+            "paper-open",
+            grid={"swarm.n": [5, 200]},
+            seeds=1,
+            out=tmp_path / "s",
+            overrides=["policy=static", "run.duration=5", "motion.diameter=0.2"],
+            workers=1,
+        )
+    err = caught.value
+    assert isinstance(err, SweepError)
+    assert (err.failed, err.total) == (1, 2)
+    assert err.first_error.startswith("PlacementError: no room")
+    assert "1 of 2 runs failed" in str(err) and "\n" not in str(err)
+    assert sorted(err.table["status"]) == ["failed", "ok"]
+
+
+def test_sweep_seeds_and_workers_are_checked_as_the_cli_checks_them(tmp_path: Path) -> None:
+    table = es.sweep(
+        "paper-open", seeds=[3], out=tmp_path / "one", overrides=SMALL_SWEEP, workers=1
+    )
+    assert list(table["seed"]) == [3]  # a list is the seeds, even of one element
+    for seeds, words in (
+        ([7.9], "seeds: expected a list of integers"),
+        ([1.5], "seeds: expected a list of integers"),
+        ([-1], "seeds: must be >= 0"),
+        ("abc", "seeds: expected a count K or a list"),
+        (True, "seeds: expected a count or a list of integers"),
+        (2.0, "seeds: expected a count or a list of integers"),
+        ([2**64], "seeds: must be from 0 to 2**63 - 1"),
+    ):
+        with pytest.raises(StudyError, match=re.escape(words)):
+            es.sweep("paper-open", seeds=seeds, out=tmp_path / "bad", overrides=SMALL_SWEEP)
+    for workers in (-1, 0, 1.5, True, "2"):
+        with pytest.raises(SweepError, match="workers: expected a number of processes >= 1"):
+            es.sweep("paper-open", out=tmp_path / "bad", overrides=SMALL_SWEEP, workers=workers)
+    assert not (tmp_path / "bad").exists()  # refused before anything is written
+
+
+def test_simulate_refuses_what_is_not_a_scenario_or_a_seed() -> None:
+    with pytest.raises(ScenarioError, match="simulate: expected a Scenario, got the str"):
+        es.simulate("paper-open")  # type: ignore[arg-type]
+    scenario, _ = es.load_scenario("paper-open", SMALL)
+    for seed in (-1, 1.5, "1", True, 2**64):
+        with pytest.raises(ScenarioError, match=r"^seed: "):
+            es.simulate(scenario, seed=seed)  # type: ignore[arg-type]
+
+
+def test_read_run_reads_a_sweep_run_without_snapshots_and_names_run_directories(
+    tmp_path: Path,
+) -> None:
+    table = es.sweep("paper-open", out=tmp_path / "s", overrides=SMALL_SWEEP, workers=1)
+    run_dir = tmp_path / "s" / table["run_dir"].iloc[0]
+    assert not (run_dir / "snapshots.npz").exists()
+    back = es.read_run(run_dir)
+    assert back.snapshots == {} and back.metrics["round_trips"] == table["round_trips"].iloc[0]
+    with pytest.raises(RunDirError, match="nope: no such run directory"):
+        es.read_run(tmp_path / "nope")
+    # A picture of a run without snapshots cannot be drawn: the run directory is written all
+    # the same, with a one-line warning, and is complete by its manifest.
+    with pytest.warns(PictureWarning, match="final.png not drawn"):
+        es.write_run(back, tmp_path / "copy", picture=True)
+    assert not (tmp_path / "copy" / "final.png").exists()
+    assert problem(tmp_path / "copy") is None
+    assert es.read_run(tmp_path / "copy").metrics == back.metrics
+
+
+def test_dir_lists_only_the_public_names() -> None:
+    assert dir(es) == sorted([*es.__all__, "__version__"])

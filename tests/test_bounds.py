@@ -61,9 +61,23 @@ CASES = {
     "T of 1e12": (["run.duration=1e12"], "robot cycles"),
     "snapshots filling memory": (
         ["swarm.n=1000", "run.duration=1e6", "run.snapshot_every=0.05"],
-        "of memory, more than this machine's memory",
+        "of memory, more than",
     ),
     "4,000-vertex obstacle": ([_circle(4000)], "4,000 vertices in all; at most 1,000"),
+    # Sizes whose cell count overflows a float, or whose half range is 0.0.
+    "arena of 1e300 x 1e300 m": (
+        ["arena.width=1e300", "arena.height=1e300"],
+        "more than 1e+300 cells of radio.range/2",
+    ),
+    "arena of 1e308 m": (["arena.width=1e308"], "more than 1e+300 cells of radio.range/2"),
+    "range of 1e-300 m": (["radio.range=1e-300"], "more than 1e+300 cells of radio.range/2"),
+    "range of 1e-320 m": (["radio.range=1e-320"], "more than 1e+300 cells of radio.range/2"),
+    "range of 5e-324 m": (["radio.range=5e-324"], "cells of radio.range/2 = 0 m"),
+    "range of 1e-4 m": (["radio.range=1e-4"], "3e+09 cells of radio.range/2"),
+    "a 20,000-character description": (
+        ["description=" + "x" * 20_000],
+        "description: at most 10,000 characters, got 20,000",
+    ),
 }
 
 
@@ -147,3 +161,79 @@ def test_discs_that_cannot_fit_are_warned_of():
     assert any("most robots will never be released" in w for w in warns), warns
     _, warns = load_scenario(OPEN)
     assert not any("never be released" in w for w in warns)
+
+
+def test_a_huge_scenario_file_is_refused_before_it_is_parsed(capsys, tmp_path):
+    # A 50 MB description took 49 s to parse and validate; it is refused unread.
+    big = tmp_path / "desc.toml"
+    big.write_text('description = "' + "x" * 50_000_000 + '"\n')
+    code, _, err = _call(capsys, "validate", str(big))
+    assert code == 2 and err == [
+        f"eventswarm: error: {big}: larger than 1,000,000 bytes; not a scenario file "
+        "(parsing it would take minutes)"
+    ]
+
+
+def test_a_study_of_too_many_grid_points_is_refused_before_it_is_expanded(capsys, tmp_path):
+    # 10,000 grid points x 10 seeds took over a minute to validate (a scenario per point).
+    study = tmp_path / "study.toml"
+    values = ",".join(str(i) for i in range(10, 10_010))
+    study.write_text(
+        f'[study]\nscenario = "{OPEN}"\nseeds = 10\n[[study.grid]]\n"swarm.n" = [{values}]\n'
+    )
+    code, _, err = _call(capsys, "validate", str(study))
+    assert code == 2 and len(err) == 1 and "the study has 10,000 grid points" in err[0], err
+
+
+def test_seeds_of_a_float_in_a_study_file_are_one_line(capsys, tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(f'[study]\nscenario = "{OPEN}"\nseeds = 2.0\n')
+    code, _, err = _call(capsys, "validate", str(study))
+    assert code == 2 and err == [
+        f"eventswarm: error: {study}: study.seeds: expected a count or a list of integers, got 2.0"
+    ]
+
+
+def _limit_address_space(limit: int) -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def test_the_memory_bound_respects_the_address_space_limit(tmp_path):
+    # 10^7 robots for 100 s: about 23 GiB. Under `ulimit -v` 6 GiB it passed validation and died
+    # of a MemoryError; it is refused up front, naming the limit.
+    import functools
+    import subprocess
+    import sys
+
+    argv = [sys.executable, "-m", "eventswarm.cli", "validate", OPEN, "--set", "swarm.n=10000000"]
+    argv += ["--set", "run.duration=100"]
+    proc = subprocess.run(
+        argv,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        preexec_fn=functools.partial(_limit_address_space, 6 * 2**30),
+    )
+    err = [
+        line
+        for line in proc.stderr.splitlines()
+        if "warning:" not in line and "compiling" not in line
+    ]
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert len(err) == 1 and "more than the address-space limit (ulimit -v) left" in err[0], err
+
+
+def test_the_memory_bound_reads_the_cgroup_limits(tmp_path):
+    from eventswarm.config.bounds import memory_limits
+
+    (tmp_path / "memory").mkdir()
+    (tmp_path / "memory.max").write_text("max\n")  # v2, no limit
+    (tmp_path / "memory" / "memory.limit_in_bytes").write_text("9223372036854771712\n")
+    assert "the control group's memory limit" not in dict(memory_limits(tmp_path))
+    (tmp_path / "memory.max").write_text("2147483648\n")
+    assert dict(memory_limits(tmp_path))["the control group's memory limit"] == 2**31
+    (tmp_path / "memory.max").unlink()
+    (tmp_path / "memory" / "memory.limit_in_bytes").write_text("1073741824\n")  # v1
+    assert dict(memory_limits(tmp_path))["the control group's memory limit"] == 2**30

@@ -471,3 +471,24 @@ def test_a_cold_sweep_says_once_that_it_compiles(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("eventswarm: compiling the simulation kernels") == 1, proc.stderr
+
+
+def test_a_picture_of_overflowed_weights_and_lost_robots_is_drawn(tmp_path):
+    # A run whose beacon weights overflowed (inf), whose guides are not finite, or whose robot
+    # left the plane (nan position): one nan marker size or arrow failed the whole final.png
+    # ("need at least one array to concatenate"). The finite robots are drawn.
+    import numpy as np
+
+    import eventswarm as es
+    from eventswarm.figures.state import plot_state
+    from eventswarm.model.states import BEACON
+
+    scenario, _ = es.load_scenario("paper-open", ["swarm.n=12", "run.duration=20"])
+    result = es.simulate(scenario, seed=0)
+    beacons = np.flatnonzero(result.snapshots["state"][-1] == BEACON)
+    assert len(beacons) >= 2
+    for key, value in (("weights", np.inf), ("guides", np.nan), ("pos", np.nan)):
+        snaps = {k: v.copy() for k, v in result.snapshots.items()}
+        snaps[key][-1, beacons[0]] = value
+        out = plot_state(scenario, snaps, -1, tmp_path / f"{key}.png", seed=0)
+        assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", key

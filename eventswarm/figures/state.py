@@ -121,6 +121,19 @@ def save_with_legend(fig: Figure, ax: Axes, path: str | Path) -> Path:
     return path
 
 
+def _beacon_sizes(w: np.ndarray) -> np.ndarray:
+    """Marker areas of beacons of total weights ``w``: 4 to 64 points², in proportion to ``w``.
+
+    A weight that overflowed (``inf``, or ``nan`` from ``inf - inf``) gets the largest
+    marker: one nan size made matplotlib fail on the whole picture.
+    """
+    finite = np.isfinite(w)
+    size = np.full(w.shape, 64.0)
+    top = float(w[finite].max()) if finite.any() else 0.0
+    size[finite] = 4.0 + 60.0 * w[finite] / top if top > 0 else 4.0
+    return size
+
+
 def plot_state(
     scenario: Scenario,
     snapshots: dict[str, np.ndarray],
@@ -156,18 +169,21 @@ def plot_state(
     ax = fig.subplots()
     draw_arena(ax, scenario)
 
-    b = state == BEACON
+    # Robots whose position is not finite cannot be drawn (and would void the whole picture).
+    b = (state == BEACON) & np.isfinite(pos).all(axis=1)
     if b.any():
-        w = weights[b].sum(axis=1)
-        size = 4.0 + 60.0 * w / w.max() if w.max() > 0 else np.full(w.shape, 4.0)
+        size = _beacon_sizes(weights[b].sum(axis=1))
         ax.scatter(pos[b, 0], pos[b, 1], s=size, c="black", zorder=3, label=BEACON_LABEL)
-        scale = 0.15 / max(float(np.abs(guides[b]).max()), 1e-12)
+        # Arrows only where both guides are finite, scaled by the largest finite one.
+        g = b & np.isfinite(guides).all(axis=(1, 2))
+        top = float(np.abs(guides[g]).max()) if g.any() else 0.0
+        scale = 0.15 / max(top, 1e-12)
         for s, colour in ((0, "tab:green"), (1, "tab:red")):
             ax.quiver(
-                pos[b, 0],
-                pos[b, 1],
-                guides[b, s, 0] * scale,
-                guides[b, s, 1] * scale,
+                pos[g, 0],
+                pos[g, 1],
+                guides[g, s, 0] * scale,
+                guides[g, s, 1] * scale,
                 color=colour,
                 angles="xy",
                 scale_units="xy",
@@ -180,7 +196,7 @@ def plot_state(
         (F1, "tab:blue", FORAGER_LABELS[0]),
         (F2, "tab:orange", FORAGER_LABELS[1]),
     ):
-        f = state == code
+        f = (state == code) & np.isfinite(pos).all(axis=1)
         if f.any():
             ax.scatter(pos[f, 0], pos[f, 1], s=14, c=colour, zorder=4, label=label)
     title = run_title(scenario, seed).split("\n", 1)

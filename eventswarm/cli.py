@@ -151,10 +151,18 @@ def run(
         bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]",
     ) as bar:
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
-    try:
-        write_run(result, out_dir, picture=picture)
-    except RunDirError as exc:  # known only once written; the message says where the run is
-        raise click.ClickException(str(exc)) from None
+    import warnings
+
+    from eventswarm.run import PictureWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", PictureWarning)
+        try:
+            write_run(result, out_dir, picture=picture)
+        except RunDirError as exc:  # known only once written; the message says where the run is
+            raise click.ClickException(str(exc)) from None
+    for w in caught:  # a picture that failed is one line; the run directory is complete
+        click.echo(f"eventswarm: warning: {out_dir / 'final.png'}: {w.message}", err=True)
     click.echo(_summary(result.metrics, out_dir, result))
 
 
@@ -493,7 +501,7 @@ def _resolve_study(
 )
 @click.option(
     "--workers",
-    type=click.IntRange(min=1),
+    type=int,
     default=None,
     help="Local worker processes [every core].",
 )

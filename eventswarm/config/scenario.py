@@ -27,6 +27,7 @@ Examples
 from __future__ import annotations
 
 import copy
+import numbers
 import tomllib
 from collections.abc import Mapping, Sequence
 from importlib.resources.abc import Traversable
@@ -37,8 +38,10 @@ import tomli_w
 
 from eventswarm.config.catalog import builtin_scenarios, find_builtin
 from eventswarm.config.convert import (
+    MAX_FILE_BYTES,
     ScenarioError,
     build,
+    check_nesting,
     flat_keys,
     key_types,
     parse_value,
@@ -53,10 +56,13 @@ from eventswarm.config.rules import validate_scenario
 
 __all__ = [
     "ScenarioError",
+    "MAX_SEED",
     "apply_overrides",
+    "check_seed",
     "dump_scenario",
     "flat_keys",
     "load_scenario",
+    "read_scenario_data",
     "recorded_seed",
     "scenario_from_dict",
     "scenario_to_dict",
@@ -100,18 +106,39 @@ def scenario_from_dict(
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(f"scenario: expected a table, got {show(data)}")
+    check_nesting(data, "scenario")
     if "seed" in data:
         # The seed a run's config.toml records (recorded_seed): not part of the scenario.
-        _check_seed(data["seed"])
+        check_seed(data["seed"])
         data = {k: v for k, v in data.items() if k != "seed"}
     base = Scenario() if "name" in data else Scenario(name=name)
     scenario = build(Scenario, data, "", base)
     return scenario, validate_scenario(scenario)
 
 
-def _check_seed(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ScenarioError(f"seed: expected an integer >= 0, got {show(value)}", key="seed")
+#: Largest seed: the results table stores seeds as int64.
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(value: Any, key: str = "seed") -> int:
+    """Return ``value`` as a seed: an integer from 0 to :data:`MAX_SEED` (not a bool, a float, text).
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``key`` and what was given.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ScenarioError(
+            f"{key}: expected an integer from 0 to 2**63 - 1, got {show(value)}", key=key
+        )
+    value = int(value)
+    if not 0 <= value <= MAX_SEED:
+        raise ScenarioError(
+            f"{key}: must be from 0 to 2**63 - 1 (the largest seed the results table stores "
+            f"as int64), got {value}",
+            key=key,
+        )
     return value
 
 
@@ -131,7 +158,7 @@ def recorded_seed(path: str | Path) -> int:
         data = tomllib.loads(p.read_text(encoding="utf-8")) if p.is_file() else {}
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return 0  # load_scenario has already reported what is wrong with the file
-    return _check_seed(data["seed"]) if "seed" in data else 0
+    return check_seed(data["seed"]) if "seed" in data else 0
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
@@ -160,6 +187,7 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
         of :func:`flat_keys` (whether or not it is present in ``data``).
 
     """
+    check_nesting(data, "scenario")  # before deepcopy, which recurses once per level
     out = copy.deepcopy(data)
     keys = key_types()
     for item in overrides:
@@ -222,6 +250,26 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         invalid.
 
     """
+    data, stem = read_scenario_data(path)
+    data = apply_overrides(data, overrides)
+    return scenario_from_dict(data, name=stem)
+
+
+def read_scenario_data(path: str | Path) -> tuple[dict[str, Any], str]:
+    """Read a scenario file (or a built-in scenario) as nested data, not yet validated.
+
+    Returns
+    -------
+    data : dict
+        As TOML reads it.
+    stem : str
+        The name of a scenario without a ``name`` key.
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read, is too large, not valid TOML, or nested too deeply.
+    """
     path = Path(path)
     source: Path | Traversable = path
     builtin = None if path.exists() else find_builtin(str(path))
@@ -229,7 +277,7 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         # A bare name such as "paper-obstacle" is a built-in scenario.
         source, path = builtin, Path(builtin.name)
     try:
-        raw = source.read_bytes()
+        raw = _read_capped(source)
     except FileNotFoundError:
         raise ScenarioError(
             f"{path}: no such scenario file or built-in scenario{_suggest_builtin(str(path))} "
@@ -245,8 +293,20 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> tuple[Scen
         raise ScenarioError(f"{path}: TOML syntax error: {exc}") from None
     except RecursionError:
         raise ScenarioError(f"{path}: tables or arrays nested too deeply") from None
-    data = apply_overrides(data, overrides)
-    return scenario_from_dict(data, name=path.stem)
+    check_nesting(data, str(path))
+    return data, path.stem
+
+
+def _read_capped(source: Path | Traversable) -> bytes:
+    """Read a scenario file, refusing one larger than :data:`MAX_FILE_BYTES` before parsing it."""
+    with source.open("rb") as fh:
+        raw = fh.read(MAX_FILE_BYTES + 1)
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(
+            f"{source}: larger than {MAX_FILE_BYTES:,} bytes; not a scenario file "
+            "(parsing it would take minutes)"
+        )
+    return raw
 
 
 def dump_scenario(scenario: Scenario, path: str | Path, seed: int | None = None) -> None:

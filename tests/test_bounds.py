@@ -222,8 +222,7 @@ def test_the_memory_bound_respects_the_address_space_limit(tmp_path):
         if "warning:" not in line and "compiling" not in line
     ]
     assert proc.returncode == 2, proc.stderr[-2000:]
-    # The least limit is named: the address space left here, or a smaller machine's memory.
-    assert len(err) == 1 and "GiB of memory, more than" in err[0], err
+    assert len(err) == 1 and "more than the address-space limit (ulimit -v) left" in err[0], err
 
 
 def test_the_memory_bound_reads_the_cgroup_limits(tmp_path):

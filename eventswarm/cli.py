@@ -202,8 +202,14 @@ def _fault_effect(m: dict[str, Any], i: int) -> str:
     if lost is None:
         text += "no twin run (run.fault_twin = false)"
     else:
-        pct = "" if share is None else f" ({100 * share:.0f} %)"
-        text += f"{lost:g} round trips fewer than its twin{pct}"
+        # The deficit is negative when the run did more: say which, with the magnitude, and
+        # the run's round trips after the fault against the twin's, signed run − twin.
+        pct = "" if share is None else f" ({-100 * share:+.0f} %)"
+        if lost == 0:
+            text += "as many round trips as its twin"
+        else:
+            more = "fewer" if lost > 0 else "more"
+            text += f"{abs(lost):g} round trips {more} than its twin{pct}"
     if kind == "move-target":
         done = (
             f"first round trip to the new target after {back:.1f} s"
@@ -214,6 +220,9 @@ def _fault_effect(m: dict[str, Any], i: int) -> str:
         return text
     else:
         done = f"recovered in {back:.1f} s" if recovered else "not recovered by T"
+        kept = m.get(f"faults.{i}.level_share")
+        if kept is not None:
+            done += f", level {100 * kept:.0f} % of the time after the first window"
     return f"{text}, {done}"
 
 

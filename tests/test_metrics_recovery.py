@@ -10,6 +10,7 @@ from eventswarm.metrics.recovery import (
     deficit,
     fault_metrics,
     leg_times,
+    level_share,
     rate_before,
     recovery_time,
     round_trips_from,
@@ -76,19 +77,50 @@ def test_recovery_is_censored_at_t_when_the_level_stretch_is_shorter_than_w():
     assert recovery_time(dead, TWIN, 100.0, W, Q, 300.0) is None
 
 
-def test_no_loss_is_zero_and_a_twin_without_legs_is_matched_by_anything():
-    assert recovery_time(TWIN, TWIN, 100.0, W, Q, 300.0) == 0.0
-    # The run level with its twin for the 32.5 s after the fault (its window holds
-    # 16 legs up to 132.5 s): 0, however it does later (the deficit tells that).
-    late = _legs((0.5, 130.25, 0.5))
-    assert recovery_time(late, TWIN, 100.0, W, Q, 300.0) == 0.0
+def test_only_windows_wholly_after_the_fault_count_so_no_loss_takes_one_window():
+    # The first window that holds no pre-fault leg is (100, 110]: a run identical to its
+    # twin is level from there on, W after the fault.
+    assert recovery_time(TWIN, TWIN, 100.0, W, Q, 300.0) == pytest.approx(W)
+    assert level_share(TWIN, TWIN, 100.0, W, Q, 300.0) == pytest.approx(1.0)
     # Neither run nor twin has a leg after the fault: the run cannot be behind.
     dead = _legs((0.5, 100.25, 0.5))
-    assert recovery_time(dead, dead, 100.0, W, Q, 300.0) == 0.0
+    assert recovery_time(dead, dead, 100.0, W, Q, 300.0) == pytest.approx(W)
     # The twin stops at 150 s: the run is level from the window (t − 10, t] that no
     # longer holds a leg of the twin, t = 160 s, although it made none since 100 s.
     stops = _legs((0.5, 150.25, 0.5))
     assert recovery_time(dead, stops, 100.0, W, Q, 300.0) == pytest.approx(60.0)
+    # No window wholly after the fault ends by T.
+    assert recovery_time(TWIN, TWIN, 100.0, W, Q, 109.9) is None
+    assert level_share(TWIN, TWIN, 100.0, W, Q, 109.9) is None
+
+
+def test_a_loss_that_shows_only_after_w_is_not_a_recovery():
+    # The run keeps the twin's pace for 30 s after the fault, then stops for good. The
+    # windows that straddle the fault hold the same legs in both logs; the first wholly
+    # after it, (100, 110], is level, and so is every window up to t = 132.5 s, whose
+    # (122.5, 132.5] holds the run's 15 legs 123, …, 130 against the twin's 20.
+    late = _legs((0.5, 130.25, 0.5))
+    assert recovery_time(late, TWIN, 100.0, W, Q, 300.0) is None
+    assert level_share(late, TWIN, 100.0, W, Q, 300.0) == pytest.approx(22.5 / 190.0)
+    fault = FaultParams(kind="kill-beacons", at=100.0, share=0.5, window=W, recover=Q)
+    m = fault_metrics([fault], _log(late), 300.0, _log(TWIN))
+    assert m["faults.0.recovered"] is False and m["faults.0.recovery_s"] is None
+
+
+def test_a_run_that_ends_at_a_third_of_its_twins_rate_has_not_recovered():
+    # Level with the twin until 200 s, then a leg every 1.5 s: a third of the twin's rate.
+    # At t = 203 s its window (193, 200] ∪ (200, 203] holds 14 + 2 = 16 legs, at 203.5 s
+    # 13 + 2 = 15 against 20, and never 16 again (about 7 once the twin's have left).
+    third = _legs((0.5, 200.25, 0.5), (201.5, 300.0, 1.5))
+    assert recovery_time(third, TWIN, 100.0, W, Q, 300.0) is None
+    # Level over [110, 203.5) of [110, 300).
+    assert level_share(third, TWIN, 100.0, W, Q, 300.0) == pytest.approx(93.5 / 190.0)
+
+
+def test_the_level_share_counts_every_level_stretch_after_the_first_window():
+    # RUN against TWIN: not level from 110 s until the burst, level over [151.5, 160) (8.5 s)
+    # and over [208, 300) (92 s), out of [110, 300).
+    assert level_share(RUN, TWIN, 100.0, W, Q, 300.0) == pytest.approx(100.5 / 190.0)
 
 
 def test_the_deficit_is_the_twins_round_trips_minus_the_runs_from_the_fault_on():
@@ -110,46 +142,66 @@ def test_fault_metrics_compares_the_run_with_its_twin():
     assert m["faults.0.deficit_share"] == pytest.approx(92.0 / 200.5)
     assert m["faults.0.recovery_s"] == pytest.approx(108.0)
     assert m["faults.0.recovered"] is True
+    assert m["faults.0.level_share"] == pytest.approx(100.5 / 190.0)
     censored = fault_metrics([fault], _log(RUN[RUN <= 217.9]), 217.9, _log(TWIN[TWIN <= 217.9]))
     assert censored["faults.0.recovery_s"] is None and censored["faults.0.recovered"] is False
     # A twin without round trips after the fault: no share of them.
     dead = _log(_legs((0.5, 99.75, 0.5)))
     idle = fault_metrics([fault], dead, 300.0, dead)
     assert idle["faults.0.deficit"] == 0.0 and idle["faults.0.deficit_share"] is None
-    assert idle["faults.0.recovery_s"] == 0.0 and idle["faults.0.recovered"] is True
+    assert idle["faults.0.recovery_s"] == W and idle["faults.0.recovered"] is True
+    assert idle["faults.0.level_share"] == 1.0
 
 
 def test_without_a_twin_the_twin_based_keys_are_null():
     fault = FaultParams(kind="kill-beacons", at=100.0, share=0.5, window=W, recover=Q)
     m = fault_metrics([fault], _log(RUN), 300.0, None)
     assert m["faults.0.rate_before"] == pytest.approx(1.0)
-    for key in ("deficit", "deficit_share", "recovery_s", "recovered"):
+    for key in ("deficit", "deficit_share", "recovery_s", "recovered", "level_share"):
         assert m[f"faults.0.{key}"] is None, key
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_recovery_time_equals_a_brute_force_scan(seed):
+@pytest.mark.parametrize("seed", range(6))
+def test_recovery_time_and_level_share_equal_a_brute_force_scan(seed):
     rng = np.random.default_rng(seed)
     at, w, q, horizon = 100.0, 12.0, 0.7, 300.0
     twin = np.sort(rng.uniform(0.0, horizon, 500))
     gap = rng.uniform(5, 60)
     run = np.concatenate(
-        [twin[twin < at], np.sort(rng.uniform(at + gap, horizon, int(rng.integers(200, 400))))]
+        [twin[twin < at], np.sort(rng.uniform(at + gap, horizon, int(rng.integers(250, 420))))]
     )
     got = recovery_time(run, twin, at, w, q, horizon)
-    # Oracle: being level on a fine grid of times, counted directly, and the first grid
-    # time from which it holds for w.
+    # Oracle: being level on a fine grid of the times t ≥ at + w, counted directly; the
+    # first grid time from which it holds to the end, if at least w before T.
     step = 0.01
-    grid = np.arange(at, horizon, step)
+    grid = np.arange(at + w, horizon, step)
 
     def counts(legs: np.ndarray) -> np.ndarray:
         return np.array([np.count_nonzero((legs > t - w) & (legs <= t)) for t in grid])
 
     level = counts(run) >= q * counts(twin)
-    span = int(round(w / step))
-    starts = [k for k in range(len(grid) - span + 1) if level[k : k + span].all()]
-    assert got is not None and starts
-    assert got == pytest.approx(grid[starts[0]] - at, abs=1.5 * step)
+    below = np.flatnonzero(~level)
+    first = 0 if below.size == 0 else below[-1] + 1
+    if first < grid.size and horizon - grid[first] >= w:
+        assert got == pytest.approx(grid[first] - at, abs=1.5 * step)
+    else:
+        assert got is None
+    share = level_share(run, twin, at, w, q, horizon)
+    assert share == pytest.approx(level.mean(), abs=0.002)
+
+
+def test_the_brute_force_cases_hold_both_outcomes():
+    # The scan above is worth something only if it sees runs that recover and runs that do not.
+    outcomes = set()
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        twin = np.sort(rng.uniform(0.0, 300.0, 500))
+        gap = rng.uniform(5, 60)
+        run = np.concatenate(
+            [twin[twin < 100.0], np.sort(rng.uniform(100.0 + gap, 300.0, int(rng.integers(250, 420))))]
+        )
+        outcomes.add(recovery_time(run, twin, 100.0, 12.0, 0.7, 300.0) is None)
+    assert outcomes == {True, False}
 
 
 def test_legs_are_forager_switches_only():

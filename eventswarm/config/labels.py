@@ -52,6 +52,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "faults.<i>.deficit_share": ("share of the round trips lost to fault <i>", ""),
     "faults.<i>.recovery_s": ("recovery time after fault <i>", "s"),
     "faults.<i>.recovered": ("recovered from fault <i> by T", ""),
+    "faults.<i>.level_share": ("share of the time level with the twin after fault <i>", ""),
     "foragers.final": ("foragers at T", ""),
     "entropy.final": ("social entropy at T", "m·bit"),
     "entropy.final_normalised": ("social entropy at T / random", ""),

@@ -17,12 +17,18 @@ For a fault at time t_f with window W and share q:
 * the deficit is the round trips of the twin minus those of the run at
   t ≥ t_f. Before t_f the two logs are the same, so it is also the difference
   over the whole run; it is negative if the run did more;
-* the trailing rate at t is the trip rate over (t − W, t]. The run is *level*
+* the trailing rate at t is the trip rate over (t − W, t]. Only windows
+  wholly after the fault count, t ≥ t_f + W: a window that straddles the
+  fault still holds pre-fault legs, the same in both logs. The run is *level*
   with its twin at t if its trailing rate is at or above q times the twin's;
   where the twin completes no leg in (t − W, t], the run is level (it cannot
-  be behind). The recovery time is t_r − t_f for the first t_r ≥ t_f from
-  which the run stays level for at least W; ``None`` (censored) if there is
-  no such t_r with t_r + W ≤ T.
+  be behind). The recovery time is t_r − t_f for the first t_r ≥ t_f + W
+  from which the run stays level until T, if it has done so for at least W
+  by T; ``None`` otherwise (not level at T, or censored), so a run that ends
+  below q times its twin's rate has not recovered;
+* the level share is the share of the time in [t_f + W, T) at which the run
+  is level: how much of the time after the fault it kept up, whatever the
+  order.
 
 For a target that moves at t_f, the recovery time is instead the time from
 t_f to the first round trip to the new target: the first F₂ → F₁ switch after
@@ -48,6 +54,7 @@ __all__ = [
     "deficit",
     "fault_metrics",
     "leg_times",
+    "level_share",
     "rate_before",
     "recovery_time",
     "round_trips_from",
@@ -122,16 +129,41 @@ def _window_counts(
     return np.searchsorted(legs, t, side="right") - np.searchsorted(legs + window, t, side="right")
 
 
+def _level_pieces(
+    legs: ArrayLike, twin: ArrayLike, at: float, window: float, share: float, horizon: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Pieces [begin, end) of [at + window, horizon) on which being level is constant, and whether it is.
+
+    Only trailing windows wholly after the fault, (t − window, t] with
+    t ≥ at + window, are tested: a window that straddles the fault still holds
+    pre-fault legs, the same in both logs. The window counts change only when a
+    leg enters (t = t_k) or leaves (t = t_k + window), of either log, so being
+    level is constant from one such breakpoint up to the next.
+    """
+    run = np.sort(np.asarray(legs, dtype=float))
+    ref = np.sort(np.asarray(twin, dtype=float))
+    first = at + window
+    points = np.concatenate(([first], run, run + window, ref, ref + window))
+    points = np.unique(points[(points >= first) & (points < horizon)])
+    mine = _window_counts(run, window, points)
+    theirs = _window_counts(ref, window, points)
+    # Counts are integers: the margin only absorbs the rounding of share · count.
+    level = mine + 1e-9 >= share * theirs
+    return points, np.append(points[1:], horizon), level
+
+
 def recovery_time(
     legs: ArrayLike, twin: ArrayLike, at: float, window: float, share: float, horizon: float
 ) -> float | None:
-    """Time from ``at`` until the run's trailing trip rate is back, for good, to ``share`` of its twin's.
+    """Time from ``at`` until the run's trailing trip rate is back, up to T, to ``share`` of its twin's.
 
-    The trailing rate at t is the trip rate over (t − ``window``, t]. The run
+    The trailing rate at t is the trip rate over (t − ``window``, t], tested
+    only for windows wholly after the fault (t ≥ ``at`` + ``window``). The run
     is level at t if its trailing rate is at or above ``share`` times the
     twin's; a window in which the twin completes no leg counts as level. The
-    result is t_r − ``at`` for the first t_r ≥ ``at`` from which the run stays
-    level for at least ``window``: level at every t in [t_r, t_r + window).
+    result is t_r − ``at`` for the first t_r ≥ ``at`` + ``window`` from which
+    the run stays level until ``horizon``, if that stretch lasts at least
+    ``window``.
 
     Parameters
     ----------
@@ -142,8 +174,8 @@ def recovery_time(
     at : float
         Time of the fault [s].
     window : float
-        W, the length of the sliding window, and of the stretch that counts as
-        recovered [s].
+        W, the length of the sliding window, and the shortest stretch that
+        counts as recovered [s].
     share : float
         q, the share of the twin's trailing rate that counts as level.
     horizon : float
@@ -152,35 +184,37 @@ def recovery_time(
     Returns
     -------
     float or None
-        t_r − at [s]; ``None`` if the run is not back by T: no stretch that
-        starts at or after ``at`` stays level for ``window`` and ends by T
-        (censored).
+        t_r − at [s], at least ``window``; ``None`` if the run is not level at
+        T, or has been level for less than ``window`` by T (censored), or if
+        no window wholly after the fault ends by T.
 
     Notes
     -----
-    The window counts change only when a leg enters (t = t_k) or leaves
-    (t = t_k + W), of either log, and are constant, as is being level, from
-    one such breakpoint up to the next. Maximal level stretches run from a
-    breakpoint to a later one (or to T), and the first at least W long gives
-    t_r. Complexity: O(m log m) for m legs.
+    Being level is constant between breakpoints (:func:`_level_pieces`); t_r
+    is the start of the last maximal level stretch, which must end at T.
+    Complexity: O(m log m) for m legs.
     """
-    run = np.sort(np.asarray(legs, dtype=float))
-    ref = np.sort(np.asarray(twin, dtype=float))
-    points = np.concatenate(([at], run, run + window, ref, ref + window))
-    points = np.unique(points[(points >= at) & (points < horizon)])
-    if points.size == 0:
+    begin, end, level = _level_pieces(legs, twin, at, window, share, horizon)
+    if begin.size == 0 or not level[-1]:
         return None
-    mine = _window_counts(run, window, points)
-    theirs = _window_counts(ref, window, points)
-    # Counts are integers: the margin only absorbs the rounding of share · count.
-    level = mine + 1e-9 >= share * theirs
-    ends = np.append(points[1:], horizon)
-    # Maximal level stretches: [points[s], ends[e]) over consecutive level pieces s..e.
-    edges = np.diff(np.concatenate(([0], level.astype(np.int8), [0])))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
-    begin, end = points[starts], ends[stops]
-    long_enough = np.flatnonzero(end >= begin + window)
-    return float(begin[long_enough[0]] - at) if long_enough.size else None
+    below = np.flatnonzero(~level)
+    start = begin[below[-1] + 1] if below.size else begin[0]
+    return float(start - at) if horizon >= start + window else None
+
+
+def level_share(
+    legs: ArrayLike, twin: ArrayLike, at: float, window: float, share: float, horizon: float
+) -> float | None:
+    """Share of the time t in [at + window, T) at which the run is level with its twin.
+
+    The same test as :func:`recovery_time` (trailing windows wholly after the
+    fault, at or above ``share`` of the twin's leg count), measured as a share
+    of time rather than as a first time; ``None`` if at + window ≥ T.
+    """
+    begin, end, level = _level_pieces(legs, twin, at, window, share, horizon)
+    if begin.size == 0:
+        return None
+    return float(np.sum((end - begin)[level]) / (horizon - begin[0]))
 
 
 def fault_metrics(
@@ -208,10 +242,12 @@ def fault_metrics(
     dict
         Per fault: ``kind``, ``at``, ``rate_before`` (round trips per second,
         or ``None``), ``deficit`` (round trips), ``deficit_share``,
-        ``recovery_s`` (seconds) and ``recovered`` (bool). Without a twin,
-        ``deficit``, ``deficit_share``, ``recovery_s`` and ``recovered`` are
-        ``None``, except for a ``move-target``, whose ``recovery_s`` and
-        ``recovered`` need no twin.
+        ``recovery_s`` (seconds), ``recovered`` (bool) and ``level_share``
+        (:func:`level_share`; ``None`` for a ``move-target``, whose recovery is
+        its first round trip). Without a twin, ``deficit``, ``deficit_share``,
+        ``recovery_s``, ``recovered`` and ``level_share`` are ``None``, except
+        for a ``move-target``, whose ``recovery_s`` and ``recovered`` need no
+        twin.
     """
     t = np.asarray(trips["t"], dtype=float)
     fs, ts = np.asarray(trips["from"]), np.asarray(trips["to"])
@@ -223,6 +259,7 @@ def fault_metrics(
         share: float | None = None
         recovery: float | None = None
         recovered: bool | None = None
+        kept: float | None = None
         if ref is not None:
             lost = deficit(legs, ref, f.at)
             expected = round_trips_from(ref, f.at)
@@ -237,6 +274,7 @@ def fault_metrics(
         elif ref is not None:
             recovery = recovery_time(legs, ref, f.at, f.window, f.recover, horizon)
             recovered = recovery is not None
+            kept = level_share(legs, ref, f.at, f.window, f.recover, horizon)
         out[f"faults.{i}.kind"] = f.kind
         out[f"faults.{i}.at"] = f.at
         out[f"faults.{i}.rate_before"] = rate_before(legs, f.at, f.window)
@@ -244,4 +282,5 @@ def fault_metrics(
         out[f"faults.{i}.deficit_share"] = share
         out[f"faults.{i}.recovery_s"] = recovery
         out[f"faults.{i}.recovered"] = recovered
+        out[f"faults.{i}.level_share"] = kept
     return out

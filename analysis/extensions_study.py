@@ -2,9 +2,10 @@
 
 Usage::
 
-    python analysis/extensions_study.py [--workers W] [--out DIR] [--docs]
+    python analysis/extensions_study.py [--workers W] [--out DIR] [--faults-only] [--docs]
 
-Runs ``scenarios/extensions-study.toml`` (with snapshots, for the beacon graph) and
+Runs ``scenarios/extensions-study.toml`` (with snapshots, for the beacon graph; not with
+``--faults-only``, which reads its rows from ``docs/data/extensions-comparison.csv``) and
 ``scenarios/faults-study.toml`` through :func:`eventswarm.studies.sweep.sweep` into
 ``DIR/extensions-study`` and ``DIR/faults-study`` (a run already there is not run again, so a
 second call only redraws), reads each sweep's ``results.parquet`` and run directories, and writes
@@ -157,7 +158,9 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float, float]:
     """Rows of the fault study, its markdown table, the time of its faults and the censoring bound.
 
     A seed not recovered by T (``faults.0.recovered`` false) could only recover later than
-    ``T − W − at`` after the fault: that is the bound its recovery time is shown above.
+    ``T − W − at`` after the fault: that is the bound its recovery time is shown above. A
+    recovery is a return to the twin's level that lasts until T, tested on windows wholly after
+    the fault (:func:`eventswarm.metrics.recovery.recovery_time`), so the least time is W.
     """
     faults = [json.loads(f) for f in df.faults]
     at = next(f[0]["at"] for f in faults if f)
@@ -175,6 +178,7 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float, float]:
                 "deficit_share": _float(r.get("faults.0.deficit_share")) if fl else math.nan,
                 "recovered": bool(r["faults.0.recovered"]) if fl else None,
                 "recovery_s": _float(r.get("faults.0.recovery_s")) if fl else math.nan,
+                "level_share": _float(r.get("faults.0.level_share")) if fl else math.nan,
                 "round_trips": r["round_trips"],
                 "beacons_final": r["beacons.final"],
                 "foragers_final": r["foragers.final"],
@@ -183,17 +187,19 @@ def faults_table(df: pd.DataFrame) -> tuple[pd.DataFrame, str, float, float]:
     fdf = pd.DataFrame(rows)
     lines = [
         "| fault at 200 s | trips/s before | round trips lost to it | share of the twin's lost | recovered "
-        f"| recovery [s] (not recovered: > {bound:g}) | beacons at T | foragers at T | round trips |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        f"| recovery [s] (not recovered: > {bound:g}) | time level after at + W | beacons at T "
+        "| foragers at T | round trips |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for fault in dict.fromkeys(fdf.fault):
         g = fdf[fdf.fault == fault]
         if fault.startswith("none"):
-            measured = "– | – | – | –"
+            measured = "– | – | – | – | –"
         else:
             measured = (
                 f"{spread(g.deficit, 0)} | {spread(g.deficit_share, 2)} | "
-                f"{int(g.recovered.sum())}/{len(g)} | {_censoredspread(g.recovery_s, bound)}"
+                f"{int(g.recovered.sum())}/{len(g)} | {_censoredspread(g.recovery_s, bound)} | "
+                f"{spread(g.level_share, 2) if g.level_share.notna().any() else '–'}"
             )
         lines.append(
             f"| {fault} | {spread(g.rate_before, 2) if not fault.startswith('none') else '–'} | "
@@ -252,14 +258,19 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
     parts = []
     for fault in dict.fromkeys(kill.fault):
         g = kill[kill.fault == fault]
+        rec = g.recovery_s[g.recovered.astype(bool)]
+        when = f", median {rec.median():.1f} s" if len(rec) else ""
         parts.append(
             f"{fault.split()[1]}: {100 * g.deficit_share.median():.0f} % lost, "
-            f"{int(g.recovered.sum())}/{len(g)} recovered"
+            f"{int(g.recovered.sum())}/{len(g)} recovered{when}, level "
+            f"{100 * g.level_share.median():.0f} % of the time"
         )
     out.append(
         f"- **Killed beacons** (share killed: median share of the twin's round trips after {at:g} s "
-        f"that the run did not make; seeds level again with 80 % of the twin's trip rate for a "
-        f"whole window by T): {', '.join(parts)}."
+        f"that the run did not make; seeds level with 80 % of the twin's trip rate from some time "
+        f"on until T, for at least a window, counting only windows wholly after the fault, and "
+        f"the median time of those; median share of the time after the first such window at "
+        f"which the run was level): {', '.join(parts)}."
     )
     by_seed = kill.assign(share=kill.fault.str.split().str[1].astype(float)).pivot_table(
         index="seed", columns="share", values="deficit_share"
@@ -294,7 +305,8 @@ def findings(cmp_df: pd.DataFrame, fdf: pd.DataFrame, at: float) -> str:
                 f"{when}; {cost} (the twin keeps the old target)."
             )
         else:
-            out.append(f"- **{fault}**: {cost}; {len(rec)}/{len(g)} seeds recovered{when}.")
+            kept = f"; level {100 * g.level_share.median():.0f} % of the time after {at:g} s + W"
+            out.append(f"- **{fault}**: {cost}; {len(rec)}/{len(g)} seeds recovered{when}{kept}.")
     return "\n".join(out)
 
 
@@ -306,10 +318,20 @@ def _rate_curve(legs: list[float], grid: np.ndarray) -> np.ndarray:
 
 
 def figures(
-    cmp_df: pd.DataFrame, f_legs: list[list[float]], fdf: pd.DataFrame, at: float, bound: float
+    cmp_df: pd.DataFrame | None,
+    f_legs: list[list[float]],
+    fdf: pd.DataFrame,
+    at: float,
+    bound: float,
 ) -> None:
-    """Write the three figures of docs/extensions.md."""
+    """Write the three figures of docs/extensions.md (the comparison's only with ``cmp_df``)."""
     IMG.mkdir(parents=True, exist_ok=True)
+    if cmp_df is not None:
+        _comparison_figure(cmp_df)
+    _fault_figures(f_legs, fdf, at, bound)
+
+
+def _comparison_figure(cmp_df: pd.DataFrame) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     variants = list(dict.fromkeys(cmp_df.variant))
     panels = (
@@ -340,6 +362,8 @@ def figures(
     fig.savefig(IMG / "extensions-comparison.png", dpi=110)
     plt.close(fig)
 
+
+def _fault_figures(f_legs: list[list[float]], fdf: pd.DataFrame, at: float, bound: float) -> None:
     grid = np.arange(0.0, 2.0 * at + 1e-9, 2.0)
     names = list(dict.fromkeys(fdf.fault))
     fig, ax = plt.subplots(figsize=(9, 4.5))
@@ -396,20 +420,30 @@ def main() -> None:
     parser.add_argument(
         "--out", type=Path, default=ROOT / "runs", help="directory of the two sweep directories"
     )
+    parser.add_argument(
+        "--faults-only",
+        action="store_true",
+        help="run only the fault study; read the comparison from docs/data/extensions-comparison.csv "
+        "(its runs do not depend on the fault measures) and leave its block as it is",
+    )
     add_output_options(parser, "extensions-study")
     args = parser.parse_args()
     global DOC, IMG, DATA
     root = output_root(args)
     DOC, IMG, DATA = doc(root, "docs/extensions.md"), root / "docs" / "img", root / "docs" / "data"
     c_out, f_out = args.out / "extensions-study", args.out / "faults-study"
-    c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
+    if args.faults_only:
+        cmp_df, cmp_md = pd.read_csv(ROOT / "docs" / "data" / "extensions-comparison.csv"), ""
+    else:
+        c_df = run_study("extensions-study.toml", c_out, args.workers, snapshots=True)
+        cmp_df, cmp_md = comparison(c_df, c_out)
     f_df = run_study("faults-study.toml", f_out, args.workers, snapshots=False)
-    cmp_df, cmp_md = comparison(c_df, c_out)
     fdf, f_md, at, bound = faults_table(f_df)
     DATA.mkdir(parents=True, exist_ok=True)
-    cmp_df.to_csv(DATA / "extensions-comparison.csv", index=False)
+    if not args.faults_only:
+        cmp_df.to_csv(DATA / "extensions-comparison.csv", index=False)
     fdf.to_csv(DATA / "faults.csv", index=False)
-    figures(cmp_df, list(f_df.legs), fdf, at, bound)
+    figures(None if args.faults_only else cmp_df, list(f_df.legs), fdf, at, bound)
 
     def seed_note(seeds: list[int]) -> str:
         return (
@@ -423,7 +457,8 @@ def main() -> None:
         "same seed without the fault (the control row); a seed not recovered by T counts as "
         "recovering later than any that did."
     )
-    replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
+    if cmp_md:
+        replace_block(DOC, "comparison", f"{note}\n\n{cmp_md}")
     replace_block(DOC, "faults", f"{f_note}\n\n{f_md}")
     replace_block(DOC, "findings", findings(cmp_df, fdf, at))
     print(cmp_md)

@@ -89,6 +89,10 @@ METRIC_KEYS = (
     "beacons.idle_share",
     "rewards.arrivals",
     "rewards.paid",
+    "rewards.processed",
+    "weights.fixed_point",
+    "weights.time_constant_s",
+    "weights.max_over_fixed_point",
     "foragers.final",
     "entropy.final",
     "entropy.final_normalised",
@@ -254,6 +258,13 @@ def _run_world(
     return world
 
 
+def _weight_keys(sc: Scenario, weights: np.ndarray, rewarded: bool) -> dict[str, Any]:
+    """The ``weights.*`` keys from the beacons' weights at T; ``None`` for policies without weights."""
+    a = sc.algorithm
+    keys = beacon_metrics.weights_against_fixed_point(weights, a.rho, a.lam, a.r, sc.clock.tau)
+    return keys if rewarded else dict.fromkeys(keys)
+
+
 def _result(world: SwarmEnv, seed: int) -> RunResult:
     sc = world.scenario
     horizon = sc.run.duration
@@ -280,7 +291,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     final = world.recorder.rows[-1]
     counters = world.medium.counters()
     spurious = world.state.spurious()
-    arrivals, paid = world.state.rewards()
+    arrivals, paid, processed = world.state.rewards()
     # Only the self-guided swarm rewards arrivals; other policies have none to count.
     rewarded = sc.policy in COMPILED
     m: dict[str, Any] = {
@@ -318,6 +329,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "beacons.idle_share": beacon_metrics.idle_share(rec.last_visit[at_end], rec.idle_start),
         "rewards.arrivals": arrivals if rewarded else None,
         "rewards.paid": paid if rewarded else None,
+        "rewards.processed": processed if rewarded else None,
+        **_weight_keys(sc, world.state.weights()[at_end], rewarded),
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),

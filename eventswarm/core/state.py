@@ -81,7 +81,8 @@ POOL_AT = 31  #: read position of each random pool (POOLS of them)
 RECEPTIONS = 36  #: reception rows in use
 ARRIVALS = 37  #: foragers' arrivals: F₁ → F₂ in 𝒯 and F₂ → F₁ in 𝒮
 PAID = 38  #: arrivals whose next forager packet carried γ = r
-PI_SIZE = 39
+PROCESSED = 39  #: arrivals whose packet with γ = r a beacon processed (at least one)
+PI_SIZE = 40
 
 LOSS_NONE, LOSS_BERNOULLI, LOSS_DISTANCE, LOSS_EXTERNAL = 0, 1, 2, 3
 
@@ -166,6 +167,9 @@ class RunState:
         The time before which it does not become a beacon although it hears
         none (a retired beacon's hold, ``extensions.retire_hold``; −∞ for
         every other robot) [s].
+    reward_sent
+        The send time of its last arrival's packet with γ = r, until a beacon
+        processes it (NaN: none waiting; +∞: prepared, not yet sent) [s].
 
     The reception pool, parameters and shared arrays:
 
@@ -212,6 +216,7 @@ class RunState:
     heard: np.ndarray
     arrived: np.ndarray
     hold_until: np.ndarray
+    reward_sent: np.ndarray
     qf: np.ndarray
     qi: np.ndarray
     pf: np.ndarray
@@ -247,9 +252,13 @@ class RunState:
         a, b, c = self.pi[SPURIOUS : SPURIOUS + 3].tolist()
         return int(a), int(b), int(c)
 
-    def rewards(self) -> tuple[int, int]:
-        """Return (arrivals, paid): foragers' arrivals so far, and those whose next packet carried γ = r."""
-        return int(self.pi[ARRIVALS]), int(self.pi[PAID])
+    def rewards(self) -> tuple[int, int, int]:
+        """Return (arrivals, paid, processed) so far.
+
+        Foragers' arrivals, those whose next packet carried γ = r, and those
+        whose packet with γ = r at least one beacon processed.
+        """
+        return int(self.pi[ARRIVALS]), int(self.pi[PAID]), int(self.pi[PROCESSED])
 
 
 #: The fields of :class:`RunState`, in the order kernels store them.
@@ -319,6 +328,7 @@ def new_state(
         heard=np.zeros((n, 6), dtype=np.int64),
         arrived=np.zeros(n, dtype=np.int64),
         hold_until=never.copy(),
+        reward_sent=np.full(n, np.nan),
         qf=qf,
         qi=qi,
         pf=np.zeros(PF_SIZE),
@@ -384,6 +394,7 @@ STATE_TYPE = _StoreType(
         ("heard", _I2),
         ("arrived", _I1),
         ("hold_until", _F1),
+        ("reward_sent", _F1),
         ("qf", _F2),
         ("qi", _I2),
         ("pf", _F1),
@@ -429,6 +440,7 @@ def _make(
     heard: np.ndarray,
     arrived: np.ndarray,
     hold_until: np.ndarray,
+    reward_sent: np.ndarray,
     qf: np.ndarray,
     qi: np.ndarray,
     pf: np.ndarray,
@@ -470,6 +482,7 @@ def _make(
     s.heard = heard
     s.arrived = arrived
     s.hold_until = hold_until
+    s.reward_sent = reward_sent
     s.qf = qf
     s.qi = qi
     s.pf = pf

@@ -1,6 +1,7 @@
 r"""Where the beacons are at the end of a run: near the shortest path, and whether foragers still come by.
 
-Two measures of Section VI's aim ("beacons ... get closer to the optimal
+Where the beacons' weights are, against the fixed point of the linearised
+weight update (:func:`weights_against_fixed_point`), and two measures of Section VI's aim ("beacons ... get closer to the optimal
 path"; "large unvisited areas of the domain are covered less beacons"):
 
 * the *path distance* of a beacon is its Euclidean distance to the shortest
@@ -16,11 +17,15 @@ Everything here is a pure function of arrays; nothing knows of SimPy.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from shapely import distance, points
 from shapely.geometry import LineString
 
-__all__ = ["idle_share", "path_distance"]
+from eventswarm.model import equations as alg
+
+__all__ = ["idle_share", "path_distance", "weights_against_fixed_point"]
 
 
 def path_distance(
@@ -69,3 +74,39 @@ def idle_share(last_visit: np.ndarray, start: float) -> float | None:
     if len(last_visit) == 0:
         return None
     return float(np.mean(np.asarray(last_visit) < start))
+
+
+def weights_against_fixed_point(
+    weights: np.ndarray, rho: float, lam: float, r: float, tau: float
+) -> dict[str, Any]:
+    """Return the ``weights.*`` keys: the beacons' largest weight against ω* and the time constant.
+
+    Parameters
+    ----------
+    weights : numpy.ndarray
+        (ω^{F₁}, ω^{F₂}) of the beacons at T, shape (b, 2).
+    rho, lam, r : float
+        ρ, λ and r of the scenario.
+    tau : float
+        τ, the nominal cycle period [s]: one update per τ.
+
+    Returns
+    -------
+    dict
+        ``weights.fixed_point`` (ω* = r/(1 − λ),
+        :func:`eventswarm.model.equations.weight_fixed_point`),
+        ``weights.time_constant_s`` (τ/(ρ(1 − λ)) [s],
+        :func:`~eventswarm.model.equations.weight_time_constant`) and
+        ``weights.max_over_fixed_point`` (the largest ω^{F₁} or ω^{F₂} of a
+        beacon over ω*; ``None`` without beacons or without a fixed point).
+    """
+    w_star = alg.weight_fixed_point(r, lam)
+    updates = alg.weight_time_constant(rho, lam)
+    top = float(np.max(weights)) if weights.size else None
+    return {
+        "weights.fixed_point": w_star,
+        "weights.time_constant_s": None if updates is None else updates * tau,
+        "weights.max_over_fixed_point": (
+            None if top is None or not w_star else top / w_star
+        ),
+    }

@@ -42,6 +42,9 @@ __all__ = [
     "reward_gamma",
     "transition",
     "turnaround",
+    "weight_fixed_point",
+    "weight_linear_response",
+    "weight_time_constant",
     "weight_update",
     "wrap_angle",
 ]
@@ -173,6 +176,44 @@ def weight_update(w: float, deltas: Floats, rho: float) -> float:
     for k in range(m):
         total += deltas[k]
     return (1.0 - rho) * w + rho * (total / m)
+
+
+def weight_fixed_point(r: float, lam: float) -> float | None:
+    r"""Fixed point ω* of ``eq:wupdate`` linearised in a goal region.
+
+    A beacon in the region its foragers seek hears rewards Δ = γ + λ·max ω
+    with γ = r; taking the largest weight heard as its own,
+
+    .. math:: \Delta = r + \lambda\,\omega \;\Rightarrow\;
+              \omega^* = (1-\rho)\,\omega^* + \rho\,(r + \lambda\,\omega^*)
+              \;\Rightarrow\; \omega^* = \frac{r}{1-\lambda}.
+
+    Beacons outside the goal regions hear discounted rewards and stay below
+    it. ``None`` for λ = 1 (no fixed point: the weight grows without bound).
+    """
+    return None if lam >= 1.0 else r / (1.0 - lam)
+
+
+def weight_time_constant(rho: float, lam: float) -> float | None:
+    r"""Time constant of the linearised ``eq:wupdate``, in updates: T_c = 1/(ρ(1 − λ)).
+
+    With Δ = r + λω each update maps ω − ω* to (1 − ρ(1 − λ))(ω − ω*), so the
+    distance to the fixed point shrinks by e in about 1/(ρ(1 − λ)) updates
+    (exactly −1/ln(1 − ρ(1 − λ)), 499.5 rather than 500 for Table I's
+    ρ = 0.01, λ = 0.8). A beacon updates ω^s only at the cycles in which it
+    heard a forager of state s, so in seconds this is a lower bound of
+    T_c·τ. ``None`` if ρ(1 − λ) = 0 (the weight does not move).
+    """
+    rate = rho * (1.0 - lam)
+    return None if rate <= 0.0 else 1.0 / rate
+
+
+def weight_linear_response(t: float, w_star: float, t_c: float) -> float:
+    r"""ω(t) of the linearised ``eq:wupdate`` from ω(0) = 0: ω*(1 − e^{−t/T_c}).
+
+    ``t`` and ``t_c`` in the same unit (updates, or seconds with one update per τ).
+    """
+    return w_star * (1.0 - math.exp(-t / t_c))
 
 
 @jitable

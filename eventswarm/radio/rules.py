@@ -297,6 +297,10 @@ def send(
         _stamp(s.beacon_sent_at, sender, t0)
         for k in range(m):
             _stamp(s.beacon_heard_at, s.found[k], t0)
+    elif s.reward_sent[sender] == np.inf:
+        # The forager's packet with γ = r after an arrival: when it left is what identifies
+        # its receptions (rewards.processed).
+        s.reward_sent[sender] = t0
     if m == 0:
         return
     s.pi[IN_RANGE] += m

@@ -45,8 +45,11 @@ from eventswarm.core.state import (
     POOL_AT,
     POOL_NORMAL,
     POOL_UNIFORM,
+    PROCESSED,
     Q_MU,
     Q_PAYLOAD,
+    Q_SENDER,
+    Q_T0,
     RECEPTIONS,
     REWARD,
     RHO,
@@ -134,6 +137,15 @@ def _short(s: RunState) -> bool:
     return s.pi[LOG_LINKS] != 0 and s.links.shape[0] - s.pi[LINKS_USED] < s.pi[RECEPTIONS] + need
 
 
+@kernel(inline=True)
+def _count_processed_reward(s: RunState, q: int) -> None:
+    """Count reception ``q``, processed by a beacon, if it is an arrival's packet with γ = r not yet counted."""
+    j = s.qi[q, Q_SENDER]
+    if s.qf[q, Q_T0] == s.reward_sent[j]:
+        s.pi[PROCESSED] += 1
+        s.reward_sent[j] = math.nan  # one count per arrival, however many beacons process it
+
+
 @kernel(internal=True)
 def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     """Algorithm 1: update ω^s and u^s from the foragers heard; leave them in ``s.out``.
@@ -165,6 +177,7 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
                 u = s.u[i, st - 1]
                 u[0], u[1] = alg.guide_update((u[0], u[1]), velocities[:k], rho)
         for a in range(m):
+            _count_processed_reward(s, rows[a])
             release(s, rows[a])
     if s.pi[BEACON_HOOK]:
         # The extensions decide, in Python, whether it retires or moves before it sends.
@@ -264,6 +277,9 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
         s.arrived[i] = 0
         if alg.reward_gamma(state, in_nest, in_target, s.pf[REWARD]) > 0.0:
             s.pi[PAID] += 1
+            s.reward_sent[i] = math.inf  # the packet prepared now; send() stamps its time
+    elif s.reward_sent[i] == math.inf:
+        s.reward_sent[i] = math.nan  # the packet with γ = r was never sent (carrier sense)
 
     alpha = s.heading[i]
     if s.pi[HEADING_SIGNAL]:

@@ -80,7 +80,10 @@ def entropy(df: pd.DataFrame) -> tuple[list[str], float]:
     worst = 0.0
     key = "entropy.final_normalised"
     for n in ENTROPY_N:
-        a, b = _row(df, "paper-obstacle", "self-guided", n), _row(df, "paper-open", "self-guided", n)
+        a, b = (
+            _row(df, "paper-obstacle", "self-guided", n),
+            _row(df, "paper-open", "self-guided", n),
+        )
         na, nb = int(a[f"{key}.count"]), int(b[f"{key}.count"])
         diff = a[f"{key}.mean"] - b[f"{key}.mean"]
         se = math.sqrt(a[f"{key}.std"] ** 2 / na + b[f"{key}.std"] ** 2 / nb)

@@ -116,13 +116,18 @@ def figure(runs: list[tuple[str, int, RunResult]], path: Path) -> None:
             t_c = alg.weight_time_constant(a.rho, a.lam)
             assert w_star is not None and t_c is not None
             t, nest, target = goal_weights(res)
-            for k, (label, series) in enumerate((("ω^F1 in 𝒮", nest), ("ω^F2 in 𝒯", target))):
+            for k, (label, series) in enumerate((("ω^F1 in S", nest), ("ω^F2 in T", target))):
                 colour = f"C{2 * seed + k}"
                 ax.plot(t, series[:, 0], color=colour, lw=1.3, label=f"seed {seed}: {label}")
                 ax.fill_between(t, series[:, 1], series[:, 2], color=colour, alpha=0.15, lw=0)
         grid = np.linspace(0.0, t[-1], 200)
-        ax.plot(grid, [alg.weight_linear_response(x, w_star, t_c * tau) for x in grid], "k--",
-                lw=1.2, label="ω*(1 − e^(−t/T_c))")
+        ax.plot(
+            grid,
+            [alg.weight_linear_response(x, w_star, t_c * tau) for x in grid],
+            "k--",
+            lw=1.2,
+            label="ω*(1 − e^(−t/T_c))",
+        )
         ax.axhline(w_star, color="k", lw=0.6, ls=":")
         ax.axvline(T_PAPER, color="grey", lw=0.6, ls=":")
         ax.set_title(name)

@@ -209,7 +209,7 @@ def _fault_effect(m: dict[str, Any], i: int) -> str:
             text += "as many round trips as its twin"
         else:
             more = "fewer" if lost > 0 else "more"
-            text += f"{abs(lost):g} round trips {more} than its twin{pct}"
+            text += f"{abs(lost):g} {more} round trips than its twin{pct}"
     if kind == "move-target":
         done = (
             f"first round trip to the new target after {back:.1f} s"

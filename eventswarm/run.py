@@ -259,7 +259,7 @@ def _run_world(
 
 
 def _weight_keys(sc: Scenario, weights: np.ndarray, rewarded: bool) -> dict[str, Any]:
-    """The ``weights.*`` keys from the beacons' weights at T; ``None`` for policies without weights."""
+    """Return the ``weights.*`` keys from the beacons' weights at T (``None`` without weights)."""
     a = sc.algorithm
     keys = beacon_metrics.weights_against_fixed_point(weights, a.rho, a.lam, a.r, sc.clock.tau)
     return keys if rewarded else dict.fromkeys(keys)

@@ -198,7 +198,10 @@ def test_the_brute_force_cases_hold_both_outcomes():
         twin = np.sort(rng.uniform(0.0, 300.0, 500))
         gap = rng.uniform(5, 60)
         run = np.concatenate(
-            [twin[twin < 100.0], np.sort(rng.uniform(100.0 + gap, 300.0, int(rng.integers(250, 420))))]
+            [
+                twin[twin < 100.0],
+                np.sort(rng.uniform(100.0 + gap, 300.0, int(rng.integers(250, 420)))),
+            ]
         )
         outcomes.add(recovery_time(run, twin, 100.0, 12.0, 0.7, 300.0) is None)
     assert outcomes == {True, False}

@@ -268,7 +268,7 @@ def test_run_summary_says_what_faults_and_extensions_did(capsys, tmp_path):
     assert "kill-beacons at 60 s" in faults and f"{killed} beacons killed" in faults
     lost = m["faults.0.deficit"]
     more = "fewer" if lost > 0 else "more"
-    assert f"{abs(lost):g} round trips {more} than its twin" in faults or lost == 0
+    assert f"{abs(lost):g} {more} round trips than its twin" in faults or lost == 0
     back = m["faults.0.recovery_s"]
     if m["faults.0.recovered"]:
         assert f"recovered in {back:.1f} s" in faults

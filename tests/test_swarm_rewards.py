@@ -102,7 +102,13 @@ def test_processed_rewards_are_the_arrivals_whose_packet_a_beacon_read(loss, mod
         every, early, switches, early_switches = _processed_oracle(r)
         assert switches == arrivals > 10, (seed, switches, arrivals)
         assert processed <= paid <= arrivals
-        assert early - (arrivals - paid) <= processed <= every, (loss, seed, early, processed, every)
+        assert early - (arrivals - paid) <= processed <= every, (
+            loss,
+            seed,
+            early,
+            processed,
+            every,
+        )
         if loss > 0:
             assert early < early_switches, (seed, early, early_switches)
         else:

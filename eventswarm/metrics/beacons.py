@@ -106,7 +106,5 @@ def weights_against_fixed_point(
     return {
         "weights.fixed_point": w_star,
         "weights.time_constant_s": None if updates is None else updates * tau,
-        "weights.max_over_fixed_point": (
-            None if top is None or not w_star else top / w_star
-        ),
+        "weights.max_over_fixed_point": (None if top is None or not w_star else top / w_star),
     }

@@ -179,7 +179,7 @@ def weight_update(w: float, deltas: Floats, rho: float) -> float:
 
 
 def weight_fixed_point(r: float, lam: float) -> float | None:
-    r"""Fixed point ω* of ``eq:wupdate`` linearised in a goal region.
+    r"""Return the fixed point ω* of ``eq:wupdate`` linearised in a goal region.
 
     A beacon in the region its foragers seek hears rewards Δ = γ + λ·max ω
     with γ = r; taking the largest weight heard as its own,
@@ -195,7 +195,7 @@ def weight_fixed_point(r: float, lam: float) -> float | None:
 
 
 def weight_time_constant(rho: float, lam: float) -> float | None:
-    r"""Time constant of the linearised ``eq:wupdate``, in updates: T_c = 1/(ρ(1 − λ)).
+    r"""Return the time constant of the linearised ``eq:wupdate`` in updates, T_c = 1/(ρ(1 − λ)).
 
     With Δ = r + λω each update maps ω − ω* to (1 − ρ(1 − λ))(ω − ω*), so the
     distance to the fixed point shrinks by e in about 1/(ρ(1 − λ)) updates
@@ -209,7 +209,7 @@ def weight_time_constant(rho: float, lam: float) -> float | None:
 
 
 def weight_linear_response(t: float, w_star: float, t_c: float) -> float:
-    r"""ω(t) of the linearised ``eq:wupdate`` from ω(0) = 0: ω*(1 − e^{−t/T_c}).
+    r"""Return ω(t) of the linearised ``eq:wupdate`` from ω(0) = 0, ω*(1 − e^{−t/T_c}).
 
     ``t`` and ``t_c`` in the same unit (updates, or seconds with one update per τ).
     """

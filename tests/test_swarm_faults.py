@@ -232,7 +232,10 @@ def test_a_fault_run_is_measured_against_the_same_seed_without_it(plain, monkeyp
     monkeypatch.setattr(run_module, "SwarmEnv", counted)
     alone = _run(FAULTS["kill-beacons"], 1, "run.fault_twin=false")
     assert len(built) == 1 and built[0]
-    twin_keys = {f"faults.0.{k}" for k in ("deficit", "deficit_share", "recovery_s", "recovered")}
+    twin_keys = {
+        f"faults.0.{k}"
+        for k in ("deficit", "deficit_share", "recovery_s", "recovered", "level_share")
+    }
     assert all(alone.metrics[k] is None for k in twin_keys)
     same = lambda r: {k: v for k, v in r.metrics.items() if k not in twin_keys | {"sim.wall_s"}}  # noqa: E731
     assert same(alone) == same(res)

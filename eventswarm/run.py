@@ -117,6 +117,10 @@ METRIC_KEYS = (
     "rewards.paid",
     "trips.rate_final",
     "trips.rate_peak",
+    "rewards.processed",
+    "weights.fixed_point",
+    "weights.time_constant_s",
+    "weights.max_over_fixed_point",
     "foragers.final",
     "foragers.stalled",
     "entropy.final",
@@ -299,6 +303,13 @@ def _run_world(
     return world
 
 
+def _weight_keys(sc: Scenario, weights: np.ndarray, rewarded: bool) -> dict[str, Any]:
+    """Return the ``weights.*`` keys from the beacons' weights at T (``None`` without weights)."""
+    a = sc.algorithm
+    keys = beacon_metrics.weights_against_fixed_point(weights, a.rho, a.lam, a.r, sc.clock.tau)
+    return keys if rewarded else dict.fromkeys(keys)
+
+
 def _result(world: SwarmEnv, seed: int) -> RunResult:
     sc = world.scenario
     horizon = sc.run.duration
@@ -328,7 +339,7 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     final = world.recorder.rows[-1]
     counters = world.medium.counters()
     spurious = world.state.spurious()
-    arrivals, paid = world.state.rewards()
+    arrivals, paid, processed = world.state.rewards()
     # Only the self-guided swarm rewards arrivals; other policies have none to count.
     rewarded = sc.policy in COMPILED
     m: dict[str, Any] = {
@@ -368,6 +379,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
         "rewards.paid": paid if rewarded else None,
         "trips.rate_final": rate_final,
         "trips.rate_peak": rate_peak,
+        "rewards.processed": processed if rewarded else None,
+        **_weight_keys(sc, world.state.weights()[at_end], rewarded),
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "foragers.stalled": metrics.stalled_foragers(*log, horizon, sc.run.stall_window),
         "entropy.final": final["entropy"],

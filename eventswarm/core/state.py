@@ -83,7 +83,8 @@ ARRIVALS = 37  #: foragers' arrivals: F₁ → F₂ in 𝒯 and F₂ → F₁ in
 PAID = 38  #: arrivals whose next forager packet carried γ = r
 TURN_UNIFORM = 39  #: 1: the exploration turn α_u is uniform on (−π, π]; 0: N(0, turn_std²)
 ARRIVAL_VELOCITY = 40  #: ṽ of an arrival packet: ARRIVAL_INBOUND, ARRIVAL_NONE or ARRIVAL_OUTBOUND
-PI_SIZE = 41
+PROCESSED = 41  #: arrivals whose packet with γ = r a beacon processed (at least one)
+PI_SIZE = 42
 
 ARRIVAL_INBOUND, ARRIVAL_NONE, ARRIVAL_OUTBOUND = 0, 1, 2
 
@@ -170,6 +171,9 @@ class RunState:
         The time before which it does not become a beacon although it hears
         none (a retired beacon's hold, ``extensions.retire_hold``; −∞ for
         every other robot) [s].
+    reward_sent
+        The send time of its last arrival's packet with γ = r, until a beacon
+        processes it (NaN: none waiting; +∞: prepared, not yet sent) [s].
 
     The reception pool, parameters and shared arrays:
 
@@ -216,6 +220,7 @@ class RunState:
     heard: np.ndarray
     arrived: np.ndarray
     hold_until: np.ndarray
+    reward_sent: np.ndarray
     qf: np.ndarray
     qi: np.ndarray
     pf: np.ndarray
@@ -251,9 +256,13 @@ class RunState:
         a, b, c = self.pi[SPURIOUS : SPURIOUS + 3].tolist()
         return int(a), int(b), int(c)
 
-    def rewards(self) -> tuple[int, int]:
-        """Return (arrivals, paid): foragers' arrivals so far, and those whose next packet carried γ = r."""
-        return int(self.pi[ARRIVALS]), int(self.pi[PAID])
+    def rewards(self) -> tuple[int, int, int]:
+        """Return (arrivals, paid, processed) so far.
+
+        Foragers' arrivals, those whose next packet carried γ = r, and those
+        whose packet with γ = r at least one beacon processed.
+        """
+        return int(self.pi[ARRIVALS]), int(self.pi[PAID]), int(self.pi[PROCESSED])
 
 
 #: The fields of :class:`RunState`, in the order kernels store them.
@@ -323,6 +332,7 @@ def new_state(
         heard=np.zeros((n, 6), dtype=np.int64),
         arrived=np.zeros(n, dtype=np.int64),
         hold_until=never.copy(),
+        reward_sent=np.full(n, np.nan),
         qf=qf,
         qi=qi,
         pf=np.zeros(PF_SIZE),
@@ -388,6 +398,7 @@ STATE_TYPE = _StoreType(
         ("heard", _I2),
         ("arrived", _I1),
         ("hold_until", _F1),
+        ("reward_sent", _F1),
         ("qf", _F2),
         ("qi", _I2),
         ("pf", _F1),
@@ -433,6 +444,7 @@ def _make(
     heard: np.ndarray,
     arrived: np.ndarray,
     hold_until: np.ndarray,
+    reward_sent: np.ndarray,
     qf: np.ndarray,
     qi: np.ndarray,
     pf: np.ndarray,
@@ -474,6 +486,7 @@ def _make(
     s.heard = heard
     s.arrived = arrived
     s.hold_until = hold_until
+    s.reward_sent = reward_sent
     s.qf = qf
     s.qi = qi
     s.pf = pf

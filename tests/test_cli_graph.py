@@ -14,7 +14,7 @@ from PIL import Image
 from eventswarm.cli import main
 from eventswarm.graph.build import GRAPH_KEYS
 from eventswarm.run import simulate, write_run
-from eventswarm.rundir import write_manifest
+from eventswarm.rundir import read_identity, write_manifest
 
 
 @pytest.fixture(scope="module")
@@ -94,8 +94,8 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     (norecord / "beacons.parquet").unlink()
     # As a sweep without --snapshots, and a run of an older version, write them: the
     # manifest lists the files there are (the manifest is checked first).
-    write_manifest(nosnap)
-    write_manifest(norecord)
+    write_manifest(nosnap, read_identity(run_dir))
+    write_manifest(norecord, read_identity(run_dir))
     subs = {
         "{run}": str(run_dir),
         "{tmp}": str(tmp_path),

@@ -23,7 +23,7 @@ from conftest import scenario
 from eventswarm.cli import main
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import simulate, write_run
-from eventswarm.rundir import write_manifest
+from eventswarm.rundir import read_identity, write_manifest
 from eventswarm.view.command import report_lines
 from eventswarm.view.frames import SIZE_BUDGET, TRACES, ViewReport, frame_indices
 from eventswarm.view.page import build_figure, run_notes, write_view
@@ -203,8 +203,8 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     (norecord / "beacons.parquet").unlink()
     # As a sweep without --snapshots, and a run of an older version, write them: the
     # manifest lists the files there are (the manifest is checked first).
-    write_manifest(nosnap)
-    write_manifest(norecord)
+    write_manifest(nosnap, read_identity(run_dir))
+    write_manifest(norecord, read_identity(run_dir))
     subs = {"{run}": run_dir, "{tmp}": tmp_path, "{nosnap}": nosnap, "{norecord}": norecord}
     for k, v in subs.items():
         args = [a.replace(k, str(v)) for a in args]

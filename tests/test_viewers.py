@@ -86,6 +86,14 @@ def _copy(src: Path, dst: Path, manifest: bool = True) -> Path:
     return dst
 
 
+def _reseal(directory: Path) -> None:
+    # As a foreign tool would that writes a manifest of eventswarm's form over what it changed:
+    # the manifest vouches for the bytes, not for what they mean.
+    from eventswarm.rundir import read_identity, write_manifest
+
+    write_manifest(directory, read_identity(directory))
+
+
 def _garble(path: Path) -> None:
     data = bytearray(path.read_bytes())
     data[100:200] = b"x" * 100
@@ -128,8 +136,9 @@ def test_plot_of_a_sweep_with_a_garbled_table_is_one_line(capsys, sweep_dir, tmp
 
 @pytest.mark.parametrize("command", ["view", "graph", "animate"])
 def test_a_foreign_beacon_record_is_named(capsys, run_dir, tmp_path, command):
-    bad = _copy(run_dir, tmp_path / "bad", manifest=False)
+    bad = _copy(run_dir, tmp_path / "bad")
     pd.DataFrame({"a": [1, 2]}).to_parquet(bad / "beacons.parquet")
+    _reseal(bad)
     extra = ["--out", tmp_path / "a.gif"] if command == "animate" else []
     err = _one_line_error(*_call(capsys, command, bad, *extra)[::2])
     assert "beacons.parquet is not a beacon record (no column t" in err
@@ -138,11 +147,12 @@ def test_a_foreign_beacon_record_is_named(capsys, run_dir, tmp_path, command):
 @pytest.mark.parametrize("command", ["view", "graph", "animate"])
 @pytest.mark.parametrize("key", ["t", "pos"])
 def test_nan_snapshots_are_named_not_an_at_option(capsys, run_dir, tmp_path, command, key):
-    bad = _copy(run_dir, tmp_path / "bad", manifest=False)
+    bad = _copy(run_dir, tmp_path / "bad")
     with np.load(bad / "snapshots.npz") as npz:
         snaps = {k: npz[k] for k in npz.files}
     snaps[key] = np.full_like(snaps[key], np.nan)
     np.savez_compressed(bad / "snapshots.npz", **snaps)
+    _reseal(bad)
     extra = ["--out", tmp_path / "a.gif"] if command == "animate" else []
     err = _one_line_error(*_call(capsys, command, bad, *extra)[::2])
     assert "snapshots.npz is damaged" in err and "--at" not in err
@@ -317,7 +327,9 @@ def test_the_view_hover_numbers_share_one_format(run_dir):
 def test_studies_md_counts_the_runs_of_every_shipped_study(capsys):
     doc = (ROOT / "docs" / "studies.md").read_text(encoding="utf-8")
     rows = dict(re.findall(r"^\| `scenarios/([^`]+)` \| (\d+) \|", doc, flags=re.M))
-    shipped = sorted(p.name for p in SCENARIOS.glob("*-study.toml"))
+    from eventswarm.studies.study import is_study_file
+
+    shipped = sorted(p.name for p in SCENARIOS.glob("*.toml") if is_study_file(p))
     assert sorted(rows) == shipped
     for name, runs in rows.items():
         code, out, err = _call(capsys, "validate", SCENARIOS / name)

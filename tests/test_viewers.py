@@ -110,8 +110,8 @@ def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(capsys, run_dir, t
     bad = _copy(run_dir, tmp_path / "bad", manifest)
     _garble(bad / "timeseries.parquet")
     err = _one_line_error(*_call(capsys, "plot", bad)[::2])
-    # The manifest is read first; without one, the file itself.
-    assert ("damaged: timeseries.parquet" if manifest else "timeseries.parquet: cannot read") in err
+    # The manifest is read first; without one, the directory is not eventswarm's run.
+    assert ("damaged: timeseries.parquet" if manifest else "not a run directory written by") in err
 
 
 @pytest.mark.parametrize("manifest", [True, False], ids=["manifest", "no-manifest"])
@@ -119,7 +119,7 @@ def test_plot_of_a_run_whose_metrics_are_a_list_is_one_line(capsys, run_dir, tmp
     bad = _copy(run_dir, tmp_path / "bad", manifest)
     (bad / "metrics.json").write_text("[]")
     err = _one_line_error(*_call(capsys, "plot", bad)[::2])
-    assert "metrics.json" in err
+    assert ("metrics.json" if manifest else "not a run directory written by") in err
     assert not list(bad.glob("*.png"))
 
 

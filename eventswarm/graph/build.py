@@ -87,22 +87,28 @@ def check_run_dir(path: str | Path) -> Path:
     What every viewer (``graph``, ``animate``, ``view``, ``plot RUN``) checks
     first, before it reads a file: the manifest's word on the directory
     (:func:`eventswarm.rundir.problem`), so a garbled or foreign file is named
-    in one line instead of failing deep in its reader. A directory written
-    before manifests existed has none and is read as it is.
+    in one line instead of failing deep in its reader. A directory without
+    eventswarm's manifest (a foreign one, or one written by a version before
+    manifests named their run) is not read: its ``config.toml`` runs it again.
 
     Raises
     ------
     RunInputError
         If ``path`` is not a run directory, or differs from its manifest.
     """
-    from eventswarm.rundir import MANIFEST, problem
+    from eventswarm.rundir import MANIFEST, problem, read_identity
 
     path = Path(path)
     if not path.is_dir():
         raise RunInputError(f"{path} is not a run directory (no such directory)")
     if not (path / "config.toml").is_file() or not (path / "metrics.json").is_file():
         raise RunInputError(f"{path} is not a run directory (no config.toml and metrics.json)")
-    if (path / MANIFEST).exists() and (why := problem(path)) is not None:
+    if (why := problem(path)) is not None:
+        if not (path / MANIFEST).exists() or read_identity(path) is None:
+            raise RunInputError(
+                f"{path} is not a run directory written by eventswarm ({why}); "
+                f"`eventswarm run {path / 'config.toml'}` runs it again"
+            )
         raise RunInputError(f"{path} is damaged: {why}")
     return path
 

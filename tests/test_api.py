@@ -79,6 +79,7 @@ def test_a_sweep_from_python_gives_its_table_and_resumes(tmp_path: Path) -> None
     assert row["radio.sent"] == one.metrics["radio.sent"]
 
 
+@pytest.mark.slow
 def test_a_sweep_from_a_script_read_from_stdin(tmp_path: Path) -> None:
     script = textwrap.dedent(
         f"""

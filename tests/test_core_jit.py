@@ -92,7 +92,7 @@ def _run(body: str, **env: str) -> tuple[dict, str]:
     return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr
 
 
-@pytest.mark.parametrize("body", ["particle", "disc"])
+@pytest.mark.parametrize("body", ["particle", pytest.param("disc", marks=pytest.mark.slow)])
 def test_kernels_run_unchanged_as_python(body: str) -> None:
     """NUMBA_DISABLE_JIT=1 runs the same source as plain Python: the same run, the same metrics."""
     compiled, _ = _run(body)

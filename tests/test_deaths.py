@@ -31,6 +31,7 @@ ARGS = [
 ]
 
 
+@pytest.mark.slow
 def test_a_killed_worker_is_a_failed_row_and_the_study_finishes(tmp_path):
     out = tmp_path / "study"
     proc = subprocess.Popen(
@@ -134,6 +135,7 @@ def dask_nanny_cluster(tmp_path):
         stop_all(procs)
 
 
+@pytest.mark.slow
 def test_a_killed_dask_worker_is_a_failed_row(tmp_path, dask_nanny_cluster):
     scheduler_file, nanny, _ = dask_nanny_cluster
     wait_for(lambda: json.loads(scheduler_file.read_text() or "{}").get("address"))

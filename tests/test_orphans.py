@@ -11,6 +11,7 @@ import signal
 import subprocess
 
 import pandas as pd
+import pytest
 from conftest import SCENARIOS
 from procs import EVENTSWARM, in_group, wait_for, workers
 
@@ -46,6 +47,7 @@ def _finished(out) -> list[str]:
     return [p.name for p in runs.iterdir() if not p.name.startswith(".")] if runs.exists() else []
 
 
+@pytest.mark.slow
 def test_no_process_outlives_a_sweep_killed_with_sigkill(tmp_path):
     proc = _start(tmp_path / "study")
     try:
@@ -63,6 +65,7 @@ def test_no_process_outlives_a_sweep_killed_with_sigkill(tmp_path):
             proc.wait()
 
 
+@pytest.mark.slow
 def test_sigterm_stops_a_sweep_as_sigint_does(tmp_path):
     out = tmp_path / "study"
     proc = _start(out)

@@ -95,7 +95,10 @@ def check_books(medium: Medium) -> None:
 # -- range ----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+# Seed 0 of each airtime in the default run; the other seeds with -m slow.
+@pytest.mark.parametrize(
+    "seed", [0, pytest.param(1, marks=pytest.mark.slow), pytest.param(2, marks=pytest.mark.slow)]
+)
 @pytest.mark.parametrize("airtime", [0.0, 0.01])
 def test_broadcast_reaches_exactly_the_active_robots_in_range(seed: int, airtime: float) -> None:
     rng = np.random.default_rng(seed)

@@ -24,7 +24,10 @@ from eventswarm.run import simulate
 DELIVERED = CAUSES.index("delivered")
 
 
-@pytest.mark.parametrize("n", [2, 5, 10, 20])
+# The crowded cases (10 and 20 senders) take most of the time: they run with -m slow.
+@pytest.mark.parametrize(
+    "n", [2, 5, pytest.param(10, marks=pytest.mark.slow), pytest.param(20, marks=pytest.mark.slow)]
+)
 @pytest.mark.parametrize("a", [0.02, 0.1])
 def test_periodic_random_phase_senders(n, a):
     """delivered / in_range ≈ (1 − 2a/τ)^(n−1) for n periodic senders with random phases.
@@ -114,6 +117,7 @@ def test_half_duplex_never_receives_during_own_transmission():
         assert (np.minimum(before, after) >= a - 1e-12).all(), r
 
 
+@pytest.mark.slow
 def test_gilbert_elliott_loss_and_bursts():
     """Long-run loss = π_bad and mean burst length = 1/p(bad → good) on every link.
 

@@ -39,6 +39,7 @@ def _table(out) -> pd.DataFrame:
     return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
 
 
+@pytest.mark.slow
 def test_damaged_run_directories_are_redone_and_reported(capsys, tmp_path):
     out = tmp_path / "study"
     code, _, err = _call(capsys, *ARGS, "--out", str(out))

@@ -177,6 +177,7 @@ def test_leftovers_of_killed_writers_are_removed_and_live_ones_kept(capsys, tmp_
     assert live.is_dir() and foreign.is_dir() and legacy.is_dir()
 
 
+@pytest.mark.slow
 def test_a_sweep_stopped_by_ctrl_c_leaves_nothing_in_the_temporary_directory(tmp_path):
     from procs import EVENTSWARM, wait_for
 

@@ -258,6 +258,7 @@ def test_the_table_is_rebuilt_from_the_run_directories(capsys, tmp_path):
     pd.testing.assert_frame_equal(_table(out), first)
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path):
     args = [
         "sweep",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import scenario
 
 from eventswarm.run import simulate
@@ -10,6 +11,7 @@ from eventswarm.run import simulate
 SEEDS = range(5)
 
 
+@pytest.mark.slow
 def test_self_guided_beats_random_walk_on_paper_obstacle():
     """Median forager navigation delay of the self-guided swarm < 0.6× that of random walkers.
 

@@ -595,6 +595,7 @@ def _overlap(a: dict[str, float], b: dict[str, float]) -> bool:
     )
 
 
+@pytest.mark.slow
 def test_no_hover_label_covers_the_weight_switch(browser, run_dir, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By

@@ -29,3 +29,18 @@ def scenario(name: str, *overrides: str) -> Scenario:
 def small_obstacle() -> Scenario:
     """A short, small paper-obstacle run (a few tenths of a second to simulate)."""
     return scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0")
+
+
+def saved_figures(monkeypatch) -> list:
+    """Record every matplotlib Figure that is saved (the figures draw without pyplot)."""
+    from matplotlib.figure import Figure
+
+    figures: list = []
+    real = Figure.savefig
+
+    def spy(self, *args, **kwargs):
+        figures.append(self)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    return figures

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import ROOT, SCENARIOS
+from conftest import ROOT, SCENARIOS, saved_figures
 
 # The real Dask scheduler and worker on 127.0.0.1 of the sweep tests; it writes tmp_path/scheduler.json.
 from test_studies_sweep import dask_cluster  # noqa: F401  (a fixture)
@@ -32,21 +32,6 @@ faults = [[], [{{ kind = "kill-beacons", at = 15.0, share = 0.5 }}]]
 x = "faults"
 y = ["faults.0.recovery_s", "round_trips"]
 """
-
-
-def _saved_figures(monkeypatch) -> list:
-    """Record every matplotlib Figure that is saved (the figures draw without pyplot)."""
-    from matplotlib.figure import Figure
-
-    figures: list = []
-    real = Figure.savefig
-
-    def spy(self, *args, **kwargs):
-        figures.append(self)
-        return real(self, *args, **kwargs)
-
-    monkeypatch.setattr(Figure, "savefig", spy)
-    return figures
 
 
 def _call(capsys, *argv: str) -> tuple[int, str, str]:
@@ -95,7 +80,7 @@ def test_fault_values_get_short_labels_in_run_ids(fault_sweep):
 
 def test_fault_study_plot_draws_categories_with_labels_and_units(capsys, fault_sweep, monkeypatch):
 
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     code, out, err = _call(capsys, "plot", str(fault_sweep), "--format", "svg")
     assert code == 0, err
     figure = fault_sweep / "faults.0.recovery_s+round_trips-vs-faults.svg"
@@ -131,7 +116,7 @@ def test_points_without_a_value_are_reported(capsys, fault_sweep):
 
 def test_points_without_a_value_are_marked_on_a_numeric_axis(capsys, fault_sweep, monkeypatch):
 
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     argv = ["plot", str(fault_sweep), "--x", "round_trips", "--y", "faults.0.recovery_s"]
     code, _, err = _call(capsys, *argv)
     assert code == 0, err
@@ -298,7 +283,7 @@ def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, 
 
 def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeypatch, tmp_path):
 
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     code, _, err = _call(
         capsys,
         "run",
@@ -335,7 +320,7 @@ def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeyp
 
 def test_omega_colour_bar_is_typeset(capsys, run_dir, monkeypatch, tmp_path):
 
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     picture = tmp_path / "g.png"
     code, _, err = _call(capsys, "graph", str(run_dir), "--picture", str(picture))
     assert code == 0 and picture.exists(), err

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import ROOT, SCENARIOS, scenario
+from conftest import ROOT, SCENARIOS, saved_figures, scenario
 
 from eventswarm.cli import main
 from eventswarm.run import simulate, write_run
@@ -37,21 +37,6 @@ def _one_line_error(code: int, err: str) -> str:
     assert err.startswith("eventswarm: error: ") and err.count("\n") == 1, err
     assert "Traceback" not in err
     return err
-
-
-def _saved_figures(monkeypatch) -> list:
-    """Record every matplotlib Figure that is saved (the figures draw without pyplot)."""
-    from matplotlib.figure import Figure
-
-    figures: list = []
-    real = Figure.savefig
-
-    def spy(self, *args, **kwargs):
-        figures.append(self)
-        return real(self, *args, **kwargs)
-
-    monkeypatch.setattr(Figure, "savefig", spy)
-    return figures
 
 
 @pytest.fixture(scope="module")
@@ -218,7 +203,7 @@ def test_a_study_point_of_fewer_runs_is_marked_and_its_note_prints_integers(
     counts = table.groupby("swarm.n")[y].apply(lambda v: int(v.notna().sum())).to_dict()
     assert counts == {8: 1, 12: 2}, counts
     few_value = float(table.loc[(table["swarm.n"] == 8) & table[y].notna(), y].iloc[0])
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     code, _, err = _call(capsys, "plot", sweep_dir, "--x", "swarm.n", "--y", y)
     assert code == 0, err
     assert f"{y}: no value in 1 of 4 runs, not drawn: swarm.n=8 (1 of 2)" in err
@@ -255,7 +240,7 @@ def test_sweep_takes_picture_and_the_old_pictures_with_a_note(capsys, tmp_path):
 def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
     from matplotlib.colors import to_hex
 
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     png = tmp_path / "g.png"
     code, out, err = _call(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
     assert code == 0, err
@@ -347,7 +332,7 @@ def test_beacon_graph_figure_labels_are_rendered_not_literal(run_dir, tmp_path, 
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     monkeypatch.setattr(module, "TIMES", (4.0, 12.0, 24.0))  # the short run of the fixture
-    figures = _saved_figures(monkeypatch)
+    figures = saved_figures(monkeypatch)
     module.graph_panels(str(run_dir), tmp_path / "panels.png")
     (fig,) = figures
     from matplotlib.text import Text

@@ -528,6 +528,9 @@ def read_run(path: str | Path) -> RunResult:
         raise RunDirError(f"{path}: no such run directory")
     if (why := problem(path)) is not None:
         raise RunDirError(f"{path} is not a complete run directory: {why}")
+    for name in ("config.toml", "metrics.json", "timeseries.parquet"):
+        if not (path / name).is_file():  # a sweep's failed run: complete, without results
+            raise RunDirError(f"{path}: not a run directory with results (no {name})")
     scenario, _ = load_scenario(path / "config.toml")
     with open(path / "metrics.json", encoding="utf-8") as fh:
         m = json.load(fh)

@@ -25,6 +25,7 @@ import re
 import secrets
 import shutil
 import socket
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -298,7 +299,7 @@ def swap_in(tmp: Path, final: Path, replaceable: Any = None) -> None:
             except OSError as exc:
                 if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST, errno.ENOTDIR, errno.EISDIR):
                     raise
-            if replaceable is not None and not replaceable(final):
+            if replaceable is not None and not _settles(replaceable, final):
                 raise RunDirError(
                     f"{final} appeared while the run was written and is not a run directory"
                 )
@@ -312,6 +313,15 @@ def swap_in(tmp: Path, final: Path, replaceable: Any = None) -> None:
     finally:
         for old in aside:
             discard(old)
+
+
+def _settles(replaceable: Any, final: Path) -> bool:
+    """Ask ``replaceable(final)`` again for a moment: another writer's swap may be under way."""
+    for _ in range(20):
+        if replaceable(final):
+            return True
+        time.sleep(0.01)
+    return False
 
 
 class RunDirError(ValueError):
@@ -330,14 +340,18 @@ def is_replaceable(directory: Path) -> bool:
     (a project with a ``config.toml``, a web folder with a ``manifest.json``, a
     sweep directory, a link) is never replaced.
     """
-    if not directory.exists() and not directory.is_symlink():
-        return True
-    if not directory.is_dir() or directory.is_symlink():
-        return False
-    if not any(directory.iterdir()):
-        return True
-    manifest, _ = _manifest(directory)
-    return manifest is not None and _entries(directory, manifest["files"]) is None
+    try:
+        if directory.is_dir() and not directory.is_symlink():
+            if not any(directory.iterdir()):
+                return True
+            manifest, _ = _manifest(directory)
+            if manifest is not None and _entries(directory, manifest["files"]) is None:
+                return True
+    except FileNotFoundError:
+        pass
+    # Absent is replaceable; so is a directory that another writer swapped aside while it
+    # was read (nothing is in the way any more).
+    return not directory.exists() and not directory.is_symlink()
 
 
 def check_target(directory: str | Path) -> Path:

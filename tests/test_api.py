@@ -175,6 +175,11 @@ def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
     assert err.first_error.startswith("PlacementError: no room")
     assert "1 of 2 runs failed" in str(err) and "\n" not in str(err)
     assert sorted(err.table["status"]) == ["failed", "ok"]
+    # The failed run's directory is complete (its manifest holds what it has) but has no
+    # results: reading it is a one-line error, not a missing file deep in the reader.
+    (failed,) = (tmp_path / "s" / "runs").glob("swarm.n=200*")
+    with pytest.raises(RunDirError, match="not a run directory with results"):
+        es.read_run(failed)
 
 
 def test_sweep_seeds_and_workers_are_checked_as_the_cli_checks_them(tmp_path: Path) -> None:

@@ -137,10 +137,18 @@ def write_manifest(directory: Path, identity: Mapping[str, Any]) -> None:
 def _manifest(directory: Path) -> tuple[dict[str, Any] | None, str]:
     """Return the manifest of ``directory`` if this package wrote it, else ``None`` and why not."""
     try:
-        manifest: Any = json.loads((directory / MANIFEST).read_bytes())
+        data = (directory / MANIFEST).read_bytes()
     except FileNotFoundError:
         return None, f"no {MANIFEST} (it is written last)"
-    except (OSError, ValueError):
+    except OSError:
+        return None, f"unreadable {MANIFEST}"
+    return _parse_manifest(data)
+
+
+def _parse_manifest(data: bytes) -> tuple[dict[str, Any] | None, str]:
+    try:
+        manifest: Any = json.loads(data)
+    except ValueError:
         return None, f"unreadable {MANIFEST}"
     if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
         return None, f"unreadable {MANIFEST}"
@@ -340,18 +348,38 @@ def is_replaceable(directory: Path) -> bool:
     (a project with a ``config.toml``, a web folder with a ``manifest.json``, a
     sweep directory, a link) is never replaced.
     """
+    # The directory is opened once and read through its descriptor, so that the
+    # answer is about one directory even while other writers swap theirs in and
+    # move this one aside (a renamed directory keeps its entries).
     try:
-        if directory.is_dir() and not directory.is_symlink():
-            if not any(directory.iterdir()):
-                return True
-            manifest, _ = _manifest(directory)
-            if manifest is not None and _entries(directory, manifest["files"]) is None:
-                return True
+        fd = os.open(directory, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW)
     except FileNotFoundError:
-        pass
-    # Absent is replaceable; so is a directory that another writer swapped aside while it
-    # was read (nothing is in the way any more).
-    return not directory.exists() and not directory.is_symlink()
+        return True
+    except OSError:
+        return False  # a link, a file, or unreadable
+    try:
+        with os.scandir(fd) as listing:
+            entries = {entry.name: entry.is_file(follow_symlinks=False) for entry in listing}
+        if not entries:
+            return True
+        if not entries.get(MANIFEST):
+            return False
+        manifest_fd = os.open(MANIFEST, os.O_RDONLY | os.O_NOFOLLOW, dir_fd=fd)
+        with os.fdopen(manifest_fd, "rb") as fh:
+            manifest, _ = _parse_manifest(fh.read())
+    except OSError:
+        return False
+    finally:
+        os.close(fd)
+    if manifest is None:
+        return False
+    listed = manifest["files"]
+    for name, regular in entries.items():
+        if name == MANIFEST or (name not in listed and _derived(name)):
+            continue
+        if name not in listed or not regular:
+            return False
+    return True
 
 
 def check_target(directory: str | Path) -> Path:

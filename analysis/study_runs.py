@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from eventswarm.studies.study import expand, load_study
+from eventswarm.studies.runs import expand
+from eventswarm.studies.study import load_study
 from eventswarm.studies.sweep import local_executor, sweep
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -22,20 +22,15 @@ import pandas as pd
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import load_scenario
 from eventswarm.run import RunResult, read_run, simulate, write_run
-from eventswarm.studies.study import (
-    StudyError,
-    expand,
-    is_study_file,
-    resolve_study,
-    study_from_grid,
-)
+from eventswarm.studies.results import results_table
+from eventswarm.studies.runs import expand, resolve_study
+from eventswarm.studies.study import StudyError, is_study_file, study_from_grid
 from eventswarm.studies.sweep import (
     RunsFailedError,
     SweepError,
     check_workers,
     dask_executor,
     local_executor,
-    results_table,
 )
 from eventswarm.studies.sweep import sweep as _sweep
 

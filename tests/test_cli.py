@@ -206,7 +206,7 @@ def test_a_grid_with_a_study_file_is_refused_in_one_line(tmp_path, capsys):
 
 
 def test_the_fault_summary_says_more_or_fewer_round_trips_than_the_twin():
-    from eventswarm.cli import _fault_effect
+    from eventswarm.cli.summary import fault_effect
 
     base = {
         "faults.0.kind": "kill-beacons",
@@ -215,11 +215,11 @@ def test_the_fault_summary_says_more_or_fewer_round_trips_than_the_twin():
         "faults.0.recovered": False,
         "faults.0.level_share": 0.25,
     }
-    more = _fault_effect({**base, "faults.0.deficit": -114.5, "faults.0.deficit_share": -1.3}, 0)
+    more = fault_effect({**base, "faults.0.deficit": -114.5, "faults.0.deficit_share": -1.3}, 0)
     assert "114.5 more round trips than its twin (+130 %)" in more, more
     assert "-114.5" not in more and "fewer" not in more
-    fewer = _fault_effect({**base, "faults.0.deficit": 335.0, "faults.0.deficit_share": 0.79}, 0)
+    fewer = fault_effect({**base, "faults.0.deficit": 335.0, "faults.0.deficit_share": 0.79}, 0)
     assert "335 fewer round trips than its twin (-79 %)" in fewer, fewer
     assert "not recovered by T, level 25 % of the time after the first window" in fewer
-    same = _fault_effect({**base, "faults.0.deficit": 0.0, "faults.0.deficit_share": 0.0}, 0)
+    same = fault_effect({**base, "faults.0.deficit": 0.0, "faults.0.deficit_share": 0.0}, 0)
     assert "as many round trips as its twin" in same

@@ -13,7 +13,8 @@ import math
 import pytest
 from conftest import SCENARIOS, scenario
 
-from eventswarm.cli import _twin_note, main
+from eventswarm.cli import main
+from eventswarm.cli.summary import twin_note
 from eventswarm.config.params import FaultParams
 from eventswarm.metrics.recovery import COLLAPSE_SHARE, twin_collapse
 from eventswarm.metrics.trips import rate_summary, stalled_foragers, window_rates
@@ -205,7 +206,7 @@ def test_bad_values_of_the_new_keys_are_one_clear_line(capsys, override):
 )
 def test_the_run_summary_warns_of_a_collapsed_twin(flags, warned):
     m = {f"faults.{i}.twin_collapsed": flag for i, flag in enumerate(flags)}
-    lines = _twin_note(m, len(flags))
+    lines = twin_note(m, len(flags))
     assert bool(lines) is warned
     if warned:
         assert f"below {100 * COLLAPSE_SHARE:.0f} % of its peak" in lines[0]

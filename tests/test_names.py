@@ -10,7 +10,8 @@ from conftest import SCENARIOS
 
 from eventswarm.cli import main
 from eventswarm.config.scenario import load_scenario, scenario_to_dict
-from eventswarm.studies.study import flatten, run_id
+from eventswarm.studies.runs import run_id
+from eventswarm.studies.study import flatten
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 TINY = ["--set", "swarm.n=10", "--set", "run.duration=10", "--no-progress"]

@@ -74,8 +74,11 @@ def test_damaged_run_directories_are_redone_and_reported(capsys, tmp_path):
 
 
 def test_a_table_rebuilt_over_damaged_directories_leaves_them_out(tmp_path):
-    from eventswarm.studies.study import expand, study_from_args
-    from eventswarm.studies.sweep import results_table, run_task, sweep
+    from eventswarm.studies.results import results_table
+    from eventswarm.studies.runs import expand
+    from eventswarm.studies.study import study_from_args
+    from eventswarm.studies.sweep import sweep
+    from eventswarm.studies.tasks import run_task
 
     study = study_from_args(OPEN, ["swarm.n=5,6"], 1, ["run.duration=5"])
     runs, _ = expand(study)

@@ -6,13 +6,12 @@ import pytest
 from conftest import SCENARIOS
 
 from eventswarm.cli import main
+from eventswarm.studies.runs import expand, run_id
 from eventswarm.studies.study import (
     StudyError,
-    expand,
     load_study,
     parse_grid,
     parse_seeds,
-    run_id,
     study_from_args,
 )
 
@@ -281,7 +280,8 @@ def test_a_shipped_study_is_found_by_name_from_any_directory(tmp_path, monkeypat
     "name", ["paper-study", "robustness-study", "extensions-study", "faults-study"]
 )
 def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
-    from eventswarm.studies.study import expand, flatten, load_study
+    from eventswarm.studies.runs import expand
+    from eventswarm.studies.study import flatten, load_study
 
     runs, _ = expand(load_study(name))
     assert runs
@@ -318,13 +318,14 @@ def test_every_run_of_a_shipped_study_resolves_to_its_grid_values(name):
 def test_a_grid_value_survives_its_override_text(value):
     # What `--set KEY=VALUE` reads a value with.
     from eventswarm.config.convert import parse_value as _parse_value
-    from eventswarm.studies.study import _toml_text
+    from eventswarm.studies.study import toml_text
 
-    assert _parse_value(_toml_text(value)) == value
+    assert _parse_value(toml_text(value)) == value
 
 
 def test_a_built_in_scenario_is_swept_by_name_from_any_directory(tmp_path, monkeypatch):
-    from eventswarm.studies.study import expand, study_from_args
+    from eventswarm.studies.runs import expand
+    from eventswarm.studies.study import study_from_args
 
     monkeypatch.chdir(tmp_path)
     st = study_from_args("paper-open", ["swarm.n=12,14"], "2", [])

@@ -521,8 +521,10 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
 
 
 def test_a_run_directory_appears_only_once_complete(tmp_path):
-    from eventswarm.studies.study import expand, study_from_args
-    from eventswarm.studies.sweep import run_task, sweep
+    from eventswarm.studies.runs import expand
+    from eventswarm.studies.study import study_from_args
+    from eventswarm.studies.sweep import sweep
+    from eventswarm.studies.tasks import run_task
 
     study = study_from_args(OPEN, ["swarm.n=5,6"], 1, ["run.duration=5"])
     runs, _ = expand(study)

@@ -12,7 +12,8 @@ from conftest import ROOT, scenario
 from eventswarm.model.equations import beacon_velocity
 from eventswarm.model.states import BEACON, F1
 from eventswarm.run import simulate
-from eventswarm.studies.study import expand, load_study, scenario_of
+from eventswarm.studies.runs import expand, scenario_of
+from eventswarm.studies.study import load_study
 from eventswarm.swarm.env import SwarmEnv
 
 #: Two point robots on sync clocks, τ = 1 s: robot 0 is the initial beacon

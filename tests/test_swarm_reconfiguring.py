@@ -17,7 +17,8 @@ from eventswarm.model.equations import (
 )
 from eventswarm.model.states import BEACON, F1
 from eventswarm.run import simulate
-from eventswarm.studies.study import expand, load_study, scenario_of
+from eventswarm.studies.runs import expand, scenario_of
+from eventswarm.studies.study import load_study
 from eventswarm.swarm.env import SwarmEnv
 from eventswarm.swarm.extensions import retire_due, weights_low
 

@@ -4,17 +4,18 @@
 and writes ``DIR``:
 
 ``DIR/study.toml``
-    the resolved study (:func:`eventswarm.studies.study.study_to_toml`);
+    the resolved study (:func:`eventswarm.studies.runs.study_to_toml`);
 ``DIR/runs/<run id>/``
     one run directory per run, with the files of ``eventswarm run`` (see
     :func:`eventswarm.run.write_run`) and ``sweep.json`` (grid values, seed,
     status, error). A run that raised has ``config.toml`` and ``sweep.json``
     only, with status ``failed``;
 ``DIR/results.parquet``
-    one row per run, rebuilt from the run directories by :func:`results_table`.
+    one row per run, rebuilt from the run directories by
+    :func:`eventswarm.studies.results.results_table`.
 
 Workers rebuild each run from its resolved configuration and seed, simulate it
-and send back the bytes of its run directory; only the calling process writes
+and send back the bytes of its run directory (:mod:`eventswarm.studies.tasks`); only the calling process writes
 into ``DIR``. A run directory is written under a temporary name and renamed
 when complete, so a sweep killed at any point and started again skips the runs
 that finished and redoes the others.
@@ -29,50 +30,38 @@ import os
 import shutil
 import tempfile
 import tomllib
-import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
-import tomli_w
 
-from eventswarm.run import RunResult, simulate, write_run
 from eventswarm.rundir import (
-    MANIFEST,
     TMP_PREFIX,
     discard,
-    problem,
     remove_leftovers,
-    run_identity,
     swap_in,
     temp_path,
     write_files,
 )
 from eventswarm.studies.lock import LOCK_NAME, study_lock
-from eventswarm.studies.study import Run, Study, flatten, scenario_of, study_to_toml
+from eventswarm.studies.results import TMP, identity, incomplete, run_status, write_results
+from eventswarm.studies.runs import study_to_toml
+from eventswarm.studies.study import Run, Study
+from eventswarm.studies.tasks import TaskResult, failed_task, run_task
 from eventswarm.studies.workers import Death, run_pool, sigterm_as_interrupt
 
 __all__ = [
-    "WALL_COLUMNS",
+    "Executor",
     "RunsFailedError",
     "SweepError",
     "SweepSummary",
     "check_workers",
     "dask_executor",
-    "failed_task",
     "local_executor",
-    "results_table",
-    "run_task",
     "sweep",
-    "write_results",
 ]
-
-#: Columns of the results table that differ between two sweeps of the same study.
-WALL_COLUMNS = ("sim.wall_s",)
-
-_TMP = ".tmp-"
 
 
 class SweepError(RuntimeError):
@@ -146,149 +135,17 @@ class SweepSummary:
     table: Path
 
 
-#: A finished task: run id, and the files of its run directory by name.
-TaskResult = tuple[str, dict[str, bytes]]
-
-
-def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskResult:
-    """Simulate one run and return the files of its run directory.
-
-    Executed by the workers: everything it needs is in ``run`` (picklable),
-    and it touches no shared file. A run that raises gives a directory with
-    ``config.toml`` and a ``sweep.json`` of status ``failed`` holding the error.
-
-    Parameters
-    ----------
-    run : Run
-        The run.
-    pictures, snapshots : bool
-        Write ``final.png`` and ``snapshots.npz``.
-
-    Returns
-    -------
-    run_id : str
-    files : dict of str to bytes
-    """
-    record: dict[str, Any] = {
-        "run_id": run.run_id,
-        "grid": run.grid,
-        "point": run.point,
-        "seed": run.seed,
-        "status": "ok",
-        "error": None,
-    }
-    # What workers killed on this host before they were done left behind.
-    remove_leftovers(Path(tempfile.gettempdir()))
-    try:
-        files = _run_files(simulate(scenario_of(run), run.seed), pictures, snapshots)
-    except Exception as exc:  # a failing run is a result, not the end of the sweep
-        files = {"config.toml": tomli_w.dumps(run.config).encode()}
-        record["status"] = "failed"
-        record["error"] = f"{type(exc).__name__}: {exc}"
-        record["traceback"] = traceback.format_exc()
-    files["sweep.json"] = (json.dumps(record, indent=2) + "\n").encode()
-    return run.run_id, files
-
-
-def _run_files(result: RunResult, pictures: bool, snapshots: bool) -> dict[str, bytes]:
-    """Return the files of ``result``'s run directory (but its manifest, which the sweep writes).
-
-    They are written in a temporary directory made only now, after the run: a
-    worker killed while it simulates (a Ctrl-C of the sweep stops its workers
-    so) leaves nothing behind, and one killed while it writes leaves a
-    directory that names it, which a later task removes (:func:`remove_leftovers`).
-    """
-    tmp = temp_path(Path(tempfile.gettempdir()) / "sweep-run")
-    tmp.mkdir()
-    try:
-        out = write_run(result, tmp / "run", picture=pictures, snapshots=snapshots)
-        return {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.name != MANIFEST}
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
-def failed_task(run: Run, error: str) -> TaskResult:
-    """Return the run directory of ``run`` that could not run at all (its worker died).
-
-    As those of a run that raised (:func:`run_task`): ``config.toml`` and a
-    ``sweep.json`` of status ``failed`` whose ``error`` is ``error``.
-    """
-    record = {
-        "run_id": run.run_id,
-        "grid": run.grid,
-        "point": run.point,
-        "seed": run.seed,
-        "status": "failed",
-        "error": error,
-    }
-    return run.run_id, {
-        "config.toml": tomli_w.dumps(run.config).encode(),
-        "sweep.json": (json.dumps(record, indent=2) + "\n").encode(),
-    }
-
-
-def _identity(run: Run) -> dict[str, Any]:
-    """Return the identity the manifest of ``run``'s directory records."""
-    return run_identity(run.config, run.seed, run.run_id)
-
-
 def _store(runs_dir: Path, run: Run, files: dict[str, bytes]) -> None:
     """Write a run directory under a temporary name, then swap it into place."""
     tmp = temp_path(runs_dir / run.run_id)
     tmp.mkdir()
     try:
         # The manifest last: a directory without it, or whose files differ from it, is redone.
-        write_files(tmp, files, _identity(run))
+        write_files(tmp, files, identity(run))
         # Whatever is at the run's place (a file, a link: never followed) is replaced.
         swap_in(tmp, runs_dir / run.run_id)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-
-
-#: Files an ``ok`` run directory of a sweep holds, besides ``config.toml`` and ``sweep.json``.
-_OK_FILES = ("metrics.json", "timeseries.parquet", "trips.parquet", "robots.parquet")
-
-
-def _incomplete(run_dir: Path, run: Run) -> str | None:
-    """Say why ``run_dir`` is not a complete run directory of ``run``, or ``None``.
-
-    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.problem`),
-    and its ``sweep.json`` does too; an ``ok`` run has its metrics as a table.
-    A directory without a manifest (of a version before manifests, or cut
-    short) cannot be verified and is redone.
-    """
-    why = problem(run_dir, expect=_identity(run))
-    if why is not None:
-        return why
-    try:
-        record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
-        if not isinstance(record, dict):
-            return "sweep.json holds no table"
-        if record.get("run_id") != run.run_id or record.get("seed") != run.seed:
-            return f"its sweep.json names run {record.get('run_id')!r}, seed {record.get('seed')!r}"
-        if record.get("status") == "failed":
-            return None
-        if record.get("status") != "ok":
-            return f"sweep.json: status {record.get('status')!r}"
-        missing = [name for name in _OK_FILES if not (run_dir / name).is_file()]
-        if missing:
-            return f"{missing[0]} is missing"
-        if not isinstance(_metrics(run_dir), dict):
-            return "metrics.json holds no table"
-    except (OSError, ValueError) as exc:
-        return f"{type(exc).__name__}: {exc}"
-    return None
-
-
-def _metrics(run_dir: Path) -> Any:
-    return json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-
-
-def _status(run_dir: Path) -> str | None:
-    try:
-        return str(json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))["status"])
-    except (OSError, ValueError, KeyError):
-        return None
 
 
 def _check_out(out: Path, text: str) -> None:
@@ -323,7 +180,7 @@ def _remove_temporaries(runs_dir: Path) -> None:
     versions).
     """
     for path in runs_dir.iterdir():
-        if path.name.startswith((TMP_PREFIX, _TMP)) and path.is_dir() and not path.is_symlink():
+        if path.name.startswith((TMP_PREFIX, TMP)) and path.is_dir() and not path.is_symlink():
             shutil.rmtree(path, ignore_errors=True)
 
 
@@ -335,7 +192,7 @@ def _prepare(out: Path, text: str) -> Path:
     if not study_file.exists():
         # study.toml first, whole (synced, then renamed): a directory without it is at
         # most a half-created one, which the next start recognises and finishes.
-        tmp = out / f"{_TMP}study.toml"
+        tmp = out / f"{TMP}study.toml"
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
@@ -348,7 +205,7 @@ def _prepare(out: Path, text: str) -> Path:
 def _half_created(out: Path) -> bool:
     """Whether ``out`` holds nothing but what a first start interrupted before study.toml leaves."""
     for p in out.iterdir():
-        if p.name in (LOCK_NAME, f"{_TMP}study.toml") or p.name.startswith(f"{LOCK_NAME}."):
+        if p.name in (LOCK_NAME, f"{TMP}study.toml") or p.name.startswith(f"{LOCK_NAME}."):
             continue  # the lock (and its name before it is published), a study.toml cut short
         if p.name == "runs" and p.is_dir() and not p.is_symlink() and not any(p.iterdir()):
             continue
@@ -381,6 +238,25 @@ def local_executor(workers: int | None = None) -> Executor:
     return execute
 
 
+def _scheduler_address(address: str | None, scheduler_file: str | Path | None) -> str | None:
+    """Return the scheduler's address: ``address``, or the one ``scheduler_file`` names."""
+    if scheduler_file is not None:
+        try:
+            return str(json.loads(Path(scheduler_file).read_text(encoding="utf-8"))["address"])
+        except FileNotFoundError:
+            raise SweepError(f"--scheduler-file {scheduler_file}: no such file") from None
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise SweepError(
+                f"--scheduler-file {scheduler_file}: not a Dask scheduler file "
+                f"(a JSON object with an address): {type(exc).__name__}: {exc}"
+            ) from None
+    if address is not None and Path(address).is_file():
+        raise SweepError(
+            f"--scheduler {address}: that is a file; a scheduler file goes to --scheduler-file"
+        )
+    return address
+
+
 def dask_executor(
     address: str | None, timeout: float = 10.0, scheduler_file: str | Path | None = None
 ) -> Executor:
@@ -403,20 +279,7 @@ def dask_executor(
         or names no address, or the scheduler cannot be reached within
         ``timeout`` seconds.
     """
-    if scheduler_file is not None:
-        try:
-            address = str(json.loads(Path(scheduler_file).read_text(encoding="utf-8"))["address"])
-        except FileNotFoundError:
-            raise SweepError(f"--scheduler-file {scheduler_file}: no such file") from None
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise SweepError(
-                f"--scheduler-file {scheduler_file}: not a Dask scheduler file "
-                f"(a JSON object with an address): {type(exc).__name__}: {exc}"
-            ) from None
-    elif address is not None and Path(address).is_file():
-        raise SweepError(
-            f"--scheduler {address}: that is a file; a scheduler file goes to --scheduler-file"
-        )
+    address = _scheduler_address(address, scheduler_file)
     try:
         from distributed import Client, KilledWorker
         from distributed import as_completed as dask_completed
@@ -506,7 +369,7 @@ def sweep(
     study : Study
         The study.
     runs : sequence of Run
-        Its expansion (:func:`eventswarm.studies.study.expand`).
+        Its expansion (:func:`eventswarm.studies.runs.expand`).
     out : str or Path
         The sweep directory; created, or reopened if it holds the same study.
     executor : callable, optional
@@ -548,8 +411,8 @@ def sweep(
             place = runs_dir / r.run_id
             status = None
             if place.exists() or place.is_symlink():
-                status = _status(place)
-                if why := _incomplete(place, r):
+                status = run_status(place)
+                if why := incomplete(place, r):
                     # Damaged, cut short, or another run's: redone.
                     if on_incomplete is not None:
                         on_incomplete(r.run_id, why)
@@ -564,7 +427,7 @@ def sweep(
             done = _run_all(runs_dir, todo, execute, pictures, snapshots, progress)
         finally:
             table = write_results(runs, out)
-        failed = sum(_status(runs_dir / r.run_id) == "failed" for r in runs)
+        failed = sum(run_status(runs_dir / r.run_id) == "failed" for r in runs)
         return SweepSummary(len(runs), len(runs) - len(todo), done, failed, table)
 
 
@@ -594,61 +457,3 @@ def _run_all(
             close()
         remove_leftovers(Path(tempfile.gettempdir()))
     return done
-
-
-def _cell(value: Any) -> Any:
-    # Lists (nest.center, obstacles) do not fit a typed column: keep them as JSON text.
-    if isinstance(value, list | dict):
-        return json.dumps(value)
-    return value
-
-
-def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
-    """Rebuild the results table of the runs found in ``out/runs`` from their directories.
-
-    One row per run directory of ``runs`` that exists, in the order of
-    ``runs``: a column per grid key (its value read from the run's
-    ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
-    of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
-    ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
-    Incomplete run directories (see :func:`eventswarm.rundir.problem`) are left out.
-    """
-    out = Path(out)
-    keys: list[str] = []
-    for r in runs:
-        keys += [k for k in r.point if k not in keys]
-    rows = []
-    for r in runs:
-        run_dir = out / "runs" / r.run_id
-        if not (run_dir.exists() or run_dir.is_symlink()) or _incomplete(run_dir, r) is not None:
-            continue
-        try:
-            record = json.loads((run_dir / "sweep.json").read_text(encoding="utf-8"))
-            config = flatten(tomllib.loads((run_dir / "config.toml").read_text(encoding="utf-8")))
-            metrics = _metrics(run_dir) if record["status"] == "ok" else {}
-        except (OSError, ValueError, KeyError):
-            continue
-        config["scenario"] = config.get("name")
-        row: dict[str, Any] = {k: _cell(config.get(k)) for k in keys}
-        row.update(
-            grid=record["grid"],
-            seed=record["seed"],
-            status=record["status"],
-            error=record["error"],
-            run_dir=f"runs/{r.run_id}",
-        )
-        for k, v in metrics.items():
-            row.setdefault(k, v)
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def write_results(runs: Sequence[Run], out: str | Path) -> Path:
-    """Rebuild ``out/results.parquet`` from the run directories and return its path."""
-    out = Path(out)
-    table = results_table(runs, out)
-    path = out / "results.parquet"
-    tmp = out / f"{_TMP}results.parquet"
-    table.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
-    return path

@@ -1,0 +1,5 @@
+"""``python -m eventswarm.cli``: the ``eventswarm`` command."""
+
+from eventswarm.cli.main import main
+
+main()

@@ -235,7 +235,8 @@ def plot(
     DIR is a sweep directory (eventswarm sweep --out), or a run directory:
     then --y names columns of its timeseries.parquet, drawn against time.
     """
-    from eventswarm.figures.study import plot_study, plot_timeseries
+    from eventswarm.figures.study import plot_study
+    from eventswarm.figures.timeseries import plot_timeseries
 
     if not Path(directory).is_dir():
         raise click.ClickException(

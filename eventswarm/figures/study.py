@@ -9,8 +9,8 @@ not numbers (policies, scenarios, fault tables) is drawn as categories, with
 the short labels of :func:`eventswarm.config.labels.value_label`; axes carry the
 names and units of :data:`eventswarm.config.labels.LABELS`.
 
-:func:`plot_timeseries` draws columns of one run's ``timeseries.parquet``
-against time.
+:func:`eventswarm.figures.timeseries.plot_timeseries` draws columns of one
+run's ``timeseries.parquet`` against time.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 from eventswarm.config.labels import axis_label, value_label
 from eventswarm.studies.study import StudyError
 
-__all__ = ["plot_study", "plot_timeseries", "summarise"]
+__all__ = ["plot_study", "read_parquet", "summarise"]
 
 #: Columns of the results table that are neither grid keys nor metrics.
 _BOOKKEEPING = ("grid", "seed", "status", "error", "run_dir")
@@ -41,7 +41,7 @@ def _study_table(directory: Path) -> tuple[pd.DataFrame, dict[str, Any], list[st
         raise StudyError(
             f"{directory}: no results.parquet; run eventswarm sweep --out {directory} first"
         )
-    table = _read_parquet(path)
+    table = read_parquet(path)
     lacking = [c for c in ("seed", "status") if c not in table.columns]
     if lacking:
         raise StudyError(f"{path}: not a sweep's results table (no column {', '.join(lacking)})")
@@ -57,7 +57,7 @@ def _study_table(directory: Path) -> tuple[pd.DataFrame, dict[str, Any], list[st
     return table, dict(study.get("plot", {})), keys
 
 
-def _read_parquet(path: Path) -> pd.DataFrame:
+def read_parquet(path: Path) -> pd.DataFrame:
     """Read a Parquet file of a sweep or a run; a file that is not one is a one-line error."""
     try:
         return pd.read_parquet(path)
@@ -158,6 +158,187 @@ def plot_study(
     results, defaults, keys = _study_table(directory)
     varying = _varying(results, keys)
     several_grids = results["grid"].nunique() > 1 if "grid" in results else False
+    x, ys, hue, col = _choose(directory, results, defaults, varying, several_grids, x, ys, hue, col)
+    x_is_key = x in keys or x in ("seed", "grid")
+    # Group by every grid key that varies, so a metric on x is averaged over seeds only.
+    by = list(dict.fromkeys([k for k in (col, hue) if k] + varying + ([x] if x_is_key else [])))
+    if several_grids and "grid" not in by:
+        by.insert(0, "grid")
+    columns = list(dict.fromkeys(([] if x_is_key else [x]) + ys))
+    summary = summarise(results, by, columns)
+
+    ok = results[results["status"] == "ok"]
+    # Grid values that are lists or tables (faults, nest.center) are JSON text in the table:
+    # figures and the CSV show their short labels instead.
+    names = {
+        c: _value_names(results[c])
+        for c in dict.fromkeys([x, hue, col])
+        if c in keys and not _numeric(results[c])
+    }
+    categorical = x_is_key and not _numeric(ok[x])
+    order = list(dict.fromkeys(ok[x].dropna())) if categorical else []
+    cols = _ordered(ok[col]) if col else [None]
+    fig, axes, place = _panels(ok, x, ys, col, cols, len(order) if categorical else None)
+    cats = order if categorical else None
+    _draw_panels(axes, place, summary, ok, x, ys, hue, col, cols, names, cats, x_is_key)
+    missing = _missing(summary, by, ys, names)
+    if report is not None:
+        for line in missing:
+            report(line)
+    seeds = results["seed"].nunique()
+    fig.suptitle(f"{directory.name}: mean ± 1 SD over {seeds} seeds per point", fontsize="medium")
+    fig.tight_layout()
+    # Every metric in the name: a second plot with other --y keys does not overwrite this one.
+    figure = Path(out) if out else directory / f"{'+'.join(ys)}-vs-{x}.{fmt}"
+    return figure, _save(fig, figure, summary, names, table)
+
+
+def _draw_panels(
+    axes: Any,
+    place: dict[tuple[int, int], tuple[int, int]],
+    summary: pd.DataFrame,
+    ok: pd.DataFrame,
+    x: str,
+    ys: list[str],
+    hue: str | None,
+    col: str | None,
+    cols: list[Any],
+    names: dict[str, dict[Any, str]],
+    order: list[Any] | None,
+    x_is_key: bool,
+) -> None:
+    """Draw every panel: metric ``ys[i]`` for value ``cols[j]`` of ``col`` at ``axes[place[i, j]]``.
+
+    ``order`` holds the categories of a categorical x axis, in the study's order
+    (None for a scale).
+    """
+    categorical = order is not None
+    hues = _ordered(ok[hue]) if hue else [None]
+    for j, cval in enumerate(cols):
+        part = summary if col is None else summary[summary[col] == cval]
+        runs = ok if col is None else ok[ok[col] == cval]
+        # A categorical axis shows the categories of its own panel, in the study's order.
+        cats = [c for c in order if c in set(runs[x])] if order is not None else []
+        where = {c: float(k) for k, c in enumerate(cats)}
+        for i, y in enumerate(ys):
+            _draw_panel(
+                axes[place[i, j]],
+                part,
+                runs,
+                x,
+                y,
+                hue,
+                hues,
+                names,
+                where if categorical else None,
+                x_is_key,
+                title=(
+                    f"{axis_label(col)} = {names.get(col, {}).get(cval, cval)}"
+                    if i == 0 and col is not None
+                    else None
+                ),
+                legend=hue is not None and i == 0 and j == 0,
+            )
+
+
+def _save(
+    fig: Figure,
+    figure: Path,
+    summary: pd.DataFrame,
+    names: dict[str, dict[Any, str]],
+    table: str | Path | None,
+) -> Path:
+    """Save ``fig`` as ``figure`` and the plotted means as CSV (``table``, else beside it); return the CSV."""
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figure, dpi=110)
+    csv = Path(table) if table else figure.with_suffix(".csv")
+    csv.parent.mkdir(parents=True, exist_ok=True)
+    for c, mapping in names.items():
+        if c in summary:
+            summary[c] = summary[c].map(lambda v, m=mapping: m.get(v, v))
+    summary.to_csv(csv, index=False)
+    return csv
+
+
+def _draw_panel(
+    ax: Any,
+    part: pd.DataFrame,
+    runs: pd.DataFrame,
+    x: str,
+    y: str,
+    hue: str | None,
+    hues: list[Any],
+    names: dict[str, dict[Any, str]],
+    where: dict[Any, float] | None,
+    x_is_key: bool,
+    title: str | None,
+    legend: bool,
+) -> None:
+    """Draw metric ``y`` of one panel: a series per value of ``hue``, labels, title and legend.
+
+    ``part`` and ``runs`` are the panel's means and runs; ``where`` places the
+    categories of a categorical x axis (None for a scale).
+    """
+    # A point of fewer runs than the panel's fullest is drawn hollow and says so.
+    full, fewer = int(part[f"{y}.count"].max()) if len(part) else 0, False
+    for k, hval in enumerate(hues):
+        s = part if hue is None else part[part[hue] == hval]
+        r = runs if hue is None else runs[runs[hue] == hval]
+        label = None if hval is None else names.get(hue or "", {}).get(hval, str(hval))
+        if where is not None:
+            # The series of --hue side by side.
+            shift = 0.0 if hue is None else 0.25 * (k - (len(hues) - 1) / 2) / len(hues)
+            fewer |= _draw_categories(ax, s, r, x, y, where, shift, f"C{k}", label, full)
+        else:
+            fewer |= _draw_scale(ax, s, r, x, y, x_is_key, f"C{k}", label, full)
+    _label_panel(ax, part, x, y, names, where, full)
+    if title is not None:
+        ax.set_title(title)
+    if fewer:
+        ax.plot([], [], "o", mfc="white", mec="0.3", label=f"mean of fewer than {full} runs")
+    if fewer or legend:
+        ax.legend(title=axis_label(hue) if hue else None, fontsize="small")
+
+
+def _label_panel(
+    ax: Any,
+    part: pd.DataFrame,
+    x: str,
+    y: str,
+    names: dict[str, dict[Any, str]],
+    where: dict[Any, float] | None,
+    full: int,
+) -> None:
+    """Label a panel's axes; a categorical one (``where``: category to position) gets its ticks.
+
+    Means of fewer runs are noted under their category, or above a panel with a scale.
+    """
+    if where is not None:
+        ax.set_xticks(
+            list(where.values()),
+            [_tick(names.get(x, {}).get(c, str(c))) for c in where],
+            fontsize="small",
+        )
+        ax.set_xlim(-0.6, len(where) - 0.4)
+        _mark_missing(ax, part, x, y, where, full)
+    else:
+        _note_lost(ax, part, y)
+    ax.set_ylabel(axis_label(y))
+    ax.set_xlabel(axis_label(x))
+
+
+def _choose(
+    directory: Path,
+    results: pd.DataFrame,
+    defaults: dict[str, Any],
+    varying: list[str],
+    several_grids: bool,
+    x: str | None,
+    ys: list[str] | None,
+    hue: str | None,
+    col: str | None,
+) -> tuple[str, list[str], str | None, str | None]:
+    """Return x, the metrics, hue and col of a study's plot: as given, else the defaults."""
     if defaults:
         # A study that states its plot gets exactly that, unless overridden.
         x = x or defaults.get("x")
@@ -181,27 +362,23 @@ def plot_study(
             raise StudyError(
                 f"{what} {name}: not a column of {directory}/results.parquet (columns: {known})"
             )
-    x_is_key = x in keys or x in ("seed", "grid")
-    # Group by every grid key that varies, so a metric on x is averaged over seeds only.
-    by = list(dict.fromkeys([k for k in (col, hue) if k] + varying + ([x] if x_is_key else [])))
-    if several_grids and "grid" not in by:
-        by.insert(0, "grid")
-    columns = list(dict.fromkeys(([] if x_is_key else [x]) + ys))
-    summary = summarise(results, by, columns)
+    return x, ys, hue, col
 
-    ok = results[results["status"] == "ok"]
-    # Grid values that are lists or tables (faults, nest.center) are JSON text in the table:
-    # figures and the CSV show their short labels instead.
-    names = {
-        c: _value_names(results[c])
-        for c in dict.fromkeys([x, hue, col])
-        if c in keys and not _numeric(results[c])
-    }
-    categorical = x_is_key and not _numeric(ok[x])
-    order = list(dict.fromkeys(ok[x].dropna())) if categorical else []
-    cols = _ordered(ok[col]) if col else [None]
-    # One row of panels per metric and one column per value of --col; without
-    # --col the metrics' panels wrap into two columns.
+
+def _panels(
+    ok: pd.DataFrame,
+    x: str,
+    ys: list[str],
+    col: str | None,
+    cols: list[Any],
+    categories: int | None,
+) -> tuple[Figure, Any, dict[tuple[int, int], tuple[int, int]]]:
+    """Return the figure, its axes and where the panel of (metric i, column j) is.
+
+    One row of panels per metric and one column per value of --col; without
+    --col the metrics' panels wrap into two columns. ``categories`` is the
+    number of categories of a categorical x axis (None for a scale).
+    """
     if col is None:
         ncols = min(2, len(ys))
         nrows = math.ceil(len(ys) / ncols)
@@ -209,133 +386,107 @@ def plot_study(
     else:
         nrows, ncols = len(ys), len(cols)
         place = {(i, j): (i, j) for i in range(len(ys)) for j in range(len(cols))}
-    # Room for the tick labels of the categories: about an inch each.
-    most = max((ok.loc[ok[col] == c, x].nunique() if col else len(order)) for c in cols)
-    width = max(4.8, 1.05 * most + 0.8) if categorical else 4.8
+    width = 4.8
+    if categories is not None:
+        # Room for the tick labels of the categories: about an inch each.
+        most = max((ok.loc[ok[col] == c, x].nunique() if col else categories) for c in cols)
+        width = max(4.8, 1.05 * most + 0.8)
     fig = Figure(figsize=(width * ncols, 3.4 * nrows))
     axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.flat[len(place) :]:
         ax.set_visible(False)
-    hues = _ordered(ok[hue]) if hue else [None]
-    for j, cval in enumerate(cols):
-        part = summary if col is None else summary[summary[col] == cval]
-        runs = ok if col is None else ok[ok[col] == cval]
-        # A categorical axis shows the categories of its own panel, in the study's order.
-        cats = [c for c in order if c in set(runs[x])] if categorical else []
-        where = {c: float(k) for k, c in enumerate(cats)}
-        for i, y in enumerate(ys):
-            ax = axes[place[i, j]]
-            # A point of fewer runs than the panel's fullest is drawn hollow and says so.
-            full, fewer = int(part[f"{y}.count"].max()) if len(part) else 0, False
-            for k, hval in enumerate(hues):
-                colour = f"C{k}"
-                s = part if hue is None else part[part[hue] == hval]
-                r = runs if hue is None else runs[runs[hue] == hval]
-                label = None if hval is None else names.get(hue or "", {}).get(hval, str(hval))
-                if categorical:
-                    # Categories, not a scale: markers and bars, no line joining them;
-                    # the series of --hue side by side.
-                    shift = 0.0 if hue is None else 0.25 * (k - (len(hues) - 1) / 2) / len(hues)
-                    s = s[s[x].isin(list(where))]
-                    xs = s[x].map(where) + shift
-                    ax.errorbar(
-                        xs,
-                        s[f"{y}.mean"],
-                        yerr=s[f"{y}.std"],
-                        fmt="o",
-                        color=colour,
-                        capsize=3,
-                        label=label,
-                    )
-                    fewer |= _mark_fewer(ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour)
-                    ax.scatter(
-                        r[x].map(where) + shift,
-                        pd.to_numeric(r[y], errors="coerce"),
-                        s=8,
-                        color=colour,
-                        alpha=0.3,
-                    )
-                    continue
-                if x_is_key:
-                    s = s.sort_values(x)
-                    xs = s[x]
-                    ax.plot(xs, s[f"{y}.mean"], "o-", color=colour, label=label)
-                    fewer |= _mark_fewer(
-                        ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True
-                    )
-                    ax.fill_between(
-                        xs,
-                        s[f"{y}.mean"] - s[f"{y}.std"],
-                        s[f"{y}.mean"] + s[f"{y}.std"],
-                        color=colour,
-                        alpha=0.2,
-                        linewidth=0,
-                    )
-                else:
-                    s = s.sort_values(f"{x}.mean")
-                    ax.errorbar(
-                        s[f"{x}.mean"],
-                        s[f"{y}.mean"],
-                        xerr=s[f"{x}.std"],
-                        yerr=s[f"{y}.std"],
-                        fmt="o-",
-                        color=colour,
-                        capsize=2,
-                        label=label,
-                    )
-                    fewer |= _mark_fewer(
-                        ax, s[f"{x}.mean"], s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True
-                    )
-                ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
-            if categorical:
-                ax.set_xticks(
-                    list(where.values()),
-                    [_tick(names.get(x, {}).get(c, str(c))) for c in cats],
-                    fontsize="small",
-                )
-                ax.set_xlim(-0.6, len(cats) - 0.4)
-                _mark_missing(ax, part, x, y, where, full)
-            else:
-                lost = int((part["runs"] - part[f"{y}.count"]).sum())
-                if lost:
-                    ax.text(
-                        1.0,
-                        1.01,
-                        f"{lost} of {int(part['runs'].sum())} runs without a value, not drawn",
-                        transform=ax.transAxes,
-                        ha="right",
-                        va="bottom",
-                        fontsize="x-small",
-                        color="0.35",
-                    )
-            ax.set_ylabel(axis_label(y))
-            ax.set_xlabel(axis_label(x))
-            if i == 0 and col is not None:
-                ax.set_title(f"{axis_label(col)} = {names.get(col, {}).get(cval, cval)}")
-            if fewer:
-                ax.plot(
-                    [], [], "o", mfc="white", mec="0.3", label=f"mean of fewer than {full} runs"
-                )
-            if fewer or (hue is not None and i == 0 and j == 0):
-                ax.legend(title=axis_label(hue) if hue else None, fontsize="small")
-    missing = _missing(summary, by, ys, names)
-    if report is not None:
-        for line in missing:
-            report(line)
-    seeds = results["seed"].nunique()
-    fig.suptitle(f"{directory.name}: mean ± 1 SD over {seeds} seeds per point", fontsize="medium")
-    fig.tight_layout()
-    # Every metric in the name: a second plot with other --y keys does not overwrite this one.
-    figure = Path(out) if out else directory / f"{'+'.join(ys)}-vs-{x}.{fmt}"
-    figure.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(figure, dpi=110)
-    csv = Path(table) if table else figure.with_suffix(".csv")
-    csv.parent.mkdir(parents=True, exist_ok=True)
-    for c, mapping in names.items():
-        if c in summary:
-            summary[c] = summary[c].map(lambda v, m=mapping: m.get(v, v))
-    summary.to_csv(csv, index=False)
-    return figure, csv
+    return fig, axes, place
+
+
+def _draw_categories(
+    ax: Any,
+    s: pd.DataFrame,
+    r: pd.DataFrame,
+    x: str,
+    y: str,
+    where: dict[Any, float],
+    shift: float,
+    colour: str,
+    label: str | None,
+    full: int,
+) -> bool:
+    """Draw one series on a categorical axis: means with bars and each run; whether any mean is of fewer runs.
+
+    Categories, not a scale: markers and bars, no line joining them.
+    """
+    s = s[s[x].isin(list(where))]
+    xs = s[x].map(where) + shift
+    ax.errorbar(
+        xs, s[f"{y}.mean"], yerr=s[f"{y}.std"], fmt="o", color=colour, capsize=3, label=label
+    )
+    fewer = _mark_fewer(ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour)
+    ax.scatter(
+        r[x].map(where) + shift, pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3
+    )
+    return fewer
+
+
+def _draw_scale(
+    ax: Any,
+    s: pd.DataFrame,
+    r: pd.DataFrame,
+    x: str,
+    y: str,
+    x_is_key: bool,
+    colour: str,
+    label: str | None,
+    full: int,
+) -> bool:
+    """Draw one series against a grid key (line and band) or a metric (bars both ways), and each run.
+
+    Returns whether any mean is of fewer runs than ``full``.
+    """
+    if x_is_key:
+        s = s.sort_values(x)
+        xs = s[x]
+        ax.plot(xs, s[f"{y}.mean"], "o-", color=colour, label=label)
+        fewer = _mark_fewer(ax, xs, s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True)
+        ax.fill_between(
+            xs,
+            s[f"{y}.mean"] - s[f"{y}.std"],
+            s[f"{y}.mean"] + s[f"{y}.std"],
+            color=colour,
+            alpha=0.2,
+            linewidth=0,
+        )
+    else:
+        s = s.sort_values(f"{x}.mean")
+        ax.errorbar(
+            s[f"{x}.mean"],
+            s[f"{y}.mean"],
+            xerr=s[f"{x}.std"],
+            yerr=s[f"{y}.std"],
+            fmt="o-",
+            color=colour,
+            capsize=2,
+            label=label,
+        )
+        fewer = _mark_fewer(
+            ax, s[f"{x}.mean"], s[f"{y}.mean"], s[f"{y}.count"], full, colour, note=True
+        )
+    ax.scatter(r[x], pd.to_numeric(r[y], errors="coerce"), s=8, color=colour, alpha=0.3)
+    return fewer
+
+
+def _note_lost(ax: Any, part: pd.DataFrame, y: str) -> None:
+    """Say above a panel with a scale how many of its runs have no value of ``y``."""
+    lost = int((part["runs"] - part[f"{y}.count"]).sum())
+    if lost:
+        ax.text(
+            1.0,
+            1.01,
+            f"{lost} of {int(part['runs'].sum())} runs without a value, not drawn",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize="x-small",
+            color="0.35",
+        )
 
 
 def _tick(label: str) -> str:
@@ -442,80 +593,3 @@ def _mark_missing(
                 fontsize="x-small",
                 color="0.35",
             )
-
-
-def plot_timeseries(
-    run_dir: str | Path,
-    ys: list[str] | None = None,
-    out: str | Path | None = None,
-    fmt: str = "png",
-    table: str | Path | None = None,
-) -> tuple[Path, Path]:
-    """Draw columns of a run's ``timeseries.parquet`` against time, one panel each.
-
-    Parameters
-    ----------
-    run_dir : str or Path
-        A run directory (``eventswarm run --out``).
-    ys : list of str, optional
-        Columns (``docs/outputs.md``); a dotted name stands for the column
-        with underscores (``entropy.normalised`` for ``entropy_normalised``).
-        Default: ``round_trips``, ``beacons`` and ``entropy_normalised``.
-    out : str or Path, optional
-        The figure file; default ``RUN_DIR/<y1>+<y2>...-vs-t.<fmt>``.
-    fmt : {"png", "svg"}
-        Its format when ``out`` is not given.
-    table : str or Path, optional
-        CSV of the plotted columns; default beside the figure.
-
-    Returns
-    -------
-    figure, table : Path
-
-    Raises
-    ------
-    StudyError
-        If the directory has no time series, is not a run directory or is
-        damaged (:func:`eventswarm.graph.build.check_run_dir`), or a column
-        is not in it.
-    """
-    from eventswarm.graph.build import RunInputError, check_run_dir
-
-    run_dir = Path(run_dir)
-    path = run_dir / "timeseries.parquet"
-    if not path.exists():
-        raise StudyError(f"{run_dir}: no timeseries.parquet; not a run directory")
-    try:
-        check_run_dir(run_dir)
-    except RunInputError as exc:
-        raise StudyError(str(exc)) from None
-    series = _read_parquet(path)
-    if "t" not in series:
-        raise StudyError(f"{path}: not a run's time series (no column t)")
-    try:
-        m = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
-        title = f"{m['scenario']}, N = {m['n']}, seed {m['seed']}"
-    except (OSError, ValueError, KeyError, TypeError):
-        raise StudyError(f"{run_dir}/metrics.json: not a run's metrics (unreadable)") from None
-    columns = []
-    for y in ys or ["round_trips", "beacons", "entropy_normalised"]:
-        name = y if y in series else y.replace(".", "_")
-        if name not in series or name == "t":
-            known = ", ".join(c for c in series.columns if c != "t")
-            raise StudyError(f"--y {y}: not a column of {path} (columns: {known})")
-        columns.append(name)
-    fig = Figure(figsize=(6.4, 2.4 * len(columns) + 0.6))
-    axes = fig.subplots(len(columns), 1, sharex=True, squeeze=False)
-    for ax, name in zip(axes[:, 0], columns, strict=True):
-        ax.plot(series["t"], series[name], color="C0")
-        ax.set_ylabel(axis_label(name))
-    axes[-1, 0].set_xlabel(axis_label("t"))
-    fig.suptitle(title, fontsize="medium")
-    fig.tight_layout()
-    figure = Path(out) if out else run_dir / f"{'+'.join(columns)}-vs-t.{fmt}"
-    figure.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(figure, dpi=110)
-    csv = Path(table) if table else figure.with_suffix(".csv")
-    csv.parent.mkdir(parents=True, exist_ok=True)
-    series[["t", *columns]].to_csv(csv, index=False)
-    return figure, csv

@@ -118,7 +118,7 @@ radio.collisions = [true]
     study = load_study(study_file)
     runs, _ = expand(study)
     assert len(runs) == (3 + 2 * 1) * 2
-    assert study.keys == ["radio.loss", "radio.airtime", "radio.collisions"]
+    assert [list(g) for g in study.grids] == [["radio.loss"], ["radio.airtime", "radio.collisions"]]
     loss = [r for r in runs if r.grid == "loss"]
     air = [r for r in runs if r.grid == "airtime"]
     assert sorted({_cell(r, "radio.loss") for r in loss}) == [0.0, 0.1, 0.3]

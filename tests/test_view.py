@@ -21,6 +21,7 @@ import pytest
 from conftest import scenario
 
 from eventswarm.cli import main
+from eventswarm.config import legend
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import simulate, write_run
 from eventswarm.rundir import read_identity, write_manifest
@@ -518,12 +519,12 @@ def test_the_switch_colours_beacons_by_the_other_weight(browser, page, run_dir):
     assert len(by_w2) == len(by_w1) == beacons
     # The ω^{F₁} markers stay for the hover, transparent; the ω^{F₂} ones are seen.
     assert {o for _, o in by_w1} == {"0"} and "0" not in {o for _, o in by_w2}
-    legend = browser.execute_script(
+    entries = browser.execute_script(
         "return Array.from(document.querySelectorAll('.legend .traces')).map(function (t) {"
         "  var p = t.querySelector('path.scatterpts');"
         "  return [t.textContent, p ? p.style.opacity : ''];});"
     )
-    assert [o for name, o in legend if name == "beacons"] == ["1"], legend
+    assert [o for name, o in entries if name == legend.BEACON.html] == ["1"], entries
     # … and hovering still shows the beacon's values.
     i = _isolated(snaps, k, BEACON)
     assert _hover(browser, snaps["pos"][k][i]).split("\n")[0] == f"robot {i}"

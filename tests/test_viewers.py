@@ -19,6 +19,7 @@ import pytest
 from conftest import ROOT, SCENARIOS, saved_figures, scenario
 
 from eventswarm.cli import main
+from eventswarm.config import legend
 from eventswarm.run import simulate, write_run
 
 OPEN = str(SCENARIOS / "paper-open.toml")
@@ -282,13 +283,13 @@ def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_pa
     foragers = {
         t.name: to_hex(t.marker.color)
         for t in fig.data
-        if "foragers" in str(t.name) and t.mode == "markers"
+        if "forager" in str(t.name) and t.mode == "markers"
     }
     from eventswarm.figures.animation import _COLOURS
     from eventswarm.model.states import F1, F2
 
-    assert foragers["foragers F₁"] == to_hex(_COLOURS[F1])
-    assert foragers["foragers F₂"] == to_hex(_COLOURS[F2])
+    assert foragers[legend.FORAGER_F1.html] == to_hex(_COLOURS[F1])
+    assert foragers[legend.FORAGER_F2.html] == to_hex(_COLOURS[F2])
 
 
 def test_the_view_hover_numbers_share_one_format(run_dir):
@@ -305,7 +306,7 @@ def test_the_view_hover_numbers_share_one_format(run_dir):
     ]
     assert formats and set(formats) <= {REAL, COUNT, TIME}, set(formats)
     # A robot's ω, u and position all in the one format of measured values.
-    robot = next(t.hovertemplate for t in fig.data if t.name == "beacons")
+    robot = next(t.hovertemplate for t in fig.data if t.name == legend.BEACON.html)
     assert re.findall(r"%\{(?:customdata\[[1-6]\]|x|y):([^}]*)\}", robot) == [REAL] * 8
 
 

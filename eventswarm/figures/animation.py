@@ -22,10 +22,9 @@ from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from PIL import Image
 
-from eventswarm.config import palette
+from eventswarm.config import legend, palette
 from eventswarm.figures.state import (
     BEACON_LABEL,
-    FORAGER_LABELS,
     add_guide_key,
     draw_arena,
     run_title,
@@ -63,12 +62,10 @@ class _Frames:
         # The legend is drawn once, with the arena, into the background of every frame.
         ax.scatter([], [], s=30, c=palette.BEACON, label=BEACON_LABEL)
         add_guide_key(ax)
-        for code, label in zip((F1, F2), FORAGER_LABELS, strict=True):
-            ax.scatter([], [], s=14, color=_COLOURS[code], label=label)
+        for code, name in ((F1, legend.FORAGER_F1), (F2, legend.FORAGER_F2)):
+            ax.scatter([], [], s=14, color=_COLOURS[code], label=name.tex)
         if edges:
-            ax.plot(
-                [], [], color=palette.EDGE_FAINT, lw=0.7, label=rf"beacons within {reach:g}$\delta$"
-            )
+            ax.plot([], [], color=palette.EDGE_FAINT, lw=0.7, label=legend.edges(reach).tex)
         ax.legend(
             loc="upper center",
             bbox_to_anchor=(0.5, -0.12),

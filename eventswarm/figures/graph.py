@@ -12,7 +12,7 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from eventswarm.config import palette
+from eventswarm.config import legend, palette
 from eventswarm.config.params import Scenario
 from eventswarm.figures.state import draw_arena, save_with_legend
 from eventswarm.graph.measures import EncodedPath, encoded_path
@@ -66,15 +66,14 @@ def draw_beacon_graph(
     )
     where = {n: k for k, n in enumerate(nodes)}
     reach = graph.graph.get("reach")
-    within = "" if reach is None else rf" $\leq {reach:g}\delta$"
     for kind, style in (
-        ("clear", {"colors": palette.EDGE, "label": f"edges{within}"}),
+        ("clear", {"colors": palette.EDGE, "label": legend.edges(reach).tex}),
         (
             "blocked",
             {
                 "colors": palette.BLOCKED_EDGE,
                 "linestyles": ":",
-                "label": "in range, through an obstacle (no edge)",
+                "label": legend.BLOCKED_EDGE.tex,
             },
         ),
     ):
@@ -108,7 +107,7 @@ def draw_beacon_graph(
             color="black",
             lw=1.5,
             zorder=4,
-            label="shortest path",
+            label=legend.SHORTEST_PATH.tex,
         )
     for path, colour, label in paths:
         ax.plot(
@@ -150,8 +149,8 @@ def plot_beacon_graph(
     fig = Figure(figsize=(7.0, 7.0 * a.height / a.width + 0.6))
     ax = fig.subplots()
     paths = [
-        (encoded_path(graph, arena, "nest"), palette.PATH_ST, "encoded path S→T"),
-        (encoded_path(graph, arena, "target"), palette.PATH_TS, "encoded path T→S"),
+        (encoded_path(graph, arena, "nest"), palette.PATH_ST, legend.PATH_ST.tex),
+        (encoded_path(graph, arena, "target"), palette.PATH_TS, legend.PATH_TS.tex),
     ]
     dots = draw_beacon_graph(ax, graph, scenario, weight, paths, arena.shortest_path()[1])
     fig.colorbar(dots, ax=ax, shrink=0.8, label=_WEIGHT_LABEL.get(weight, weight))

@@ -17,11 +17,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
-from eventswarm.config import palette
+from eventswarm.config import legend, palette
 from eventswarm.config.params import Scenario
 from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = [
+    "BEACON_LABEL",
     "add_guide_key",
     "draw_arena",
     "overrides_of",
@@ -43,7 +44,7 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
                 ob.polygon,
                 closed=True,
                 color=palette.OBSTACLE,
-                label="obstacle" if k == 0 else None,
+                label=legend.OBSTACLE.tex if k == 0 else None,
             )
         )
     ax.add_patch(
@@ -52,7 +53,7 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
             scenario.nest.radius,
             color=palette.NEST,
             alpha=0.25,
-            label=r"nest $\mathcal{S}$",
+            label=legend.NEST.tex,
         )
     )
     ax.add_patch(
@@ -61,7 +62,7 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
             scenario.target.radius,
             color=palette.TARGET,
             alpha=0.25,
-            label=r"target $\mathcal{T}$",
+            label=legend.TARGET.tex,
         )
     )
     ax.set_xlim(-0.05, a.width + 0.05)
@@ -71,16 +72,14 @@ def draw_arena(ax: Axes, scenario: Scenario) -> None:
     ax.set_ylabel("y [m]")
 
 
-#: Legend texts of the guide vectors and of the robots (mathtext).
-GUIDE_LABELS = (r"guide $u^{F_1}$ (to $\mathcal{S}$)", r"guide $u^{F_2}$ (to $\mathcal{T}$)")
-BEACON_LABEL = r"beacon (size $\propto \omega^{F_1} + \omega^{F_2}$)"
-FORAGER_LABELS = (r"forager $F_1$ (to $\mathcal{T}$)", r"forager $F_2$ (to $\mathcal{S}$)")
+#: Legend text of the beacons: their name, and what the size of their dots says.
+BEACON_LABEL = legend.BEACON.tex + r" (size $\propto \omega^{F_1} + \omega^{F_2}$)"
 
 
 def add_guide_key(ax: Axes) -> None:
     """Add legend entries for the guide-vector arrows (green u^{F₁}, red u^{F₂}) to ``ax``."""
-    for colour, label in zip((palette.GUIDE_F1, palette.GUIDE_F2), GUIDE_LABELS, strict=True):
-        ax.plot([], [], color=colour, marker=r"$\rightarrow$", ls="none", ms=11, label=label)
+    for colour, name in ((palette.GUIDE_F1, legend.GUIDE_F1), (palette.GUIDE_F2, legend.GUIDE_F2)):
+        ax.plot([], [], color=colour, marker=r"$\rightarrow$", ls="none", ms=11, label=name.tex)
 
 
 def overrides_of(scenario: Scenario) -> list[str]:
@@ -199,8 +198,8 @@ def plot_state(
             )
         add_guide_key(ax)
     for code, colour, label in (
-        (F1, palette.FORAGER_F1, FORAGER_LABELS[0]),
-        (F2, palette.FORAGER_F2, FORAGER_LABELS[1]),
+        (F1, palette.FORAGER_F1, legend.FORAGER_F1.tex),
+        (F2, palette.FORAGER_F2, legend.FORAGER_F2.tex),
     ):
         f = (state == code) & np.isfinite(pos).all(axis=1)
         if f.any():

@@ -26,7 +26,7 @@ import pandas as pd
 import shapely
 from scipy.stats import spearmanr
 
-from eventswarm.model import equations as alg
+from eventswarm.model.equations import guidance
 from eventswarm.space.arena import Arena
 
 __all__ = [
@@ -305,7 +305,7 @@ def encoded_path(
         if near.size == 0:
             end = "no_beacon"
             break
-        v = alg.guidance([w[j] for j in near], [u[j] for j in near], v0, w_min)
+        v = guidance([w[j] for j in near], [u[j] for j in near], v0, w_min)
         if v is None:
             end = "undefined"
             break

@@ -23,7 +23,7 @@ import numpy as np
 from shapely import distance, points
 from shapely.geometry import LineString
 
-from eventswarm.model import equations as alg
+from eventswarm.model.equations import weight_fixed_point, weight_time_constant
 
 __all__ = ["idle_share", "path_distance", "weights_against_fixed_point"]
 
@@ -100,8 +100,8 @@ def weights_against_fixed_point(
         ``weights.max_over_fixed_point`` (the largest ω^{F₁} or ω^{F₂} of a
         beacon over ω*; ``None`` without beacons or without a fixed point).
     """
-    w_star = alg.weight_fixed_point(r, lam)
-    updates = alg.weight_time_constant(rho, lam)
+    w_star = weight_fixed_point(r, lam)
+    updates = weight_time_constant(rho, lam)
     top = float(np.max(weights)) if weights.size else None
     return {
         "weights.fixed_point": w_star,

@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from eventswarm.config.params import FaultParams
-from eventswarm.metrics import trips as metrics
+from eventswarm.metrics.trips import rate_summary, t_conv
 from eventswarm.model.states import F1, F2
 
 __all__ = [
@@ -270,9 +270,7 @@ def fault_metrics(
             share = lost / expected if expected > 0 else None
         if f.kind == "move-target":
             after = t > f.at
-            first = metrics.t_conv(
-                t[after], np.asarray(trips["robot"])[after], fs[after], ts[after]
-            )
+            first = t_conv(t[after], np.asarray(trips["robot"])[after], fs[after], ts[after])
             recovery = None if first is None else first - f.at
             recovered = recovery is not None
         elif ref is not None:
@@ -307,6 +305,6 @@ def twin_collapse(
     """
     collapsed: bool | None = None
     if twin is not None:
-        final, peak = metrics.rate_summary(twin["t"], twin["from"], twin["to"], horizon, window)
+        final, peak = rate_summary(twin["t"], twin["from"], twin["to"], horizon, window)
         collapsed = bool(final < COLLAPSE_SHARE * peak)
     return {f"faults.{i}.twin_collapsed": collapsed for i in range(len(faults))}

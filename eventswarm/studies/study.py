@@ -108,14 +108,6 @@ class Study:
     labels: tuple[str, ...] = ("grid0",)
     plot: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def keys(self) -> list[str]:
-        """Grid keys in order of appearance, ``scenario`` first when it is an axis."""
-        keys = ["scenario"] if len(self.scenarios) > 1 else []
-        for grid in self.grids:
-            keys += [k for k in grid if k not in keys]
-        return keys
-
 
 @dataclass(frozen=True)
 class Run:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from eventswarm.config import palette
+from eventswarm.config import legend, palette
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import RunResult
 from eventswarm.view.frames import STATE_LABEL, TRACE_INDEX, W_LABEL, Frames, hover_template
@@ -129,13 +129,13 @@ def add_arena_traces(
             mode="lines",
             line={"color": palette.EDGE_FAINT, "width": 1},
             hoverinfo="skip",
-            name=f"graph edges ≤ {reach:g}δ",
+            name=legend.edges(reach).html,
             **first[TRACE_INDEX["edges"]],
         ),
         **arena,
     )
     for s, (colour, name) in enumerate(
-        ((palette.GUIDE_F1, "u<sup>F₁</sup> (to 𝒮)"), (palette.GUIDE_F2, "u<sup>F₂</sup> (to 𝒯)"))
+        ((palette.GUIDE_F1, legend.GUIDE_F1), (palette.GUIDE_F2, legend.GUIDE_F2))
     ):
         d = first[TRACE_INDEX["u1"] + s]
         fig.add_trace(
@@ -145,18 +145,18 @@ def add_arena_traces(
                 mode="lines+markers",
                 line={"color": colour, "width": 1.3},
                 marker={"symbol": "arrow", "angleref": "previous", "color": colour, **d["marker"]},
-                name=f"guide vectors {name}",
+                name=name.html,
                 hoverinfo="skip",
             ),
             **arena,
         )
-    for colour, key, label in (
-        (palette.PATH_ST, "path_st", "encoded path S→T"),
-        (palette.PATH_TS, "path_ts", "encoded path T→S"),
+    for colour, key, name in (
+        (palette.PATH_ST, "path_st", legend.PATH_ST),
+        (palette.PATH_TS, "path_ts", legend.PATH_TS),
     ):
         fig.add_trace(
             go.Scatter(
-                name=label,
+                name=name.html,
                 mode="lines+markers",
                 line={"color": colour, "width": 2.5},
                 marker={"size": 3, "color": colour},
@@ -166,14 +166,17 @@ def add_arena_traces(
             **arena,
         )
     _add_beacons(fig, first, frames_data)
-    for code, colour in ((F1, palette.FORAGER_F1), (F2, palette.FORAGER_F2)):
+    for code, colour, name in (
+        (F1, palette.FORAGER_F1, legend.FORAGER_F1),
+        (F2, palette.FORAGER_F2, legend.FORAGER_F2),
+    ):
         d = first[TRACE_INDEX["foragers_f1"] + code - F1]
         fig.add_trace(
             go.Scatter(
                 mode="markers",
                 marker={"color": colour, "size": 7, "line": {"color": "white", "width": 0.5}},
                 hovertemplate=hover_template(STATE_LABEL[code], frames_data.forager_values),
-                name=f"foragers {STATE_LABEL[code].split(' ', 1)[0]}",
+                name=name.html,
                 **d,
             ),
             **arena,
@@ -203,11 +206,16 @@ def _add_beacons(fig: Any, first: list[dict[str, Any]], frames_data: Frames) -> 
         hover: dict[str, Any] = (
             {
                 "customdata": d["customdata"],
-                "name": "beacons",
+                "name": legend.BEACON.html,
                 "hovertemplate": hover_template(STATE_LABEL[BEACON]),
             }
             if s == 0
-            else {"hoverinfo": "skip", "showlegend": False, "visible": False, "name": "beacons"}
+            else {
+                "hoverinfo": "skip",
+                "showlegend": False,
+                "visible": False,
+                "name": legend.BEACON.html,
+            }
         )
         fig.add_trace(
             go.Scatter(

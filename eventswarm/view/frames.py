@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from eventswarm.config import palette
-from eventswarm.graph import measures as ga
 from eventswarm.graph.build import RunInputError, beacon_graph, load_run
+from eventswarm.graph.measures import EncodedPath, encoded_path
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import RunResult
 from eventswarm.space.arena import Arena
@@ -213,7 +213,7 @@ def placeholder(trace: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _path_text(path: ga.EncodedPath) -> str:
+def _path_text(path: EncodedPath) -> str:
     if path.reached:
         return f"reached, {path.length:.2f} m"
     return f"not reached ({path.end})"
@@ -278,8 +278,8 @@ class Frames:
         t = float(snaps["t"][k])
         state = snaps["state"][k]
         graph = beacon_graph(self.run, t, self.reach)
-        forth = ga.encoded_path(graph, self.arena, "nest")
-        back = ga.encoded_path(graph, self.arena, "target")
+        forth = encoded_path(graph, self.arena, "nest")
+        back = encoded_path(graph, self.arena, "target")
         out: list[dict[str, Any]] = []
         nodes = graph.nodes
         ex, ey = _segments(

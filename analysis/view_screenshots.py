@@ -77,10 +77,13 @@ def _hover_nest_beacon(driver) -> None:  # type: ignore[no-untyped-def]
         str(round(HOVER_T)),
     )
     time.sleep(1.0)
+    from eventswarm.config.legend import BEACON
+
     xy = driver.execute_script(
-        "var g = document.getElementById('view'), t = g._fullData.filter("
-        "function (d) { return d.name === 'beacons' && d.visible === true; })[0];"
-        "return [Array.from(t.x), Array.from(t.y)];"
+        "var name = arguments[0], g = document.getElementById('view'), t = g._fullData.filter("
+        "function (d) { return d.name === name && d.visible === true; })[0];"
+        "return [Array.from(t.x), Array.from(t.y)];",
+        BEACON.html,
     )
     pts = np.column_stack([np.asarray(xy[0], float), np.asarray(xy[1], float)])
     from eventswarm.config.scenario import load_scenario

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from eventswarm.cli.common import SET_HELP, load, progress_option
-from eventswarm.cli.studies import resolve_study
+from eventswarm.cli.studies import load_study_runs
 from eventswarm.cli.summary import summary
 from eventswarm.config.catalog import builtin_scenarios, describe
 from eventswarm.run import simulate, write_run
@@ -95,7 +95,7 @@ def validate(scenario: str, overrides: tuple[str, ...]) -> None:
     from eventswarm.studies.study import is_study_file
 
     if is_study_file(scenario):
-        _, runs = resolve_study(scenario, (), None, overrides)
+        _, runs = load_study_runs(scenario, (), None, overrides)
         click.echo(f"{scenario}: ok (study of {len(runs)} runs)")
         return
     sc = load(scenario, overrides)

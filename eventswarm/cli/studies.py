@@ -16,10 +16,10 @@ from eventswarm.config.scenario import load_scenario
 from eventswarm.studies.lock import study_lock
 from eventswarm.studies.study import Run, Study
 
-__all__ = ["plot", "resolve_study", "sweep"]
+__all__ = ["load_study_runs", "plot", "sweep"]
 
 
-def resolve_study(
+def load_study_runs(
     path: str,
     grids: Sequence[str],
     seeds: str | None,
@@ -132,7 +132,7 @@ def sweep(
         raise click.UsageError("give --scheduler ADDRESS or --scheduler-file PATH, not both")
     if not Path(study).exists() and find_builtin(study) is None:
         load_scenario(study)  # neither a file nor a built-in: its one line, with a did-you-mean
-    st, runs = resolve_study(study, grids, seeds, overrides, compact=True)
+    st, runs = load_study_runs(study, grids, seeds, overrides, compact=True)
     if scheduler or scheduler_file:
         executor = dask_executor(scheduler, timeout, scheduler_file=scheduler_file)
     else:

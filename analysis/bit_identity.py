@@ -23,7 +23,8 @@ import numpy as np
 import pandas as pd
 
 import eventswarm as es
-from eventswarm.studies.study import expand, is_study_file, load_study, scenario_of
+from eventswarm.studies.runs import expand, scenario_of
+from eventswarm.studies.study import is_study_file, load_study
 
 ROOT = Path(__file__).resolve().parent.parent
 WALL_CLOCK = {"sim.wall_s"}

@@ -22,8 +22,12 @@ Scenario paths are relative to the study file. Every grid point is run with
 every seed (common random numbers: the same seeds at every point), and the run
 of a point with seed ``S`` is the run of ``eventswarm run SCENARIO --seed S``
 with the study's ``set`` followed by the point's values as ``--set``
-overrides. :func:`expand` resolves and validates every point before anything
-runs, so bad input fails at once.
+overrides. :func:`eventswarm.studies.runs.expand` resolves and validates every
+point before anything runs, so bad input fails at once.
+
+This module holds the study itself (:class:`Study`, :class:`Run`) and its
+grammar on the command line and in a study file; :mod:`eventswarm.studies.runs`
+expands it into runs.
 """
 
 from __future__ import annotations

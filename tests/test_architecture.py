@@ -122,3 +122,19 @@ def test_each_subsystem_imports_only_what_lies_below_it(room: str) -> None:
         and b != "eventswarm"
     )
     assert wrong == []
+
+
+def test_each_folder_says_what_it_holds() -> None:
+    """Each folder's ``__init__`` has a docstring, and every module it names exists."""
+    import re
+
+    silent, missing = [], []
+    for init in sorted(PACKAGE.rglob("__init__.py")):
+        doc = ast.get_docstring(ast.parse(init.read_text())) or ""
+        if not doc.strip():
+            silent.append(str(init.relative_to(PACKAGE)))
+        for name in re.findall(r":mod:`~?(eventswarm[\w.]*)`", doc):
+            path = PACKAGE.parent / name.replace(".", "/")
+            if not (path.with_suffix(".py").exists() or (path / "__init__.py").exists()):
+                missing.append(f"{init.relative_to(PACKAGE)}: {name}")
+    assert silent == [] and missing == []

@@ -13,6 +13,7 @@ __all__ = [
     "BLOCKED_EDGE",
     "EDGE",
     "EDGE_FAINT",
+    "ENTROPY",
     "FAULT",
     "FORAGER_F1",
     "FORAGER_F2",
@@ -22,7 +23,14 @@ __all__ = [
     "OBSTACLE",
     "PATH_ST",
     "PATH_TS",
+    "RADIO_CAPPED",
+    "RADIO_COLLIDED",
+    "RADIO_DELIVERED",
+    "RADIO_LOST",
+    "SERIES",
     "TARGET",
+    "TEXT",
+    "TEXT_NOTE",
 ]
 
 #: Beacons (their size or colour scale carries the weights).
@@ -46,3 +54,14 @@ EDGE_FAINT = "#b0b0b0"
 #: Obstacles, and the regions of the faults (kill-beacons, blackout).
 OBSTACLE = "#8c8c8c"
 FAULT = "#9467bd"
+#: Lines of the view's time series: a count of one kind (round trips, packets sent), the
+#: social entropy, and what became of the packets.
+SERIES = "#444444"
+ENTROPY = "#7f3f98"
+RADIO_DELIVERED = "#2ca02c"
+RADIO_CAPPED = "#9467bd"
+RADIO_COLLIDED = "#d62728"
+RADIO_LOST = "#8c564b"
+#: Text of the view (Plotly's own dark blue), and its notes under the title.
+TEXT = "#2a3f5f"
+TEXT_NOTE = "#555555"

@@ -187,7 +187,7 @@ def add_arena_traces(
             y=[height + 0.05],
             mode="text",
             textposition="top right",
-            textfont={"size": 13, "color": "#2a3f5f"},
+            textfont={"size": 13, "color": palette.TEXT},
             cliponaxis=False,
             hoverinfo="skip",
             showlegend=False,

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from eventswarm.config import palette
 from eventswarm.view.frames import TRACE_INDEX
 
 __all__ = ["controls", "panel_legends"]
@@ -126,7 +127,7 @@ def _slider(keep: np.ndarray, times: np.ndarray) -> dict[str, Any]:
         "currentvalue": {
             "prefix": "t = ",
             "suffix": " s",
-            "font": {"size": 14, "color": "#2a3f5f"},
+            "font": {"size": 14, "color": palette.TEXT},
         },
         # One step per frame: their labels would overlap, so only the
         # current one is shown, above the slider.

@@ -62,7 +62,7 @@ REAL, COUNT, TIME = ".4~g", ",.0f", ".1f"
 
 #: Time-series panels: title, y-axis label, then (column, label, colour, format) of each line.
 PANELS: tuple[tuple[str, str, tuple[tuple[str, str, str, str], ...]], ...] = (
-    ("round trips", "round trips", (("round_trips", "round trips", "#444444", REAL),)),
+    ("round trips", "round trips", (("round_trips", "round trips", palette.SERIES, REAL),)),
     (
         "robots by state",
         "robots",
@@ -75,17 +75,17 @@ PANELS: tuple[tuple[str, str, tuple[tuple[str, str, str, str], ...]], ...] = (
     (
         "social entropy (of random)",
         "H / H<sub>random</sub>",
-        (("entropy_normalised", "entropy", "#7f3f98", REAL),),
+        (("entropy_normalised", "entropy", palette.ENTROPY, REAL),),
     ),
     (
         "radio (so far)",
         "packets",
         (
-            ("radio.sent", "sent", "#444444", COUNT),
-            ("radio.delivered", "delivered", "#2ca02c", COUNT),
-            ("radio.capped", "capped", "#9467bd", COUNT),
-            ("radio.collided", "collided", "#d62728", COUNT),
-            ("radio.lost", "lost", "#8c564b", COUNT),
+            ("radio.sent", "sent", palette.SERIES, COUNT),
+            ("radio.delivered", "delivered", palette.RADIO_DELIVERED, COUNT),
+            ("radio.capped", "capped", palette.RADIO_CAPPED, COUNT),
+            ("radio.collided", "collided", palette.RADIO_COLLIDED, COUNT),
+            ("radio.lost", "lost", palette.RADIO_LOST, COUNT),
         ),
     ),
 )

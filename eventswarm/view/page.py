@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from eventswarm.config import palette
 from eventswarm.graph.build import RunInputError
 from eventswarm.run import RunResult
 from eventswarm.view.arena import add_arena_traces, arena_axes, arena_shapes
@@ -49,7 +50,7 @@ def _title(run: RunResult) -> str:
     return (
         f"<b>{sc.name}</b> (seed {run.seed}, {sc.policy}, N = {sc.swarm.n}, "
         f"T = {sc.run.duration:g} s)<br>"
-        f"<span style='font-size:12px;color:#555555'>{run_notes(run)}</span>"
+        f"<span style='font-size:12px;color:{palette.TEXT_NOTE}'>{run_notes(run)}</span>"
     )
 
 

@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from eventswarm.config import palette
-from eventswarm.graph import measures as ga
 from eventswarm.graph.build import RunInputError, beacon_graph, load_run
+from eventswarm.graph.measures import EncodedPath, encoded_path
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import RunResult
 from eventswarm.space.arena import Arena
@@ -62,7 +62,7 @@ REAL, COUNT, TIME = ".4~g", ",.0f", ".1f"
 
 #: Time-series panels: title, y-axis label, then (column, label, colour, format) of each line.
 PANELS: tuple[tuple[str, str, tuple[tuple[str, str, str, str], ...]], ...] = (
-    ("round trips", "round trips", (("round_trips", "round trips", "#444444", REAL),)),
+    ("round trips", "round trips", (("round_trips", "round trips", palette.SERIES, REAL),)),
     (
         "robots by state",
         "robots",
@@ -75,17 +75,17 @@ PANELS: tuple[tuple[str, str, tuple[tuple[str, str, str, str], ...]], ...] = (
     (
         "social entropy (of random)",
         "H / H<sub>random</sub>",
-        (("entropy_normalised", "entropy", "#7f3f98", REAL),),
+        (("entropy_normalised", "entropy", palette.ENTROPY, REAL),),
     ),
     (
         "radio (so far)",
         "packets",
         (
-            ("radio.sent", "sent", "#444444", COUNT),
-            ("radio.delivered", "delivered", "#2ca02c", COUNT),
-            ("radio.capped", "capped", "#9467bd", COUNT),
-            ("radio.collided", "collided", "#d62728", COUNT),
-            ("radio.lost", "lost", "#8c564b", COUNT),
+            ("radio.sent", "sent", palette.SERIES, COUNT),
+            ("radio.delivered", "delivered", palette.RADIO_DELIVERED, COUNT),
+            ("radio.capped", "capped", palette.RADIO_CAPPED, COUNT),
+            ("radio.collided", "collided", palette.RADIO_COLLIDED, COUNT),
+            ("radio.lost", "lost", palette.RADIO_LOST, COUNT),
         ),
     ),
 )
@@ -213,7 +213,7 @@ def placeholder(trace: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _path_text(path: ga.EncodedPath) -> str:
+def _path_text(path: EncodedPath) -> str:
     if path.reached:
         return f"reached, {path.length:.2f} m"
     return f"not reached ({path.end})"
@@ -278,8 +278,8 @@ class Frames:
         t = float(snaps["t"][k])
         state = snaps["state"][k]
         graph = beacon_graph(self.run, t, self.reach)
-        forth = ga.encoded_path(graph, self.arena, "nest")
-        back = ga.encoded_path(graph, self.arena, "target")
+        forth = encoded_path(graph, self.arena, "nest")
+        back = encoded_path(graph, self.arena, "target")
         out: list[dict[str, Any]] = []
         nodes = graph.nodes
         ex, ey = _segments(

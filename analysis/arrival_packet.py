@@ -25,7 +25,7 @@ import pandas as pd
 from study_runs import spread
 
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import read_run
+from eventswarm.rundir.files import read_run
 
 
 def state_time(trips: pd.DataFrame, horizon: float) -> dict[int, float]:

@@ -38,13 +38,14 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
+from eventswarm.api import simulate, write_run
 from eventswarm.config.scenario import load_scenario
 from eventswarm.figures.animation import animate_run
 from eventswarm.figures.graph import draw_beacon_graph
 from eventswarm.graph import measures as ga
-from eventswarm.graph.build import beacon_graph, graph_history, load_run, summary
+from eventswarm.graph.build import beacon_graph, graph_history, summary
 from eventswarm.model.states import BEACON
-from eventswarm.run import simulate, write_run
+from eventswarm.rundir.files import load_run
 from eventswarm.space.arena import Arena
 
 Region = Literal["nest", "target"]

@@ -24,6 +24,7 @@ from docblock import replace_block  # noqa: E402
 
 from eventswarm import run as run_module  # noqa: E402
 from eventswarm.config.scenario import load_scenario  # noqa: E402
+from eventswarm.rundir.files import RunResult  # noqa: E402
 
 
 def rss_mb() -> float:
@@ -32,7 +33,7 @@ def rss_mb() -> float:
     return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def outputs_mb(result: run_module.RunResult) -> float:
+def outputs_mb(result: RunResult) -> float:
     """Size of what the run recorded: snapshots, time series, trip log and per-robot table."""
     snaps = sum(a.nbytes for a in result.snapshots.values())
     frames = sum(

@@ -27,7 +27,7 @@ import pandas as pd
 
 from eventswarm.model import equations as alg
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import read_run
+from eventswarm.rundir.files import read_run
 
 #: Below this largest ω^{s̄} heard, guidance is called tiny (ω* = r/(1 − λ) = 5 at the goals).
 TINY = 0.01

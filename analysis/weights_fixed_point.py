@@ -32,7 +32,8 @@ from eventswarm.config.scenario import load_scenario  # noqa: E402
 from eventswarm.graph import measures as ga  # noqa: E402
 from eventswarm.model import equations as alg  # noqa: E402
 from eventswarm.model.states import BEACON  # noqa: E402
-from eventswarm.run import RunResult, simulate  # noqa: E402
+from eventswarm.run import simulate  # noqa: E402
+from eventswarm.rundir.files import RunResult  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper-obstacle", "paper-open")

@@ -21,7 +21,9 @@ import pandas as pd
 
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import load_scenario
-from eventswarm.run import RunResult, read_run, simulate, write_run
+from eventswarm.run import simulate
+from eventswarm.rundir.files import RunResult, read_run
+from eventswarm.rundir.files import write_run as _write_run
 from eventswarm.studies.study import (
     StudyError,
     expand,
@@ -40,6 +42,36 @@ from eventswarm.studies.sweep import (
 from eventswarm.studies.sweep import sweep as _sweep
 
 __all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+
+
+def write_run(
+    result: RunResult, out: str | Path, picture: bool = True, snapshots: bool = True
+) -> Path:
+    """Write ``result`` as a run directory ``out`` (created if needed) and return its path.
+
+    As ``eventswarm run`` writes it: every file of ``docs/outputs.md``, with
+    ``final.png`` (:func:`eventswarm.figures.state.draw_final`) unless
+    ``picture`` is false and ``snapshots.npz`` unless ``snapshots`` is false.
+    The directory is written under a temporary name beside ``out``, ends with
+    ``manifest.json``, and replaces ``out`` whole; only a run directory this
+    package wrote is ever replaced (:func:`eventswarm.rundir.files.write_run`).
+    A picture that cannot be drawn warns once
+    (:class:`eventswarm.rundir.files.PictureWarning`) and the run is written
+    without it.
+
+    Raises
+    ------
+    eventswarm.rundir.swap.RunDirError
+        If ``out`` exists and is not a run directory this package wrote, or
+        cannot be written.
+    """
+    draw = None
+    if picture:
+        # Imported only to draw: writing a run without its picture needs no matplotlib.
+        from eventswarm.figures.state import draw_final
+
+        draw = draw_final
+    return _write_run(result, out, picture=draw, snapshots=snapshots)
 
 
 def sweep(

@@ -17,10 +17,11 @@ from typing import Any
 
 import click
 
+from eventswarm.api import write_run
 from eventswarm.config.catalog import builtin_scenarios, describe, find_builtin
 from eventswarm.config.scenario import ScenarioError, load_scenario
 from eventswarm.metrics.recovery import COLLAPSE_SHARE
-from eventswarm.run import simulate, write_run
+from eventswarm.run import simulate
 from eventswarm.space.placement import PlacementError
 from eventswarm.studies.lock import LockError, study_lock
 from eventswarm.studies.study import Run, Study, StudyError
@@ -118,7 +119,7 @@ def run(
     progress: bool | None,
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
-    from eventswarm.rundir import RunDirError, check_target, default_run_dir
+    from eventswarm.rundir.swap import RunDirError, check_target, default_run_dir
     from eventswarm.studies.study import is_study_file
 
     if is_study_file(scenario):
@@ -153,7 +154,7 @@ def run(
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
     import warnings
 
-    from eventswarm.run import PictureWarning
+    from eventswarm.rundir.files import PictureWarning
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PictureWarning)
@@ -328,8 +329,9 @@ def graph(
     """Analyse the beacon graph of RUN_DIR at one time: gradient, encoded path, convergence."""
     import json
 
-    from eventswarm.graph.build import RunInputError, beacon_graph, load_run, summary
+    from eventswarm.graph.build import beacon_graph, summary
     from eventswarm.graph.export import write_graph
+    from eventswarm.rundir.files import RunInputError, load_run
 
     try:
         run = load_run(run_dir)
@@ -419,7 +421,7 @@ def animate(
     from tqdm import tqdm
 
     from eventswarm.figures.animation import animate_run
-    from eventswarm.graph.build import RunInputError, load_run
+    from eventswarm.rundir.files import RunInputError, load_run
 
     try:
         run = load_run(run_dir)
@@ -576,6 +578,7 @@ def sweep(
     pictures = pictures if pictures_old is None else pictures_old
     from tqdm import tqdm
 
+    from eventswarm.figures.state import draw_final
     from eventswarm.studies.sweep import dask_executor, local_executor
     from eventswarm.studies.sweep import sweep as run_sweep
 
@@ -617,7 +620,7 @@ def sweep(
             runs,
             out,
             executor,
-            pictures=pictures,
+            pictures=draw_final if pictures else None,
             snapshots=snapshots,
             retry_failed=retry_failed,
             progress=finished,

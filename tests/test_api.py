@@ -14,8 +14,9 @@ from conftest import ROOT
 
 import eventswarm as es
 from eventswarm.config.scenario import ScenarioError
-from eventswarm.run import PictureWarning
-from eventswarm.rundir import RunDirError, problem
+from eventswarm.rundir.files import PictureWarning
+from eventswarm.rundir.manifest import problem
+from eventswarm.rundir.swap import RunDirError
 from eventswarm.studies.study import StudyError
 from eventswarm.studies.sweep import RunsFailedError, SweepError
 

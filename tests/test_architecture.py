@@ -24,12 +24,11 @@ ALLOWED = {
     "radio": {"core", "model", "config", "space"},
     "metrics": {"core", "model", "config"},
     "swarm": {"core", "model", "config", "space", "radio", "metrics"},
-    # A run directory: written whole and swapped in, with its manifest.
+    # The run directory: a run's files written whole and read back, its manifest, the swap.
     "rundir": {"core", "config"},
-    # A run draws its final.png with figures.state (imported when it draws).
-    "run": {"core", "model", "config", "space", "radio", "metrics", "swarm", "figures", "rundir"},
-    "graph": {"core", "model", "config", "space", "metrics", "run", "rundir"},
-    "figures": {"core", "model", "config", "space", "metrics", "graph", "run", "studies"},
+    "run": {"core", "model", "config", "space", "radio", "metrics", "swarm", "rundir"},
+    "graph": {"core", "model", "config", "space", "metrics", "rundir"},
+    "figures": {"core", "model", "config", "space", "metrics", "graph", "rundir", "studies"},
     "studies": {"core", "model", "config", "metrics", "run", "rundir"},
     "cli": {
         "core",
@@ -43,9 +42,11 @@ ALLOWED = {
         "studies",
         "figures",
         "view",
+        "api",
     },
-    "view": {"core", "model", "config", "space", "metrics", "graph", "run", "rundir"},
-    "api": {"config", "run", "studies"},
+    "view": {"core", "model", "config", "space", "metrics", "graph", "rundir"},
+    # eventswarm.write_run draws final.png with figures.state (imported when it draws).
+    "api": {"config", "run", "rundir", "studies", "figures"},
     "scenarios": set(),
 }
 

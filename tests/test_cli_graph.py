@@ -11,10 +11,10 @@ import pytest
 from conftest import ROOT, scenario
 from PIL import Image
 
+from eventswarm.api import simulate, write_run
 from eventswarm.cli import main
 from eventswarm.graph.build import GRAPH_KEYS
-from eventswarm.run import simulate, write_run
-from eventswarm.rundir import read_identity, write_manifest
+from eventswarm.rundir.manifest import read_identity, write_manifest
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from conftest import ROOT
 
+from eventswarm.config.metric_keys import METRIC_KEYS
 from eventswarm.config.params import FaultParams
 from eventswarm.config.scenario import flat_keys
-from eventswarm.run import METRIC_KEYS
 
 
 def test_every_scenario_key_is_documented():

@@ -9,18 +9,18 @@ import numpy as np
 import pytest
 from conftest import scenario
 
+from eventswarm.api import simulate, write_run
 from eventswarm.graph import measures as ga
 from eventswarm.graph.build import (
     GRAPH_KEYS,
     beacon_graph,
     beacons_at,
     graph_history,
-    load_run,
     summary,
 )
 from eventswarm.graph.export import write_graph
 from eventswarm.model.states import BEACON
-from eventswarm.run import simulate, write_run
+from eventswarm.rundir.files import load_run
 from eventswarm.space.arena import Arena
 from eventswarm.swarm.env import SwarmEnv
 

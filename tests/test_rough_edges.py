@@ -155,7 +155,7 @@ def test_plot_of_a_run_directory_draws_its_time_series(capsys, run_dir):
 
 def test_every_label_unit_agrees_with_docs_outputs():
     from eventswarm.config.labels import LABELS
-    from eventswarm.run import METRIC_KEYS
+    from eventswarm.config.metric_keys import METRIC_KEYS
 
     doc = (ROOT / "docs" / "outputs.md").read_text(encoding="utf-8")
     metrics_part = doc.split("## `metrics.json`")[1].split("\n## ")[0]
@@ -310,7 +310,7 @@ def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeyp
         assert any(wanted in text for text in legend), (wanted, legend)
 
     from eventswarm.figures.animation import _Frames
-    from eventswarm.graph.build import load_run
+    from eventswarm.rundir.files import load_run
 
     frames = _Frames(load_run(tmp_path / "p"), False, 1.0, 60.0)
     legend = [t.get_text() for t in frames.ax.get_legend().get_texts()]

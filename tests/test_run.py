@@ -10,10 +10,11 @@ import pandas as pd
 import pytest
 from conftest import scenario
 
+from eventswarm.api import read_run, simulate, write_run
+from eventswarm.config.metric_keys import METRIC_KEYS
 from eventswarm.metrics import entropy as entropy_metrics
 from eventswarm.metrics import trips as metrics
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
-from eventswarm.run import METRIC_KEYS, read_run, simulate, write_run
 
 
 def _same(a, b) -> None:

@@ -94,7 +94,7 @@ RUN = ["run", OPEN, "--set", "swarm.n=10", "--set", "run.duration=10", "--no-pro
 
 
 def test_a_rerun_replaces_the_whole_run_directory(capsys, tmp_path):
-    from eventswarm.run import read_run
+    from eventswarm.rundir.files import read_run
 
     out = tmp_path / "run"
     code, _, err = _call(capsys, *RUN, "--set", "run.log_links=true", "--out", str(out))
@@ -106,7 +106,7 @@ def test_a_rerun_replaces_the_whole_run_directory(capsys, tmp_path):
     assert not (out / "links.parquet").exists() and not (out / "final.png").exists()
     assert read_run(out).links is None
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
-    from eventswarm.rundir import problem
+    from eventswarm.rundir.manifest import problem
 
     assert problem(out) is None
 

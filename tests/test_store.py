@@ -107,7 +107,7 @@ def test_run_out_creates_missing_parents_only_when_it_writes(capsys, tmp_path, m
 
 
 def _write_many(args: tuple[object, str, int]) -> int:
-    from eventswarm.run import write_run
+    from eventswarm.api import write_run
 
     result, out, times = args
     errors = 0
@@ -122,7 +122,7 @@ def _write_many(args: tuple[object, str, int]) -> int:
 def test_concurrent_writers_into_one_out_lose_no_run(tmp_path):
     from eventswarm.config.scenario import load_scenario
     from eventswarm.run import simulate
-    from eventswarm.rundir import problem
+    from eventswarm.rundir.manifest import problem
 
     sc, _ = load_scenario(OPEN, ["swarm.n=10", "run.duration=10"])
     result = simulate(sc, 0)
@@ -142,7 +142,7 @@ def test_concurrent_writers_into_one_out_lose_no_run(tmp_path):
 KILLED_WRITER = (
     "import os, signal, sys\n"
     "from pathlib import Path\n"
-    "from eventswarm.rundir import temp_path\n"
+    "from eventswarm.rundir.swap import temp_path\n"
     "tmp = temp_path(Path(sys.argv[1]), sys.argv[2])\n"
     "tmp.mkdir()\n"
     "(tmp / 'trips.parquet').write_bytes(b'x' * 1000)\n"
@@ -162,7 +162,7 @@ def _killed_writer(final: Path, role: str = "tmp") -> Path:
 
 
 def test_leftovers_of_killed_writers_are_removed_and_live_ones_kept(capsys, tmp_path):
-    from eventswarm.rundir import temp_path
+    from eventswarm.rundir.swap import temp_path
 
     final = tmp_path / "run"
     dead = [_killed_writer(final), _killed_writer(tmp_path / "other", "old")]
@@ -295,8 +295,8 @@ def test_a_run_directory_copied_from_another_study_is_redone(capsys, tmp_path):
 
 
 def test_read_run_refuses_a_directory_that_is_not_a_complete_run(capsys, tmp_path):
-    from eventswarm.run import read_run
-    from eventswarm.rundir import RunDirError
+    from eventswarm.rundir.files import read_run
+    from eventswarm.rundir.swap import RunDirError
 
     out = tmp_path / "run"
     assert _call(capsys, *RUN, "--out", str(out))[0] == 0

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 from conftest import scenario
 
+from eventswarm.api import simulate, write_run
 from eventswarm.cli import main
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import simulate, write_run
-from eventswarm.rundir import read_identity, write_manifest
+from eventswarm.rundir.manifest import read_identity, write_manifest
 from eventswarm.view.command import report_lines
 from eventswarm.view.frames import SIZE_BUDGET, TRACES, ViewReport, frame_indices
 from eventswarm.view.page import build_figure, run_notes, write_view
@@ -600,7 +600,7 @@ def test_no_hover_label_covers_the_weight_switch(browser, run_dir, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
 
-    from eventswarm.graph.build import load_run
+    from eventswarm.rundir.files import load_run
 
     # Foragers along the arena's top and bottom edges and at its corners, where a hover
     # label reaches furthest beyond the arena, in every snapshot (whichever the page shows).

@@ -18,8 +18,8 @@ import pandas as pd
 import pytest
 from conftest import ROOT, SCENARIOS, saved_figures, scenario
 
+from eventswarm.api import simulate, write_run
 from eventswarm.cli import main
-from eventswarm.run import simulate, write_run
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 
@@ -74,7 +74,7 @@ def _copy(src: Path, dst: Path, manifest: bool = True) -> Path:
 def _reseal(directory: Path) -> None:
     # As a foreign tool would that writes a manifest of eventswarm's form over what it changed:
     # the manifest vouches for the bytes, not for what they mean.
-    from eventswarm.rundir import read_identity, write_manifest
+    from eventswarm.rundir.manifest import read_identity, write_manifest
 
     write_manifest(directory, read_identity(directory))
 
@@ -267,7 +267,7 @@ def test_graph_picture_has_blocked_edges_in_its_legend(capsys, run_dir, tmp_path
 def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_path, monkeypatch):
     from matplotlib.colors import to_hex
 
-    from eventswarm.graph.build import load_run
+    from eventswarm.rundir.files import load_run
     from eventswarm.view.page import build_figure
 
     graph = _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch)
@@ -292,7 +292,7 @@ def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_pa
 
 
 def test_the_view_hover_numbers_share_one_format(run_dir):
-    from eventswarm.graph.build import load_run
+    from eventswarm.rundir.files import load_run
     from eventswarm.view.frames import COUNT, REAL, TIME
     from eventswarm.view.page import build_figure
 

@@ -2,8 +2,9 @@
 
 :data:`LABELS` maps a key of ``metrics.json``, a column of
 ``timeseries.parquet`` or a scenario key to its name on an axis and its unit
-(``""`` for a count or a ratio). Its units are those of ``docs/outputs.md``
-(a test compares the two), so a figure and the documentation always agree.
+(``""`` for a count or a ratio). Those of ``metrics.json`` come from its one
+table, :data:`eventswarm.config.metric_keys.METRICS`, which also writes the table
+of ``docs/outputs.md``, so a figure and the documentation always agree.
 
 :func:`axis_label` is what the plots put on an axis (``"navigation delay,
 foragers [s]"``), and :func:`value_label` the short text of a grid value
@@ -20,63 +21,15 @@ from collections.abc import Mapping
 from functools import cache
 from typing import Any
 
+from eventswarm.config.metric_keys import METRICS
+
 __all__ = ["LABELS", "axis_label", "label_of", "value_label"]
 
-#: Key → (name on an axis, unit). The metric and time-series units are those of docs/outputs.md.
+#: Key → (name on an axis, unit): the keys of ``metrics.json`` that have a label
+#: (:data:`eventswarm.config.metric_keys.METRICS`), the columns of
+#: ``timeseries.parquet`` and the scenario keys studies vary.
 LABELS: dict[str, tuple[str, str]] = {
-    # metrics.json
-    "t_conv": ("first round trip t_conv", "s"),
-    "round_trips": ("round trips", ""),
-    "navigation_delay.all": ("navigation delay, all robots", "s"),
-    "navigation_delay.foragers": ("navigation delay, foragers", "s"),
-    "navigation_delay.per_agent": ("navigation delay, per agent", "s"),
-    "navigation_delay.per_agent_count": ("robots with a round trip", ""),
-    "navigation_delay.paper": ("navigation delay, paper's formula", "s"),
-    "lower_bound.path_length": ("shortest path L", "m"),
-    "lower_bound.round_trip": ("lower bound 2L/v₀", "s"),
-    "beacons.final": ("beacons at T", ""),
-    "beacons.spurious": ("spurious beacons", ""),
-    "beacons.spurious_channel": ("spurious beacons, channel", ""),
-    "beacons.spurious_motion": ("spurious beacons, motion", ""),
-    "beacons.spurious_other": ("spurious beacons, other", ""),
-    "beacons.retired": ("beacons retired", ""),
-    "beacons.rebeaconed": ("retired robots that became beacons again", ""),
-    "beacons.moved_distance": ("distance moved by beacons", "m"),
-    "rewards.arrivals": ("arrivals at 𝒮 or 𝒯", ""),
-    "rewards.paid": ("arrivals rewarded γ = r", ""),
-    "rewards.processed": ("arrivals whose reward a beacon processed", ""),
-    "weights.fixed_point": ("fixed point ω* = r/(1 − λ)", ""),
-    "weights.time_constant_s": ("time constant τ/(ρ(1 − λ))", "s"),
-    "weights.max_over_fixed_point": ("largest beacon weight / ω*", ""),
-    "beacons.path_distance": ("beacons' median distance to the shortest path", "m"),
-    "beacons.idle_share": ("share of beacons no forager came by", ""),
-    "faults.<i>.at": ("time of fault <i>", "s"),
-    "faults.<i>.rate_before": ("trip rate before fault <i>", "1/s"),
-    "faults.<i>.deficit": ("round trips lost to fault <i>", ""),
-    "faults.<i>.deficit_share": ("share of the round trips lost to fault <i>", ""),
-    "faults.<i>.recovery_s": ("recovery time after fault <i>", "s"),
-    "faults.<i>.recovered": ("recovered from fault <i> by T", ""),
-    "faults.<i>.twin_collapsed": ("fault <i>'s twin lost its path", ""),
-    "trips.rate_final": ("trip rate in the last window", "1/s"),
-    "trips.rate_peak": ("largest trip rate of a window", "1/s"),
-    "faults.<i>.level_share": ("share of the time level with the twin after fault <i>", ""),
-    "foragers.final": ("foragers at T", ""),
-    "foragers.stalled": ("foragers without an arrival in the last window", ""),
-    "entropy.final": ("social entropy at T", "m·bit"),
-    "entropy.final_normalised": ("social entropy at T / random", ""),
-    "radio.sent": ("packets sent", ""),
-    "radio.in_range": ("receptions in range", ""),
-    "radio.delivered": ("receptions delivered", ""),
-    "radio.half_duplex": ("receptions lost, half-duplex", ""),
-    "radio.not_listening": ("receptions lost, not listening", ""),
-    "radio.collided": ("receptions collided", ""),
-    "radio.lost": ("receptions lost", ""),
-    "radio.capped": ("receptions capped", ""),
-    "radio.delivery_ratio": ("delivery ratio", ""),
-    "radio.backoffs": ("carrier-sense backoffs", ""),
-    "radio.csma_dropped": ("packets dropped by carrier sense", ""),
-    "sim.cycles": ("robot cycles", ""),
-    "sim.wall_s": ("wall-clock time", "s"),
+    **{m.key: (m.label, m.unit) for m in METRICS if m.label is not None},
     # timeseries.parquet
     "t": ("time t", "s"),
     "released": ("robots working", ""),
@@ -102,10 +55,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "extensions.move_rule": ("moving rule", ""),
     "extensions.retire_rule": ("retirement rule", ""),
     "faults": ("faults", ""),
-    "policy": ("policy", ""),
-    "scenario": ("scenario", ""),
     "grid": ("grid", ""),
-    "seed": ("seed", ""),
 }
 
 _FAULT = re.compile(r"faults\.(\d+)\.(.+)")

@@ -32,7 +32,7 @@ from eventswarm.figures.state import (
 )
 from eventswarm.graph.build import range_pairs
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import RunResult
+from eventswarm.rundir.files import RunResult
 
 __all__ = ["animate_run"]
 

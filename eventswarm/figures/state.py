@@ -20,10 +20,12 @@ from matplotlib.patches import Circle, Polygon
 from eventswarm.config import palette
 from eventswarm.config.params import Scenario
 from eventswarm.model.states import BEACON, F1, F2
+from eventswarm.rundir.files import RunResult
 
 __all__ = [
     "add_guide_key",
     "draw_arena",
+    "draw_final",
     "overrides_of",
     "plot_state",
     "run_title",
@@ -209,3 +211,13 @@ def plot_state(
     title[0] += f", t = {t:.0f} s"
     ax.set_title("\n".join(title), fontsize="medium")
     return save_with_legend(fig, ax, path)
+
+
+def draw_final(result: RunResult, path: Path) -> None:
+    """Draw ``final.png`` of a run at ``path``: its last snapshot (:func:`plot_state`).
+
+    The picture a run directory holds, handed to
+    :func:`eventswarm.rundir.files.write_run` by those that draw it (``eventswarm
+    run``, :func:`eventswarm.write_run`, ``eventswarm sweep --picture``).
+    """
+    plot_state(result.scenario, result.snapshots, -1, path, seed=result.seed)

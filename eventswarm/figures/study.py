@@ -476,10 +476,10 @@ def plot_timeseries(
     ------
     StudyError
         If the directory has no time series, is not a run directory or is
-        damaged (:func:`eventswarm.graph.build.check_run_dir`), or a column
+        damaged (:func:`eventswarm.rundir.files.check_run_dir`), or a column
         is not in it.
     """
-    from eventswarm.graph.build import RunInputError, check_run_dir
+    from eventswarm.rundir.files import RunInputError, check_run_dir
 
     run_dir = Path(run_dir)
     path = run_dir / "timeseries.parquet"

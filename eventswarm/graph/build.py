@@ -26,20 +26,14 @@ from scipy.spatial import cKDTree
 
 from eventswarm.graph import measures as ga
 from eventswarm.model.states import BEACON
-from eventswarm.run import RunResult, read_run
+from eventswarm.rundir.files import RunInputError, RunResult, check_run, load_run
 from eventswarm.space.arena import Arena
 
 __all__ = [
-    "BEACON_COLUMNS",
     "GRAPH_KEYS",
-    "RunInputError",
     "beacon_graph",
     "beacons_at",
-    "check_contents",
-    "check_run",
-    "check_run_dir",
     "graph_history",
-    "load_run",
     "range_pairs",
     "snapshot_index",
     "summary",
@@ -75,140 +69,6 @@ GRAPH_KEYS = (
 #: Snapshot and record times within this of t count as "at t" [s]: times
 #: are sums of periods and may differ from a user's decimal in the last bits.
 _T_EPS = 1e-9
-
-
-class RunInputError(ValueError):
-    """A run directory, or a time asked of it, that the beacon graph cannot use."""
-
-
-def check_run_dir(path: str | Path) -> Path:
-    """Check that ``path`` is a run directory whose files are those its manifest lists.
-
-    What every viewer (``graph``, ``animate``, ``view``, ``plot RUN``) checks
-    first, before it reads a file: the manifest's word on the directory
-    (:func:`eventswarm.rundir.problem`), so a garbled or foreign file is named
-    in one line instead of failing deep in its reader. A directory without
-    eventswarm's manifest (a foreign one, or one written by a version before
-    manifests named their run) is not read: its ``config.toml`` runs it again.
-
-    Raises
-    ------
-    RunInputError
-        If ``path`` is not a run directory, or differs from its manifest.
-    """
-    from eventswarm.rundir import MANIFEST, problem, read_identity
-
-    path = Path(path)
-    if not path.is_dir():
-        raise RunInputError(f"{path} is not a run directory (no such directory)")
-    if not (path / "config.toml").is_file() or not (path / "metrics.json").is_file():
-        raise RunInputError(f"{path} is not a run directory (no config.toml and metrics.json)")
-    if (why := problem(path)) is not None:
-        if not (path / MANIFEST).exists() or read_identity(path) is None:
-            raise RunInputError(
-                f"{path} is not a run directory written by eventswarm ({why}); "
-                f"`eventswarm run {path / 'config.toml'}` runs it again"
-            )
-        raise RunInputError(f"{path} is damaged: {why}")
-    return path
-
-
-def load_run(path: str | Path) -> RunResult:
-    """Read a run directory for the beacon graph, checking what it needs.
-
-    Parameters
-    ----------
-    path : str or Path
-        A run directory written by ``eventswarm run``.
-
-    Returns
-    -------
-    RunResult
-
-    Raises
-    ------
-    RunInputError
-        If ``path`` is not a run directory, has no snapshots or no beacon record,
-        or is damaged (a file that differs from its manifest, cannot be read,
-        or holds what a run does not write).
-    """
-    path = check_run_dir(path)
-    if not (path / "snapshots.npz").is_file():
-        raise RunInputError(
-            f"{path} has no snapshots.npz (the swarm over time): sweeps leave it out unless run "
-            "with `eventswarm sweep --snapshots`; for smooth playback in `view` and `animate`, "
-            "run with `--set run.snapshot_every=1`"
-        )
-    if not (path / "beacons.parquet").is_file():
-        raise RunInputError(
-            f"{path} has no beacon record (beacons.parquet): rerun it with this version"
-        )
-    try:
-        run = read_run(path)
-    except Exception as exc:  # a truncated file raises whatever its reader raises
-        raise RunInputError(f"{path}: cannot read it: {type(exc).__name__}: {exc}") from None
-    check_contents(run, str(path))
-    return run
-
-
-#: Columns of the beacon record (``beacons.parquet``) that the graph replays.
-BEACON_COLUMNS = ("t", "robot", "kind", "x", "y")
-#: Arrays of ``snapshots.npz`` and their shapes after the time axis (n robots).
-_SNAPSHOT_SHAPES = {"pos": (2,), "state": (), "weights": (2,), "guides": (2, 2)}
-
-
-def check_run(run: RunResult, name: str = "the run") -> None:
-    """Raise :class:`RunInputError` if ``run`` has no snapshots or no beacon record."""
-    snaps = run.snapshots
-    if snaps.get("t") is None or len(snaps["t"]) == 0 or "state" not in snaps:
-        raise RunInputError(f"{name} has no snapshots")
-    if run.beacons is None:
-        raise RunInputError(
-            f"{name} has no beacon record (beacons.parquet): rerun it with this version"
-        )
-
-
-def check_contents(run: RunResult, name: str = "the run") -> None:
-    """Raise :class:`RunInputError` if a run read from disk holds what no run writes.
-
-    What a garbled or foreign file can hold and a manifest cannot vouch for
-    (a directory without one): every array of a snapshot present, with one
-    row per snapshot and one entry per robot; times finite and ascending;
-    positions, weights and guide vectors finite (a run never records NaN
-    there); a time series with its column ``t``; a beacon record with the
-    columns :data:`BEACON_COLUMNS`. Called by :func:`load_run`, once per read:
-    a run simulated in this process is not checked again.
-    """
-    check_run(run, name)
-    snaps = run.snapshots
-    t = np.asarray(snaps["t"])
-    if t.ndim != 1 or not np.issubdtype(t.dtype, np.number):
-        raise RunInputError(
-            f"{name}: snapshots.npz is not a run's snapshots (its times are not a list)"
-        )
-    n = np.shape(snaps["state"])[1:2]
-    for key, tail in _SNAPSHOT_SHAPES.items():
-        arr = snaps.get(key)
-        if (
-            arr is None
-            or np.shape(arr) != (len(t), *n, *tail)
-            or not np.issubdtype(np.asarray(arr).dtype, np.number)
-        ):
-            raise RunInputError(f"{name}: snapshots.npz is not a run's snapshots ({key!r})")
-        if key != "state" and not np.isfinite(arr).all():
-            raise RunInputError(f"{name}: snapshots.npz is damaged: {key} is not finite")
-    if not np.isfinite(t).all() or np.any(np.diff(t) < 0):
-        raise RunInputError(
-            f"{name}: snapshots.npz is damaged: its times are not finite and ascending"
-        )
-    if run.timeseries is None or "t" not in run.timeseries.columns:
-        raise RunInputError(f"{name}: timeseries.parquet is not a run's time series (no column t)")
-    assert run.beacons is not None  # check_run
-    lacking = [c for c in BEACON_COLUMNS if c not in run.beacons.columns]
-    if lacking:
-        raise RunInputError(
-            f"{name}: beacons.parquet is not a beacon record (no column {', '.join(lacking)})"
-        )
 
 
 def _as_run(run: RunResult | str | Path) -> RunResult:

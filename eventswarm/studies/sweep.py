@@ -7,7 +7,7 @@ and writes ``DIR``:
     the resolved study (:func:`eventswarm.studies.study.study_to_toml`);
 ``DIR/runs/<run id>/``
     one run directory per run, with the files of ``eventswarm run`` (see
-    :func:`eventswarm.run.write_run`) and ``sweep.json`` (grid values, seed,
+    :func:`eventswarm.rundir.files.write_run`) and ``sweep.json`` (grid values, seed,
     status, error). A run that raised has ``config.toml`` and ``sweep.json``
     only, with status ``failed``;
 ``DIR/results.parquet``
@@ -38,18 +38,10 @@ from typing import Any
 import pandas as pd
 import tomli_w
 
-from eventswarm.run import RunResult, simulate, write_run
-from eventswarm.rundir import (
-    MANIFEST,
-    TMP_PREFIX,
-    discard,
-    problem,
-    remove_leftovers,
-    run_identity,
-    swap_in,
-    temp_path,
-    write_files,
-)
+from eventswarm.run import simulate
+from eventswarm.rundir.files import Drawer, RunResult, write_run
+from eventswarm.rundir.manifest import MANIFEST, problem, run_identity, write_files
+from eventswarm.rundir.swap import TMP_PREFIX, discard, remove_leftovers, swap_in, temp_path
 from eventswarm.studies.lock import LOCK_NAME, study_lock
 from eventswarm.studies.study import Run, Study, flatten, scenario_of, study_to_toml
 from eventswarm.studies.workers import Death, run_pool, sigterm_as_interrupt
@@ -150,7 +142,7 @@ class SweepSummary:
 TaskResult = tuple[str, dict[str, bytes]]
 
 
-def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskResult:
+def run_task(run: Run, pictures: Drawer | None = None, snapshots: bool = False) -> TaskResult:
     """Simulate one run and return the files of its run directory.
 
     Executed by the workers: everything it needs is in ``run`` (picklable),
@@ -161,8 +153,10 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     ----------
     run : Run
         The run.
-    pictures, snapshots : bool
-        Write ``final.png`` and ``snapshots.npz``.
+    pictures : callable, optional
+        Draws ``final.png`` (:data:`eventswarm.rundir.files.Drawer`); ``None``: no picture.
+    snapshots : bool
+        Write ``snapshots.npz``.
 
     Returns
     -------
@@ -190,7 +184,7 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     return run.run_id, files
 
 
-def _run_files(result: RunResult, pictures: bool, snapshots: bool) -> dict[str, bytes]:
+def _run_files(result: RunResult, pictures: Drawer | None, snapshots: bool) -> dict[str, bytes]:
     """Return the files of ``result``'s run directory (but its manifest, which the sweep writes).
 
     They are written in a temporary directory made only now, after the run: a
@@ -252,7 +246,7 @@ _OK_FILES = ("metrics.json", "timeseries.parquet", "trips.parquet", "robots.parq
 def _incomplete(run_dir: Path, run: Run) -> str | None:
     """Say why ``run_dir`` is not a complete run directory of ``run``, or ``None``.
 
-    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.problem`),
+    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.manifest.problem`),
     and its ``sweep.json`` does too; an ``ok`` run has its metrics as a table.
     A directory without a manifest (of a version before manifests, or cut
     short) cannot be verified and is redone.
@@ -356,7 +350,7 @@ def _half_created(out: Path) -> bool:
     return True
 
 
-Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]
+Executor = Callable[[Sequence[Run], Drawer | None, bool], Iterator[TaskResult]]
 
 
 def local_executor(workers: int | None = None) -> Executor:
@@ -369,7 +363,9 @@ def local_executor(workers: int | None = None) -> Executor:
     """
     chosen = check_workers(workers)
 
-    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+    def execute(
+        runs: Sequence[Run], pictures: Drawer | None, snapshots: bool
+    ) -> Iterator[TaskResult]:
         k = chosen or os.cpu_count() or 1
         tasks = [(r, pictures, snapshots) for r in runs]
         for item in run_pool(run_task, tasks, k):
@@ -439,7 +435,9 @@ def dask_executor(
     # Fail before the sweep writes anything into its directory.
     connect().close()
 
-    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+    def execute(
+        runs: Sequence[Run], pictures: Drawer | None, snapshots: bool
+    ) -> Iterator[TaskResult]:
         if not runs:
             return
         client = connect()
@@ -492,7 +490,7 @@ def sweep(
     runs: Sequence[Run],
     out: str | Path,
     executor: Executor | None = None,
-    pictures: bool = False,
+    pictures: Drawer | None = None,
     snapshots: bool = False,
     retry_failed: bool = False,
     progress: Callable[[str, str], None] | None = None,
@@ -511,8 +509,12 @@ def sweep(
         The sweep directory; created, or reopened if it holds the same study.
     executor : callable, optional
         :func:`local_executor` (the default) or :func:`dask_executor`.
-    pictures, snapshots : bool
-        Write ``final.png`` and ``snapshots.npz`` in every run directory.
+    pictures : callable, optional
+        Draws ``final.png`` in every run directory
+        (:func:`eventswarm.figures.state.draw_final`, as ``--picture`` hands
+        in); ``None``: no picture.
+    snapshots : bool
+        Write ``snapshots.npz`` in every run directory.
     retry_failed : bool
         Run again the runs that failed in an earlier sweep.
     progress : callable, optional
@@ -521,7 +523,7 @@ def sweep(
         Called with the number of runs in the study and the number to do.
     on_incomplete : callable, optional
         Called with the run id and the problem of every run directory found
-        incomplete (:func:`eventswarm.rundir.problem`), before it is redone.
+        incomplete (:func:`eventswarm.rundir.manifest.problem`), before it is redone.
 
     Returns
     -------
@@ -572,7 +574,7 @@ def _run_all(
     runs_dir: Path,
     todo: Sequence[Run],
     execute: Executor,
-    pictures: bool,
+    pictures: Drawer | None,
     snapshots: bool,
     progress: Callable[[str, str], None] | None,
 ) -> int:
@@ -611,7 +613,7 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
     of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
     ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
-    Incomplete run directories (see :func:`eventswarm.rundir.problem`) are left out.
+    Incomplete run directories (see :func:`eventswarm.rundir.manifest.problem`) are left out.
     """
     out = Path(out)
     keys: list[str] = []

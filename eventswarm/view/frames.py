@@ -17,9 +17,9 @@ import numpy as np
 
 from eventswarm.config import palette
 from eventswarm.graph import measures as ga
-from eventswarm.graph.build import RunInputError, beacon_graph, load_run
+from eventswarm.graph.build import beacon_graph
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import RunResult
+from eventswarm.rundir.files import RunInputError, RunResult, load_run
 from eventswarm.space.arena import Arena
 
 __all__ = [
@@ -152,7 +152,7 @@ def load_for_view(path: str | Path) -> RunResult:
     ------
     ViewError
         If ``path`` is not a run directory, is damaged, or has no snapshots
-        or beacon record (:func:`eventswarm.graph.build.load_run`).
+        or beacon record (:func:`eventswarm.rundir.files.load_run`).
     """
     try:
         return load_run(path)

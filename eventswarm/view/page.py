@@ -29,9 +29,8 @@ import numpy as np
 import pandas as pd
 
 from eventswarm.config import palette
-from eventswarm.graph.build import RunInputError
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import RunResult
+from eventswarm.rundir.files import RunInputError, RunResult
 from eventswarm.view.frames import (
     DEFAULT_MAX_FRAMES,
     PANELS,

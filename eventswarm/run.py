@@ -186,7 +186,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     values = _values(world, seed)
     # The keys, and their order, are the metric table's (eventswarm.config.metric_keys).
     metrics = {key: values.pop(key) for key in METRIC_KEYS}
-    assert not values, f"metrics without a row in METRICS: {sorted(values)}"
+    if values:  # a value given without its row in the table
+        raise RuntimeError(f"metrics without a row in config.metric_keys.METRICS: {sorted(values)}")
     robots, links = _tables(world)
     return RunResult(
         scenario=world.scenario,

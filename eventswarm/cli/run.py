@@ -7,11 +7,12 @@ from pathlib import Path
 
 import click
 
+from eventswarm.api import write_run
 from eventswarm.cli.common import SET_HELP, load, progress_option
 from eventswarm.cli.studies import load_study_runs
 from eventswarm.cli.summary import summary
 from eventswarm.config.catalog import builtin_scenarios, describe
-from eventswarm.run import simulate, write_run
+from eventswarm.run import simulate
 
 __all__ = ["run", "scenarios", "validate"]
 
@@ -39,7 +40,7 @@ def run(
     progress: bool | None,
 ) -> None:
     """Run SCENARIO (a TOML file, or a built-in scenario's name) once and write its run directory."""
-    from eventswarm.rundir import RunDirError, check_target, default_run_dir
+    from eventswarm.rundir.swap import RunDirError, check_target, default_run_dir
     from eventswarm.studies.study import is_study_file
 
     if is_study_file(scenario):
@@ -74,7 +75,7 @@ def run(
         result = simulate(sc, seed, progress=lambda t: bar.update(t - bar.n))
     import warnings
 
-    from eventswarm.run import PictureWarning
+    from eventswarm.rundir.files import PictureWarning
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", PictureWarning)

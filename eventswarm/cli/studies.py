@@ -125,6 +125,7 @@ def sweep(
     pictures = pictures if pictures_old is None else pictures_old
     from tqdm import tqdm
 
+    from eventswarm.figures.state import draw_final
     from eventswarm.studies.sweep import dask_executor, local_executor
     from eventswarm.studies.sweep import sweep as run_sweep
 
@@ -166,7 +167,7 @@ def sweep(
             runs,
             out,
             executor,
-            pictures=pictures,
+            pictures=draw_final if pictures else None,
             snapshots=snapshots,
             retry_failed=retry_failed,
             progress=finished,

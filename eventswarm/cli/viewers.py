@@ -50,8 +50,9 @@ def graph(
     """Analyse the beacon graph of RUN_DIR at one time: gradient, encoded path, convergence."""
     import json
 
-    from eventswarm.graph.build import RunInputError, beacon_graph, load_run, summary
+    from eventswarm.graph.build import beacon_graph, summary
     from eventswarm.graph.export import write_graph
+    from eventswarm.rundir.files import RunInputError, load_run
 
     try:
         run = load_run(run_dir)
@@ -141,7 +142,7 @@ def animate(
     from tqdm import tqdm
 
     from eventswarm.figures.animation import animate_run
-    from eventswarm.graph.build import RunInputError, load_run
+    from eventswarm.rundir.files import RunInputError, load_run
 
     try:
         run = load_run(run_dir)

@@ -16,7 +16,7 @@ from typing import Any
 
 import pandas as pd
 
-from eventswarm.rundir import problem, run_identity
+from eventswarm.rundir.manifest import problem, run_identity
 from eventswarm.studies.study import Run, flatten
 
 __all__ = [
@@ -50,7 +50,7 @@ _OK_FILES = ("metrics.json", "timeseries.parquet", "trips.parquet", "robots.parq
 def incomplete(run_dir: Path, run: Run) -> str | None:
     """Say why ``run_dir`` is not a complete run directory of ``run``, or ``None``.
 
-    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.problem`),
+    Complete: its manifest is whole and names ``run`` (:func:`eventswarm.rundir.manifest.problem`),
     and its ``sweep.json`` does too; an ``ok`` run has its metrics as a table.
     A directory without a manifest (of a version before manifests, or cut
     short) cannot be verified and is redone.
@@ -105,7 +105,7 @@ def results_table(runs: Sequence[Run], out: str | Path) -> pd.DataFrame:
     ``config.toml``; ``scenario`` is the scenario's name), ``grid`` (the label
     of its grid), ``seed``, ``status`` (``ok`` / ``failed``), ``error``,
     ``run_dir`` (relative to ``out``) and every key of ``metrics.json``.
-    Incomplete run directories (see :func:`eventswarm.rundir.problem`) are left out.
+    Incomplete run directories (see :func:`eventswarm.rundir.manifest.problem`) are left out.
     """
     out = Path(out)
     keys: list[str] = []

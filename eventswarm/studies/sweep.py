@@ -7,7 +7,7 @@ and writes ``DIR``:
     the resolved study (:func:`eventswarm.studies.runs.study_to_toml`);
 ``DIR/runs/<run id>/``
     one run directory per run, with the files of ``eventswarm run`` (see
-    :func:`eventswarm.run.write_run`) and ``sweep.json`` (grid values, seed,
+    :func:`eventswarm.rundir.files.write_run`) and ``sweep.json`` (grid values, seed,
     status, error). A run that raised has ``config.toml`` and ``sweep.json``
     only, with status ``failed``;
 ``DIR/results.parquet``
@@ -37,14 +37,9 @@ from typing import Any
 
 import pandas as pd
 
-from eventswarm.rundir import (
-    TMP_PREFIX,
-    discard,
-    remove_leftovers,
-    swap_in,
-    temp_path,
-    write_files,
-)
+from eventswarm.rundir.files import Drawer
+from eventswarm.rundir.manifest import write_files
+from eventswarm.rundir.swap import TMP_PREFIX, discard, remove_leftovers, swap_in, temp_path
 from eventswarm.studies.lock import LOCK_NAME, study_lock
 from eventswarm.studies.results import TMP, identity, incomplete, run_status, write_results
 from eventswarm.studies.runs import study_to_toml
@@ -213,7 +208,7 @@ def _half_created(out: Path) -> bool:
     return True
 
 
-Executor = Callable[[Sequence[Run], bool, bool], Iterator[TaskResult]]
+Executor = Callable[[Sequence[Run], Drawer | None, bool], Iterator[TaskResult]]
 
 
 def local_executor(workers: int | None = None) -> Executor:
@@ -226,7 +221,9 @@ def local_executor(workers: int | None = None) -> Executor:
     """
     chosen = check_workers(workers)
 
-    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+    def execute(
+        runs: Sequence[Run], pictures: Drawer | None, snapshots: bool
+    ) -> Iterator[TaskResult]:
         k = chosen or os.cpu_count() or 1
         tasks = [(r, pictures, snapshots) for r in runs]
         for item in run_pool(run_task, tasks, k):
@@ -302,7 +299,9 @@ def dask_executor(
     # Fail before the sweep writes anything into its directory.
     connect().close()
 
-    def execute(runs: Sequence[Run], pictures: bool, snapshots: bool) -> Iterator[TaskResult]:
+    def execute(
+        runs: Sequence[Run], pictures: Drawer | None, snapshots: bool
+    ) -> Iterator[TaskResult]:
         if not runs:
             return
         client = connect()
@@ -355,7 +354,7 @@ def sweep(
     runs: Sequence[Run],
     out: str | Path,
     executor: Executor | None = None,
-    pictures: bool = False,
+    pictures: Drawer | None = None,
     snapshots: bool = False,
     retry_failed: bool = False,
     progress: Callable[[str, str], None] | None = None,
@@ -374,8 +373,12 @@ def sweep(
         The sweep directory; created, or reopened if it holds the same study.
     executor : callable, optional
         :func:`local_executor` (the default) or :func:`dask_executor`.
-    pictures, snapshots : bool
-        Write ``final.png`` and ``snapshots.npz`` in every run directory.
+    pictures : callable, optional
+        Draws ``final.png`` in every run directory
+        (:func:`eventswarm.figures.state.draw_final`, as ``--picture`` hands
+        in); ``None``: no picture.
+    snapshots : bool
+        Write ``snapshots.npz`` in every run directory.
     retry_failed : bool
         Run again the runs that failed in an earlier sweep.
     progress : callable, optional
@@ -384,7 +387,7 @@ def sweep(
         Called with the number of runs in the study and the number to do.
     on_incomplete : callable, optional
         Called with the run id and the problem of every run directory found
-        incomplete (:func:`eventswarm.rundir.problem`), before it is redone.
+        incomplete (:func:`eventswarm.rundir.manifest.problem`), before it is redone.
 
     Returns
     -------
@@ -435,7 +438,7 @@ def _run_all(
     runs_dir: Path,
     todo: Sequence[Run],
     execute: Executor,
-    pictures: bool,
+    pictures: Drawer | None,
     snapshots: bool,
     progress: Callable[[str, str], None] | None,
 ) -> int:

@@ -16,8 +16,10 @@ from typing import Any
 
 import tomli_w
 
-from eventswarm.run import RunResult, simulate, write_run
-from eventswarm.rundir import MANIFEST, remove_leftovers, temp_path
+from eventswarm.run import simulate
+from eventswarm.rundir.files import Drawer, RunResult, write_run
+from eventswarm.rundir.manifest import MANIFEST
+from eventswarm.rundir.swap import remove_leftovers, temp_path
 from eventswarm.studies.runs import scenario_of
 from eventswarm.studies.study import Run
 
@@ -28,7 +30,7 @@ __all__ = ["TaskResult", "failed_task", "run_task"]
 TaskResult = tuple[str, dict[str, bytes]]
 
 
-def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskResult:
+def run_task(run: Run, pictures: Drawer | None = None, snapshots: bool = False) -> TaskResult:
     """Simulate one run and return the files of its run directory.
 
     Executed by the workers: everything it needs is in ``run`` (picklable),
@@ -39,8 +41,10 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     ----------
     run : Run
         The run.
-    pictures, snapshots : bool
-        Write ``final.png`` and ``snapshots.npz``.
+    pictures : callable, optional
+        Draws ``final.png`` (:data:`eventswarm.rundir.files.Drawer`); ``None``: no picture.
+    snapshots : bool
+        Write ``snapshots.npz``.
 
     Returns
     -------
@@ -68,7 +72,7 @@ def run_task(run: Run, pictures: bool = False, snapshots: bool = False) -> TaskR
     return run.run_id, files
 
 
-def _run_files(result: RunResult, pictures: bool, snapshots: bool) -> dict[str, bytes]:
+def _run_files(result: RunResult, pictures: Drawer | None, snapshots: bool) -> dict[str, bytes]:
     """Return the files of ``result``'s run directory (but its manifest, which the sweep writes).
 
     They are written in a temporary directory made only now, after the run: a

@@ -15,7 +15,7 @@ import numpy as np
 
 from eventswarm.config import legend, palette
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import RunResult
+from eventswarm.rundir.files import RunResult
 from eventswarm.view.frames import STATE_LABEL, TRACE_INDEX, W_LABEL, Frames, hover_template
 
 __all__ = ["add_arena_traces", "arena_axes", "arena_shapes"]

@@ -26,8 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from eventswarm.config import palette
-from eventswarm.graph.build import RunInputError
-from eventswarm.run import RunResult
+from eventswarm.rundir.files import RunInputError, RunResult
 from eventswarm.view.arena import add_arena_traces, arena_axes, arena_shapes
 from eventswarm.view.controls import controls, panel_legends
 from eventswarm.view.frames import (

@@ -2,11 +2,13 @@
 
 Usage::
 
-    python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2] [--docs]
+    python analysis/beacon_graph_figures.py [--seeds 10] [--workers 2] [--runs DIR] [--docs]
     python analysis/beacon_graph_figures.py --seed0-figures --docs   # the seed-0 figures only
 
-Runs ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
-0 … seeds − 1 and one 2000-s ``paper-obstacle`` run, and writes
+Sweeps ``scenarios/beacon-graph-study.toml`` into ``--runs`` (resumable, with
+snapshots): ``paper-obstacle`` and ``paper-open`` (N = 100, T = 400 s) for seeds
+0 … seeds − 1; runs one 2000-s ``paper-obstacle`` run and one with a snapshot every 2 s
+(for the animation) into ``--runs``-extra (kept for the next call), and writes
 
 - ``docs/img/beacon-graph-<scenario>.png``: the graph over the arena at three times;
 - ``docs/img/beacon-graph-omega-hops.png``: ω against hop distance at T;
@@ -22,9 +24,6 @@ and rewrites the seed table of ``docs/beacon-graph.md`` (between its markers).
 from __future__ import annotations
 
 import argparse
-import sys
-import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Literal
 
@@ -35,39 +34,46 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
+import eventswarm as es
+from docblock import add_output_options, doc, output_root, replace_block
+from study_runs import sweep_shipped
 
-from eventswarm.config.scenario import load_scenario
 from eventswarm.figures.animation import animate_run
 from eventswarm.figures.graph import draw_beacon_graph
 from eventswarm.graph import measures as ga
 from eventswarm.graph.build import beacon_graph, graph_history, load_run, summary
 from eventswarm.model.states import BEACON
-from eventswarm.run import simulate, write_run
 from eventswarm.space.arena import Arena
 
 Region = Literal["nest", "target"]
 ROOT = Path(__file__).resolve().parent.parent
 IMG, DATA = ROOT / "docs" / "img", ROOT / "docs" / "data"
+STUDY = "beacon-graph-study.toml"
 SCENARIOS = ("paper-obstacle", "paper-open")
 TIMES = (50.0, 150.0, 400.0)
-WORK = Path(tempfile.gettempdir()) / "eventswarm-beacon-graph"
-REUSE = False
+#: The runs outside the study: paper-obstacle, seed 0, one change each.
+EXTRA = {"long": "run.duration=2000", "dense": "run.snapshot_every=2"}
 #: The weights in mathtext: a literal "ω^F1" is not what a reader should see.
 W1, W2 = r"$\omega^{F_1}$", r"$\omega^{F_2}$"
 
 
-def run_one(job: tuple[str, int, tuple[str, ...]]) -> str:
-    name, seed, overrides = job
-    out = (
-        WORK
-        / f"{name}-seed{seed}{'-' + '-'.join(o.split('=')[1] for o in overrides) if overrides else ''}"
-    )
-    if REUSE and (out / "beacons.parquet").exists():
-        return str(out)
-    sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml", list(overrides))
-    write_run(simulate(sc, seed), out, picture=False)
+def study_runs(runs: Path, seeds: int, workers: int) -> dict[str, list[str]]:
+    """Sweep the study into ``runs``; return each scenario's run directories, by seed."""
+    df = sweep_shipped(STUDY, runs, workers, snapshots=True, seeds=seeds)
+    return {
+        name: [str(runs / d) for d in g.sort_values("seed")["run_dir"]]
+        for name, g in df.groupby("scenario", sort=False)
+    }
+
+
+def extra_run(runs: Path, which: str) -> str:
+    """The run directory of the extra run ``which`` beside ``runs`` (kept), simulated if missing."""
+    out = runs.with_name(f"{runs.name}-extra") / f"paper-obstacle-seed0-{which}"
+    try:
+        es.read_run(out)
+    except ValueError:  # not there yet, or incomplete: run it
+        sc, _ = es.load_scenario(ROOT / "scenarios" / "paper-obstacle.toml", [EXTRA[which]])
+        es.write_run(es.simulate(sc, 0), out, picture=False)
     return str(out)
 
 
@@ -359,7 +365,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--reuse", action="store_true", help=f"Reuse the runs already in {WORK}.")
+    ap.add_argument(
+        "--runs",
+        type=Path,
+        default=None,
+        help="the study directory, resumed if it exists [runs/beacon-graph-study, or "
+        "runs/beacon-graph-seed0 with --seed0-figures]",
+    )
     ap.add_argument(
         "--seed0-figures",
         action="store_true",
@@ -368,29 +380,19 @@ def main() -> None:
     )
     add_output_options(ap, "beacon-graph-figures")
     args = ap.parse_args()
-    global REUSE, IMG, DATA
-    REUSE = args.reuse
+    global IMG, DATA
     out = output_root(args)
     IMG, DATA = out / "docs" / "img", out / "docs" / "data"
-    WORK.mkdir(parents=True, exist_ok=True)
     if args.seed0_figures:
-        with ProcessPoolExecutor(args.workers) as pool:
-            runs = list(pool.map(run_one, [(name, 0, ()) for name in SCENARIOS]))
-        seed0_figures(dict(zip(SCENARIOS, runs, strict=True)))
+        by_name = study_runs(args.runs or Path("runs/beacon-graph-seed0"), 1, args.workers)
+        seed0_figures({name: dirs[0] for name, dirs in by_name.items()})
         return
-    jobs: list[tuple[str, int, tuple[str, ...]]] = [
-        (name, seed, ()) for name in SCENARIOS for seed in range(args.seeds)
-    ]
-    jobs += [
-        ("paper-obstacle", 0, ("run.duration=2000",)),
-        ("paper-obstacle", 0, ("run.snapshot_every=2",)),
-    ]
-    with ProcessPoolExecutor(args.workers) as pool:
-        done = list(pool.map(run_one, jobs))
-    seeds, long_run, dense = done[:-2], done[-2], done[-1]
-    first = {name: seeds[k * args.seeds] for k, name in enumerate(SCENARIOS)}
+    runs = args.runs or Path("runs/beacon-graph-study")
+    by_name = study_runs(runs, args.seeds, args.workers)
+    long_run, dense = extra_run(runs, "long"), extra_run(runs, "dense")
+    first = {name: dirs[0] for name, dirs in by_name.items()}
 
-    df = seed_rows(seeds)
+    df = seed_rows([d for name in SCENARIOS for d in by_name[name]])
     DATA.mkdir(exist_ok=True)
     df.to_csv(DATA / "beacon-graph-seeds.csv", index=False)
     seed0_figures(first)

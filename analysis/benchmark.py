@@ -45,7 +45,6 @@ from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 

@@ -2,13 +2,14 @@
 
 Usage::
 
-    python analysis/channel_validation.py [--docs]
+    python analysis/channel_validation.py [--out runs/channel-study] [--workers 2] [--docs]
 
 1. Periodic senders with random phases, all in mutual range (the ``static``
    policy, async clocks with 5 % drift, collisions and half-duplex on):
-   delivered / in_range against (1 − 2a/τ)^(n−1).
+   delivered / in_range against (1 − 2a/τ)^(n−1); ``scenarios/channel-study.toml``,
+   swept into ``--out`` (resumable).
 2. Poisson senders around a receive-only radio: throughput S against pure
-   ALOHA, S = G·e^(−2G).
+   ALOHA, S = G·e^(−2G) (:mod:`channel_aloha`, a radio medium without robots).
 
 Writes docs/img/channel-periodic.png and docs/img/channel-aloha.png, and the
 tables into the ``channel-periodic`` and ``channel-aloha`` blocks of
@@ -19,8 +20,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import matplotlib
@@ -28,27 +27,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-from eventswarm.run import simulate  # noqa: E402
-
-ROOT = Path(__file__).resolve().parent.parent
-# The set-ups are the channel tests' own (tests/channel_traffic.py).
-sys.path.insert(0, str(ROOT / "tests"))
-sys.path.insert(0, str(ROOT / "analysis"))
-from channel_traffic import channel_scenario, poisson_throughput  # noqa: E402
+from channel_aloha import poisson_throughput  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
+from study_runs import ROOT, sweep_shipped  # noqa: E402
 
+STUDY = "channel-study.toml"
 IMG = ROOT / "docs" / "img"
 DOC = ROOT / "docs" / "communication.md"
-SEEDS = range(6)
 # The rows of the periodic table in docs/communication.md; the figure has every n.
 TABLE_NS = (2, 5, 12, 30)
-
-
-def periodic_ratio(args: tuple[int, float, int]) -> float:
-    n, a, seed = args
-    m = simulate(channel_scenario(n, a, 600.0), seed).metrics
-    return m["radio.delivered"] / m["radio.in_range"]
 
 
 def aloha(args: tuple[float, int]) -> float:
@@ -58,23 +45,28 @@ def aloha(args: tuple[float, int]) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("runs/channel-study"))
+    ap.add_argument("--workers", type=int, default=None)
     add_output_options(ap, "channel-validation")
-    out = output_root(ap.parse_args())
+    args = ap.parse_args()
+    out = output_root(args)
     global IMG, DOC
     IMG, DOC = out / "docs" / "img", doc(out, "docs/communication.md")
-    ns = [2, 3, 5, 8, 12, 20, 30]
-    ratios = [0.01, 0.05, 0.1]
+    df = sweep_shipped(STUDY, args.out, args.workers)
+    df["ratio"] = df["radio.delivered"] / df["radio.in_range"]
+    periodic = {
+        (int(n), float(a)): g["ratio"].tolist()
+        for (a, n), g in df.groupby(["radio.airtime", "swarm.n"], sort=False)
+    }
+    ns = list(dict.fromkeys(int(n) for n in df["swarm.n"]))
+    ratios = list(dict.fromkeys(float(a) for a in df["radio.airtime"]))
+    seeds = df["seed"].nunique()
     loads = [0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
-    with ProcessPoolExecutor() as pool:
-        periodic = {
-            (n, a): list(pool.map(periodic_ratio, [(n, a, s) for s in SEEDS]))
-            for a in ratios
-            for n in ns
-        }
-        thr = {g: list(pool.map(aloha, [(g, s) for s in range(3)])) for g in loads}
+    thr = {g: [aloha((g, s)) for s in range(3)] for g in loads}
 
     print(
-        "periodic senders, all in range: delivered / in_range (mean ± s.e. over 6 seeds of 600 s)"
+        f"periodic senders, all in range: delivered / in_range (mean ± s.e. over {seeds} seeds "
+        "of 600 s)"
     )
     print(f"{'n':>4} {'a/tau':>6} {'theory':>8} {'simulated':>18}")
     rows = ["| n | a/τ | theory | simulated |", "| --- | --- | --- | --- |"]

@@ -2,9 +2,11 @@
 
 Usage::
 
-    python analysis/convergence_tolerance.py [--seeds 4] [--duration 2000] [--workers 2] [--docs]
+    python analysis/convergence_tolerance.py [--seeds 4] [--duration 2000] [--workers 2]
+        [--out runs/convergence-study] [--docs]
 
-Runs ``paper-obstacle`` and ``paper-open`` (N = 100) with disc and point
+Sweeps ``scenarios/convergence-study.toml`` into ``--out`` (resumable, with
+snapshots): ``paper-obstacle`` and ``paper-open`` (N = 100) with disc and point
 bodies for seeds 0 … seeds − 1 over ``duration`` seconds, and from their
 snapshots:
 
@@ -25,40 +27,31 @@ and rewrites the block ``convergence`` of ``docs/beacon-graph.md``.
 from __future__ import annotations
 
 import argparse
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import eventswarm as es
 import numpy as np
 import pandas as pd
+from docblock import add_output_options, doc, output_root, replace_block
 from matplotlib.figure import Figure
+from study_runs import sweep_shipped
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
-
-from eventswarm.config.scenario import load_scenario
 from eventswarm.graph import measures as ga
 from eventswarm.model.states import BEACON
-from eventswarm.run import simulate
 
-ROOT = Path(__file__).resolve().parent.parent
-ARENAS = ("paper-obstacle", "paper-open")
-BODIES = ("disc", "particle")
+STUDY = "convergence-study.toml"
 HORIZONS = (200.0, 400.0, 600.0, 800.0, 1200.0, 1600.0, 2000.0)
 MARGIN = 1.2
 
 
-def run_one(job: tuple[str, str, int, float]) -> dict[str, object]:
-    """Simulate one run; return its snapshot times, beacon masks, weights and guides."""
-    arena, body, seed, duration = job
-    sc, _ = load_scenario(
-        ROOT / "scenarios" / f"{arena}.toml", [f'motion.body="{body}"', f"run.duration={duration}"]
-    )
-    s = simulate(sc, seed).snapshots
+def read_one(run_dir: Path) -> dict[str, object]:
+    """Read one run of the sweep; return its snapshot times, beacon masks, weights and guides."""
+    result = es.read_run(run_dir)
+    s = result.snapshots
     return {
-        "arena": arena,
-        "body": body,
-        "seed": seed,
+        "arena": result.scenario.name,
+        "body": result.scenario.motion.body,
+        "seed": result.seed,
         "t": s["t"],
         "present": s["state"] == BEACON,
         "weights": s["weights"],
@@ -71,12 +64,19 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--duration", type=float, default=2000.0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=Path("runs/convergence-study"))
     add_output_options(ap, "convergence-tolerance")
     args = ap.parse_args()
     out = output_root(args)
-    jobs = [(a, b, s, args.duration) for a in ARENAS for b in BODIES for s in range(args.seeds)]
-    with ProcessPoolExecutor(args.workers) as pool:
-        runs = list(pool.map(run_one, jobs))
+    df = sweep_shipped(
+        STUDY,
+        args.out,
+        args.workers,
+        snapshots=True,
+        seeds=args.seeds,
+        overrides=[f"run.duration={args.duration!r}"],
+    )
+    runs = [read_one(args.out / d) for d in df["run_dir"]]
 
     rows, fig = [], Figure(figsize=(11.0, 4.0))
     axes = fig.subplots(1, 2, sharex=True)

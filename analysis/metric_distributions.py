@@ -2,12 +2,14 @@
 
 Usage::
 
-    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 48] [--first 0] [--jobs 2]
+    python analysis/metric_distributions.py --out docs/data/metrics-before.csv [--seeds 48] [--first 0]
+        [--jobs 2] [--runs runs/seeds-study]
     python analysis/metric_distributions.py --compare docs/data/metrics-before.csv docs/data/metrics-after.csv \
         --markdown docs/performance.md
 
-The first form runs ``paper-obstacle`` and ``paper-open`` (their own N, 400 s)
-with seeds first … first+seeds−1 and writes one row per run with the key metrics. The
+The first form sweeps ``scenarios/seeds-study.toml`` into ``--runs`` (resumable):
+``paper-obstacle`` and ``paper-open`` (their own N, 400 s) with seeds first …
+first+seeds−1, and writes one row per run with the key metrics into ``--out``. The
 second form compares two such tables: for each scenario and metric it prints
 both means, the standard error of the first, and whether the second mean lies
 within 2 standard errors of the first (the check of a change of
@@ -19,16 +21,13 @@ from __future__ import annotations
 
 import argparse
 import math
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pandas as pd
 from docblock import replace_block
+from study_runs import sweep_shipped
 
-from eventswarm.config.scenario import load_scenario
-from eventswarm.run import simulate
-
-ROOT = Path(__file__).resolve().parent.parent
+STUDY = "seeds-study.toml"
 SCENARIOS = ("paper-obstacle", "paper-open")
 KEYS = (
     "t_conv",
@@ -49,26 +48,14 @@ KEYS = (
 )
 
 
-def one(args: tuple[str, int]) -> dict[str, object]:
-    name, seed = args
-    sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
-    m = simulate(sc, seed).metrics
-    return {
-        "scenario": name,
-        "seed": seed,
-        **{k: m[k] for k in KEYS},
-        "sim.wall_s": m["sim.wall_s"],
-    }
-
-
-def run(out: Path, seeds: int, jobs: int, first: int = 0) -> None:
-    tasks = [(name, s) for name in SCENARIOS for s in range(first, first + seeds)]
-    with ProcessPoolExecutor(jobs) as pool:
-        rows = list(pool.map(one, tasks))
-    df = pd.DataFrame(rows)
+def run(out: Path, seeds: int, jobs: int, first: int = 0, runs: Path | None = None) -> None:
+    """Sweep the study for seeds ``first`` … ``first + seeds − 1``; write its key metrics to ``out``."""
+    runs = runs or Path("runs") / f"seeds-study-{first}-{first + seeds - 1}"
+    df = sweep_shipped(STUDY, runs, jobs, seeds=list(range(first, first + seeds)))
+    df = df[["scenario", "seed", *KEYS, "sim.wall_s"]]
     out.parent.mkdir(parents=True, exist_ok=True)
     df.to_csv(out, index=False)
-    print(df.groupby("scenario")[list(KEYS)].mean().T.to_string())
+    print(df.groupby("scenario", sort=False)[list(KEYS)].mean().T.to_string())
     print(f"wrote {out}")
 
 
@@ -112,6 +99,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=48)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--first", type=int, default=0, help="first seed")
+    ap.add_argument(
+        "--runs", type=Path, default=None, help="the study directory [runs/seeds-study-FIRST-LAST]"
+    )
     ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
@@ -120,7 +110,7 @@ def main() -> None:
         raise SystemExit(0 if ok else 1)
     if args.out is None:
         ap.error("--out or --compare is required")
-    run(args.out, args.seeds, args.jobs, args.first)
+    run(args.out, args.seeds, args.jobs, args.first, args.runs)
 
 
 if __name__ == "__main__":

@@ -24,14 +24,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
 
 from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402

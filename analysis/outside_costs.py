@@ -20,13 +20,11 @@ import argparse
 import cProfile
 import gc
 import pstats
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
 
 from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402

@@ -15,14 +15,12 @@ The fastest at each size is what ``Motion.neighbours`` uses (``_SCAN_MAX``).
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
 
 from docblock import replace_block  # noqa: E402
 

@@ -16,11 +16,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
 
 import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402

@@ -2,64 +2,66 @@
 
 Usage::
 
-    python analysis/velocity_signal.py [--seeds 3] [--docs]
+    python analysis/velocity_signal.py [--seeds 3] [--out runs/velocity-signal-study] [--docs]
 
-Runs ``paper-obstacle`` (N = 100, T = 400 s) with ``algorithm.velocity_signal``
-"displacement" (the default) and "heading", and the random-walk baseline, and
-prints the forager navigation delay, the round trips and the share of foragers
-within 0.1 m of a wall or the obstacle at T, into the ``velocity-signal`` block
-of ``docs/model.md`` (and prints them).
+Sweeps ``scenarios/velocity-signal-study.toml`` into ``--out`` (resumable, with snapshots):
+``paper-obstacle`` (N = 100, T = 400 s) with ``algorithm.velocity_signal`` "displacement"
+(the default) and "heading", and the random-walk baseline, and prints the forager navigation
+delay, the round trips and the share of foragers within 0.1 m of a wall or the obstacle at T,
+into the ``velocity-signal`` block of ``docs/model.md`` (and prints them).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import eventswarm as es
 import numpy as np
+import pandas as pd
+from docblock import add_output_options, doc, output_root, replace_block
+from study_runs import sweep_shipped
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "analysis"))
+from eventswarm.model.states import F1, F2
+from eventswarm.space.arena import Arena
 
-from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
-
-from eventswarm.config.scenario import load_scenario  # noqa: E402
-from eventswarm.model.states import F1, F2  # noqa: E402
-from eventswarm.run import simulate  # noqa: E402
-from eventswarm.space.arena import Arena  # noqa: E402
-
-VARIANTS = {
-    "displacement": ['algorithm.velocity_signal="displacement"'],
-    "heading": ['algorithm.velocity_signal="heading"'],
-    "random-walk": ['policy="random-walk"'],
-}
+STUDY = "velocity-signal-study.toml"
 
 
-def one(args: tuple[str, int]) -> tuple[str, int, float | None, float, float]:
-    name, seed = args
-    sc, _ = load_scenario(
-        ROOT / "scenarios" / "paper-obstacle.toml", ["swarm.n=100", *VARIANTS[name]]
-    )
-    result = simulate(sc, seed)
+def variant(row: pd.Series) -> str:
+    """The table's name of the variant a run of the study is."""
+    return "random-walk" if row["grid"] == "random-walk" else str(row["algorithm.velocity_signal"])
+
+
+def near_wall(run_dir: Path) -> float:
+    """The share of the foragers within 0.1 m of a wall or the obstacle at T, in a run directory."""
+    result = es.read_run(run_dir)
     snaps = result.snapshots
     state, pos = snaps["state"][-1], snaps["pos"][-1]
     foragers = pos[(state == F1) | (state == F2)]
-    near = Arena.from_scenario(sc).clearance(foragers) < 0.1
-    m = result.metrics
-    return name, seed, m["navigation_delay.foragers"], m["round_trips"], float(near.mean())
+    return float((Arena.from_scenario(result.scenario).clearance(foragers) < 0.1).mean())
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=Path("runs/velocity-signal-study"))
+    ap.add_argument("--workers", type=int, default=None)
     add_output_options(ap, "velocity-signal")
     args = ap.parse_args()
     out = output_root(args)
-    jobs = [(name, seed) for name in VARIANTS for seed in range(args.seeds)]
-    with ProcessPoolExecutor() as pool:
-        rows = list(pool.map(one, jobs))
+    df = sweep_shipped(STUDY, args.out, args.workers, snapshots=True, seeds=args.seeds)
+    rows = [
+        (
+            variant(r),
+            int(r["seed"]),
+            None if pd.isna(r["navigation_delay.foragers"]) else r["navigation_delay.foragers"],
+            r["round_trips"],
+            near_wall(args.out / r["run_dir"]),
+        )
+        for _, r in df.iterrows()
+    ]
+    variants = list(dict.fromkeys(r[0] for r in rows))
     lines = [
         f"Measured on `paper-obstacle.toml` (N = 100, T = 400 s, seeds 0 … {args.seeds - 1}) by "
         "`python analysis/velocity_signal.py`:",
@@ -71,7 +73,7 @@ def main() -> None:
         d = "none" if delay is None else f"{delay:.0f} s"
         lines.append(f"| {name} | {seed} | {d} | {trips:g} | {100 * near:.0f} % |")
     median: dict[str, float | None] = {}
-    for name in VARIANTS:
+    for name in variants:
         ds = [r[2] for r in rows if r[0] == name and r[2] is not None]
         median[name] = float(np.median(ds)) if ds else None
     lines += [

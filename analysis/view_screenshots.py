@@ -17,14 +17,12 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from docblock import ROOT, add_output_options, output_root  # noqa: E402
 
 PAGE = ROOT / "docs" / "view" / "paper-obstacle.html"

@@ -13,6 +13,8 @@ The public API (see ``docs/api.md``):
     cluster: the results table.
 :class:`Scenario`, :class:`RunResult`
     What is run, and what a run gives.
+:class:`RunsFailedError`
+    What :func:`sweep` raises when runs failed; it holds the results table.
 
 The names are loaded when first used, so that ``import eventswarm`` stays
 cheap (the simulator's kernels load with :func:`simulate`).
@@ -23,12 +25,22 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+__all__ = [
+    "RunResult",
+    "RunsFailedError",
+    "Scenario",
+    "load_scenario",
+    "read_run",
+    "simulate",
+    "sweep",
+    "write_run",
+]
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
     from eventswarm.api import (
         RunResult,
+        RunsFailedError,
         Scenario,
         load_scenario,
         read_run,

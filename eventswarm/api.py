@@ -13,7 +13,9 @@ The command line (:mod:`eventswarm.cli`) is a thin layer over the same calls.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import sys
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +41,16 @@ from eventswarm.studies.sweep import (
 )
 from eventswarm.studies.sweep import sweep as _sweep
 
-__all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+__all__ = [
+    "RunResult",
+    "RunsFailedError",
+    "Scenario",
+    "load_scenario",
+    "read_run",
+    "simulate",
+    "sweep",
+    "write_run",
+]
 
 
 def sweep(
@@ -52,6 +63,7 @@ def sweep(
     scheduler: str | None = None,
     snapshots: bool = False,
     scheduler_file: str | Path | None = None,
+    progress: bool | None = False,
 ) -> pd.DataFrame:
     """Run a scenario over a grid of values and seeds; return the results table.
 
@@ -84,6 +96,9 @@ def sweep(
     scheduler_file : str or Path, optional
         Instead of ``scheduler``: the file a Dask scheduler wrote
         (``dask scheduler --scheduler-file PATH``).
+    progress : bool or None
+        Show a progress bar of the runs on standard error (``None``: when it
+        is a terminal), as ``eventswarm sweep`` does; off by default.
 
     Returns
     -------
@@ -121,10 +136,45 @@ def sweep(
         executor = dask_executor(scheduler, scheduler_file=scheduler_file)
     else:
         executor = local_executor(workers)
-    summary = _sweep(study, runs, out, executor, snapshots=snapshots)
+    with _progress_bar(progress) as (on_start, finished):
+        summary = _sweep(
+            study, runs, out, executor, snapshots=snapshots, progress=finished, on_start=on_start
+        )
     table = results_table(runs, out)
     if summary.failed:
         errors = table.loc[table["status"] == "failed", "error"]
         first = str(errors.iloc[0]) if len(errors) else "unknown"
         raise RunsFailedError(table, summary.failed, summary.total, first)
     return table
+
+
+@contextmanager
+def _progress_bar(
+    show: bool | None,
+) -> Iterator[tuple[Callable[[int, int], None], Callable[[str, str], None]]]:
+    """The ``on_start`` and ``progress`` callbacks of a sweep that draw a bar of its runs.
+
+    Runs an earlier sweep did count as done, so the time left is that of this one.
+    """
+    from tqdm import tqdm
+
+    bars: list[Any] = []
+    failed = 0
+    disable = not (sys.stderr.isatty() if show is None else show)
+
+    def on_start(total: int, todo: int) -> None:
+        bars.append(
+            tqdm(total=total, initial=total - todo, unit="run", disable=disable, desc="sweep")
+        )
+
+    def finished(run_id: str, status: str) -> None:
+        nonlocal failed
+        failed += status == "failed"
+        bars[0].set_postfix(failed=failed, refresh=False)
+        bars[0].update()
+
+    try:
+        yield on_start, finished
+    finally:
+        for bar in bars:
+            bar.close()

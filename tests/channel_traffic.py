@@ -1,8 +1,8 @@
 """Channel set-ups for validating the medium against theory.
 
-Shared by the channel tests (``tests/test_radio_theory.py``) and by
-``analysis/channel_validation.py``, so that the figures of
-docs/communication.md come from the very set-ups the tests check.
+The channel tests' own (``tests/test_radio_theory.py``); the figures of
+docs/communication.md come from the same set-ups (``scenarios/channel-study.toml``,
+``analysis/channel_aloha.py``).
 :func:`channel_scenario` is a whole run of static robots; :func:`bare_channel`
 and :func:`poisson_throughput` drive radios with no robot at all.
 """

@@ -25,7 +25,16 @@ SMALL_SWEEP = ["swarm.n=8", "run.duration=5"]
 
 def test_the_api_names_are_the_documented_ones() -> None:
     assert sorted(es.__all__) == sorted(
-        ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+        [
+            "RunResult",
+            "RunsFailedError",
+            "Scenario",
+            "load_scenario",
+            "read_run",
+            "simulate",
+            "sweep",
+            "write_run",
+        ]
     )
     for name in es.__all__:
         assert getattr(es, name).__doc__
@@ -170,7 +179,7 @@ def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
             workers=1,
         )
     err = caught.value
-    assert isinstance(err, SweepError)
+    assert isinstance(err, SweepError) and isinstance(err, es.RunsFailedError)
     assert (err.failed, err.total) == (1, 2)
     assert err.first_error.startswith("PlacementError: no room")
     assert "1 of 2 runs failed" in str(err) and "\n" not in str(err)
@@ -180,6 +189,21 @@ def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
     (failed,) = (tmp_path / "s" / "runs").glob("swarm.n=200*")
     with pytest.raises(RunDirError, match="not a run directory with results"):
         es.read_run(failed)
+
+
+def test_a_sweep_draws_its_progress_only_when_asked(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    kwargs = dict(grid={"swarm.n": [6, 7]}, seeds=1, overrides=SMALL_SWEEP, workers=1)
+    es.sweep("paper-open", out=tmp_path / "quiet", **kwargs)
+    assert "run" not in capfd.readouterr().err  # the default: no bar
+    es.sweep("paper-open", out=tmp_path / "bar", progress=True, **kwargs)
+    err = capfd.readouterr().err
+    # tqdm's last frame: both runs done, none failed, under the CLI's name for the bar.
+    assert re.search(r"sweep: 100%.* 2/2 .*failed=0", err), err
+    # Resumed: the runs done before count as done, and nothing runs again.
+    es.sweep("paper-open", out=tmp_path / "bar", progress=True, **kwargs)
+    assert re.search(r"sweep: 100%.* 2/2 ", capfd.readouterr().err)
 
 
 def test_sweep_seeds_and_workers_are_checked_as_the_cli_checks_them(tmp_path: Path) -> None:

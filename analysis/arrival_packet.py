@@ -24,8 +24,8 @@ import numpy as np
 import pandas as pd
 from study_runs import spread
 
+import eventswarm as es
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import read_run
 
 
 def state_time(trips: pd.DataFrame, horizon: float) -> dict[int, float]:
@@ -49,7 +49,7 @@ def arrival_shares(trips: pd.DataFrame, horizon: float) -> tuple[float, float]:
 
 def goal_cosines(d: Path, at: float) -> tuple[float, float]:
     """Mean cosine of u^{F₂} towards 𝒯 and of u^{F₁} towards 𝒮 at the beacons near each."""
-    res = read_run(d)
+    res = es.read_run(d)
     sc, snaps = res.scenario, res.snapshots
     k = int(np.argmin(np.abs(snaps["t"] - at)))
     pos, state, u = snaps["pos"][k], snaps["state"][k], snaps["guides"][k]

@@ -33,11 +33,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-
-import eventswarm as es
 from docblock import add_output_options, doc, output_root, replace_block
 from study_runs import sweep_shipped
 
+import eventswarm as es
 from eventswarm.figures.animation import animate_run
 from eventswarm.figures.graph import draw_beacon_graph
 from eventswarm.graph import measures as ga

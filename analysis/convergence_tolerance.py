@@ -29,13 +29,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import eventswarm as es
 import numpy as np
 import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
 from matplotlib.figure import Figure
 from study_runs import sweep_shipped
 
+import eventswarm as es
 from eventswarm.graph import measures as ga
 from eventswarm.model.states import BEACON
 

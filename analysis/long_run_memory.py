@@ -20,8 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 from docblock import replace_block  # noqa: E402
 
-from eventswarm import run as run_module  # noqa: E402
-from eventswarm.config.scenario import load_scenario  # noqa: E402
+import eventswarm as es  # noqa: E402
 
 
 def rss_mb() -> float:
@@ -30,7 +29,7 @@ def rss_mb() -> float:
     return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def outputs_mb(result: run_module.RunResult) -> float:
+def outputs_mb(result: es.RunResult) -> float:
     """Size of what the run recorded: snapshots, time series, trip log and per-robot table."""
     snaps = sum(a.nbytes for a in result.snapshots.values())
     frames = sum(
@@ -46,7 +45,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=157)
     ap.add_argument("--markdown", type=Path, default=None)
     args = ap.parse_args()
-    sc, _ = load_scenario(
+    sc, _ = es.load_scenario(
         ROOT / "scenarios" / "paper-obstacle.toml",
         [f"swarm.n={args.n}", f"run.duration={args.duration}", "motion.body=particle"],
     )
@@ -59,7 +58,7 @@ def main() -> None:
             print(lines[-1], flush=True)
 
     lines.append(f"| before the run | {rss_mb():.1f} |")
-    result = run_module.simulate(sc, 0, progress=progress, chunk=step / 4)
+    result = es.simulate(sc, 0, progress=progress, chunk=step / 4)
     lines.append("")
     lines.append(
         f"Recorded outputs at the end: {outputs_mb(result):.1f} MB; wall time {result.metrics['sim.wall_s']:.0f} s."

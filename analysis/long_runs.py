@@ -32,7 +32,7 @@ from lockstep import simulate_lockstep  # noqa: E402
 from stuck_foragers import groups, hearing, table  # noqa: E402
 from study_runs import spread, sweep_shipped  # noqa: E402
 
-from eventswarm.config.scenario import load_scenario  # noqa: E402
+import eventswarm as es
 from eventswarm.metrics import trips as tm  # noqa: E402
 from eventswarm.metrics.recovery import COLLAPSE_SHARE  # noqa: E402
 from eventswarm.model.states import F1, F2  # noqa: E402
@@ -151,7 +151,7 @@ def mechanism(rows: pd.DataFrame) -> str:
 
 def lockstep(scenario_file: str, overrides: tuple[str, ...]) -> list[dict[str, object]]:
     """Lock-step runs of paper-obstacle with point bodies, T = 2000 s: rates and the final swarm."""
-    sc, _ = load_scenario(ROOT / "scenarios" / scenario_file, overrides)
+    sc, _ = es.load_scenario(ROOT / "scenarios" / scenario_file, overrides)
     out = []
     for seed in LOCKSTEP_SEEDS:
         res = simulate_lockstep(sc, seed)
@@ -164,7 +164,7 @@ def lockstep(scenario_file: str, overrides: tuple[str, ...]) -> list[dict[str, o
 
 def lockstep_table(runs: dict[str, list[dict[str, object]]], sc_file: str) -> str:
     """Rates per window of the lock-step runs, and what their foragers hear at T."""
-    sc, _ = load_scenario(ROOT / "scenarios" / sc_file)
+    sc, _ = es.load_scenario(ROOT / "scenarios" / sc_file)
     goals = np.array([sc.target.center, sc.nest.center], dtype=float)
     head = " | ".join(f"{a}–{a + 100:g}" for a in SHOWN)
     lines = [

@@ -20,6 +20,7 @@ import argparse
 import cProfile
 import gc
 import pstats
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -29,7 +30,6 @@ ROOT = Path(__file__).resolve().parent.parent
 from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
-from eventswarm import run as run_module  # noqa: E402
 from eventswarm.config.params import Scenario  # noqa: E402
 from eventswarm.run import simulate  # noqa: E402
 
@@ -47,12 +47,15 @@ ROWS = (
 )
 
 
-def _collector_time(sc: Scenario, young: int | None) -> tuple[int, float, float]:
-    """Collections, their seconds and the wall time of one unprofiled run.
+def _collector_time(sc: Scenario, young: int | None) -> tuple[int, float, float, int]:
+    """Collections, their seconds, the wall time of one unprofiled run, and ``simulate``'s threshold.
 
-    With ``young`` set, the run keeps that threshold instead of ``simulate``'s own.
+    With ``young`` set, the run keeps that threshold instead of ``simulate``'s own: the
+    threshold ``simulate`` sets as it starts is read, and replaced, the moment its
+    ``gc.set_threshold`` returns (a profile hook on that one call, removed at once), so
+    nothing of the package is patched.
     """
-    state = {"n": 0, "s": 0.0, "t0": 0.0}
+    state = {"n": 0, "s": 0.0, "t0": 0.0, "young": 0}
 
     def watch(phase: str, info: dict) -> None:
         if phase == "start":
@@ -61,17 +64,25 @@ def _collector_time(sc: Scenario, young: int | None) -> tuple[int, float, float]
             state["n"] += 1
             state["s"] += time.perf_counter() - state["t0"]
 
-    saved = run_module._GC_YOUNG
-    if young is not None:
-        run_module._GC_YOUNG = young
+    def on_set(frame: object, event: str, arg: object) -> None:
+        if event == "c_return" and arg is gc.set_threshold:
+            sys.setprofile(None)
+            state["young"] = gc.get_threshold()[0]
+            if young is not None:
+                gc.set_threshold(young, *gc.get_threshold()[1:])
+
     gc.callbacks.append(watch)
+    sys.setprofile(on_set)
     try:
         t = time.perf_counter()
         simulate(sc, 0)
-        return int(state["n"]), state["s"], time.perf_counter() - t
+        wall = time.perf_counter() - t
     finally:
+        sys.setprofile(None)
         gc.callbacks.remove(watch)
-        run_module._GC_YOUNG = saved
+    if not state["young"]:
+        raise SystemExit("simulate no longer sets a collector threshold: update _collector_time")
+    return int(state["n"]), state["s"], wall, int(state["young"])
 
 
 def main() -> None:
@@ -114,8 +125,8 @@ def main() -> None:
         "| youngest-generation threshold | collections | seconds | wall of the run [s] |",
         "| --- | --- | --- | --- |",
     ]
-    for label, (count, seconds, run_wall) in zip(
-        (f"{run_module._GC_YOUNG:,} (`simulate`'s)", "700 (CPython's default)"),
+    for label, (count, seconds, run_wall, _) in zip(
+        (f"{collector[0][3]:,} (`simulate`'s)", "700 (CPython's default)"),
         collector,
         strict=True,
     ):

@@ -37,10 +37,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
-from eventswarm.config.scenario import load_scenario  # noqa: E402
+import eventswarm as es  # noqa: E402
 from eventswarm.figures.state import plot_state  # noqa: E402
 from eventswarm.figures.study import summarise  # noqa: E402
-from eventswarm.run import simulate  # noqa: E402
 
 ARENAS = {"paper-open": "without obstacle", "paper-obstacle": "with the central obstacle"}
 METRICS = [
@@ -149,8 +148,8 @@ def state_figure(table: pd.DataFrame, sweep: Path, path: Path) -> str:
     n = ok["swarm.n"].iloc[(ok["swarm.n"] - 97).abs().argsort(kind="stable")].iloc[0]
     row = ok[ok["swarm.n"] == n].sort_values("seed").iloc[0]
     run_dir = sweep / row["run_dir"]
-    scenario, _ = load_scenario(run_dir / "config.toml")
-    result = simulate(scenario, int(row["seed"]))
+    scenario, _ = es.load_scenario(run_dir / "config.toml")
+    result = es.simulate(scenario, int(row["seed"]))
     recorded = json.loads((run_dir / "metrics.json").read_text())
     again = dict(result.metrics)
     for m in (recorded, again):

@@ -20,9 +20,8 @@ import numpy as np
 import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
 
-from eventswarm.config.scenario import load_scenario
+import eventswarm as es
 from eventswarm.model.states import F1, F2
-from eventswarm.run import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMES = (30.0, 60.0, 90.0)
@@ -43,10 +42,10 @@ def main() -> None:
     add_output_options(parser, "real-robots-cycling")
     args = parser.parse_args()
     root = output_root(args)
-    sc, _ = load_scenario(ROOT / "scenarios" / "real-robots.toml", [])
+    sc, _ = es.load_scenario(ROOT / "scenarios" / "real-robots.toml", [])
     rows = []
     for seed in range(args.seeds):
-        trips = simulate(sc, seed).trips
+        trips = es.simulate(sc, seed).trips
         rows.append([cycling(trips, t) for t in TIMES])
     head = " | ".join(f"by {t:g} s" for t in TIMES)
     lines = [

@@ -17,10 +17,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import eventswarm as es
 import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
 from study_runs import ROOT, sweep_shipped
+
+import eventswarm as es
 
 STUDY = "spurious-study.toml"
 CAUSES = ("channel", "motion", "other")
@@ -62,7 +63,7 @@ def main() -> None:
         lines.append(
             f"| {name} | {mean['step']:.3f} | {mean['beacons.final']:.1f} | {total:.1f} | "
             f"{100 * total / mean['beacons.final']:.0f} % | "
-            + " | ".join(f"{s:.0f} %" for s in shares[label])
+            + " | ".join(f"{s:.0f} %" for s in shares[name])
             + " |"
         )
     print("\n".join(lines))

@@ -17,9 +17,8 @@ from pathlib import Path
 import numpy as np
 from docblock import add_output_options, output_root
 
-from eventswarm.config.scenario import load_scenario
+import eventswarm as es
 from eventswarm.figures.state import plot_state
-from eventswarm.run import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -29,8 +28,8 @@ def main() -> None:
     add_output_options(ap, "state-figures")
     out = output_root(ap.parse_args()) / "docs" / "img"
     for name in ("paper-obstacle", "paper-open"):
-        sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml")
-        result = simulate(sc, 0)
+        sc, _ = es.load_scenario(ROOT / "scenarios" / f"{name}.toml")
+        result = es.simulate(sc, 0)
         times = result.snapshots["t"]
         for t in (50.0, 400.0):
             k = int(np.argmin(np.abs(times - t)))

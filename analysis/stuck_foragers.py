@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import eventswarm as es
 from eventswarm.model import equations as alg
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import read_run
 
 #: Below this largest ω^{s̄} heard, guidance is called tiny (ω* = r/(1 − λ) = 5 at the goals).
 TINY = 0.01
@@ -79,7 +79,7 @@ def _cos_to(v: tuple[float, float], x: np.ndarray, goal: np.ndarray) -> float:
 
 def groups(run_dir: Path, at: float, window: float) -> list[dict[str, object]]:
     """One row per group (stalled, active) of the foragers of ``run_dir`` at snapshot time ``at``."""
-    res = read_run(run_dir)
+    res = es.read_run(run_dir)
     sc = res.scenario
     snaps = res.snapshots
     k = int(np.argmin(np.abs(snaps["t"] - at)))

@@ -47,7 +47,9 @@ def sweep_shipped(
             progress=None,
         )
     except es.RunsFailedError as err:
-        print(f"{name}: {err.failed} of {err.total} runs failed; they are left out", file=sys.stderr)
+        print(
+            f"{name}: {err.failed} of {err.total} runs failed; they are left out", file=sys.stderr
+        )
         table = err.table
     return table[table.status == "ok"].reset_index(drop=True)
 

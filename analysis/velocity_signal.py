@@ -16,12 +16,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import eventswarm as es
 import numpy as np
 import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
 from study_runs import sweep_shipped
 
+import eventswarm as es
 from eventswarm.model.states import F1, F2
 from eventswarm.space.arena import Arena
 

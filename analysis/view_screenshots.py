@@ -19,11 +19,11 @@ import argparse
 import shutil
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
-
 from docblock import ROOT, add_output_options, output_root  # noqa: E402
+
+import eventswarm as es
 
 PAGE = ROOT / "docs" / "view" / "paper-obstacle.html"
 HOVER_T = 120.0
@@ -81,9 +81,7 @@ def _hover_nest_beacon(driver) -> None:  # type: ignore[no-untyped-def]
         "return [Array.from(t.x), Array.from(t.y)];"
     )
     pts = np.column_stack([np.asarray(xy[0], float), np.asarray(xy[1], float)])
-    from eventswarm.config.scenario import load_scenario
-
-    nest = np.asarray(load_scenario("paper-obstacle")[0].nest.center, float)
+    nest = np.asarray(es.load_scenario("paper-obstacle")[0].nest.center, float)
     target = pts[np.nanargmin(np.hypot(*(pts - nest).T))]
     plot = driver.find_element(By.CSS_SELECTOR, ".draglayer .xy .nsewdrag")
     px, py, box = driver.execute_script(

@@ -28,11 +28,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
-from eventswarm.config.scenario import load_scenario  # noqa: E402
+import eventswarm as es
 from eventswarm.graph import measures as ga  # noqa: E402
 from eventswarm.model import equations as alg  # noqa: E402
 from eventswarm.model.states import BEACON  # noqa: E402
-from eventswarm.run import RunResult, simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper-obstacle", "paper-open")
@@ -40,7 +39,7 @@ SCENARIOS = ("paper-obstacle", "paper-open")
 T_PAPER = 400.0
 
 
-def goal_weights(res: RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def goal_weights(res: es.RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Snapshot times and, per snapshot, ω^{F₁} of the beacons in 𝒮 and ω^{F₂} of those in 𝒯.
 
     Returns the times, and two arrays of shape (S, 3): the median, smallest and largest
@@ -59,7 +58,7 @@ def goal_weights(res: RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return snap["t"], out[0], out[1]
 
 
-def largest_over_fixed_point(res: RunResult, t: float, w_star: float) -> float:
+def largest_over_fixed_point(res: es.RunResult, t: float, w_star: float) -> float:
     """The largest ω of a beacon at the snapshot at ``t`` over ω* (``weights.max_over_fixed_point`` at t)."""
     snap = res.snapshots
     k = int(np.argmin(np.abs(snap["t"] - t)))
@@ -67,17 +66,17 @@ def largest_over_fixed_point(res: RunResult, t: float, w_star: float) -> float:
     return float(snap["weights"][k][beacons].max()) / w_star if beacons.any() else float("nan")
 
 
-def run_all(seeds: int, duration: float) -> list[tuple[str, int, RunResult]]:
+def run_all(seeds: int, duration: float) -> list[tuple[str, int, es.RunResult]]:
     runs = []
     for name in SCENARIOS:
-        sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.toml", [f"run.duration={duration}"])
+        sc, _ = es.load_scenario(ROOT / "scenarios" / f"{name}.toml", [f"run.duration={duration}"])
         for seed in range(seeds):
             print(f"{name} seed {seed} …", flush=True)
-            runs.append((name, seed, simulate(sc, seed)))
+            runs.append((name, seed, es.simulate(sc, seed)))
     return runs
 
 
-def table(runs: list[tuple[str, int, RunResult]], duration: float) -> str:
+def table(runs: list[tuple[str, int, es.RunResult]], duration: float) -> str:
     lines = [
         "| run | ω* | T_c [s] | max ω/ω* at 400 s | at T | goal ω / prediction at 400 s | at T "
         "| convergence.time [s] |",
@@ -107,7 +106,7 @@ def table(runs: list[tuple[str, int, RunResult]], duration: float) -> str:
     return "\n".join(lines)
 
 
-def figure(runs: list[tuple[str, int, RunResult]], path: Path) -> None:
+def figure(runs: list[tuple[str, int, es.RunResult]], path: Path) -> None:
     fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(12, 4.3), sharey=True)
     for ax, name in zip(np.atleast_1d(axes), SCENARIOS, strict=True):
         for seed, res in ((s, r) for n, s, r in runs if n == name):

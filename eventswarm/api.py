@@ -152,7 +152,7 @@ def sweep(
 def _progress_bar(
     show: bool | None,
 ) -> Iterator[tuple[Callable[[int, int], None], Callable[[str, str], None]]]:
-    """The ``on_start`` and ``progress`` callbacks of a sweep that draw a bar of its runs.
+    """Yield the ``on_start`` and ``progress`` callbacks of a sweep that draw a bar of its runs.
 
     Runs an earlier sweep did count as done, so the time left is that of this one.
     """

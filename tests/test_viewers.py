@@ -325,6 +325,8 @@ def test_studies_md_counts_the_runs_of_every_shipped_study(capsys):
 def test_beacon_graph_figure_labels_are_rendered_not_literal(run_dir, tmp_path, monkeypatch):
     import importlib.util
 
+    # As `python analysis/beacon_graph_figures.py` runs it: its own folder first on the path.
+    monkeypatch.syspath_prepend(str(ROOT / "analysis"))
     spec = importlib.util.spec_from_file_location(
         "beacon_graph_figures", ROOT / "analysis" / "beacon_graph_figures.py"
     )

@@ -25,12 +25,11 @@ import pandas as pd
 from study_runs import spread
 
 import eventswarm as es
-from eventswarm.model.states import BEACON, F1, F2
 
 
 def state_time(trips: pd.DataFrame, horizon: float) -> dict[int, float]:
     """Robot·seconds spent in F₁ and in F₂ up to ``horizon``, from the trip log."""
-    total = {F1: 0.0, F2: 0.0}
+    total = {es.F1: 0.0, es.F2: 0.0}
     for _, g in trips.sort_values(["robot", "t"], kind="stable").groupby("robot"):
         t = np.append(g.t.to_numpy(dtype=float), horizon)
         for k, s in enumerate(g["to"].to_numpy()):
@@ -42,9 +41,9 @@ def state_time(trips: pd.DataFrame, horizon: float) -> dict[int, float]:
 def arrival_shares(trips: pd.DataFrame, horizon: float) -> tuple[float, float]:
     """Share of the F₂ packets and of the F₁ packets that are arrival packets (τ = 1 s)."""
     time = state_time(trips, horizon)
-    into_f2 = int(((trips["from"] == F1) & (trips["to"] == F2)).sum())
-    into_f1 = int(((trips["from"] == F2) & (trips["to"] == F1)).sum())
-    return into_f2 / time[F2], into_f1 / time[F1]
+    into_f2 = int(((trips["from"] == es.F1) & (trips["to"] == es.F2)).sum())
+    into_f1 = int(((trips["from"] == es.F2) & (trips["to"] == es.F1)).sum())
+    return into_f2 / time[es.F2], into_f1 / time[es.F1]
 
 
 def goal_cosines(d: Path, at: float) -> tuple[float, float]:
@@ -55,14 +54,14 @@ def goal_cosines(d: Path, at: float) -> tuple[float, float]:
     pos, state, u = snaps["pos"][k], snaps["state"][k], snaps["guides"][k]
     out = []
     for centre, radius, s in (
-        (sc.target.center, sc.target.radius, F2),
-        (sc.nest.center, sc.nest.radius, F1),
+        (sc.target.center, sc.target.radius, es.F2),
+        (sc.nest.center, sc.nest.radius, es.F1),
     ):
         to = np.asarray(centre, dtype=float) - pos
         dist = np.hypot(to[:, 0], to[:, 1])
         g = u[:, s - 1]
         norm = np.hypot(g[:, 0], g[:, 1])
-        near = (state == BEACON) & (dist <= radius + sc.radio.range) & (norm > 0) & (dist > 0)
+        near = (state == es.BEACON) & (dist <= radius + sc.radio.range) & (norm > 0) & (dist > 0)
         cos = (g[near] * to[near]).sum(axis=1) / (norm[near] * dist[near])
         out.append(float(cos.mean()) if cos.size else math.nan)
     return out[0], out[1]

@@ -41,7 +41,6 @@ from eventswarm.figures.animation import animate_run
 from eventswarm.figures.graph import draw_beacon_graph
 from eventswarm.graph import measures as ga
 from eventswarm.graph.build import beacon_graph, graph_history, load_run, summary
-from eventswarm.model.states import BEACON
 from eventswarm.space.arena import Arena
 
 Region = Literal["nest", "target"]
@@ -262,7 +261,7 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
     for name, path in paths.items():
         run = load_run(path)
         s = run.snapshots
-        conv = ga.convergence(s["t"], s["state"] == BEACON, s["weights"], s["guides"])
+        conv = ga.convergence(s["t"], s["state"] == es.BEACON, s["weights"], s["guides"])
         label = f"{name}, seed {run.seed}" + (
             f", settled at {conv.time:g} s" if conv.settled else ", not settled by T"
         )

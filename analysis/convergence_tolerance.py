@@ -37,7 +37,6 @@ from study_runs import sweep_shipped
 
 import eventswarm as es
 from eventswarm.graph import measures as ga
-from eventswarm.model.states import BEACON
 
 STUDY = "convergence-study.toml"
 HORIZONS = (200.0, 400.0, 600.0, 800.0, 1200.0, 1600.0, 2000.0)
@@ -53,7 +52,7 @@ def read_one(run_dir: Path) -> dict[str, object]:
         "body": result.scenario.motion.body,
         "seed": result.seed,
         "t": s["t"],
-        "present": s["state"] == BEACON,
+        "present": s["state"] == es.BEACON,
         "weights": s["weights"],
         "guides": s["guides"],
     }

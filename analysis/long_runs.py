@@ -35,7 +35,6 @@ from study_runs import spread, sweep_shipped  # noqa: E402
 import eventswarm as es
 from eventswarm.metrics import trips as tm  # noqa: E402
 from eventswarm.metrics.recovery import COLLAPSE_SHARE  # noqa: E402
-from eventswarm.model.states import F1, F2  # noqa: E402
 
 #: Window of the rates [s], the default of run.rate_window.
 WINDOW = 100.0
@@ -157,7 +156,7 @@ def lockstep(scenario_file: str, overrides: tuple[str, ...]) -> list[dict[str, o
         res = simulate_lockstep(sc, seed)
         legs = res.switch_times
         zeros = np.zeros(legs.size, dtype=int)
-        ends, rates = tm.window_rates(legs, zeros + F1, zeros + F2, sc.run.duration, WINDOW)
+        ends, rates = tm.window_rates(legs, zeros + es.F1, zeros + es.F2, sc.run.duration, WINDOW)
         out.append({"seed": seed, "ends": ends, "rates": 100.0 * rates, "final": res.final})
     return out
 
@@ -176,12 +175,12 @@ def lockstep_table(runs: dict[str, list[dict[str, object]]], sc_file: str) -> st
             ends, rates, final = r["ends"], r["rates"], r["final"]
             cells = [f"{rates[int(np.argmin(np.abs(ends - (a + WINDOW))))]:.0f}" for a in SHOWN]
             state = final["state"]
-            foragers = np.flatnonzero((state == F1) | (state == F2))
+            foragers = np.flatnonzero((state == es.F1) | (state == es.F2))
             heard = [
                 hearing(final, int(f), sc.radio.range, sc.algorithm.w_min, goals) for f in foragers
             ]
             tiny = np.mean([h["w_max"] < 0.01 for h in heard]) if heard else math.nan
-            f2 = np.mean(state[foragers] == F2) if foragers.size else math.nan
+            f2 = np.mean(state[foragers] == es.F2) if foragers.size else math.nan
             lines.append(
                 f"| {label} | {r['seed']} | {' | '.join(cells)} | {foragers.size} | {tiny:.2f} | {f2:.2f} |"
             )

@@ -21,7 +21,6 @@ import pandas as pd
 from docblock import add_output_options, doc, output_root, replace_block
 
 import eventswarm as es
-from eventswarm.model.states import F1, F2
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMES = (30.0, 60.0, 90.0)
@@ -31,8 +30,11 @@ def cycling(trips: pd.DataFrame, t: float) -> tuple[int, int]:
     """(foragers at ``t``, those of them with a switch F₁ ↔ F₂ at or before ``t``)."""
     upto = trips[trips.t <= t]
     state = upto.groupby("robot").to.last()
-    foragers = state[(state == F1) | (state == F2)].index
-    legs = upto[((upto["from"] == F1) & (upto.to == F2)) | ((upto["from"] == F2) & (upto.to == F1))]
+    foragers = state[(state == es.F1) | (state == es.F2)].index
+    legs = upto[
+        ((upto["from"] == es.F1) & (upto.to == es.F2))
+        | ((upto["from"] == es.F2) & (upto.to == es.F1))
+    ]
     return len(foragers), int(np.isin(foragers, legs.robot.unique()).sum())
 
 

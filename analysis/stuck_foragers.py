@@ -27,9 +27,7 @@ import pandas as pd
 
 import eventswarm as es
 from eventswarm.model import equations as alg
-from eventswarm.model.states import BEACON, F1, F2
 
-#: Below this largest ω^{s̄} heard, guidance is called tiny (ω* = r/(1 − λ) = 5 at the goals).
 TINY = 0.01
 
 #: Side of the cells in which crowding is counted [m].
@@ -38,7 +36,7 @@ CELL = 0.25
 
 def last_arrival(trips: pd.DataFrame, n: int, t: float) -> np.ndarray:
     """Time of each robot's last log entry into F₁/F₂ up to ``t`` (release, retirement or arrival)."""
-    log = trips[(trips.t <= t) & trips["to"].isin([F1, F2])]
+    log = trips[(trips.t <= t) & trips["to"].isin([es.F1, es.F2])]
     out = np.full(n, -math.inf)
     last = log.groupby("robot").t.max()
     out[last.index.to_numpy()] = last.to_numpy()
@@ -54,7 +52,7 @@ def hearing(
     """
     goal = goals[int(snap["state"][f]) - 1]
     pos, state = snap["pos"], snap["state"]
-    beacons = np.flatnonzero(state == BEACON)
+    beacons = np.flatnonzero(state == es.BEACON)
     near = beacons[np.hypot(*(pos[beacons] - pos[f]).T) <= delta]
     opp = 3 - int(state[f])  # s̄, whose weights and guides steer a forager in state s
     w = snap["weights"][near, opp - 1]
@@ -87,7 +85,7 @@ def groups(run_dir: Path, at: float, window: float) -> list[dict[str, object]]:
     snap = {key: snaps[key][k] for key in ("pos", "state", "weights", "guides", "heading")}
     state = snap["state"]
     goals = np.array([sc.target.center, sc.nest.center], dtype=float)
-    foragers = np.flatnonzero((state == F1) | (state == F2))
+    foragers = np.flatnonzero((state == es.F1) | (state == es.F2))
     since = t - last_arrival(res.trips, sc.swarm.n, t)[foragers]
     stalled = since > window
     rows = []
@@ -111,7 +109,7 @@ def groups(run_dir: Path, at: float, window: float) -> list[dict[str, object]]:
                 "t": t,
                 "group": name,
                 "foragers": int(ids.size),
-                "F2 share": float(np.mean(state[ids] == F2)) if ids.size else math.nan,
+                "F2 share": float(np.mean(state[ids] == es.F2)) if ids.size else math.nan,
                 "densest cell": cell,
                 "beacons in range": float(heard.beacons.median()) if ids.size else math.nan,
                 "median max ω^s̄": float(heard.w_max.median()) if ids.size else math.nan,

@@ -31,7 +31,6 @@ from docblock import add_output_options, doc, output_root, replace_block  # noqa
 import eventswarm as es
 from eventswarm.graph import measures as ga  # noqa: E402
 from eventswarm.model import equations as alg  # noqa: E402
-from eventswarm.model.states import BEACON  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper-obstacle", "paper-open")
@@ -51,7 +50,7 @@ def goal_weights(res: es.RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         centre = np.asarray(region.center, dtype=float)
         rows = []
         for pos, state, w in zip(snap["pos"], snap["state"], snap["weights"], strict=True):
-            inside = (state == BEACON) & (np.hypot(*(pos - centre).T) <= region.radius)
+            inside = (state == es.BEACON) & (np.hypot(*(pos - centre).T) <= region.radius)
             v = w[inside, column]
             rows.append([np.median(v), v.min(), v.max()] if v.size else [np.nan] * 3)
         out.append(np.asarray(rows))
@@ -62,7 +61,7 @@ def largest_over_fixed_point(res: es.RunResult, t: float, w_star: float) -> floa
     """The largest ω of a beacon at the snapshot at ``t`` over ω* (``weights.max_over_fixed_point`` at t)."""
     snap = res.snapshots
     k = int(np.argmin(np.abs(snap["t"] - t)))
-    beacons = snap["state"][k] == BEACON
+    beacons = snap["state"][k] == es.BEACON
     return float(snap["weights"][k][beacons].max()) / w_star if beacons.any() else float("nan")
 
 
@@ -95,7 +94,9 @@ def table(runs: list[tuple[str, int, es.RunResult]], duration: float) -> str:
             goal = np.nanmean([nest[k, 0], target[k, 0]])
             ratios.append(goal / alg.weight_linear_response(t[k], w_star, t_c))
         snap = res.snapshots
-        conv = ga.convergence(snap["t"], snap["state"] == BEACON, snap["weights"], snap["guides"])
+        conv = ga.convergence(
+            snap["t"], snap["state"] == es.BEACON, snap["weights"], snap["guides"]
+        )
         settled = f"{conv.time:.0f}" if conv.settled else "not settled"
         lines.append(
             f"| {name}, seed {seed} | {w_star:g} | {t_c:g} | "

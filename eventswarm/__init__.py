@@ -15,6 +15,8 @@ The public API (see ``docs/api.md``):
     What is run, and what a run gives.
 :class:`RunsFailedError`
     What :func:`sweep` raises when runs failed; it holds the results table.
+:data:`INACTIVE`, :data:`BEACON`, :data:`F1`, :data:`F2`
+    The state codes of a run's trip log and snapshots.
 
 The names are loaded when first used, so that ``import eventswarm`` stays
 cheap (the simulator's kernels load with :func:`simulate`).
@@ -26,6 +28,10 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 __all__ = [
+    "BEACON",
+    "F1",
+    "F2",
+    "INACTIVE",
     "RunResult",
     "RunsFailedError",
     "Scenario",
@@ -39,6 +45,10 @@ __version__ = "0.1.0"
 
 if TYPE_CHECKING:
     from eventswarm.api import (
+        BEACON,
+        F1,
+        F2,
+        INACTIVE,
         RunResult,
         RunsFailedError,
         Scenario,

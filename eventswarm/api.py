@@ -9,6 +9,10 @@ Everything here is re-exported by :mod:`eventswarm` itself::
     table = es.sweep("paper-open", grid={"swarm.n": [25, 49]}, seeds=2, out="runs/n")
 
 The command line (:mod:`eventswarm.cli`) is a thin layer over the same calls.
+
+:data:`INACTIVE`, :data:`BEACON`, :data:`F1` and :data:`F2` are the state codes of a run's
+trip log and snapshots (``result.snapshots["state"] == es.BEACON``), as ``docs/outputs.md``
+lists them.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ import pandas as pd
 
 from eventswarm.config.params import Scenario
 from eventswarm.config.scenario import load_scenario
+from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.run import RunResult, read_run, simulate, write_run
 from eventswarm.studies.study import (
     StudyError,
@@ -42,6 +47,10 @@ from eventswarm.studies.sweep import (
 from eventswarm.studies.sweep import sweep as _sweep
 
 __all__ = [
+    "BEACON",
+    "F1",
+    "F2",
+    "INACTIVE",
     "RunResult",
     "RunsFailedError",
     "Scenario",

@@ -26,6 +26,10 @@ SMALL_SWEEP = ["swarm.n=8", "run.duration=5"]
 def test_the_api_names_are_the_documented_ones() -> None:
     assert sorted(es.__all__) == sorted(
         [
+            "BEACON",
+            "F1",
+            "F2",
+            "INACTIVE",
             "RunResult",
             "RunsFailedError",
             "Scenario",
@@ -38,6 +42,24 @@ def test_the_api_names_are_the_documented_ones() -> None:
     )
     for name in es.__all__:
         assert getattr(es, name).__doc__
+
+
+def test_the_state_codes_are_those_of_outputs_md_and_of_a_run() -> None:
+    doc = (ROOT / "docs" / "outputs.md").read_text(encoding="utf-8")
+    line = next(x for x in doc.splitlines() if x.startswith("| `from`, `to` | state codes:"))
+    # "−1 inactive (...), 0 beacon B, 1 forager F₁ (...), 2 forager F₂ (...)"
+    codes = {name: int(code.replace("−", "-")) for code, name in re.findall(r"(−?\d) (\w+)", line)}
+    assert (es.INACTIVE, es.BEACON) == (codes["inactive"], codes["beacon"])
+    assert [es.F1, es.F2] == [int(c) for c in re.findall(r"(\d) forager F", line)]
+    result = es.simulate(es.load_scenario("paper-open", SMALL)[0], seed=0)
+    # docs/model.md: robot 0 is a beacon at the centre of the nest at t = 0, the others are
+    # released as F1: from inactive to F1.
+    released = result.trips[result.trips["from"] == es.INACTIVE].set_index("robot")["to"]
+    assert released[0] == es.BEACON
+    assert len(released) == 12 and set(released.drop(index=0)) == {es.F1}
+    # At T every robot is a beacon or a forager of one of the two kinds.
+    final = result.snapshots["state"][-1]
+    assert set(final.tolist()) <= {es.BEACON, es.F1, es.F2} and (final == es.BEACON).any()
 
 
 def test_load_override_run_write_and_read_back(tmp_path: Path) -> None:

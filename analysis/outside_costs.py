@@ -30,8 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 from benchmark import scaled_world  # noqa: E402
 from docblock import replace_block  # noqa: E402
 
-from eventswarm.config.params import Scenario  # noqa: E402
-from eventswarm.run import simulate  # noqa: E402
+import eventswarm as es  # noqa: E402
 
 #: (label, module file, function name) of the rows, in table order.
 ROWS = (
@@ -47,7 +46,7 @@ ROWS = (
 )
 
 
-def _collector_time(sc: Scenario, young: int | None) -> tuple[int, float, float, int]:
+def _collector_time(sc: es.Scenario, young: int | None) -> tuple[int, float, float, int]:
     """Collections, their seconds, the wall time of one unprofiled run, and ``simulate``'s threshold.
 
     With ``young`` set, the run keeps that threshold instead of ``simulate``'s own: the
@@ -75,7 +74,7 @@ def _collector_time(sc: Scenario, young: int | None) -> tuple[int, float, float,
     sys.setprofile(on_set)
     try:
         t = time.perf_counter()
-        simulate(sc, 0)
+        es.simulate(sc, 0)
         wall = time.perf_counter() - t
     finally:
         sys.setprofile(None)
@@ -92,11 +91,11 @@ def main() -> None:
     ap.add_argument("--markdown", type=Path)
     args = ap.parse_args()
     sc = scaled_world(args.n, args.duration)
-    simulate(replace(sc, run=replace(sc.run, duration=1.0)), 0)
+    es.simulate(replace(sc, run=replace(sc.run, duration=1.0)), 0)
     prof = cProfile.Profile()
     t = time.perf_counter()
     prof.enable()
-    simulate(sc, 0)
+    es.simulate(sc, 0)
     prof.disable()
     wall = time.perf_counter() - t
     collector = [_collector_time(sc, None), _collector_time(sc, 700)]

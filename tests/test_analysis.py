@@ -1,0 +1,93 @@
+"""The scripts of analysis/ are clients of the package: no path hacks, no tests, no patching.
+
+They run as ``python analysis/<script>.py`` (their own folder is then first on the path), sweep
+the study files of ``scenarios/`` through ``eventswarm.sweep`` rather than a process pool of
+their own, and import nothing from ``tests/``.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+from conftest import ROOT, SCENARIOS
+
+SCRIPTS = sorted((ROOT / "analysis").glob("*.py"))
+TESTS_MODULES = {p.stem for p in (ROOT / "tests").glob("*.py")} | {"tests"}
+#: Scripts that still swap a function of the package to time its alternatives: the
+#: normaliser's merges (``metrics._merges``), which the package has no parameter for.
+PATCHES_KNOWN = {"normaliser_grid.py"}
+
+
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+def _imported(tree: ast.Module) -> list[str]:
+    names = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.append(node.module)
+    return names
+
+
+def test_the_scripts_are_found() -> None:
+    assert len(SCRIPTS) >= 20
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.name)
+def test_a_script_neither_edits_the_path_nor_imports_tests_nor_runs_a_pool(path: Path) -> None:
+    tree = _tree(path)
+    paths = [
+        n.lineno
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Attribute)
+        and n.attr == "path"
+        and isinstance(n.value, ast.Name)
+        and n.value.id == "sys"
+    ]
+    assert not paths, f"{path.name}: sys.path at line(s) {paths}"
+    imported = _imported(tree)
+    assert not [m for m in imported if m.split(".")[0] in TESTS_MODULES], imported
+    pools = [m for m in imported if m.split(".")[0] in {"multiprocessing", "concurrent"}]
+    assert not pools, f"{path.name}: a process pool of its own ({pools}); sweep a study file"
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.name)
+def test_a_script_patches_no_name_of_the_package(path: Path) -> None:
+    tree = _tree(path)
+    # The names a script binds to modules of eventswarm (`from eventswarm import run as r`,
+    # `from eventswarm.metrics import entropy as metrics`, `import eventswarm as es`).
+    modules = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            modules |= {a.asname or a.name for a in node.names if a.name.startswith("eventswarm")}
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("eventswarm"):
+            modules |= {a.asname or a.name for a in node.names if a.name.islower()}
+    patched = [
+        f"{t.value.id}.{t.attr} (line {t.lineno})"
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.Assign, ast.AugAssign))
+        for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+        if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id in modules
+    ]
+    if path.name in PATCHES_KNOWN:
+        assert patched, f"{path.name} patches nothing any more: drop it from PATCHES_KNOWN"
+    else:
+        assert not patched, f"{path.name} assigns to the package's {patched}"
+
+
+def test_every_study_file_a_script_names_ships() -> None:
+    named = {
+        name
+        for path in SCRIPTS
+        for name in re.findall(r'"([\w-]+\.toml)"', path.read_text(encoding="utf-8"))
+    }
+    studies = {n for n in named if n.endswith("-study.toml") or n.endswith("-seeds.toml")}
+    assert len(studies) >= 10, studies
+    missing = sorted(n for n in studies if not (SCENARIOS / n).is_file())
+    assert not missing, missing

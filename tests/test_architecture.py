@@ -45,7 +45,7 @@ ALLOWED = {
         "view",
     },
     "view": {"core", "model", "config", "space", "metrics", "graph", "run", "rundir"},
-    "api": {"config", "run", "studies"},
+    "api": {"config", "model", "run", "studies"},
     "scenarios": set(),
 }
 

@@ -13,6 +13,10 @@ The public API (see ``docs/api.md``):
     cluster: the results table.
 :class:`Scenario`, :class:`RunResult`
     What is run, and what a run gives.
+:class:`RunsFailedError`
+    What :func:`sweep` raises when runs failed; it holds the results table.
+:data:`INACTIVE`, :data:`BEACON`, :data:`F1`, :data:`F2`
+    The state codes of a run's trip log and snapshots.
 
 The names are loaded when first used, so that ``import eventswarm`` stays
 cheap (the simulator's kernels load with :func:`simulate`).
@@ -23,12 +27,30 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__all__ = ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+__all__ = [
+    "BEACON",
+    "F1",
+    "F2",
+    "INACTIVE",
+    "RunResult",
+    "RunsFailedError",
+    "Scenario",
+    "load_scenario",
+    "read_run",
+    "simulate",
+    "sweep",
+    "write_run",
+]
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
     from eventswarm.api import (
+        BEACON,
+        F1,
+        F2,
+        INACTIVE,
         RunResult,
+        RunsFailedError,
         Scenario,
         load_scenario,
         read_run,

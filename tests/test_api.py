@@ -26,10 +26,41 @@ SMALL_SWEEP = ["swarm.n=8", "run.duration=5"]
 
 def test_the_api_names_are_the_documented_ones() -> None:
     assert sorted(es.__all__) == sorted(
-        ["RunResult", "Scenario", "load_scenario", "read_run", "simulate", "sweep", "write_run"]
+        [
+            "BEACON",
+            "F1",
+            "F2",
+            "INACTIVE",
+            "RunResult",
+            "RunsFailedError",
+            "Scenario",
+            "load_scenario",
+            "read_run",
+            "simulate",
+            "sweep",
+            "write_run",
+        ]
     )
     for name in es.__all__:
         assert getattr(es, name).__doc__
+
+
+def test_the_state_codes_are_those_of_outputs_md_and_of_a_run() -> None:
+    doc = (ROOT / "docs" / "outputs.md").read_text(encoding="utf-8")
+    line = next(x for x in doc.splitlines() if x.startswith("| `from`, `to` | state codes:"))
+    # "−1 inactive (...), 0 beacon B, 1 forager F₁ (...), 2 forager F₂ (...)"
+    codes = {name: int(code.replace("−", "-")) for code, name in re.findall(r"(−?\d) (\w+)", line)}
+    assert (es.INACTIVE, es.BEACON) == (codes["inactive"], codes["beacon"])
+    assert [es.F1, es.F2] == [int(c) for c in re.findall(r"(\d) forager F", line)]
+    result = es.simulate(es.load_scenario("paper-open", SMALL)[0], seed=0)
+    # docs/model.md: robot 0 is a beacon at the centre of the nest at t = 0, the others are
+    # released as F1: from inactive to F1.
+    released = result.trips[result.trips["from"] == es.INACTIVE].set_index("robot")["to"]
+    assert released[0] == es.BEACON
+    assert len(released) == 12 and set(released.drop(index=0)) == {es.F1}
+    # At T every robot is a beacon or a forager of one of the two kinds.
+    final = result.snapshots["state"][-1]
+    assert set(final.tolist()) <= {es.BEACON, es.F1, es.F2} and (final == es.BEACON).any()
 
 
 def test_load_override_run_write_and_read_back(tmp_path: Path) -> None:
@@ -171,7 +202,7 @@ def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
             workers=1,
         )
     err = caught.value
-    assert isinstance(err, SweepError)
+    assert isinstance(err, SweepError) and isinstance(err, es.RunsFailedError)
     assert (err.failed, err.total) == (1, 2)
     assert err.first_error.startswith("PlacementError: no room")
     assert "1 of 2 runs failed" in str(err) and "\n" not in str(err)
@@ -181,6 +212,21 @@ def test_a_sweep_with_failed_runs_raises_with_its_table(tmp_path: Path) -> None:
     (failed,) = (tmp_path / "s" / "runs").glob("swarm.n=200*")
     with pytest.raises(RunDirError, match="not a run directory with results"):
         es.read_run(failed)
+
+
+def test_a_sweep_draws_its_progress_only_when_asked(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    kwargs = dict(grid={"swarm.n": [6, 7]}, seeds=1, overrides=SMALL_SWEEP, workers=1)
+    es.sweep("paper-open", out=tmp_path / "quiet", **kwargs)
+    assert "run" not in capfd.readouterr().err  # the default: no bar
+    es.sweep("paper-open", out=tmp_path / "bar", progress=True, **kwargs)
+    err = capfd.readouterr().err
+    # tqdm's last frame: both runs done, none failed, under the CLI's name for the bar.
+    assert re.search(r"sweep: 100%.* 2/2 .*failed=0", err), err
+    # Resumed: the runs done before count as done, and nothing runs again.
+    es.sweep("paper-open", out=tmp_path / "bar", progress=True, **kwargs)
+    assert re.search(r"sweep: 100%.* 2/2 ", capfd.readouterr().err)
 
 
 def test_sweep_seeds_and_workers_are_checked_as_the_cli_checks_them(tmp_path: Path) -> None:

@@ -46,7 +46,7 @@ ALLOWED = {
     },
     "view": {"core", "model", "config", "space", "metrics", "graph", "rundir"},
     # eventswarm.write_run draws final.png with figures.state (imported when it draws).
-    "api": {"config", "run", "rundir", "studies", "figures"},
+    "api": {"config", "model", "run", "rundir", "studies", "figures"},
     "scenarios": set(),
 }
 

@@ -10,7 +10,7 @@ from conftest import saved_figures, scenario
 
 from eventswarm.config import legend
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.run import simulate, write_run
+from eventswarm.api import simulate, write_run
 
 #: What mathtext of the legends becomes in Plotly's HTML, written out here apart from
 #: eventswarm.config.legend, so that a name whose two spellings say different things fails.
@@ -55,7 +55,7 @@ def run_dir(tmp_path_factory) -> Path:
 def test_final_png_and_the_view_name_what_both_draw_alike(run_dir, monkeypatch, tmp_path):
     from eventswarm.figures.animation import _Frames
     from eventswarm.figures.state import plot_state
-    from eventswarm.graph.build import load_run
+    from eventswarm.rundir.files import load_run
     from eventswarm.view.page import build_figure
 
     run = load_run(run_dir)

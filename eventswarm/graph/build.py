@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
-from eventswarm.graph import measures as ga
+from eventswarm.graph import measures
 from eventswarm.model.states import BEACON
 from eventswarm.rundir.files import RunInputError, RunResult, check_run, load_run
 from eventswarm.space.arena import Arena
@@ -220,25 +220,47 @@ def beacon_graph(
     live = beacons_at(run.beacons, t)
     sc = run.scenario
     delta = float(sc.radio.range)
-    graph = nx.Graph(
-        t=t,
-        snapshot_t=float(snaps["t"][k]),
-        range=delta,
-        reach=float(reach),
-        v0=float(sc.motion.v0),
-        tau=float(sc.clock.tau),
-        w_min=float(sc.algorithm.w_min),
-        nest_x=float(sc.nest.center[0]),
-        nest_y=float(sc.nest.center[1]),
-        nest_r=float(sc.nest.radius),
-        target_x=float(sc.target.center[0]),
-        target_y=float(sc.target.center[1]),
-        target_r=float(sc.target.radius),
-    )
+    graph = nx.Graph(**_graph_attributes(sc, t, float(snaps["t"][k]), reach))
     ids = live.index.to_numpy()
     xy = live[["x", "y"]].to_numpy(dtype=float).reshape(-1, 2)
-    w = snaps["weights"][k][ids]
-    u = snaps["guides"][k][ids]
+    _add_beacons(graph, sc, live, xy, snaps["weights"][k][ids], snaps["guides"][k][ids])
+    pairs = range_pairs(xy, reach * delta)
+    lengths = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T) if len(pairs) else np.empty(0)
+    clear = Arena.from_scenario(sc).segments_free(xy[pairs[:, 0]], xy[pairs[:, 1]])
+    graph.graph["blocked_edges"] = int(np.count_nonzero(~clear))
+    graph.add_edges_from(
+        (int(ids[a]), int(ids[b]), {"length": float(d), "kind": "clear" if ok else "blocked"})
+        for (a, b), d, ok in zip(pairs.tolist(), lengths.tolist(), clear.tolist(), strict=True)
+        if ok or blocked
+    )
+    return graph
+
+
+def _graph_attributes(sc: Any, t: float, snapshot_t: float, reach: float) -> dict[str, float]:
+    """Return the graph attributes of :func:`beacon_graph` but ``blocked_edges`` (scalars)."""
+    return {
+        "t": t,
+        "snapshot_t": snapshot_t,
+        "range": float(sc.radio.range),
+        "reach": float(reach),
+        "v0": float(sc.motion.v0),
+        "tau": float(sc.clock.tau),
+        "w_min": float(sc.algorithm.w_min),
+        "nest_x": float(sc.nest.center[0]),
+        "nest_y": float(sc.nest.center[1]),
+        "nest_r": float(sc.nest.radius),
+        "target_x": float(sc.target.center[0]),
+        "target_y": float(sc.target.center[1]),
+        "target_r": float(sc.target.radius),
+    }
+
+
+def _add_beacons(
+    graph: nx.Graph, sc: Any, live: Any, xy: np.ndarray, w: np.ndarray, u: np.ndarray
+) -> None:
+    """Add the beacons ``live`` (at ``xy``, with ω ``w`` and u ``u``) as the nodes of ``graph``."""
+    delta = float(sc.radio.range)
+    ids = live.index.to_numpy()
     d_nest = np.hypot(*(xy - np.asarray(sc.nest.center)).T) if len(ids) else np.empty(0)
     d_target = np.hypot(*(xy - np.asarray(sc.target.center)).T) if len(ids) else np.empty(0)
     for j, i in enumerate(ids.tolist()):
@@ -258,16 +280,6 @@ def beacon_graph(
             covers_nest=bool(d_nest[j] <= sc.nest.radius + delta),
             covers_target=bool(d_target[j] <= sc.target.radius + delta),
         )
-    pairs = range_pairs(xy, reach * delta)
-    lengths = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T) if len(pairs) else np.empty(0)
-    clear = Arena.from_scenario(sc).segments_free(xy[pairs[:, 0]], xy[pairs[:, 1]])
-    graph.graph["blocked_edges"] = int(np.count_nonzero(~clear))
-    graph.add_edges_from(
-        (int(ids[a]), int(ids[b]), {"length": float(d), "kind": "clear" if ok else "blocked"})
-        for (a, b), d, ok in zip(pairs.tolist(), lengths.tolist(), clear.tolist(), strict=True)
-        if ok or blocked
-    )
-    return graph
 
 
 def graph_history(
@@ -302,8 +314,8 @@ def summary(
     run: RunResult | str | Path,
     t: float | None = None,
     reach: float = 1.0,
-    tol_w: float = ga.TOL_W,
-    tol_u: float = ga.TOL_U,
+    tol_w: float = measures.TOL_W,
+    tol_u: float = measures.TOL_U,
 ) -> dict[str, Any]:
     """Analyse the beacon graph of a run at ``t``, as flat dotted keys.
 
@@ -327,12 +339,12 @@ def summary(
     run = _as_run(run)
     graph = beacon_graph(run, t, reach)
     arena = Arena.from_scenario(run.scenario)
-    grad = ga.gradient(graph)
-    forth = ga.encoded_path(graph, arena, "nest")
-    back = ga.encoded_path(graph, arena, "target")
+    grad = measures.gradient(graph)
+    forth = measures.encoded_path(graph, arena, "nest")
+    back = measures.encoded_path(graph, arena, "target")
     snaps = run.snapshots
     upto = snapshot_index(snaps["t"], graph.graph["t"]) + 1
-    conv = ga.convergence(
+    conv = measures.convergence(
         snaps["t"][:upto],
         snaps["state"][:upto] == BEACON,
         snaps["weights"][:upto],
@@ -347,7 +359,7 @@ def summary(
         "edges": graph.number_of_edges(),
         "components": nx.number_connected_components(graph),
         "edges_blocked": graph.graph["blocked_edges"],
-        "coverage": ga.coverage(graph, arena),
+        "coverage": measures.coverage(graph, arena),
         "gradient.spearman_f1": _none_if_nan(grad["spearman_f1"]),
         "gradient.spearman_f2": _none_if_nan(grad["spearman_f2"]),
         "gradient.falling_share_f1": _none_if_nan(grad["falling_share_f1"]),

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from conftest import saved_figures, scenario
 
+from eventswarm.api import simulate, write_run
 from eventswarm.config import legend
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.api import simulate, write_run
 
 #: What mathtext of the legends becomes in Plotly's HTML, written out here apart from
 #: eventswarm.config.legend, so that a name whose two spellings say different things fails.

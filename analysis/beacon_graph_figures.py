@@ -39,7 +39,7 @@ from study_runs import sweep_shipped
 import eventswarm as es
 from eventswarm.figures.animation import animate_run
 from eventswarm.figures.graph import draw_beacon_graph
-from eventswarm.graph import measures as ga
+from eventswarm.graph import measures
 from eventswarm.graph.build import beacon_graph, graph_history, summary
 from eventswarm.rundir.files import load_run
 from eventswarm.space.arena import Arena
@@ -117,7 +117,7 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
         row["edges_blocked_2delta"] = through.graph["blocked_edges"]
         for a, b in through.edges():
             through.edges[a, b]["kind"] = "clear"
-        kept = ga.gradient(through)
+        kept = measures.gradient(through)
         row["gradient.spearman_f1_2delta_through"] = kept["spearman_f1"]
         row["gradient.spearman_f2_2delta_through"] = kept["spearman_f2"]
         # Where a failed walk stopped: how far from a wall or the obstacle.
@@ -128,7 +128,7 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
             ("target", "path.return_end_clearance"),
         )
         for start, col in ends:
-            walk = ga.encoded_path(g, arena, start)
+            walk = measures.encoded_path(g, arena, start)
             row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
         rows.append(row)
     return pd.DataFrame(rows)
@@ -233,11 +233,11 @@ def omega_hops(paths: dict[str, str], out: Path) -> None:
     for ax, (region, key, label) in zip(axes, panels, strict=True):
         for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
             g = beacon_graph(path, reach=2.0)
-            hops = ga.hop_distances(g, region)
+            hops = measures.hop_distances(g, region)
             h = np.array(sorted(hops.values()), dtype=float)
             nodes = sorted(hops, key=lambda n: hops[n])
             w = np.array([g.nodes[n][key] for n in nodes])
-            rho = ga.spearman_gradient(g, region)
+            rho = measures.spearman_gradient(g, region)
             ax.scatter(
                 h + (0.1 if marker == "s" else -0.1),
                 np.maximum(w, 1e-7),
@@ -262,7 +262,7 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
     for name, path in paths.items():
         run = load_run(path)
         s = run.snapshots
-        conv = ga.convergence(s["t"], s["state"] == es.BEACON, s["weights"], s["guides"])
+        conv = measures.convergence(s["t"], s["state"] == es.BEACON, s["weights"], s["guides"])
         label = f"{name}, seed {run.seed}" + (
             f", settled at {conv.time:g} s" if conv.settled else ", not settled by T"
         )
@@ -278,13 +278,13 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
                 float(np.nanmedian(conv.smooth_w[late])),
                 float(np.nanmedian(conv.smooth_u[late])),
             )
-    for ax, tol, what in ((axes[0], ga.TOL_W, "ω"), (axes[1], ga.TOL_U, "u")):
+    for ax, tol, what in ((axes[0], measures.TOL_W, "ω"), (axes[1], measures.TOL_U, "u")):
         ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
         ax.set_yscale("log")
         ax.set_xscale("log")
         ax.set_xlabel("t [s]")
         ax.set_title(
-            f"largest relative change of {what} per second, {ga.SMOOTH:g}-s mean", fontsize=10
+            f"largest relative change of {what} per second, {measures.SMOOTH:g}-s mean", fontsize=10
         )
     axes[0].legend(fontsize=7)
     fig.tight_layout()
@@ -298,8 +298,8 @@ def evolution_figure(paths: dict[str, str], out: Path) -> None:
     for name, path in paths.items():
         run = load_run(path)
         arena = Arena.from_scenario(run.scenario)
-        near = ga.evolution(graph_history(run), arena)
-        far = ga.evolution(graph_history(run, reach=2.0), arena)
+        near = measures.evolution(graph_history(run), arena)
+        far = measures.evolution(graph_history(run, reach=2.0), arena)
         (line,) = axes[0].plot(near["t"], near["beacons"], label=name)
         axes[1].plot(
             near["t"], near["components"], color=line.get_color(), label=f"{name}, edges ≤ δ"
@@ -332,8 +332,8 @@ def path_figure(paths: dict[str, str], out: Path) -> None:
         arena = Arena.from_scenario(run.scenario)
         g = beacon_graph(run, reach=2.0)
         walks = [
-            (ga.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
-            (ga.encoded_path(g, arena, "target"), "tab:orange", "T→S"),
+            (measures.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
+            (measures.encoded_path(g, arena, "target"), "tab:orange", "T→S"),
         ]
         draw_beacon_graph(ax, g, run.scenario, "w2", walks, arena.shortest_path()[1])
         ratios = ", ".join(
@@ -402,9 +402,9 @@ def main() -> None:
 
     table = seed_table(df)
     table += (
-        f"\n\nIn the 2000-s run, the median {ga.SMOOTH:g}-s trailing means of the relative rates "
-        f"of change after t = 1000 s are {level[0]:.4f}/s for ω (tolerance {ga.TOL_W:g}/s) and "
-        f"{level[1]:.4f}/s for u (tolerance {ga.TOL_U:g}/s)." + blocked_text(df)
+        f"\n\nIn the 2000-s run, the median {measures.SMOOTH:g}-s trailing means of the relative rates "
+        f"of change after t = 1000 s are {level[0]:.4f}/s for ω (tolerance {measures.TOL_W:g}/s) and "
+        f"{level[1]:.4f}/s for u (tolerance {measures.TOL_U:g}/s)." + blocked_text(df)
     )
     replace_block(doc(out, "docs/beacon-graph.md"), "seeds", table)
     print(table)

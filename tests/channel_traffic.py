@@ -71,16 +71,15 @@ def bare_channel(
         RegionParams((1.0, 1.0), 0.5),
         RegionParams((9.0, 9.0), 0.5),
     )
-    motion = Motion(env, MotionParams(body="particle"), arena, len(positions))
+    state = new_state(len(positions))
+    motion = Motion(env, MotionParams(body="particle"), arena, state)
     for i, xy in enumerate(positions):
         motion.place(i, np.asarray(xy, dtype=float), 0.0, 0.0)
     rngs = np.random.SeedSequence(seed).spawn(2)
     medium = Medium(
         radio,
         motion,
-        new_state(
-            len(positions), motion.pos, motion.heading, motion.speed, motion.active, motion.clock
-        ),
+        state,
         np.random.default_rng(rngs[0]),
         np.random.default_rng(rngs[1]),
         0.0,

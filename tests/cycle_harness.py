@@ -19,8 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from conftest import scenario
 
-from eventswarm.core import state as st
-from eventswarm.core.state import POOL_NORMAL, POOL_UNIFORM
+from eventswarm.core.state import PI, POOL
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio import rules
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
@@ -39,18 +38,18 @@ class ControlledDraws:
         self.set((), ())
 
     def set(self, uniforms: Sequence[float], normals: Sequence[float]) -> None:
-        for k, values in ((POOL_UNIFORM, uniforms), (POOL_NORMAL, normals)):
+        for k, values in ((POOL.UNIFORM, uniforms), (POOL.NORMAL, normals)):
             self._pools.rand[k] = np.nan
             self._pools.rand[k, : len(values)] = values
             self._pools.at[k] = 0
 
     @property
     def used_u(self) -> int:
-        return int(self._pools.at[POOL_UNIFORM])
+        return int(self._pools.at[POOL.UNIFORM])
 
     @property
     def used_n(self) -> int:
-        return int(self._pools.at[POOL_NORMAL])
+        return int(self._pools.at[POOL.NORMAL])
 
 
 @dataclass(frozen=True)
@@ -150,7 +149,7 @@ class Cycle:
         # radio's own rule (radio.rules.receive), with the chosen noise μ.
         medium = self.world.medium
         s = medium.ready()
-        medium.state.pi[st.IN_RANGE] += 1
+        medium.state.pi[PI.IN_RANGE] += 1
         rules.receive(s, i, sender, at, at, kind, np.asarray(payload, dtype=float), mu, 0.1, 0)
 
     def hear_beacon(

@@ -23,8 +23,8 @@ import simpy
 from scipy import stats
 
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams
-from eventswarm.core.state import LISTEN, new_state
-from eventswarm.radio import medium as medium_module
+from eventswarm.core.numeric import SLACK
+from eventswarm.core.state import PF, new_state
 from eventswarm.radio.medium import CAUSES, Medium
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
 from eventswarm.radio.rules import open_listen_window
@@ -36,7 +36,7 @@ ARENA = Arena(
     ArenaParams(width=W, height=H), RegionParams((0.5, 0.5), 0.2), RegionParams((3.5, 3.5), 0.2)
 )
 C = {name: k for k, name in enumerate(CAUSES)}
-EPS = medium_module._EPS
+EPS = SLACK
 CENTRE = np.array([2.0, 2.0])
 
 
@@ -51,12 +51,12 @@ def make(
     """A medium over point bodies at ``positions`` (all active unless told)."""
     pos = np.asarray(positions, dtype=float).reshape(-1, 2)
     n = len(pos)
-    motion = Motion(simpy.Environment(), MotionParams(body="particle"), ARENA, n)
+    state = new_state(n)
+    motion = Motion(simpy.Environment(), MotionParams(body="particle"), ARENA, state)
     for i in range(n):
         if active is None or active[i]:
             motion.place(i, pos[i], 0.0, 0.0)
     rng = np.random.default_rng(seed)
-    state = new_state(n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock)
     medium = Medium(
         radio or RadioParams(), motion, state, rng, np.random.default_rng(seed + 1000), sigma2
     )
@@ -303,7 +303,7 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
             i = int(rng.integers(0, n))
             if rng.random() < 0.1:
                 # A window of a random length, opened by the radio's own rule.
-                medium.state.pf[LISTEN] = 0.5
+                medium.state.pf[PF.LISTEN] = 0.5
                 medium.state.period[i] = 2.0 * float(rng.uniform(0.0, 0.01))
                 open_listen_window(medium.state, i, t)
                 medium.next_cycle[i] = t + 0.02

@@ -6,7 +6,13 @@ import math
 
 from eventswarm.core.jit import jitable
 
-__all__ = ["hypot"]
+__all__ = ["SLACK", "hypot"]
+
+#: The slack of a comparison that rounding could tip: two instants (or lengths)
+#: closer than this are taken as one. In ``sync`` mode a packet sent at the very
+#: instant of a cycle belongs to the next cycle, and the cycle before is at
+#: exactly t − τ, whatever the rounding of the clocks' sums.
+SLACK = 1e-9
 
 
 @jitable

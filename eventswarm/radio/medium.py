@@ -47,10 +47,21 @@ import simpy
 from numpy.typing import NDArray
 
 from eventswarm.config.params import RadioParams
-from eventswarm.core import state as store
-from eventswarm.core.state import RunState
+from eventswarm.core.state import (
+    PF,
+    PI,
+    POOL,
+    POOLS,
+    QF,
+    QF_COLUMNS,
+    QI,
+    QI_COLUMNS,
+    LossModel,
+    RunState,
+    compiled,
+)
 from eventswarm.core.streams import BufferedStream, Pools
-from eventswarm.radio import rules as radio
+from eventswarm.radio import rules
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
 
 if TYPE_CHECKING:
@@ -61,9 +72,6 @@ __all__ = ["CAUSES", "Medium", "Packet", "Reception"]
 #: Outcomes of a reception, in the order used to pick one cause.
 CAUSES = ("delivered", "half_duplex", "not_listening", "collided", "lost", "capped")
 
-
-#: A drain takes the receptions that ended at least this long before it.
-_EPS = radio.EPS
 _NO_LOSS = np.zeros(0, dtype=np.bool_)
 
 
@@ -134,44 +142,44 @@ class Medium:
         self.csma_dropped = 0
         self._airtime = {kind: self.airtime(kind) for kind in (KIND_BEACON, KIND_FORAGER)}
         pf, pi = arrays.pf, arrays.pi
-        pf[store.RANGE] = params.range
-        pf[store.AIRTIME + KIND_BEACON] = self._airtime[KIND_BEACON]
-        pf[store.AIRTIME + KIND_FORAGER] = self._airtime[KIND_FORAGER]
+        pf[PF.RANGE] = params.range
+        pf[PF.AIRTIME + KIND_BEACON] = self._airtime[KIND_BEACON]
+        pf[PF.AIRTIME + KIND_FORAGER] = self._airtime[KIND_FORAGER]
         # Capture needs d_far / d_near ≥ 10^(margin / (10 n)); a ratio beyond
         # any float is no capture at all (inf never satisfies the test).
         exponent = params.capture / (10.0 * params.path_loss_exponent)
-        pf[store.CAPTURE_RATIO] = 10.0**exponent if exponent < 300.0 else math.inf
-        pf[store.LOSS] = params.loss
+        pf[PF.CAPTURE_RATIO] = 10.0**exponent if exponent < 300.0 else math.inf
+        pf[PF.LOSS] = params.loss
         onset = params.distance_loss_onset * params.range
-        pf[store.LOSS_ONSET] = onset
-        pf[store.LOSS_SPAN] = max(params.range - onset, 1e-12)
-        pf[store.SIGMA] = self.sigma
-        pi[store.HALF_DUPLEX] = params.half_duplex
-        pi[store.COLLISIONS] = params.collisions
+        pf[PF.LOSS_ONSET] = onset
+        pf[PF.LOSS_SPAN] = max(params.range - onset, 1e-12)
+        pf[PF.SIGMA] = self.sigma
+        pi[PI.HALF_DUPLEX] = params.half_duplex
+        pi[PI.COLLISIONS] = params.collisions
         if params.loss_model == "bernoulli":
-            pi[store.LOSS_MODEL] = store.LOSS_BERNOULLI if params.loss > 0.0 else store.LOSS_NONE
+            pi[PI.LOSS_MODEL] = LossModel.BERNOULLI if params.loss > 0.0 else LossModel.NONE
         elif params.loss_model == "distance":
-            pi[store.LOSS_MODEL] = store.LOSS_DISTANCE
+            pi[PI.LOSS_MODEL] = LossModel.DISTANCE
         else:
-            pi[store.LOSS_MODEL] = store.LOSS_EXTERNAL
-        pi[store.LOG_LINKS] = log_links
+            pi[PI.LOSS_MODEL] = LossModel.EXTERNAL
+        pi[PI.LOG_LINKS] = log_links
         #: Faults that stop deliveries: called with (t0, sender, receivers),
         #: returns which receptions are lost (see :mod:`eventswarm.swarm.faults`).
         self._blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
         self._ge_bad: dict[tuple[int, int], bool] = {}
-        self.pools = Pools(arrays.rand, arrays.pi[store.POOL_AT : store.POOL_AT + store.POOLS])
+        self.pools = Pools(arrays.rand, arrays.pi[PI.POOL_AT : PI.POOL_AT + POOLS])
         # Each pool its own generator: how much one pool draws never shifts another.
         cap_rng = np.random.default_rng(rng.integers(2**63))
         loss_rng = np.random.default_rng(rng.integers(2**63))
         if self.sigma > 0.0:
             sigma = self.sigma
-            self.pools.attach(store.POOL_MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
+            self.pools.attach(POOL.MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
         else:
-            arrays.rand[store.POOL_MU] = 1.0
-            self.pools.attach(store.POOL_MU, np.ones)
-        self.pools.attach(store.POOL_CAP, cap_rng.random)
-        if pi[store.LOSS_MODEL] in (store.LOSS_BERNOULLI, store.LOSS_DISTANCE):
-            self.pools.attach(store.POOL_LOSS, loss_rng.random)
+            arrays.rand[POOL.MU] = 1.0
+            self.pools.attach(POOL.MU, np.ones)
+        self.pools.attach(POOL.CAP, cap_rng.random)
+        if pi[PI.LOSS_MODEL] in (LossModel.BERNOULLI, LossModel.DISTANCE):
+            self.pools.attach(POOL.LOSS, loss_rng.random)
         #: The motion's version the store's range-query grid is from.
         self.grid_version = -1
         self.ready()
@@ -196,11 +204,11 @@ class Medium:
     @property
     def log_links(self) -> bool:
         """Whether every settled reception is kept for :meth:`link_table`."""
-        return bool(self.state.pi[store.LOG_LINKS])
+        return bool(self.state.pi[PI.LOG_LINKS])
 
     @log_links.setter
     def log_links(self, on: bool) -> None:
-        self.state.pi[store.LOG_LINKS] = on
+        self.state.pi[PI.LOG_LINKS] = on
         self.ready()
 
     @property
@@ -214,11 +222,11 @@ class Medium:
     ) -> None:
         self._blackout = fn
         if self.sends_in_python():
-            self.state.pi[store.SEND_IN_PYTHON] = 1
+            self.state.pi[PI.SEND_IN_PYTHON] = 1
 
     def sends_in_python(self) -> bool:
         """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
-        return self._blackout is not None or self.state.pi[store.LOSS_MODEL] == store.LOSS_EXTERNAL
+        return self._blackout is not None or self.state.pi[PI.LOSS_MODEL] == LossModel.EXTERNAL
 
     def ready(self) -> Any:
         """Bring the store up to date for a kernel call (the range-query grid, room in every pool); return it as kernels take it."""
@@ -228,11 +236,11 @@ class Medium:
             self.pools.top_up(need)
         replaced = self.kernel_state is None
         rows = s.qf.shape[0]
-        used = int(s.pi[store.RECEPTIONS])
+        used = int(s.pi[PI.RECEPTIONS])
         if rows - used < need:
             self._grow_receptions(max(2 * rows, used + 2 * need))
             replaced = True
-        if s.pi[store.LOG_LINKS] and s.links.shape[0] - s.pi[store.LINKS_USED] < used + need:
+        if s.pi[PI.LOG_LINKS] and s.links.shape[0] - s.pi[PI.LINKS_USED] < used + need:
             links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
             links[: s.links.shape[0]] = s.links
             s.links = links
@@ -247,19 +255,19 @@ class Medium:
         if replaced:
             # The kernels' structure holds the arrays themselves: build it
             # again when one of them was replaced.
-            self.kernel_state = store.compiled(s)
+            self.kernel_state = compiled(s)
         return self.kernel_state
 
     def _grow_receptions(self, rows: int) -> None:
         s = self.state
         old = s.qf.shape[0]
-        qf = np.zeros((rows, store.QF_COLUMNS))
-        qi = np.zeros((rows, store.QI_COLUMNS), dtype=np.int64)
+        qf = np.zeros((rows, QF_COLUMNS))
+        qi = np.zeros((rows, QI_COLUMNS), dtype=np.int64)
         qf[:old], qi[:old] = s.qf, s.qi
         # The new rows head the free list.
-        qi[old:, store.Q_NEXT] = np.arange(old + 1, rows + 1)
-        qi[-1, store.Q_NEXT] = s.pi[store.FREE]
-        s.pi[store.FREE] = old
+        qi[old:, QI.NEXT] = np.arange(old + 1, rows + 1)
+        qi[-1, QI.NEXT] = s.pi[PI.FREE]
+        s.pi[PI.FREE] = old
         s.qf, s.qi = qf, qi
 
     # -- physics ------------------------------------------------------------------
@@ -307,12 +315,12 @@ class Medium:
     def broadcast(self, sender: int, t0: float, kind: int, payload: tuple[float, ...]) -> Packet:
         """Put a packet of ``sender`` on the air at ``t0`` (see :func:`eventswarm.radio.rules.send`)."""
         s = self.ready()
-        m = radio.neighbours(s, sender)
+        m = rules.neighbours(s, sender)
         lost = _NO_LOSS
         if self.sends_in_python():
             lost = self._external_loss(t0, sender, self.state.found[:m].copy())
         values = np.asarray(payload, dtype=float)
-        radio.send(s, sender, t0, kind, values, m, lost)
+        rules.send(s, sender, t0, kind, values, m, lost)
         return Packet(sender, t0, t0 + self._airtime[kind], kind, tuple(values.tolist()))
 
     def send_csma(
@@ -356,29 +364,29 @@ class Medium:
         the earliest receptions when it is ``"first"``.
         """
         s = self.ready()
-        rows = radio.drain(s, i, t, kind, max_signals, policy == "first")
+        rows = rules.drain(s, i, t, kind, max_signals, policy == "first")
         out = [self._reception(int(q)) for q in rows]
         for q in rows:
-            radio.release(s, int(q))
+            rules.release(s, int(q))
         return out
 
     def _reception(self, q: int) -> Reception:
         s = self.state
         f, k = s.qf[q], s.qi[q]
-        payload = tuple(f[store.Q_PAYLOAD : store.Q_PAYLOAD + k[store.Q_LEN]].tolist())
+        payload = tuple(f[QF.PAYLOAD : QF.PAYLOAD + k[QI.LEN]].tolist())
         packet = Packet(
-            int(k[store.Q_SENDER]),
-            float(f[store.Q_T0]),
-            float(f[store.Q_END]),
-            int(k[store.Q_KIND]),
+            int(k[QI.SENDER]),
+            float(f[QF.T0]),
+            float(f[QF.END]),
+            int(k[QI.KIND]),
             payload,
         )
         return Reception(
             packet,
-            int(k[store.Q_RECEIVER]),
-            float(f[store.Q_MU]),
-            float(f[store.Q_DIST]),
-            int(k[store.Q_FLAGS]),
+            int(k[QI.RECEIVER]),
+            float(f[QF.MU]),
+            float(f[QF.DIST]),
+            int(k[QI.FLAGS]),
         )
 
     @property
@@ -391,34 +399,34 @@ class Medium:
             q = int(s.head[i])
             while q >= 0:
                 recs.append(self._reception(q))
-                q = int(s.qi[q, store.Q_NEXT])
+                q = int(s.qi[q, QI.NEXT])
             out.append(recs)
         return out
 
     def retire(self, i: int) -> None:
         """Robot ``i`` leaves: what it was receiving is counted as not received."""
-        radio.retire(self.ready(), i)
+        rules.retire(self.ready(), i)
 
     def flush(self) -> None:
         """At the end of a run, count what is left in buffers by its state then."""
-        radio.flush(self.ready())
+        rules.flush(self.ready())
 
     # -- results ------------------------------------------------------------------
 
     @property
     def sent(self) -> int:
         """Packets sent."""
-        return int(self.state.pi[store.SENT])
+        return int(self.state.pi[PI.SENT])
 
     @property
     def in_range(self) -> int:
         """Receptions: (packet, receiver in range) pairs."""
-        return int(self.state.pi[store.IN_RANGE])
+        return int(self.state.pi[PI.IN_RANGE])
 
     @property
     def counts(self) -> NDArray[np.int64]:
         """Receptions settled so far by outcome, in CAUSES order."""
-        return self.state.pi[store.COUNTS : store.COUNTS + len(CAUSES)].copy()
+        return self.state.pi[PI.COUNTS : PI.COUNTS + len(CAUSES)].copy()
 
     @property
     def sent_by(self) -> NDArray[np.int64]:
@@ -433,7 +441,7 @@ class Medium:
     def link_table(self) -> NDArray[np.float64]:
         """Every settled reception as rows (t0, sender, receiver, cause code), sorted."""
         s = self.state
-        table = s.links[: s.pi[store.LINKS_USED]].copy()
+        table = s.links[: s.pi[PI.LINKS_USED]].copy()
         order = np.lexsort((table[:, 2], table[:, 1], table[:, 0]))
         return table[order]
 

@@ -20,43 +20,15 @@ import numpy as np
 from numba import types as nt
 
 from eventswarm.core.jit import jitable, kernel
+from eventswarm.core.numeric import SLACK
 from eventswarm.core.state import (
-    AIRTIME,
-    CAPTURE_RATIO,
-    COLLISIONS,
-    COUNTS,
-    DUTY_CYCLED,
-    FREE,
-    HALF_DUPLEX,
-    IN_RANGE,
-    LINKS_USED,
-    LISTEN,
-    LOG_LINKS,
-    LOSS,
-    LOSS_BERNOULLI,
-    LOSS_DISTANCE,
-    LOSS_MODEL,
-    LOSS_ONSET,
-    LOSS_SPAN,
-    POOL_AT,
-    POOL_CAP,
-    POOL_LOSS,
-    POOL_MU,
-    Q_DIST,
-    Q_END,
-    Q_FLAGS,
-    Q_KIND,
-    Q_LEN,
-    Q_MU,
-    Q_NEXT,
-    Q_PAYLOAD,
-    Q_RECEIVER,
-    Q_SENDER,
-    Q_T0,
-    RANGE,
-    RECEPTIONS,
-    SENT,
+    PF,
+    PI,
+    POOL,
+    QF,
+    QI,
     STATE_TYPE,
+    LossModel,
     RunState,
     compiled,
     new_state,
@@ -79,18 +51,12 @@ __all__ = [
 HD, NL, COLL, LOST, CAP = 1, 2, 4, 8, 16
 #: Outcome codes, in ``medium.CAUSES`` order.
 DELIVERED, CAPPED = 0, 5
-#: A drain takes the receptions that ended at least this long before it:
-#: in ``sync`` mode a packet sent at the very instant of a cycle belongs to
-#: the next cycle (the paper's lock-step), whatever the rounding of clocks.
-EPS = 1e-9
 
 
 def warm_store() -> object:
     """Return a store of two robots, for warm-up calls."""
     n = 2
-    return compiled(
-        new_state(n, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, bool), np.zeros(1))
-    )
+    return compiled(new_state(n))
 
 
 @jitable
@@ -100,12 +66,12 @@ def open_listen_window(s: RunState, i: int, t: float) -> None:
     Only with duty cycling (``clock.listen`` < 1); otherwise a robot listens
     all the time and its window is never closed.
     """
-    listen = s.pf[LISTEN]
+    listen = s.pf[PF.LISTEN]
     if listen < 1.0:
         length = listen * s.period[i]
         s.listen_until[i] = t + length
         s.listen_len[i] = length
-        s.pi[DUTY_CYCLED] = 1
+        s.pi[PI.DUTY_CYCLED] = 1
 
 
 @kernel(inline=True)
@@ -120,8 +86,8 @@ def cause_of(flags: int) -> int:
 @kernel(inline=True)
 def draw(s: RunState, pool: int) -> float:
     """Next number of random pool ``pool`` (topped up by Python before it can run out)."""
-    at = s.pi[POOL_AT + pool]
-    s.pi[POOL_AT + pool] = at + 1
+    at = s.pi[PI.POOL_AT + pool]
+    s.pi[PI.POOL_AT + pool] = at + 1
     return s.rand[pool, at]
 
 
@@ -129,9 +95,9 @@ def draw(s: RunState, pool: int) -> float:
 def neighbours(s: RunState, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
     if s.grid_start.size == 0:
-        return scan_query(s.pos, s.active, i, s.pf[RANGE], s.found, s.dist)
+        return scan_query(s.pos, s.active, i, s.pf[PF.RANGE], s.found, s.dist)
     return grid_query(
-        s.pos, i, s.pf[RANGE], s.grid_start, s.grid_order, s.grid_frame, s.found, s.dist
+        s.pos, i, s.pf[PF.RANGE], s.grid_start, s.grid_order, s.grid_frame, s.found, s.dist
     )
 
 
@@ -141,28 +107,28 @@ def neighbours(s: RunState, i: int) -> int:
 @kernel()
 def _settle(s: RunState, j: int, cause: int, t0: float, sender: int) -> None:
     """Count one reception at ``j`` under ``cause``."""
-    s.pi[COUNTS + cause] += 1
+    s.pi[PI.COUNTS + cause] += 1
     s.heard[j, cause] += 1
-    if s.pi[LOG_LINKS]:
-        k = s.pi[LINKS_USED]
+    if s.pi[PI.LOG_LINKS]:
+        k = s.pi[PI.LINKS_USED]
         s.links[k, 0] = t0
         s.links[k, 1] = sender
         s.links[k, 2] = j
         s.links[k, 3] = cause
-        s.pi[LINKS_USED] = k + 1
+        s.pi[PI.LINKS_USED] = k + 1
 
 
 @kernel()
 def _settle_row(s: RunState, q: int, cause: int) -> None:
-    _settle(s, s.qi[q, Q_RECEIVER], cause, s.qf[q, Q_T0], s.qi[q, Q_SENDER])
+    _settle(s, s.qi[q, QI.RECEIVER], cause, s.qf[q, QF.T0], s.qi[q, QI.SENDER])
 
 
 @kernel(warm=lambda: (warm_store(), 0), inline=True)
 def release(s: RunState, q: int) -> None:
     """Give reception row ``q`` back to the pool."""
-    s.qi[q, Q_NEXT] = s.pi[FREE]
-    s.pi[FREE] = q
-    s.pi[RECEPTIONS] -= 1
+    s.qi[q, QI.NEXT] = s.pi[PI.FREE]
+    s.pi[PI.FREE] = q
+    s.pi[PI.RECEPTIONS] -= 1
 
 
 def _warm_receive() -> tuple[object, ...]:
@@ -183,26 +149,26 @@ def receive(
     flags: int,
 ) -> int:
     """Append a reception to the buffer of robot ``j``; return its row."""
-    q = s.pi[FREE]
-    s.pi[FREE] = s.qi[q, Q_NEXT]
-    s.pi[RECEPTIONS] += 1
-    s.qf[q, Q_T0] = t0
-    s.qf[q, Q_END] = end
-    s.qf[q, Q_MU] = mu
-    s.qf[q, Q_DIST] = dist
+    q = s.pi[PI.FREE]
+    s.pi[PI.FREE] = s.qi[q, QI.NEXT]
+    s.pi[PI.RECEPTIONS] += 1
+    s.qf[q, QF.T0] = t0
+    s.qf[q, QF.END] = end
+    s.qf[q, QF.MU] = mu
+    s.qf[q, QF.DIST] = dist
     for k in range(payload.size):
-        s.qf[q, Q_PAYLOAD + k] = payload[k]
-    s.qi[q, Q_SENDER] = sender
-    s.qi[q, Q_KIND] = kind
-    s.qi[q, Q_FLAGS] = flags
-    s.qi[q, Q_RECEIVER] = j
-    s.qi[q, Q_LEN] = payload.size
-    s.qi[q, Q_NEXT] = -1
+        s.qf[q, QF.PAYLOAD + k] = payload[k]
+    s.qi[q, QI.SENDER] = sender
+    s.qi[q, QI.KIND] = kind
+    s.qi[q, QI.FLAGS] = flags
+    s.qi[q, QI.RECEIVER] = j
+    s.qi[q, QI.LEN] = payload.size
+    s.qi[q, QI.NEXT] = -1
     tail = s.tail[j]
     if tail < 0:
         s.head[j] = q
     else:
-        s.qi[tail, Q_NEXT] = q
+        s.qi[tail, QI.NEXT] = q
     s.tail[j] = q
     if s.live[j] < 0:
         s.live[j] = q
@@ -217,10 +183,10 @@ def _on_air_from(s: RunState, j: int, t0: float) -> int:
     more than the longest airtime before it: a buffer that is not drained
     (a radio that only listens) is not walked again from its start.
     """
-    longest = max(s.pf[AIRTIME], s.pf[AIRTIME + 1])
+    longest = max(s.pf[PF.AIRTIME], s.pf[PF.AIRTIME + 1])
     q = s.live[j]
-    while q >= 0 and s.qf[q, Q_T0] + longest <= t0:
-        q = s.qi[q, Q_NEXT]
+    while q >= 0 and s.qf[q, QF.T0] + longest <= t0:
+        q = s.qi[q, QI.NEXT]
     s.live[j] = q
     return q
 
@@ -245,21 +211,21 @@ def _reads(s: RunState, j: int, kind: int, end: float) -> bool:
     becomes a beacon at the very instant a forager packet is sent reads it in
     its first window as a beacon, whichever of the two robots runs first.
     """
-    return s.wants[j] == kind or (s.keep_all[j] != 0 and s.next_cycle[j] <= end + EPS)
+    return s.wants[j] == kind or (s.keep_all[j] != 0 and s.next_cycle[j] <= end + SLACK)
 
 
 @kernel()
 def _collide(s: RunState, current: int, new: int) -> None:
     """Two receptions overlap at one receiver: both are lost, unless one is stronger by the capture margin."""
-    ratio = s.pf[CAPTURE_RATIO]
+    ratio = s.pf[PF.CAPTURE_RATIO]
     # Power ∝ d^−n: the nearer sender is the stronger one.
-    if s.qf[new, Q_DIST] * ratio <= s.qf[current, Q_DIST]:
-        s.qi[current, Q_FLAGS] |= COLL
-    elif s.qf[current, Q_DIST] * ratio <= s.qf[new, Q_DIST]:
-        s.qi[new, Q_FLAGS] |= COLL
+    if s.qf[new, QF.DIST] * ratio <= s.qf[current, QF.DIST]:
+        s.qi[current, QI.FLAGS] |= COLL
+    elif s.qf[current, QF.DIST] * ratio <= s.qf[new, QF.DIST]:
+        s.qi[new, QI.FLAGS] |= COLL
     else:
-        s.qi[current, Q_FLAGS] |= COLL
-        s.qi[new, Q_FLAGS] |= COLL
+        s.qi[current, QI.FLAGS] |= COLL
+        s.qi[new, QI.FLAGS] |= COLL
 
 
 @kernel(
@@ -278,20 +244,20 @@ def send(
     half-duplex; at the receivers, collisions). ``lost`` marks receptions a
     loss model run in Python has dropped (empty: none).
     """
-    air = s.pf[AIRTIME + kind]
+    air = s.pf[PF.AIRTIME + kind]
     end = t0 + air
-    s.pi[SENT] += 1
+    s.pi[PI.SENT] += 1
     s.sent_by[sender] += 1
-    half_duplex = s.pi[HALF_DUPLEX] != 0
-    collisions = s.pi[COLLISIONS] != 0
+    half_duplex = s.pi[PI.HALF_DUPLEX] != 0
+    collisions = s.pi[PI.COLLISIONS] != 0
     if end > t0:
         if half_duplex:
             # The sender cannot go on receiving what is on the air now.
             q = _on_air_from(s, sender, t0)
             while q >= 0:
-                if s.qf[q, Q_END] > t0:
-                    s.qi[q, Q_FLAGS] |= HD
-                q = s.qi[q, Q_NEXT]
+                if s.qf[q, QF.END] > t0:
+                    s.qi[q, QI.FLAGS] |= HD
+                q = s.qi[q, QI.NEXT]
         s.tx_until[sender] = max(s.tx_until[sender], end)
     if kind == 0:
         _stamp(s.beacon_sent_at, sender, t0)
@@ -303,13 +269,13 @@ def send(
         s.reward_sent[sender] = t0
     if m == 0:
         return
-    s.pi[IN_RANGE] += m
-    any_air = s.pf[AIRTIME] > 0.0 or s.pf[AIRTIME + 1] > 0.0
+    s.pi[PI.IN_RANGE] += m
+    any_air = s.pf[PF.AIRTIME] > 0.0 or s.pf[PF.AIRTIME + 1] > 0.0
     # Nothing later can change a reception without airtime, or without
     # collisions and half-duplex.
     sealed = air == 0.0 or not (collisions or half_duplex)
-    loss_model = s.pi[LOSS_MODEL]
-    duty = s.pi[DUTY_CYCLED] != 0
+    loss_model = s.pi[PI.LOSS_MODEL]
+    duty = s.pi[PI.DUTY_CYCLED] != 0
     for k in range(m):
         j = s.found[k]
         d = s.dist[k]
@@ -326,23 +292,23 @@ def send(
             # reception against that window, so that the order of robots at
             # one instant does not matter.
             until = s.listen_until[j]
-            if s.next_cycle[j] <= t0 + EPS:
+            if s.next_cycle[j] <= t0 + SLACK:
                 until = s.next_cycle[j] + s.listen_len[j]
             if end > until:
                 flags |= NL
-        if loss_model == LOSS_BERNOULLI:
-            if draw(s, POOL_LOSS) < s.pf[LOSS]:
+        if loss_model == LossModel.BERNOULLI:
+            if draw(s, POOL.LOSS) < s.pf[PF.LOSS]:
                 flags |= LOST
-        elif loss_model == LOSS_DISTANCE:
+        elif loss_model == LossModel.DISTANCE:
             # Loss rises linearly from 0 at onset·δ to 1 at δ.
-            p = min(1.0, max(0.0, (d - s.pf[LOSS_ONSET]) / s.pf[LOSS_SPAN]))
-            if draw(s, POOL_LOSS) < p:
+            p = min(1.0, max(0.0, (d - s.pf[PF.LOSS_ONSET]) / s.pf[PF.LOSS_SPAN]))
+            if draw(s, POOL.LOSS) < p:
                 flags |= LOST
         if lost.size and lost[k]:
             flags |= LOST
         # μ is drawn for every reception, read or not, so that the noise
         # stream does not depend on what becomes of a packet.
-        mu = draw(s, POOL_MU)
+        mu = draw(s, POOL.MU)
         if sealed:
             # Settle at once all but the successful receptions the receiver will read.
             if flags == 0 and _reads(s, j, kind, end):
@@ -355,9 +321,9 @@ def send(
             # Every reception still on the air at j overlaps this one.
             q = _on_air_from(s, j, t0)
             while q >= 0:
-                if q != new and s.qf[q, Q_END] > t0:
+                if q != new and s.qf[q, QF.END] > t0:
                     _collide(s, q, new)
-                q = s.qi[q, Q_NEXT]
+                q = s.qi[q, QI.NEXT]
 
 
 # -- receiving --------------------------------------------------------------------
@@ -379,31 +345,31 @@ def drain(
     counted as delivered but still hold their values: the caller reads them,
     then gives them back with :func:`release`.
     """
-    limit = t - EPS
+    limit = t - SLACK
     count = 0
     q = s.head[i]
     while q >= 0:
         count += 1
-        q = s.qi[q, Q_NEXT]
+        q = s.qi[q, QI.NEXT]
     wanted = np.empty(count, dtype=np.int64)
     nw = 0
     head = tail = -1
     q = s.head[i]
     while q >= 0:
-        nxt = s.qi[q, Q_NEXT]
-        if s.qf[q, Q_END] > limit:
+        nxt = s.qi[q, QI.NEXT]
+        if s.qf[q, QF.END] > limit:
             # Still on the air: it stays, in its order.
             if tail < 0:
                 head = q
             else:
-                s.qi[tail, Q_NEXT] = q
+                s.qi[tail, QI.NEXT] = q
             tail = q
-            s.qi[q, Q_NEXT] = -1
-        elif s.qi[q, Q_FLAGS] == 0 and s.qi[q, Q_KIND] == kind:
+            s.qi[q, QI.NEXT] = -1
+        elif s.qi[q, QI.FLAGS] == 0 and s.qi[q, QI.KIND] == kind:
             wanted[nw] = q
             nw += 1
         else:
-            _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
+            _settle_row(s, q, cause_of(s.qi[q, QI.FLAGS]))
             release(s, q)
         q = nxt
     s.head[i] = head
@@ -417,7 +383,7 @@ def drain(
             q = wanted[a]
             later = False
             for b in range(a + 1, nw):
-                if s.qi[wanted[b], Q_SENDER] == s.qi[q, Q_SENDER]:
+                if s.qi[wanted[b], QI.SENDER] == s.qi[q, QI.SENDER]:
                     later = True
                     break
             if later:
@@ -435,7 +401,7 @@ def drain(
             # A partial Fisher–Yates shuffle: a uniform random subset.
             slots = np.arange(nw)
             for k in range(max_signals):
-                r = k + int(draw(s, POOL_CAP) * (nw - k))
+                r = k + int(draw(s, POOL.CAP) * (nw - k))
                 slots[k], slots[r] = slots[r], slots[k]
             for k in range(max_signals):
                 chosen[slots[k]] = True
@@ -446,7 +412,7 @@ def drain(
                 wanted[kept] = q
                 kept += 1
             else:
-                s.qi[q, Q_FLAGS] = CAP
+                s.qi[q, QI.FLAGS] = CAP
                 _settle_row(s, q, CAPPED)
                 release(s, q)
         nw = kept
@@ -460,8 +426,8 @@ def retire(s: RunState, i: int) -> None:
     """Robot ``i`` leaves: what it was receiving is counted as not received."""
     q = s.head[i]
     while q >= 0:
-        nxt = s.qi[q, Q_NEXT]
-        _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS] | NL))
+        nxt = s.qi[q, QI.NEXT]
+        _settle_row(s, q, cause_of(s.qi[q, QI.FLAGS] | NL))
         release(s, q)
         q = nxt
     s.head[i] = -1
@@ -475,8 +441,8 @@ def flush(s: RunState) -> None:
     for i in range(s.role.shape[0]):
         q = s.head[i]
         while q >= 0:
-            nxt = s.qi[q, Q_NEXT]
-            _settle_row(s, q, cause_of(s.qi[q, Q_FLAGS]))
+            nxt = s.qi[q, QI.NEXT]
+            _settle_row(s, q, cause_of(s.qi[q, QI.FLAGS]))
             release(s, q)
             q = nxt
         s.head[i] = -1

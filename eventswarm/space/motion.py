@@ -42,6 +42,7 @@ from eventswarm.space.cellgrid import build_grid, grid_neighbours, scan_neighbou
 from eventswarm.space.motion_step import motion_step
 
 if TYPE_CHECKING:
+    from eventswarm.core.state import RunState
     from eventswarm.space.arena import Arena
 
 __all__ = ["Motion"]
@@ -68,38 +69,37 @@ class Motion:
         Body model, speed and step.
     arena : Arena
         The geometry bodies must respect.
-    n : int
-        Number of bodies (robots), inactive until :meth:`place` is called.
+    state : RunState
+        The run's state, which holds the bodies' arrays (``pos``, ``heading``,
+        ``speed``, ``active``, ``motion_time``); its robots are inactive
+        until :meth:`place` is called.
 
     Attributes
     ----------
-    pos : ndarray, shape (n, 2)
-        Positions [m].
-    heading : ndarray, shape (n,)
-        Headings α [rad].
-    speed : ndarray, shape (n,)
-        Speeds [m/s]; 0 for beacons.
-    active : ndarray of bool, shape (n,)
-        Bodies present in the arena.
+    pos, heading, speed, active : ndarray
+        The state's arrays of positions [m], headings α [rad], speeds [m/s]
+        (0 for beacons) and presence in the arena (the same arrays, not copies).
     radius : float
         Body radius (0 for particles).
     """
 
-    def __init__(self, env: simpy.Environment, params: MotionParams, arena: Arena, n: int) -> None:
+    def __init__(
+        self, env: simpy.Environment, params: MotionParams, arena: Arena, state: RunState
+    ) -> None:
         self.env = env
         self.params = params
         self.arena = arena
-        self.n = n
+        self.state = state
+        self.n = state.pos.shape[0]
         self.disc = params.body == "disc"
         self.radius = params.diameter / 2.0 if self.disc else 0.0
-        self.pos = np.zeros((n, 2))
-        self.heading = np.zeros(n)
-        self.speed = np.zeros(n)
-        self.active = np.zeros(n, dtype=bool)
+        # The state's arrays, under the names the motion's callers use; the
+        # state never replaces them.
+        self.pos = state.pos
+        self.heading = state.heading
+        self.speed = state.speed
+        self.active = state.active
         self.steps = 0
-        #: The time the positions are from (:attr:`t_pos`), as an array the
-        #: compiled robot event reads.
-        self.clock = np.zeros(1)
         self._edges, self._starts, self._boxes = arena.edge_arrays()
         #: Changes whenever a body moves, arrives or leaves.
         self.version = 0
@@ -111,11 +111,11 @@ class Motion:
     @property
     def t_pos(self) -> float:
         """Time the positions are from: the last motion step [s]."""
-        return float(self.clock[0])
+        return float(self.state.motion_time[0])
 
     @t_pos.setter
     def t_pos(self, t: float) -> None:
-        self.clock[0] = t
+        self.state.motion_time[0] = t
 
     # -- bodies ---------------------------------------------------------------
 

@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from eventswarm.core.jit import kernel
-from eventswarm.core.numeric import hypot
+from eventswarm.core.numeric import SLACK, hypot
 from eventswarm.space.cellgrid import close_pairs
 from eventswarm.space.geometry import contains, may_be_near, nearest_boundary, segments_touch
 
@@ -149,7 +149,7 @@ def motion_step(
     ids = np.flatnonzero(active)
     # A hair under the diameter: bodies exactly touching do not overlap, and
     # this keeps rounding from undoing a touching move forever.
-    limit = diameter * (1.0 - 1e-9)
+    limit = diameter * (1.0 - SLACK)
     pa = pb = np.empty(0, dtype=np.int64)
     m = 0
     if disc:
@@ -157,7 +157,7 @@ def motion_step(
         # move: two bodies closer than `limit` after it were closer than
         # `limit` plus two steps before (1 nm covers rounding).
         reach = diameter + sense
-        pa, pb, pd = close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + 1e-9))
+        pa, pb, pd = close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + SLACK))
         m = pa.size
         for k in range(m):
             a, b, d = pa[k], pb[k], pd[k]

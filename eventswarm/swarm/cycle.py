@@ -25,53 +25,12 @@ import math
 import numpy as np
 
 from eventswarm.core.jit import kernel
-from eventswarm.core.state import (
-    ARRIVAL_VELOCITY,
-    ARRIVALS,
-    BEACON_HOOK,
-    BEACON_HOOK_DUE,
-    BECAME_BEACON,
-    CAP_FIRST,
-    DONE,
-    EPSILON,
-    HEADING_SIGNAL,
-    LAM,
-    LINKS_USED,
-    LOG_LINKS,
-    MAX_SIGNALS,
-    NEST,
-    NOT_RUN,
-    OLD_STATE_SHIFT,
-    PAID,
-    POOL_AT,
-    POOL_NORMAL,
-    POOL_UNIFORM,
-    PROCESSED,
-    Q_MU,
-    Q_PAYLOAD,
-    Q_SENDER,
-    Q_T0,
-    RECEPTIONS,
-    REWARD,
-    RHO,
-    SEND_DUE,
-    SEND_IN_PYTHON,
-    SPURIOUS,
-    SWITCHED,
-    TARGET,
-    TURN_STD,
-    TURN_UNIFORM,
-    UPDATED,
-    V0,
-    W_MIN,
-    RunState,
-    set_role,
-)
-from eventswarm.model import equations as alg
+from eventswarm.core.numeric import SLACK
+from eventswarm.core.state import OLD_STATE_SHIFT, PF, PI, POOL, QF, QI, Outcome, RunState, set_role
+from eventswarm.model import equations
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, scalars
 from eventswarm.radio.rules import (
-    EPS,
     drain,
     draw,
     neighbours,
@@ -83,10 +42,6 @@ from eventswarm.radio.rules import (
 
 __all__ = ["self_guided_cycle"]
 
-#: Slack on the start of a forager's window: on the sync grid the previous
-#: cycle is at exactly t − τ, up to rounding.
-WINDOW_EPS = 1e-9
-
 
 @kernel(inline=True)
 def _before(times: np.ndarray, j: int, t: float) -> float:
@@ -94,7 +49,7 @@ def _before(times: np.ndarray, j: int, t: float) -> float:
     # Packets sent at the instant t itself (in sync mode) belong to the next
     # window; the one before them is then the latest of this window.
     latest = times[j, 0]
-    return latest if latest < t - EPS else times[j, 1]
+    return latest if latest < t - SLACK else times[j, 1]
 
 
 @kernel(inline=True)
@@ -112,8 +67,8 @@ def _beacon_packet(s: RunState, i: int) -> None:
 @kernel(inline=True)
 def _finish(s: RunState, i: int, t: float, m: int, code: int) -> int:
     """Broadcast the packet left in ``s.out`` (or leave it to Python); ``m`` < 0: query the receivers."""
-    if s.pi[SEND_IN_PYTHON]:
-        return code | SEND_DUE
+    if s.pi[PI.SEND_IN_PYTHON]:
+        return code | Outcome.SEND_DUE
     kind = int(s.out[0])
     size = scalars(kind)
     if m < 0:
@@ -132,19 +87,22 @@ def _short(s: RunState) -> bool:
     need = s.role.shape[0] + 2
     width = s.rand.shape[1]
     for k in range(s.rand.shape[0]):
-        if width - s.pi[POOL_AT + k] < need:
+        if width - s.pi[PI.POOL_AT + k] < need:
             return True
-    if s.qf.shape[0] - s.pi[RECEPTIONS] < need:
+    if s.qf.shape[0] - s.pi[PI.RECEPTIONS] < need:
         return True
-    return s.pi[LOG_LINKS] != 0 and s.links.shape[0] - s.pi[LINKS_USED] < s.pi[RECEPTIONS] + need
+    return (
+        s.pi[PI.LOG_LINKS] != 0
+        and s.links.shape[0] - s.pi[PI.LINKS_USED] < s.pi[PI.RECEPTIONS] + need
+    )
 
 
 @kernel(inline=True)
 def _count_processed_reward(s: RunState, q: int) -> None:
     """Count reception ``q``, processed by a beacon, if it is an arrival's packet with γ = r not yet counted."""
-    j = s.qi[q, Q_SENDER]
-    if s.qf[q, Q_T0] == s.reward_sent[j]:
-        s.pi[PROCESSED] += 1
+    j = s.qi[q, QI.SENDER]
+    if s.qf[q, QF.T0] == s.reward_sent[j]:
+        s.pi[PI.PROCESSED] += 1
         s.reward_sent[j] = math.nan  # one count per arrival, however many beacons process it
 
 
@@ -154,39 +112,39 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
 
     Returns the event's code and the receivers found (−1: not queried).
     """
-    rows = drain(s, i, t, KIND_FORAGER, s.pi[MAX_SIGNALS], s.pi[CAP_FIRST] != 0)
+    rows = drain(s, i, t, KIND_FORAGER, s.pi[PI.MAX_SIGNALS], s.pi[PI.CAP_FIRST] != 0)
     m = rows.size
     if m:
-        rho = s.pf[RHO]
+        rho = s.pf[PF.RHO]
         deltas = np.empty(m)
         velocities = np.empty((m, 2))
         for st in (F1, F2):
             k = 0
             for a in range(m):
                 q = rows[a]
-                if s.qf[q, Q_PAYLOAD] == st:
-                    mu = s.qf[q, Q_MU]
-                    deltas[k] = s.qf[q, Q_PAYLOAD + 1]
-                    vx, vy = alg.noisy_velocity(
-                        (s.qf[q, Q_PAYLOAD + 2], s.qf[q, Q_PAYLOAD + 3]), mu
+                if s.qf[q, QF.PAYLOAD] == st:
+                    mu = s.qf[q, QF.MU]
+                    deltas[k] = s.qf[q, QF.PAYLOAD + 1]
+                    vx, vy = equations.noisy_velocity(
+                        (s.qf[q, QF.PAYLOAD + 2], s.qf[q, QF.PAYLOAD + 3]), mu
                     )
                     velocities[k, 0] = vx
                     velocities[k, 1] = vy
                     k += 1
             if k:
                 # ω^s and u^s of state s live at index s − 1.
-                s.w[i, st - 1] = alg.weight_update(s.w[i, st - 1], deltas[:k], rho)
+                s.w[i, st - 1] = equations.weight_update(s.w[i, st - 1], deltas[:k], rho)
                 u = s.u[i, st - 1]
-                u[0], u[1] = alg.guide_update((u[0], u[1]), velocities[:k], rho)
+                u[0], u[1] = equations.guide_update((u[0], u[1]), velocities[:k], rho)
         for a in range(m):
             _count_processed_reward(s, rows[a])
             release(s, rows[a])
-    if s.pi[BEACON_HOOK]:
+    if s.pi[PI.BEACON_HOOK]:
         # The extensions decide, in Python, whether it retires or moves before it sends.
         s.out[0] = -1
-        return BEACON_HOOK_DUE | (UPDATED if m else 0), -1
+        return Outcome.BEACON_HOOK_DUE | (Outcome.UPDATED if m else 0), -1
     _beacon_packet(s, i)
-    return DONE, -1
+    return Outcome.DONE, -1
 
 
 @kernel(internal=True)
@@ -201,7 +159,7 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
     Returns how many robots are within range (they are in ``s.found``).
     """
     m = neighbours(s, i)
-    start = t - s.period[i] - WINDOW_EPS
+    start = t - s.period[i] - SLACK
     spurious = False
     motion = False
     for k in range(m):
@@ -212,11 +170,11 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
                 motion = True
     if spurious:
         if _before(s.beacon_heard_at, i, t) >= start:
-            s.pi[SPURIOUS] += 1
+            s.pi[PI.SPURIOUS] += 1
         elif motion:
-            s.pi[SPURIOUS + 1] += 1
+            s.pi[PI.SPURIOUS + 1] += 1
         else:
-            s.pi[SPURIOUS + 2] += 1
+            s.pi[PI.SPURIOUS + 2] += 1
     s.speed[i] = 0.0
     s.w[i] = 0.0
     s.u[i] = 0.0
@@ -242,24 +200,24 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     old_state = s.role[i]
     old = (old_state + 1) << OLD_STATE_SHIFT
     m = rows.size
-    if m == 0 and alg.may_become_beacon(t, s.hold_until[i]):
+    if m == 0 and equations.may_become_beacon(t, s.hold_until[i]):
         # eq:statetrans, first case: no beacon in 𝒟_a → become a beacon
         # (unless it is a retired beacon still in its hold: it then forages
         # on with nothing heard, and explores).
         near = _become_beacon(s, i, t)
         _beacon_packet(s, i)
-        return BECAME_BEACON | old, near
+        return Outcome.BECAME_BEACON | old, near
 
     x, y = s.pos[i, 0], s.pos[i, 1]
-    in_nest = alg.in_disc(x, y, s.pf[NEST], s.pf[NEST + 1], s.pf[NEST + 2])
-    in_target = alg.in_disc(x, y, s.pf[TARGET], s.pf[TARGET + 1], s.pf[TARGET + 2])
-    code = DONE
-    state = alg.transition(old_state, True, in_nest, in_target)
+    in_nest = equations.in_disc(x, y, s.pf[PF.NEST], s.pf[PF.NEST + 1], s.pf[PF.NEST + 2])
+    in_target = equations.in_disc(x, y, s.pf[PF.TARGET], s.pf[PF.TARGET + 1], s.pf[PF.TARGET + 2])
+    code = Outcome.DONE
+    state = equations.transition(old_state, True, in_nest, in_target)
     if state != old_state:
         set_role(s, i, state)
-        s.pi[ARRIVALS] += 1
+        s.pi[PI.ARRIVALS] += 1
         s.arrived[i] = 1
-        code = SWITCHED | old
+        code = Outcome.SWITCHED | old
 
     k_own, k_opp = state - 1, 2 - state  # payload slots of ω^s and ω^{s̄}
     own = np.empty(m)
@@ -267,24 +225,24 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     guides = np.empty((m, 2))
     for a in range(m):
         q = rows[a]
-        mu = s.qf[q, Q_MU]
-        own[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_own], mu)
-        opp[a] = alg.noisy_weight(s.qf[q, Q_PAYLOAD + k_opp], mu)
-        guides[a, 0] = s.qf[q, Q_PAYLOAD + 2 + 2 * k_opp]
-        guides[a, 1] = s.qf[q, Q_PAYLOAD + 3 + 2 * k_opp]
+        mu = s.qf[q, QF.MU]
+        own[a] = equations.noisy_weight(s.qf[q, QF.PAYLOAD + k_own], mu)
+        opp[a] = equations.noisy_weight(s.qf[q, QF.PAYLOAD + k_opp], mu)
+        guides[a, 0] = s.qf[q, QF.PAYLOAD + 2 + 2 * k_opp]
+        guides[a, 1] = s.qf[q, QF.PAYLOAD + 3 + 2 * k_opp]
         release(s, q)
-    delta = alg.reward(state, in_nest, in_target, own, s.pf[LAM], s.pf[REWARD])
+    delta = equations.reward(state, in_nest, in_target, own, s.pf[PF.LAM], s.pf[PF.REWARD])
     if s.arrived[i]:
         # The first packet after an arrival: did it carry γ = r?
         s.arrived[i] = 0
-        if alg.reward_gamma(state, in_nest, in_target, s.pf[REWARD]) > 0.0:
-            s.pi[PAID] += 1
+        if equations.reward_gamma(state, in_nest, in_target, s.pf[PF.REWARD]) > 0.0:
+            s.pi[PI.PAID] += 1
             s.reward_sent[i] = math.inf  # the packet prepared now; send() stamps its time
     elif s.reward_sent[i] == math.inf:
         s.reward_sent[i] = math.nan  # the packet with γ = r was never sent (carrier sense)
 
     alpha = s.heading[i]
-    if s.pi[HEADING_SIGNAL]:
+    if s.pi[PI.HEADING_SIGNAL]:
         speed = s.speed[i]
         vx, vy = speed * math.cos(alpha), speed * math.sin(alpha)
     else:
@@ -301,19 +259,19 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
 
     if state != old_state:
         # eq:v2: the state has just changed, so the next velocity is the reverse.
-        s.heading[i] = alg.turnaround(alpha)
-        vx, vy = alg.arrival_velocity(vx, vy, s.pi[ARRIVAL_VELOCITY])
+        s.heading[i] = equations.turnaround(alpha)
+        vx, vy = equations.arrival_velocity(vx, vy, s.pi[PI.ARRIVAL_VELOCITY])
     else:
         gx = gy = math.nan
-        if draw(s, POOL_UNIFORM) >= s.pf[EPSILON]:
-            gx, gy = alg.guidance_vector(opp, guides, s.pf[V0], s.pf[W_MIN])
+        if draw(s, POOL.UNIFORM) >= s.pf[PF.EPSILON]:
+            gx, gy = equations.guidance_vector(opp, guides, s.pf[PF.V0], s.pf[PF.W_MIN])
         if math.isnan(gx):
             # Exploration (probability ε), or no guidance to follow.
-            if s.pi[TURN_UNIFORM]:
-                alpha_u = alg.uniform_turn(draw(s, POOL_UNIFORM))
+            if s.pi[PI.TURN_UNIFORM]:
+                alpha_u = equations.uniform_turn(draw(s, POOL.UNIFORM))
             else:
-                alpha_u = s.pf[TURN_STD] * draw(s, POOL_NORMAL)
-            s.heading[i] = alg.exploration_heading(alpha, alpha_u)
+                alpha_u = s.pf[PF.TURN_STD] * draw(s, POOL.NORMAL)
+            s.heading[i] = equations.exploration_heading(alpha, alpha_u)
         else:
             s.heading[i] = math.atan2(gy, gx)
     s.out[0] = KIND_FORAGER
@@ -329,17 +287,17 @@ def self_guided_cycle(s: RunState, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
 
     An event that could run out of pre-drawn numbers or of rows does not run
-    and returns ``NOT_RUN``: Python tops the store up (``Medium.ready``) and
+    and returns ``Outcome.NOT_RUN``: Python tops the store up (``Medium.ready``) and
     runs it again.
     """
     if _short(s):
-        return NOT_RUN
+        return Outcome.NOT_RUN
     s.next_cycle[i] = nxt
     open_listen_window(s, i, t)
     if s.role[i] == BEACON:
         code, m = _beacon_cycle(s, i, t)
     else:
         code, m = _forager_cycle(s, i, t)
-    if code & BEACON_HOOK_DUE:
+    if code & Outcome.BEACON_HOOK_DUE:
         return code
     return _finish(s, i, t, m, code)

@@ -17,7 +17,8 @@ import simpy
 
 from eventswarm.config.params import Scenario
 from eventswarm.core import jit
-from eventswarm.core import state as st
+from eventswarm.core.numeric import SLACK
+from eventswarm.core.state import OLD_STATE_SHIFT, PF, PI, POOL, Outcome, new_state, set_role
 from eventswarm.core.streams import PoolStream, Streams
 from eventswarm.model.states import BEACON, F1, INACTIVE
 from eventswarm.radio.medium import Medium
@@ -72,12 +73,9 @@ class SwarmEnv(simpy.Environment):
         self.streams = Streams(seed)
         n = scenario.swarm.n
         self.arena = Arena.from_scenario(scenario)
-        self.motion = Motion(self, scenario.motion, self.arena, n)
-        motion = self.motion
-        #: The run's state: every array the robots' cycles and the radio work on.
-        self.state = st.new_state(
-            n, motion.pos, motion.heading, motion.speed, motion.active, motion.clock
-        )
+        #: The run's state: every array the robots' cycles, the radio and the motion work on.
+        self.state = new_state(n)
+        self.motion = Motion(self, scenario.motion, self.arena, self.state)
         self.medium = Medium(
             scenario.radio,
             self.motion,
@@ -88,9 +86,9 @@ class SwarmEnv(simpy.Environment):
             scenario.run.log_links,
         )
         pools = self.medium.pools
-        pools.attach(st.POOL_UNIFORM, self.streams.generator("policy").random)
-        pools.attach(st.POOL_NORMAL, self.streams.generator("policy/normal").standard_normal)
-        self.policy_stream = PoolStream(pools, st.POOL_UNIFORM, st.POOL_NORMAL)
+        pools.attach(POOL.UNIFORM, self.streams.generator("policy").random)
+        pools.attach(POOL.NORMAL, self.streams.generator("policy/normal").standard_normal)
+        self.policy_stream = PoolStream(pools, POOL.UNIFORM, POOL.NORMAL)
         self._jitter_stream = self.streams.buffered("jitter")
         self._csma_stream = self.streams.buffered("csma")
         self._law = LAWS.get(scenario.policy)
@@ -154,21 +152,21 @@ class SwarmEnv(simpy.Environment):
         a = sc.algorithm
         s = self.state
         pf, pi = s.pf, s.pi
-        pf[st.RHO], pf[st.LAM], pf[st.REWARD], pf[st.EPSILON] = a.rho, a.lam, a.r, a.eps
-        pf[st.V0], pf[st.W_MIN], pf[st.TURN_STD] = sc.motion.v0, a.w_min, a.turn_std
-        pf[st.NEST : st.NEST + 3] = _disc(self.arena.nest_center, self.arena.nest_radius)
-        pf[st.TARGET : st.TARGET + 3] = _disc(self.arena.target_center, self.arena.target_radius)
-        pf[st.LISTEN] = sc.clock.listen
-        pi[st.MAX_SIGNALS] = a.max_signals
-        pi[st.CAP_FIRST] = a.cap_policy == "first"
-        pi[st.HEADING_SIGNAL] = a.velocity_signal == "heading"
-        pi[st.TURN_UNIFORM] = a.turn == "uniform"
-        pi[st.ARRIVAL_VELOCITY] = ("inbound", "none", "outbound").index(a.arrival_velocity)
-        pi[st.BEACON_HOOK] = self.extensions is not None
-        pi[st.SEND_IN_PYTHON] = sc.radio.csma or self.medium.sends_in_python()
+        pf[PF.RHO], pf[PF.LAM], pf[PF.REWARD], pf[PF.EPSILON] = a.rho, a.lam, a.r, a.eps
+        pf[PF.V0], pf[PF.W_MIN], pf[PF.TURN_STD] = sc.motion.v0, a.w_min, a.turn_std
+        pf[PF.NEST : PF.NEST + 3] = _disc(self.arena.nest_center, self.arena.nest_radius)
+        pf[PF.TARGET : PF.TARGET + 3] = _disc(self.arena.target_center, self.arena.target_radius)
+        pf[PF.LISTEN] = sc.clock.listen
+        pi[PI.MAX_SIGNALS] = a.max_signals
+        pi[PI.CAP_FIRST] = a.cap_policy == "first"
+        pi[PI.HEADING_SIGNAL] = a.velocity_signal == "heading"
+        pi[PI.TURN_UNIFORM] = a.turn == "uniform"
+        pi[PI.ARRIVAL_VELOCITY] = ("inbound", "none", "outbound").index(a.arrival_velocity)
+        pi[PI.BEACON_HOOK] = self.extensions is not None
+        pi[PI.SEND_IN_PYTHON] = sc.radio.csma or self.medium.sends_in_python()
         for state in (INACTIVE, BEACON, F1, F1 + 1):
-            pi[st.READS + state + 1] = self._reads[state]
-            pi[st.MUTABLE + state + 1] = state in self._mutable
+            pi[PI.READS + state + 1] = self._reads[state]
+            pi[PI.MUTABLE + state + 1] = state in self._mutable
 
     def _draw_clocks(self) -> None:
         clock = self.scenario.clock
@@ -197,7 +195,7 @@ class SwarmEnv(simpy.Environment):
         wait = 0.0 if self.robots[i].state == BEACON else tau
         if self.scenario.clock.mode == "sync":
             # Sync clocks tick on the common grid k·τ.
-            return math.ceil((t + wait) / tau - 1e-9) * tau
+            return math.ceil((t + wait) / tau - SLACK) * tau
         return t + (self.robots[i].period if wait else 0.0) + float(self._phase[i])
 
     def _release(self) -> Generator[simpy.Event, None, None]:
@@ -278,7 +276,7 @@ class SwarmEnv(simpy.Environment):
     def switch(self, robot: Robot, new: int, t: float) -> None:
         """Change the state of ``robot`` to ``new`` and record it."""
         old = robot.state
-        st.set_role(self.state, robot.i, new)
+        set_role(self.state, robot.i, new)
         self._log_switch(t, robot.i, old, new)
 
     def stop(self, i: int, t: float) -> None:
@@ -300,7 +298,7 @@ class SwarmEnv(simpy.Environment):
 
     def move_target(self, center: tuple[float, float], radius: float) -> None:
         """Move the target 𝒯 to the disc of ``center`` and ``radius``: the robots test it from now on."""
-        self.state.pf[st.TARGET : st.TARGET + 3] = (
+        self.state.pf[PF.TARGET : PF.TARGET + 3] = (
             float(center[0]),
             float(center[1]),
             float(radius) ** 2,
@@ -334,7 +332,7 @@ class SwarmEnv(simpy.Environment):
             if motion.version != medium.grid_version:
                 medium.ready()
             code = event(medium.kernel_state, robot.i, t, nxt)
-            if code == st.NOT_RUN:
+            if code == Outcome.NOT_RUN:
                 medium.ready()
                 code = event(medium.kernel_state, robot.i, t, nxt)
             return after(robot, code, t) if code else None
@@ -345,19 +343,19 @@ class SwarmEnv(simpy.Environment):
         """Do, in Python, what a compiled event left to do (its ``code``)."""
         i = robot.i
         s = self.state
-        old = (code >> st.OLD_STATE_SHIFT) - 1
-        if code & st.BECAME_BEACON:
+        old = (code >> OLD_STATE_SHIFT) - 1
+        if code & Outcome.BECAME_BEACON:
             self._log_switch(t, i, old, BEACON)
-        elif code & st.SWITCHED:
+        elif code & Outcome.SWITCHED:
             self._log_switch(t, i, old, robot.state)
-        if code & st.BEACON_HOOK_DUE:
+        if code & Outcome.BEACON_HOOK_DUE:
             assert self.extensions is not None
-            if self.extensions.beacon_cycle(robot, t, bool(code & st.UPDATED)):
+            if self.extensions.beacon_cycle(robot, t, bool(code & Outcome.UPDATED)):
                 # It retired: a forager again, silent in this cycle.
                 self.switch(robot, F1, t)
                 return None
             return KIND_BEACON, (*s.w[i].tolist(), *s.u[i].ravel().tolist())
-        if code & st.SEND_DUE:
+        if code & Outcome.SEND_DUE:
             kind = int(s.out[0])
             return kind, tuple(s.out[1 : 1 + SCALARS[kind]].tolist())
         return None

@@ -41,17 +41,15 @@ from __future__ import annotations
 import math
 
 from eventswarm.config.params import ExtensionParams
+from eventswarm.core.numeric import SLACK
 from eventswarm.core.state import RunState
 from eventswarm.core.streams import BufferedStream
-from eventswarm.model import equations as alg
+from eventswarm.model import equations
 from eventswarm.space.motion import Motion
 from eventswarm.swarm.recorder import Recorder
 from eventswarm.swarm.robot import Robot
 
 __all__ = ["Extensions"]
-
-#: Slack on the retirement instant: clocks are sums of floats.
-_EPS = 1e-9
 
 
 def retire_due(t: float, since: float, after: float) -> bool:
@@ -60,7 +58,7 @@ def retire_due(t: float, since: float, after: float) -> bool:
     It retires once the condition has held for ``after`` seconds
     (``extensions.retire_after``); clocks are sums of floats, hence the slack.
     """
-    return t - since >= after - _EPS
+    return t - since >= after - SLACK
 
 
 def weights_low(w1: float, w2: float, threshold: float) -> bool:
@@ -113,7 +111,9 @@ class Extensions:
         self.v0 = v0
         self.params = params
         self.velocity_rule = (
-            alg.beacon_velocity_sum if params.move_rule == "sum" else alg.beacon_velocity
+            equations.beacon_velocity_sum
+            if params.move_rule == "sum"
+            else equations.beacon_velocity
         )
         n = state.role.shape[0]
         #: Time of each beacon's last forager update, or of its becoming a beacon.
@@ -194,11 +194,11 @@ class Extensions:
         u1, u2 = robot.u
         if p.move_both and (u1 == (0.0, 0.0) or u2 == (0.0, 0.0)):
             return 0.0, 0.0
-        if t - self.since[i] >= p.move_stale - _EPS:
+        if t - self.since[i] >= p.move_stale - SLACK:
             return 0.0, 0.0
-        k = alg.decayed_gain(p.move_gain, t - self.born[i], p.move_decay)
+        k = equations.decayed_gain(p.move_gain, t - self.born[i], p.move_decay)
         v = self.velocity_rule(u1, u2, k, p.move_speed_max)
-        return alg.dead_band(v, p.move_dead_band)
+        return equations.dead_band(v, p.move_dead_band)
 
     def finish(self, t: float, beacons: list[int]) -> None:
         """Log, at the end of the run, the last moves of the working ``beacons``."""
@@ -224,7 +224,7 @@ class Extensions:
         self.low_since[i] = None
         if self.params.retire_hold > 0.0:
             # The cycle at t + hold, a sum of floats, must count as the end of the hold.
-            self.state.hold_until[i] = t + self.params.retire_hold - _EPS
+            self.state.hold_until[i] = t + self.params.retire_hold - SLACK
         robot.w = [0.0, 0.0]
         robot.u = [(0.0, 0.0), (0.0, 0.0)]
         # Its first velocity signal as a forager covers its motion as one.

@@ -28,10 +28,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from eventswarm.config.params import AlgorithmParams
-from eventswarm.core import state as st
-from eventswarm.core.state import RunState
+from eventswarm.core.state import PF, RunState
 from eventswarm.core.streams import PoolStream
-from eventswarm.model import equations as alg
+from eventswarm.model import equations
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.radio.medium import Medium
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
@@ -66,12 +65,12 @@ class PolicyContext:
     def in_nest(self, x: float, y: float) -> bool:
         """Tell whether (x, y) is in the nest 𝒮."""
         pf = self.state.pf
-        return bool(alg.in_disc(x, y, pf[st.NEST], pf[st.NEST + 1], pf[st.NEST + 2]))
+        return bool(equations.in_disc(x, y, pf[PF.NEST], pf[PF.NEST + 1], pf[PF.NEST + 2]))
 
     def in_target(self, x: float, y: float) -> bool:
         """Tell whether (x, y) is in the target 𝒯 (where it is now: a fault may move it)."""
         pf = self.state.pf
-        return bool(alg.in_disc(x, y, pf[st.TARGET], pf[st.TARGET + 1], pf[st.TARGET + 2]))
+        return bool(equations.in_disc(x, y, pf[PF.TARGET], pf[PF.TARGET + 1], pf[PF.TARGET + 2]))
 
 
 Law = Callable[[PolicyContext, Robot, float], tuple[Packet, int]]
@@ -88,18 +87,18 @@ def random_walk(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int
     motion = ctx.motion
     x, y = motion.pos[i].tolist()
     s = robot.state
-    new = alg.transition(s, True, ctx.in_nest(x, y), ctx.in_target(x, y))
+    new = equations.transition(s, True, ctx.in_nest(x, y), ctx.in_target(x, y))
     alpha = float(motion.heading[i])
     if new != s:
-        motion.heading[i] = alg.turnaround(alpha)
+        motion.heading[i] = equations.turnaround(alpha)
     else:
         a = ctx.algorithm
         turn = (
-            alg.uniform_turn(ctx.rng.uniform())
+            equations.uniform_turn(ctx.rng.uniform())
             if a.turn == "uniform"
             else a.turn_std * ctx.rng.normal()
         )
-        motion.heading[i] = alg.exploration_heading(alpha, turn)
+        motion.heading[i] = equations.exploration_heading(alpha, turn)
     return None, new
 
 

@@ -20,9 +20,10 @@ import simpy
 from scipy.spatial import cKDTree
 
 from eventswarm.config.params import Scenario
+from eventswarm.core.numeric import SLACK
 from eventswarm.core.state import RunState
 from eventswarm.core.streams import Streams
-from eventswarm.metrics import entropy as entropy_metrics
+from eventswarm.metrics.entropy import entropy_normaliser, social_entropy
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import Medium
 from eventswarm.space.arena import Arena
@@ -182,7 +183,7 @@ class Recorder:
         time for N = 3000 and W = 30 s of a 100-s run.
         """
         dt = self.scenario.clock.tau
-        k = math.ceil(self.idle_start / dt - 1e-9)
+        k = math.ceil(self.idle_start / dt - SLACK)
         while k * dt < self.scenario.run.duration:
             yield self.env.timeout(max(0.0, k * dt - self.env.now))
             self.visit()
@@ -232,7 +233,7 @@ class Recorder:
             # One stream per n: the value for n does not depend on which
             # counts were sampled before it.
             arena, rng = self.arena, self.streams.generator(f"entropy/{n}")
-            self._norm[n] = entropy_metrics.entropy_normaliser(
+            self._norm[n] = entropy_normaliser(
                 lambda m: arena.sample_free(rng, m),
                 n,
                 self.scenario.run.entropy_samples,
@@ -245,7 +246,7 @@ class Recorder:
         states = self.state.states()
         foragers = (states == F1) | (states == F2)
         pts = self.motion.pos[foragers]
-        entropy = entropy_metrics.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
+        entropy = social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
         norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
         channel, motion, other = self.state.spurious()
         row: dict[str, Any] = {

@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "analysis"))
 from docblock import replace_block  # noqa: E402
 
 from eventswarm.core.jit import warm_up  # noqa: E402
-from eventswarm.space.cellgrid import build_grid, grid_neighbours, scan_neighbours  # noqa: E402
+from eventswarm.space.cellgrid import NO_GRID, build_grid, neighbours  # noqa: E402
 from eventswarm.space.motion import _CELLS_PER_RADIUS  # noqa: E402
 
 #: The cell of the grid a run builds for queries of radius 0.4 m.
@@ -47,12 +47,12 @@ def best_of(fn, *args, repeats: int = 3) -> float:
 
 def scans(pos, act, q):
     for i in q:
-        scan_neighbours(pos, act, i, 0.4)
+        neighbours(pos, act, i, 0.4, *NO_GRID)
 
 
-def queries(pos, grid, q):
+def queries(pos, act, grid, q):
     for i in q:
-        grid_neighbours(pos, i, 0.4, *grid)
+        neighbours(pos, act, i, 0.4, *grid)
 
 
 def builds(pos, ids, times):
@@ -78,10 +78,10 @@ def main() -> None:
         q = rng.integers(0, n, 5000).tolist()
         grid = build_grid(pos, ids, CELL)
         # Compiled (once) at their first call: not inside the timing.
-        scan_neighbours(pos, act, 0, 0.4)
-        grid_neighbours(pos, 0, 0.4, *grid)
+        neighbours(pos, act, 0, 0.4, *NO_GRID)
+        neighbours(pos, act, 0, 0.4, *grid)
         scan = best_of(scans, pos, act, q) / len(q)
-        query = best_of(queries, pos, grid, q) / len(q)
+        query = best_of(queries, pos, act, grid, q) / len(q)
         build = best_of(builds, pos, ids, 50) / 50
         shared = query + build / (n * 0.05)
         lines.append(

@@ -18,6 +18,7 @@ import simpy
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams, Scenario
 from eventswarm.config.scenario import scenario_from_dict
 from eventswarm.core.state import new_state
+from eventswarm.core.view import StateView
 from eventswarm.radio.medium import CAUSES, Medium
 from eventswarm.radio.packets import KIND_BEACON
 from eventswarm.space.arena import Arena
@@ -59,7 +60,7 @@ def bare_channel(
 ) -> tuple[simpy.Environment, Motion, Medium]:
     """Build a channel of static radios at ``positions`` in a 10 m × 10 m arena.
 
-    Every radio reads beacon-kind packets (``medium.wants``); noise is off.
+    Every radio reads beacon-kind packets (``medium.state.wants``); noise is off.
 
     Returns
     -------
@@ -71,20 +72,19 @@ def bare_channel(
         RegionParams((1.0, 1.0), 0.5),
         RegionParams((9.0, 9.0), 0.5),
     )
-    state = new_state(len(positions))
-    motion = Motion(env, MotionParams(body="particle"), arena, state)
+    view = StateView(new_state(len(positions)))
+    motion = Motion(env, MotionParams(body="particle"), arena, view)
     for i, xy in enumerate(positions):
         motion.place(i, np.asarray(xy, dtype=float), 0.0, 0.0)
     rngs = np.random.SeedSequence(seed).spawn(2)
     medium = Medium(
         radio,
-        motion,
-        state,
+        view,
         np.random.default_rng(rngs[0]),
         np.random.default_rng(rngs[1]),
         0.0,
     )
-    medium.wants[:] = KIND_BEACON
+    medium.state.wants[:] = KIND_BEACON
     return env, motion, medium
 
 

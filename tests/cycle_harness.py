@@ -34,7 +34,7 @@ class ControlledDraws:
     """The policy's uniform and normal draws, set by the test (NaN once they run out)."""
 
     def __init__(self, world: SwarmEnv) -> None:
-        self._pools = world.medium.pools
+        self._pools = world.view.pools
         self.set((), ())
 
     def set(self, uniforms: Sequence[float], normals: Sequence[float]) -> None:
@@ -148,7 +148,7 @@ class Cycle:
         # A successful reception put straight into the buffer of ``i`` by the
         # radio's own rule (radio.rules.receive), with the chosen noise μ.
         medium = self.world.medium
-        s = medium.ready()
+        s = self.world.view.ready()
         medium.state.pi[PI.IN_RANGE] += 1
         rules.receive(s, i, sender, at, at, kind, np.asarray(payload, dtype=float), mu, 0.1, 0)
 

@@ -24,7 +24,8 @@ from scipy import stats
 
 from eventswarm.config.params import ArenaParams, MotionParams, RadioParams, RegionParams
 from eventswarm.core.numeric import SLACK
-from eventswarm.core.state import PF, new_state
+from eventswarm.core.state import PF, PI, new_state
+from eventswarm.core.view import StateView
 from eventswarm.radio.medium import CAUSES, Medium
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
 from eventswarm.radio.rules import open_listen_window
@@ -51,17 +52,15 @@ def make(
     """A medium over point bodies at ``positions`` (all active unless told)."""
     pos = np.asarray(positions, dtype=float).reshape(-1, 2)
     n = len(pos)
-    state = new_state(n)
-    motion = Motion(simpy.Environment(), MotionParams(body="particle"), ARENA, state)
+    view = StateView(new_state(n))
+    motion = Motion(simpy.Environment(), MotionParams(body="particle"), ARENA, view)
     for i in range(n):
         if active is None or active[i]:
             motion.place(i, pos[i], 0.0, 0.0)
     rng = np.random.default_rng(seed)
-    medium = Medium(
-        radio or RadioParams(), motion, state, rng, np.random.default_rng(seed + 1000), sigma2
-    )
+    medium = Medium(radio or RadioParams(), view, rng, np.random.default_rng(seed + 1000), sigma2)
     if wants is not None:
-        medium.wants[:] = wants
+        medium.state.wants[:] = wants
     return motion, medium
 
 
@@ -287,7 +286,7 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
     pos = rng.uniform(1.0, 2.0, size=(n, 2))
     radio = RadioParams(range=0.35, loss=loss, collisions=collisions, **air)
     motion, medium = make(pos, radio, sigma2=0.01, seed=int(rng.integers(1 << 30)), wants=None)
-    medium.wants[:] = rng.integers(-1, 2, n)
+    medium.state.wants[:] = rng.integers(-1, 2, n)
     heard = np.zeros(n, dtype=np.int64)
     t = 0.0
     for step in range(1500):
@@ -306,7 +305,7 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
                 medium.state.pf[PF.LISTEN] = 0.5
                 medium.state.period[i] = 2.0 * float(rng.uniform(0.0, 0.01))
                 open_listen_window(medium.state, i, t)
-                medium.next_cycle[i] = t + 0.02
+                medium.state.next_cycle[i] = t + 0.02
             medium.drain(
                 i,
                 t,
@@ -315,7 +314,7 @@ def test_every_reception_has_exactly_one_outcome(loss: float, collisions: bool, 
                 ["first", "random"][step % 2],
             )
             if rng.random() < 0.2:
-                medium.wants[i] = int(rng.integers(-1, 2))
+                medium.state.wants[i] = int(rng.integers(-1, 2))
         if step == 700:
             # A robot fails: what it was receiving is not received.
             dead = int(rng.integers(0, n))
@@ -370,7 +369,7 @@ def test_the_cap_counts_senders() -> None:
     # Robot 0 hears 1, 2, 3 (and 3 twice); a cap of 2 keeps two senders.
     pos = [[2.0, 2.0], [2.1, 2.0], [1.9, 2.0], [2.0, 2.1]]
     motion, medium = make(pos, RadioParams(range=0.4))
-    medium.wants[1:] = -1
+    medium.state.wants[1:] = -1
     for s, t in ((1, 0.0), (2, 0.1), (3, 0.2), (3, 0.3)):
         medium.broadcast(s, t, KIND_BEACON, ())
     heard = medium.drain(0, 1.0, KIND_BEACON, max_signals=2, policy="first")
@@ -387,12 +386,12 @@ def test_a_forager_that_becomes_a_beacon_reads_what_it_heard_as_a_forager() -> N
 
     pos = [[2.0, 2.0], [2.1, 2.0]]
     motion, medium = make(pos, RadioParams(range=0.4), wants=None)
-    medium.wants[0] = KIND_BEACON  # a forager ...
-    medium.keep_all[0] = True  # ... whose role may still change
-    medium.next_cycle[0] = 5.0  # ... at the very instant of the packet
+    medium.state.wants[0] = KIND_BEACON  # a forager ...
+    medium.state.keep_all[0] = True  # ... whose role may still change
+    medium.state.next_cycle[0] = 5.0  # ... at the very instant of the packet
     medium.broadcast(1, 5.0, KIND_FORAGER, (1.0, 0.5, 0.0, 0.0))
-    medium.wants[0] = KIND_FORAGER  # it becomes a beacon at the same instant
-    medium.keep_all[0] = False
+    medium.state.wants[0] = KIND_FORAGER  # it becomes a beacon at the same instant
+    medium.state.keep_all[0] = False
     heard = medium.drain(0, 6.0, KIND_FORAGER)
     assert [r.packet.sender for r in heard] == [1]
 
@@ -638,13 +637,13 @@ CAPTURE_CASES = [
 def test_capture(
     margin: float, n_exp: float, d_near: float, d_far: float, captures: bool, near_first: bool
 ) -> None:
-    _, medium = collision_case([d_near, d_far], capture=margin, n_exp=n_exp)
+    motion, medium = collision_case([d_near, d_far], capture=margin, n_exp=n_exp)
     # The distances the medium sees are the intended ones (exactly, for the dyadic cases).
-    dist = medium.motion.neighbours(0, 1.0)[1]
+    dist = motion.neighbours(0, 1.0)[1]
     np.testing.assert_allclose(dist, [d_near, d_far], rtol=1e-14)
     if d_near == 0.125:
         np.testing.assert_array_equal(dist, [d_near, d_far])
-    medium.log_links = True
+    medium.state.pi[PI.LOG_LINKS] = 1
     first, second = (1, 2) if near_first else (2, 1)
     medium.broadcast(first, 0.000, KIND_BEACON, ())
     medium.broadcast(second, 0.005, KIND_BEACON, ())

@@ -80,7 +80,7 @@ def test_capture(margin_db, near_survives):
         range=1.0, airtime=0.01, collisions=True, capture=margin_db, path_loss_exponent=2.0
     )
     env, _, medium = _bench(3, radio, [(5.0, 5.0), (5.1, 5.0), (5.3, 5.0)])
-    medium.wants[1:] = -1  # only the receiver reads
+    medium.state.wants[1:] = -1  # only the receiver reads
     medium.broadcast(2, 0.0, KIND_BEACON, (2.0,) * 6)  # far first
     medium.broadcast(1, 0.004, KIND_BEACON, (1.0,) * 6)  # near overlaps it
     heard = medium.drain(0, 1.0, KIND_BEACON)
@@ -156,7 +156,7 @@ def test_distance_loss_rises_to_the_edge_of_range():
     radio = RadioParams(range=1.0, loss_model="distance", distance_loss_onset=0.5)
     dists = [0.3, 0.5, 0.625, 0.75, 0.875, 0.999]
     env, _, medium = _bench(len(dists) + 1, radio, [(5.0, 5.0)] + [(5.0 + d, 5.0) for d in dists])
-    medium.wants[:] = -1
+    medium.state.wants[:] = -1
     for k in range(4000):
         medium.broadcast(0, float(k), KIND_BEACON, (0.0,) * 6)
     lost = medium.heard_by[1:, CAUSES.index("lost")] / 4000.0

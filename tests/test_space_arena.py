@@ -162,37 +162,6 @@ def test_nearest_boundary_hand_values(l_arena: Arena) -> None:
     assert l_arena.nearest_boundary(np.empty((0, 2))).shape == (0, 2)
 
 
-def test_in_nest_and_target() -> None:
-    a = make()
-    pts = np.array(
-        [[0.5, 1.25], [0.7999, 1.25], [0.8001, 1.25], [0.5, 1.5499], [2.5, 1.25], [2.2001, 1.25]]
-    )
-    np.testing.assert_array_equal(a.in_nest(pts), [True, True, False, True, False, False])
-    np.testing.assert_array_equal(a.in_target(pts), [False, False, False, False, True, True])
-    # A radius of exact binary value puts an exact boundary point inside.
-    b = make(nest=RegionParams(center=(0.5, 1.25), radius=0.25))
-    assert b.in_nest(np.array([[0.75, 1.25], [0.5, 1.0]])).all()
-
-
-# ------------------------------------------------------------- segment_free
-
-
-@pytest.mark.parametrize(
-    ("a", "b", "free"),
-    [
-        ((0.5, 1.5), (2.5, 1.5), False),  # straight through the upright
-        ((1.3, 1.3), (1.0, 1.0), False),  # vertex to vertex through the interior
-        ((0.5, 0.5), (1.5, 1.5), False),  # touches (1, 1) and then enters
-        ((0.5, 1.5), (1.5, 0.5), True),  # touches the vertex (1, 1) only
-        ((0.5, 1.0), (2.5, 1.0), True),  # runs along the bottom edge
-        ((1.3, 1.3), (1.3, 2.2), True),  # along the notch side of the upright and beyond
-        ((1.5, 1.6), (1.8, 1.4), True),  # inside the convex hull, in the notch
-        ((1.6, 1.6), (1.3, 1.3), True),  # into the notch's concave corner
-        ((2.5, 1.0), (3.5, 1.0), False),  # leaves the rectangle
-        ((0.0, 0.0), (3.0, 0.0), True),  # along a wall
-        ((1.1, 1.5), (1.1, 1.5), False),  # a degenerate segment inside the obstacle
-    ],
-)
 def test_segment_free(l_arena: Arena, a: tuple, b: tuple, free: bool) -> None:
     assert segment_free(l_arena, a, b) is free
     assert segment_free(l_arena, b, a) is free
@@ -356,7 +325,8 @@ def test_shortest_path_overlapping_discs_and_cache() -> None:
     assert length == 0.0
     assert poly.shape == (2, 2)
     np.testing.assert_allclose(poly[0], poly[1])
-    assert a.in_nest(poly).all() and a.in_target(poly).all()
+    assert (np.hypot(*(poly - a.nest_center).T) <= a.nest_radius).all()
+    assert (np.hypot(*(poly - a.target_center).T) <= a.target_radius).all()
     assert a.shortest_path() is first
     assert not poly.flags.writeable
     assert a.lower_bound_round_trip(0.25) == 0.0

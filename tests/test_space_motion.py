@@ -22,6 +22,7 @@ from scipy.spatial.distance import pdist
 
 from eventswarm.config.params import ArenaParams, MotionParams, Obstacle, RegionParams
 from eventswarm.core.state import new_state
+from eventswarm.core.view import StateView
 from eventswarm.space import motion as motion_module
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
@@ -81,7 +82,7 @@ def make_motion(
 ) -> tuple[simpy.Environment, Motion]:
     env = simpy.Environment()
     params = MotionParams(body=body, **kw)
-    return env, Motion(env, params, arena, new_state(n))
+    return env, Motion(env, params, arena, StateView(new_state(n)))
 
 
 def random_spot(motion: Motion, rng: np.random.Generator, tries: int = 5000) -> np.ndarray | None:
@@ -484,7 +485,9 @@ def test_particles_do_not_step_over_a_thin_obstacle() -> None:
     thin = Obstacle(((1.5, 0.2), (1.505, 0.2), (1.505, 2.3), (1.5, 2.3)))
     arena = Arena(ArenaParams(width=3.0, height=2.5, obstacles=(thin,)), NEST, TARGET)
     env = simpy.Environment()
-    motion = Motion(env, MotionParams(body="particle", v0=1.0, dt=0.05), arena, new_state(40))
+    motion = Motion(
+        env, MotionParams(body="particle", v0=1.0, dt=0.05), arena, StateView(new_state(40))
+    )
     rng = np.random.default_rng(3)
     for i in range(40):
         x = 1.3 if i % 2 else 1.7

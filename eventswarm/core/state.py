@@ -57,6 +57,7 @@ __all__ = [
     "compiled",
     "new_state",
     "set_role",
+    "warm_state",
 ]
 
 
@@ -107,9 +108,14 @@ class PF(IntEnum):
     TARGET = 17  #: x, y, radius² of 𝒯 at TARGET .. TARGET + 2 (the one record of where 𝒯 is)
     LISTEN = 20  #: clock.listen, the share of a period spent listening
     SIGMA = 21  #: σ of μ ~ N(1, σ²)
+    WIDTH = 22  #: the arena's width [m]
+    HEIGHT = 23  #: the arena's height [m]
+    BODY_RADIUS = 24  #: a body's radius (0 for points) [m]
+    SENSE = 25  #: motion.sense, the gap at which a body turns away [m]
+    DIAMETER = 26  #: motion.diameter, a disc body's diameter [m]
 
 
-PF_SIZE = 22
+PF_SIZE = 27
 
 
 class PI(IntEnum):
@@ -140,9 +146,10 @@ class PI(IntEnum):
     TURN_UNIFORM = 39  #: 1: the exploration turn α_u is uniform on (−π, π]; 0: N(0, turn_std²)
     ARRIVAL_VELOCITY = 40  #: ṽ of an arrival packet (an ArrivalVelocity)
     PROCESSED = 41  #: arrivals whose packet with γ = r a beacon processed (at least one)
+    DISC = 42  #: 1: disc bodies (they avoid each other and never overlap); 0: points
 
 
-PI_SIZE = 42
+PI_SIZE = 43
 
 
 class ArrivalVelocity(IntEnum):
@@ -357,6 +364,18 @@ class RunState:
         lambda n: np.zeros(5),
         "The range-query grid: origin, cell width and cells per row and column.",
     )
+    # -- the arena's obstacles (eventswarm.space.geometry; the rectangle is in pf) --
+    edges: np.ndarray = _f(
+        lambda n: np.zeros((0, 4)),
+        "Every obstacle edge as (x0, y0, x1, y1), polygon after polygon.",
+    )
+    edge_starts: np.ndarray = _f(
+        lambda n: np.zeros(1, dtype=np.int64),
+        "Polygon p owns edges[edge_starts[p] : edge_starts[p + 1]].",
+    )
+    edge_boxes: np.ndarray = _f(
+        lambda n: np.zeros((0, 4)), "The bounding box (xmin, ymin, xmax, ymax) of each polygon."
+    )
 
     def states(self) -> np.ndarray:
         """Return the current state code of every robot (:mod:`eventswarm.model.states`)."""
@@ -396,6 +415,11 @@ RunState.__doc__ = (RunState.__doc__ or "") + (
 def new_state(n: int) -> RunState:
     """Return the state of a run of ``n`` robots, with nothing in it yet (the fields' initial values)."""
     return RunState(**{name: f.init(n) for name, f in FIELDS.items()})
+
+
+def warm_state() -> Any:
+    """Return the compiled state of two robots, for the kernels' warm-up calls."""
+    return compiled(new_state(2))
 
 
 @jitable

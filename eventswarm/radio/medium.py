@@ -40,7 +40,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Generator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import simpy
@@ -51,21 +50,14 @@ from eventswarm.core.state import (
     PF,
     PI,
     POOL,
-    POOLS,
     QF,
-    QF_COLUMNS,
     QI,
-    QI_COLUMNS,
     LossModel,
-    RunState,
-    compiled,
 )
-from eventswarm.core.streams import BufferedStream, Pools
+from eventswarm.core.streams import BufferedStream
+from eventswarm.core.view import StateView
 from eventswarm.radio import rules
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
-
-if TYPE_CHECKING:
-    from eventswarm.space.motion import Motion
 
 __all__ = ["CAUSES", "Medium", "Packet", "Reception"]
 
@@ -104,12 +96,11 @@ class Medium:
     ----------
     params : RadioParams
         Range, airtime, reception rules and loss model.
-    motion : Motion
-        Where the bodies are (range queries).
-    state : RunState
-        The run's arrays (created by the environment of the run, shared
-        with the robots' compiled cycle); the medium writes its parameters
-        into them.
+    view : StateView
+        The run's state, kept ready for the kernels (created by the
+        environment of the run, shared with the motion and the robots'
+        compiled cycle); the medium writes its parameters into the state and
+        attaches its random pools.
     rng : numpy.random.Generator
         The ``radio`` stream (loss draws, cap subsets).
     noise_rng : numpy.random.Generator
@@ -123,21 +114,18 @@ class Medium:
     def __init__(
         self,
         params: RadioParams,
-        motion: Motion,
-        state: RunState,
+        view: StateView,
         rng: np.random.Generator,
         noise_rng: np.random.Generator,
         sigma2: float,
         log_links: bool = False,
     ) -> None:
         self.params = params
-        self.motion = motion
-        self.n = state.role.shape[0]
+        self.view = view
+        arrays = self.state = view.state
+        self.n = arrays.role.shape[0]
         self.rng = rng
         self.sigma = math.sqrt(sigma2)
-        arrays = self.state = state
-        #: The same arrays as the kernels take them (:func:`eventswarm.core.state.compiled`).
-        self.kernel_state: Any = None
         self.backoffs = 0
         self.csma_dropped = 0
         self._airtime = {kind: self.airtime(kind) for kind in (KIND_BEACON, KIND_FORAGER)}
@@ -167,49 +155,22 @@ class Medium:
         #: returns which receptions are lost (see :mod:`eventswarm.swarm.faults`).
         self._blackout: Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None = None
         self._ge_bad: dict[tuple[int, int], bool] = {}
-        self.pools = Pools(arrays.rand, arrays.pi[PI.POOL_AT : PI.POOL_AT + POOLS])
+        pools = view.pools
         # Each pool its own generator: how much one pool draws never shifts another.
         cap_rng = np.random.default_rng(rng.integers(2**63))
         loss_rng = np.random.default_rng(rng.integers(2**63))
         if self.sigma > 0.0:
             sigma = self.sigma
-            self.pools.attach(POOL.MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
+            pools.attach(POOL.MU, lambda m: 1.0 + sigma * noise_rng.standard_normal(m))
         else:
             arrays.rand[POOL.MU] = 1.0
-            self.pools.attach(POOL.MU, np.ones)
-        self.pools.attach(POOL.CAP, cap_rng.random)
+            pools.attach(POOL.MU, np.ones)
+        pools.attach(POOL.CAP, cap_rng.random)
         if pi[PI.LOSS_MODEL] in (LossModel.BERNOULLI, LossModel.DISTANCE):
-            self.pools.attach(POOL.LOSS, loss_rng.random)
-        #: The motion's version the store's range-query grid is from.
-        self.grid_version = -1
-        self.ready()
+            pools.attach(POOL.LOSS, loss_rng.random)
+        view.ready()
 
-    # -- the arrays ---------------------------------------------------------------
-
-    @property
-    def wants(self) -> NDArray[np.int64]:
-        """The packet kind each robot reads (−1: none), kept up to date by the world."""
-        return self.state.wants
-
-    @property
-    def keep_all(self) -> NDArray[np.int64]:
-        """1 for robots whose role may still change to one that reads other packets."""
-        return self.state.keep_all
-
-    @property
-    def next_cycle(self) -> NDArray[np.float64]:
-        """Time of each robot's next cycle, kept up to date by the robots."""
-        return self.state.next_cycle
-
-    @property
-    def log_links(self) -> bool:
-        """Whether every settled reception is kept for :meth:`link_table`."""
-        return bool(self.state.pi[PI.LOG_LINKS])
-
-    @log_links.setter
-    def log_links(self, on: bool) -> None:
-        self.state.pi[PI.LOG_LINKS] = on
-        self.ready()
+    # -- the channel's parameters -------------------------------------------------
 
     @property
     def blackout(self) -> Callable[[float, int, NDArray[np.intp]], NDArray[np.bool_]] | None:
@@ -227,48 +188,6 @@ class Medium:
     def sends_in_python(self) -> bool:
         """Whether packets must go through :meth:`broadcast`: a loss model or fault decided in Python."""
         return self._blackout is not None or self.state.pi[PI.LOSS_MODEL] == LossModel.EXTERNAL
-
-    def ready(self) -> Any:
-        """Bring the store up to date for a kernel call (the range-query grid, room in every pool); return it as kernels take it."""
-        s = self.state
-        need = self.n + 2
-        if self.pools.low(need):
-            self.pools.top_up(need)
-        replaced = self.kernel_state is None
-        rows = s.qf.shape[0]
-        used = int(s.pi[PI.RECEPTIONS])
-        if rows - used < need:
-            self._grow_receptions(max(2 * rows, used + 2 * need))
-            replaced = True
-        if s.pi[PI.LOG_LINKS] and s.links.shape[0] - s.pi[PI.LINKS_USED] < used + need:
-            links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
-            links[: s.links.shape[0]] = s.links
-            s.links = links
-            replaced = True
-        motion = self.motion
-        if motion.version != self.grid_version:
-            self.grid_version = motion.version
-            grid = motion.grid(self.params.range)
-            if grid is not None:
-                s.grid_start, s.grid_order, s.grid_frame = grid
-                replaced = True
-        if replaced:
-            # The kernels' structure holds the arrays themselves: build it
-            # again when one of them was replaced.
-            self.kernel_state = compiled(s)
-        return self.kernel_state
-
-    def _grow_receptions(self, rows: int) -> None:
-        s = self.state
-        old = s.qf.shape[0]
-        qf = np.zeros((rows, QF_COLUMNS))
-        qi = np.zeros((rows, QI_COLUMNS), dtype=np.int64)
-        qf[:old], qi[:old] = s.qf, s.qi
-        # The new rows head the free list.
-        qi[old:, QI.NEXT] = np.arange(old + 1, rows + 1)
-        qi[-1, QI.NEXT] = s.pi[PI.FREE]
-        s.pi[PI.FREE] = old
-        s.qf, s.qi = qf, qi
 
     # -- physics ------------------------------------------------------------------
 
@@ -314,7 +233,7 @@ class Medium:
 
     def broadcast(self, sender: int, t0: float, kind: int, payload: tuple[float, ...]) -> Packet:
         """Put a packet of ``sender`` on the air at ``t0`` (see :func:`eventswarm.radio.rules.send`)."""
-        s = self.ready()
+        s = self.view.ready()
         m = rules.neighbours(s, sender)
         lost = _NO_LOSS
         if self.sends_in_python():
@@ -363,7 +282,7 @@ class Medium:
         subset when ``policy`` is ``"random"`` (as the authors' code did) and
         the earliest receptions when it is ``"first"``.
         """
-        s = self.ready()
+        s = self.view.ready()
         rows = rules.drain(s, i, t, kind, max_signals, policy == "first")
         out = [self._reception(int(q)) for q in rows]
         for q in rows:
@@ -405,11 +324,11 @@ class Medium:
 
     def retire(self, i: int) -> None:
         """Robot ``i`` leaves: what it was receiving is counted as not received."""
-        rules.retire(self.ready(), i)
+        rules.retire(self.view.ready(), i)
 
     def flush(self) -> None:
         """At the end of a run, count what is left in buffers by its state then."""
-        rules.flush(self.ready())
+        rules.flush(self.view.ready())
 
     # -- results ------------------------------------------------------------------
 

@@ -30,10 +30,9 @@ from eventswarm.core.state import (
     STATE_TYPE,
     LossModel,
     RunState,
-    compiled,
-    new_state,
+    warm_state,
 )
-from eventswarm.space.cellgrid import grid_query, scan_query
+from eventswarm.space.cellgrid import query
 
 __all__ = [
     "drain",
@@ -44,19 +43,12 @@ __all__ = [
     "release",
     "retire",
     "send",
-    "warm_store",
 ]
 
 #: Flags of a reception, one per outcome other than ``delivered``.
 HD, NL, COLL, LOST, CAP = 1, 2, 4, 8, 16
 #: Outcome codes, in ``medium.CAUSES`` order.
 DELIVERED, CAPPED = 0, 5
-
-
-def warm_store() -> object:
-    """Return a store of two robots, for warm-up calls."""
-    n = 2
-    return compiled(new_state(n))
 
 
 @jitable
@@ -94,10 +86,16 @@ def draw(s: RunState, pool: int) -> float:
 @kernel(signature=nt.int64(STATE_TYPE, nt.int64))
 def neighbours(s: RunState, i: int) -> int:
     """Put the active robots within δ of robot ``i`` into ``s.found`` / ``s.dist`` (by id); return how many."""
-    if s.grid_start.size == 0:
-        return scan_query(s.pos, s.active, i, s.pf[PF.RANGE], s.found, s.dist)
-    return grid_query(
-        s.pos, i, s.pf[PF.RANGE], s.grid_start, s.grid_order, s.grid_frame, s.found, s.dist
+    return query(
+        s.pos,
+        s.active,
+        i,
+        s.pf[PF.RANGE],
+        s.grid_start,
+        s.grid_order,
+        s.grid_frame,
+        s.found,
+        s.dist,
     )
 
 
@@ -123,7 +121,7 @@ def _settle_row(s: RunState, q: int, cause: int) -> None:
     _settle(s, s.qi[q, QI.RECEIVER], cause, s.qf[q, QF.T0], s.qi[q, QI.SENDER])
 
 
-@kernel(warm=lambda: (warm_store(), 0), inline=True)
+@kernel(warm=lambda: (warm_state(), 0), inline=True)
 def release(s: RunState, q: int) -> None:
     """Give reception row ``q`` back to the pool."""
     s.qi[q, QI.NEXT] = s.pi[PI.FREE]
@@ -132,7 +130,7 @@ def release(s: RunState, q: int) -> None:
 
 
 def _warm_receive() -> tuple[object, ...]:
-    return (warm_store(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
+    return (warm_state(), 0, 1, 0.0, 0.0, 0, np.zeros(6), 1.0, 0.1, 0)
 
 
 @kernel(warm=_warm_receive)
@@ -421,7 +419,7 @@ def drain(
     return wanted[:nw]
 
 
-@kernel(warm=lambda: (warm_store(), 0))
+@kernel(warm=lambda: (warm_state(), 0))
 def retire(s: RunState, i: int) -> None:
     """Robot ``i`` leaves: what it was receiving is counted as not received."""
     q = s.head[i]
@@ -435,7 +433,7 @@ def retire(s: RunState, i: int) -> None:
     s.live[i] = -1
 
 
-@kernel(warm=lambda: (warm_store(),))
+@kernel(warm=lambda: (warm_state(),))
 def flush(s: RunState) -> None:
     """Count what is left in every buffer by its state now, and empty the buffers."""
     for i in range(s.role.shape[0]):

@@ -1,4 +1,4 @@
-"""Geometry of the domain 𝒟: free space, region tests, sampling and path bounds.
+"""Geometry of the domain 𝒟: free space, sampling and path bounds.
 
 The arena is the rectangle ``[0, width] × [0, height]`` minus the union of the
 obstacles. Free space is treated as a *closed* set: a point on a wall or on an
@@ -22,27 +22,14 @@ from shapely.geometry import MultiPolygon, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from eventswarm.config.params import ArenaParams, RegionParams
-from eventswarm.model.equations import in_disc
 from eventswarm.space.geometry import contains_points
 from eventswarm.space.paths import shortest_route
-from eventswarm.space.sampling import rejection_sample
+from eventswarm.space.sampling import QUAD_SEGS, FreeSampling
 
 if TYPE_CHECKING:
     from eventswarm.config.params import Scenario
 
 __all__ = ["Arena"]
-
-#: Segments per quarter circle when eroding free space. GEOS places the arc
-#: vertices on the true circle, so the chords let through points up to
-#: ``clearance * (1 - cos(pi / 128)) ≈ 3e-4 * clearance`` closer to an
-#: obstacle corner than asked; 32 keeps that far below any body size.
-_QUAD_SEGS = 32
-
-
-def _in_disc(xy: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
-    """Test whether points lie in the closed disc of ``center`` and ``radius`` (:func:`eventswarm.model.equations.in_disc`)."""
-    pts = _as_points(xy)
-    return np.asarray(in_disc(pts[:, 0], pts[:, 1], center[0], center[1], radius**2), dtype=bool)
 
 
 def _as_points(xy: np.ndarray) -> np.ndarray:
@@ -66,7 +53,7 @@ def _as_points(xy: np.ndarray) -> np.ndarray:
     return pts
 
 
-class Arena:
+class Arena(FreeSampling):
     """The bounded domain 𝒟 with its obstacles, nest 𝒮 and target 𝒯.
 
     Parameters
@@ -83,9 +70,13 @@ class Arena:
     width, height : float
         Size of the rectangle ``[0, width] × [0, height]`` [m].
     nest_center, target_center : numpy.ndarray
-        Centres c_S and c_T, shape ``(2,)`` [m].
+        Centres c_S and c_T as the scenario gives them, shape ``(2,)`` [m]:
+        where the run starts. Where 𝒮 and 𝒯 are during a run is the run's
+        state (``RunState.pf`` at ``PF.NEST`` and ``PF.TARGET``), which a
+        ``move-target`` fault changes; the arena answers for the scenario's
+        discs only (its sampling and its path bound).
     nest_radius, target_radius : float
-        Radii r_S and r_T [m].
+        Radii r_S and r_T [m], as the scenario gives them.
     obstacles : list of shapely.geometry.Polygon
         The obstacle polygons, as given (not clipped to the rectangle).
     free : shapely.geometry.Polygon or shapely.geometry.MultiPolygon
@@ -93,6 +84,9 @@ class Arena:
         if the obstacles cut the arena into several pieces.
     free_area : float
         Area of ``free`` [m²].
+
+    Drawing points in free space (:meth:`sample_free`, :meth:`sample_disc`)
+    is :class:`~eventswarm.space.sampling.FreeSampling`'s.
 
     Raises
     ------
@@ -220,7 +214,7 @@ class Arena:
             else:
                 # Built once per distinct clearance (typically one per body
                 # size): buffering is costly, the prepared point test is not.
-                geom = self.free.buffer(-key, quad_segs=_QUAD_SEGS)
+                geom = self.free.buffer(-key, quad_segs=QUAD_SEGS)
                 shapely.prepare(geom)
             self._eroded[key] = geom
         return geom
@@ -350,36 +344,6 @@ class Arena:
                 out[cand[nearer]] = q[nearer]
         return out
 
-    def in_nest(self, xy: np.ndarray) -> np.ndarray:
-        """Test whether points lie in the nest, ``|x - c_S| <= r_S``.
-
-        Parameters
-        ----------
-        xy : numpy.ndarray
-            Points, shape ``(n, 2)``.
-
-        Returns
-        -------
-        numpy.ndarray
-            Boolean array of shape ``(n,)``.
-        """
-        return _in_disc(xy, self.nest_center, self.nest_radius)
-
-    def in_target(self, xy: np.ndarray) -> np.ndarray:
-        """Test whether points lie in the target, ``|x - c_T| <= r_T``.
-
-        Parameters
-        ----------
-        xy : numpy.ndarray
-            Points, shape ``(n, 2)``.
-
-        Returns
-        -------
-        numpy.ndarray
-            Boolean array of shape ``(n,)``.
-        """
-        return _in_disc(xy, self.target_center, self.target_radius)
-
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Test whether a straight segment stays in free space.
 
@@ -423,165 +387,6 @@ class Arena:
             out[~point] = shapely.covers(self.free, lines)
         return out
 
-    # --------------------------------------------------------------- sampling
-
-    def sample_free(self, rng: np.random.Generator, n: int, clearance: float = 0.0) -> np.ndarray:
-        """Draw points uniformly in free space eroded by ``clearance``.
-
-        Parameters
-        ----------
-        rng : numpy.random.Generator
-            Source of randomness.
-        n : int
-            Number of points.
-        clearance : float, optional
-            Minimum distance to every wall and obstacle [m], default 0.
-
-        Returns
-        -------
-        numpy.ndarray
-            Points of shape ``(n, 2)``, all satisfying ``contains(., clearance)``.
-
-        Raises
-        ------
-        ValueError
-            If no free space is left at that clearance.
-        """
-        geom = self._free_eroded(clearance)
-        if n <= 0:
-            return np.empty((0, 2))
-        if geom.is_empty or geom.area <= 0.0:
-            raise ValueError(f"no free space with clearance {clearance}")
-        x0, y0, x1, y1 = geom.bounds
-        lo, hi = np.array([x0, y0]), np.array([x1, y1])
-        rate = geom.area / ((x1 - x0) * (y1 - y0))
-        return rejection_sample(
-            n,
-            lambda m: rng.uniform(lo, hi, size=(m, 2)),
-            lambda p: self.contains(p, clearance),
-            rate,
-        )
-
-    def sample_disc(
-        self,
-        rng: np.random.Generator,
-        center: np.ndarray,
-        radius: float,
-        n: int,
-        clearance: float = 0.0,
-    ) -> np.ndarray:
-        """Draw points uniformly in a disc intersected with eroded free space.
-
-        Parameters
-        ----------
-        rng : numpy.random.Generator
-            Source of randomness.
-        center : numpy.ndarray
-            Disc centre, shape ``(2,)`` [m].
-        radius : float
-            Disc radius [m].
-        n : int
-            Number of points.
-        clearance : float, optional
-            Minimum distance to every wall and obstacle [m], default 0.
-
-        Returns
-        -------
-        numpy.ndarray
-            Points of shape ``(n, 2)``, each within ``radius`` of ``center``
-            and satisfying ``contains(., clearance)``.
-
-        Raises
-        ------
-        ValueError
-            If the disc does not meet free space at that clearance.
-        """
-        c = np.asarray(center, dtype=float).reshape(2)
-        if n <= 0:
-            return np.empty((0, 2))
-        rate = self.disc_rate(c, radius, clearance)
-
-        def propose(m: int) -> np.ndarray:
-            u = rng.uniform(0.0, 1.0, m)
-            return self.disc_points(c, radius, u, rng.uniform(0.0, 2.0 * math.pi, m))
-
-        return rejection_sample(n, propose, lambda p: self.contains(p, clearance), rate)
-
-    @staticmethod
-    def disc_points(
-        center: np.ndarray, radius: float, u: np.ndarray, angle: np.ndarray
-    ) -> np.ndarray:
-        """Map uniform draws to points of a disc, uniform in area.
-
-        Parameters
-        ----------
-        center : numpy.ndarray
-            Disc centre, shape ``(2,)`` [m].
-        radius : float
-            Disc radius [m].
-        u : numpy.ndarray
-            Draws from U[0, 1), shape ``(m,)``: the square of the relative distance from the centre.
-        angle : numpy.ndarray
-            Draws from U[0, 2π), shape ``(m,)`` [rad].
-
-        Returns
-        -------
-        numpy.ndarray
-            Points, shape ``(m, 2)``.
-        """
-        # sqrt of a uniform radius makes the density uniform in area.
-        r = radius * np.sqrt(u)
-        # The C library's cos and sin: numpy's take a vectorised path on processors
-        # with AVX-512 that may round otherwise, and a release position is a trajectory.
-        a = np.asarray(angle, dtype=float).tolist()
-        cos = np.fromiter(map(math.cos, a), dtype=float, count=len(a))
-        sin = np.fromiter(map(math.sin, a), dtype=float, count=len(a))
-        return center + np.column_stack((r * cos, r * sin))
-
-    def disc_rate(self, center: np.ndarray, radius: float, clearance: float = 0.0) -> float:
-        """Return the share of a disc's area that is free space at ``clearance``.
-
-        Parameters
-        ----------
-        center : numpy.ndarray
-            Disc centre, shape ``(2,)`` [m].
-        radius : float
-            Disc radius [m].
-        clearance : float, optional
-            Minimum distance to every wall and obstacle [m], default 0.
-
-        Returns
-        -------
-        float
-            In ``(0, 1]``; the acceptance rate of :meth:`sample_disc`'s proposals.
-
-        Raises
-        ------
-        ValueError
-            If the radius is not positive or the disc does not meet free space.
-        """
-        if not radius > 0.0:
-            raise ValueError(f"radius must be > 0, got {radius}")
-        overlap = self._disc_free_area(center, float(radius), float(clearance))
-        if overlap <= 0.0:
-            raise ValueError(f"disc at {tuple(center)} of radius {radius} has no free space")
-        return min(1.0, overlap / (math.pi * radius**2))
-
-    def _disc_free_area(self, center: np.ndarray, radius: float, clearance: float) -> float:
-        """Area of free space at ``clearance`` inside the disc, cached.
-
-        Releases draw one robot at a time from the same nest disc: the GEOS
-        buffer and intersection that size the batches are made once per disc.
-        """
-        key = (float(center[0]), float(center[1]), radius, clearance)
-        area = self._disc_area.get(key)
-        if area is None:
-            geom = self._free_eroded(clearance)
-            # The polygonal disc only sizes batches; proposals use the exact disc.
-            disc = Point(center).buffer(radius, quad_segs=_QUAD_SEGS)
-            area = self._disc_area[key] = float(geom.intersection(disc).area)
-        return area
-
     # ------------------------------------------------------------ path bound
 
     def shortest_path(self) -> tuple[float, np.ndarray]:
@@ -621,7 +426,7 @@ class Arena:
         for name, c, r in (("nest", cs, self.nest_radius), ("target", ct, self.target_radius)):
             if not self.contains(c)[0]:
                 raise ValueError(f"{name} centre {tuple(c)} is not in free space")
-            if r > 0.0 and not self.free.covers(Point(c).buffer(r, quad_segs=_QUAD_SEGS)):
+            if r > 0.0 and not self.free.covers(Point(c).buffer(r, quad_segs=QUAD_SEGS)):
                 warnings.warn(
                     f"{name} disc is not obstacle-free; the path length is approximate",
                     stacklevel=2,

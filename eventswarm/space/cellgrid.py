@@ -7,7 +7,9 @@ swarm size. The grid spans the bounding box of the bodies it holds, with at
 most 1024 cells a side.
 
 For small swarms a plain compiled scan of every body is cheaper than building
-a grid: :func:`scan_neighbours` is that scan.
+a grid: :func:`scan_query` is that scan. :func:`query` is the one range query
+(on the grid, or by the scan when the grid is empty), :func:`neighbours` its
+face for Python.
 
 Results are sorted by id, so that what a query returns does not depend on the
 layout of the grid.
@@ -23,12 +25,13 @@ from eventswarm.core.jit import kernel
 from eventswarm.core.numeric import hypot
 
 __all__ = [
+    "NO_GRID",
     "build_grid",
     "close_pairs",
-    "grid_neighbours",
     "grid_query",
+    "neighbours",
     "pairs_into",
-    "scan_neighbours",
+    "query",
     "scan_query",
 ]
 
@@ -173,20 +176,6 @@ def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     dist[:m] = dist[m : 2 * m]
 
 
-# Range queries from Python (tests, analysis): a run queries through
-# eventswarm.radio.rules.neighbours, so these are not warmed up, and compile (once)
-# when first called.
-@kernel()
-def grid_neighbours(
-    pos: np.ndarray, i: int, r: float, start: np.ndarray, order: np.ndarray, frame: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Bodies of the grid other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances."""
-    found = np.empty(2 * order.size, dtype=np.int64)
-    dist = np.empty(2 * order.size)
-    m = grid_query(pos, i, r, start, order, frame, found, dist)
-    return found[:m].copy(), dist[:m].copy()
-
-
 @kernel(inline=True)
 def scan_query(
     pos: np.ndarray, active: np.ndarray, i: int, r: float, found: np.ndarray, dist: np.ndarray
@@ -206,15 +195,52 @@ def scan_query(
     return m
 
 
+@kernel(inline=True)
+def query(
+    pos: np.ndarray,
+    active: np.ndarray,
+    i: int,
+    r: float,
+    start: np.ndarray,
+    order: np.ndarray,
+    frame: np.ndarray,
+    found: np.ndarray,
+    dist: np.ndarray,
+) -> int:
+    """Write into ``found`` and ``dist`` the active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by id; return how many.
+
+    The one range query: on the grid (``start``, ``order``, ``frame``, from
+    :func:`build_grid` over the active bodies), or by a scan of every body
+    when the grid is empty (``start.size == 0``). ``found`` and ``dist``
+    need room for twice the bodies.
+    """
+    if start.size == 0:
+        return scan_query(pos, active, i, r, found, dist)
+    return grid_query(pos, i, r, start, order, frame, found, dist)
+
+
+#: The grid of no cells: :func:`query` and :func:`neighbours` then scan every body.
+NO_GRID = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(5))
+
+
+# From Python (the motion's queries, tests, analysis): a run queries through
+# eventswarm.radio.rules.neighbours, so this is not warmed up, and compiles (once)
+# when first called.
 @kernel()
-def scan_neighbours(
-    pos: np.ndarray, active: np.ndarray, i: int, r: float
+def neighbours(
+    pos: np.ndarray,
+    active: np.ndarray,
+    i: int,
+    r: float,
+    start: np.ndarray,
+    order: np.ndarray,
+    frame: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Active bodies other than ``i`` within ``r`` (inclusive) of body ``i``, by a scan of all."""
+    """Return the active bodies other than ``i`` within ``r`` (inclusive) of body ``i``: ids (sorted) and distances (see :func:`query`)."""
     n = pos.shape[0]
-    found = np.empty(n, dtype=np.int64)
-    dist = np.empty(n)
-    m = scan_query(pos, active, i, r, found, dist)
+    found = np.empty(2 * n, dtype=np.int64)
+    dist = np.empty(2 * n)
+    m = query(pos, active, i, r, start, order, frame, found, dist)
     return found[:m].copy(), dist[:m].copy()
 
 

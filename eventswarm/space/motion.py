@@ -20,7 +20,7 @@ constraint is not made: the body stays where it is for that step, so the
 constraints hold exactly, at every step, for every body.
 
 The step itself is one compiled kernel (:func:`eventswarm.space.motion_step.motion_step`)
-over the arrays of this class; obstacles reach it as edge arrays.
+over the run's state, where this class writes the arena's obstacles as edge arrays.
 
 The module also answers range queries (who is within δ of a robot) for the
 radio: a compiled scan of every body in small swarms, and above
@@ -38,11 +38,12 @@ import simpy
 from numpy.typing import NDArray
 
 from eventswarm.config.params import MotionParams
-from eventswarm.space.cellgrid import build_grid, grid_neighbours, scan_neighbours
+from eventswarm.core.state import PF, PI
+from eventswarm.space.cellgrid import NO_GRID, build_grid, neighbours
 from eventswarm.space.motion_step import motion_step
 
 if TYPE_CHECKING:
-    from eventswarm.core.state import RunState
+    from eventswarm.core.view import StateView
     from eventswarm.space.arena import Arena
 
 __all__ = ["Motion"]
@@ -69,10 +70,12 @@ class Motion:
         Body model, speed and step.
     arena : Arena
         The geometry bodies must respect.
-    state : RunState
+    view : StateView
         The run's state, which holds the bodies' arrays (``pos``, ``heading``,
-        ``speed``, ``active``, ``motion_time``); its robots are inactive
-        until :meth:`place` is called.
+        ``speed``, ``active``, ``motion_time``; its robots are inactive until
+        :meth:`place` is called) and into which the motion writes the arena
+        and the body model the compiled step reads. The motion gives the view
+        its range-query grid.
 
     Attributes
     ----------
@@ -84,12 +87,13 @@ class Motion:
     """
 
     def __init__(
-        self, env: simpy.Environment, params: MotionParams, arena: Arena, state: RunState
+        self, env: simpy.Environment, params: MotionParams, arena: Arena, view: StateView
     ) -> None:
         self.env = env
         self.params = params
         self.arena = arena
-        self.state = state
+        self.view = view
+        state = self.state = view.state
         self.n = state.pos.shape[0]
         self.disc = params.body == "disc"
         self.radius = params.diameter / 2.0 if self.disc else 0.0
@@ -100,13 +104,23 @@ class Motion:
         self.speed = state.speed
         self.active = state.active
         self.steps = 0
-        self._edges, self._starts, self._boxes = arena.edge_arrays()
+        self._write_geometry()
         #: Changes whenever a body moves, arrives or leaves.
         self.version = 0
         # The range-query grid, and the (version, radius) it was built for.
         self._grid: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None
         self._grid_key: tuple[int, float] | None = None
+        view.track(self)
         env.process(self._run())
+
+    def _write_geometry(self) -> None:
+        """Write the arena and the body model into the state, where the compiled step reads them."""
+        s, p = self.state, self.params
+        s.edges, s.edge_starts, s.edge_boxes = self.arena.edge_arrays()
+        s.pf[PF.WIDTH], s.pf[PF.HEIGHT] = self.arena.width, self.arena.height
+        s.pf[PF.BODY_RADIUS], s.pf[PF.SENSE], s.pf[PF.DIAMETER] = self.radius, p.sense, p.diameter
+        s.pi[PI.DISC] = self.disc
+        self.view.changed()
 
     @property
     def t_pos(self) -> float:
@@ -155,10 +169,7 @@ class Motion:
         above (plus one O(n) grid build per motion step).
         """
         grid = self.grid(r)
-        if grid is None:
-            return scan_neighbours(self.pos, self.active, i, float(r))
-        start, order, frame = grid
-        return grid_neighbours(self.pos, i, float(r), start, order, frame)
+        return neighbours(self.pos, self.active, i, float(r), *(NO_GRID if grid is None else grid))
 
     def grid(
         self, r: float
@@ -191,21 +202,9 @@ class Motion:
     def step(self, dt: float) -> None:
         """Advance every moving body by one step of ``dt`` seconds (see :mod:`eventswarm.space.motion_step`)."""
         self.steps += 1
+        # The step reads only arrays the state never replaces: any build
+        # of the compiled structure will do (and the positions it would take
+        # a grid of are still those of the last version).
+        compiled = self.view.compiled
+        motion_step(self.view.ready() if compiled is None else compiled, float(dt))
         self.version += 1
-        p = self.params
-        motion_step(
-            self.pos,
-            self.heading,
-            self.speed,
-            self.active,
-            float(dt),
-            self.radius,
-            p.sense,
-            p.diameter,
-            self.disc,
-            self.arena.width,
-            self.arena.height,
-            self._edges,
-            self._starts,
-            self._boxes,
-        )

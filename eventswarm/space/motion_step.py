@@ -29,6 +29,7 @@ import numpy as np
 
 from eventswarm.core.jit import kernel
 from eventswarm.core.numeric import SLACK, hypot
+from eventswarm.core.state import PF, PI, RunState, warm_state
 from eventswarm.space.cellgrid import close_pairs
 from eventswarm.space.geometry import contains, may_be_near, nearest_boundary, segments_touch
 
@@ -72,104 +73,79 @@ def _undo_overlaps(
                     moved[a] = False
 
 
-def _warm_step() -> tuple[object, ...]:
-    pos = np.array([[0.5, 0.5], [0.53, 0.5], [0.1, 0.9], [0.95, 0.05]])
-    edges = np.array([[0.7, 0.7], [0.8, 0.7], [0.8, 0.8], [0.7, 0.8]])
-    edges = np.column_stack((edges, np.roll(edges, -1, axis=0)))
-    starts = np.array([0, 4], dtype=np.int64)
-    boxes = np.array([[0.7, 0.7, 0.8, 0.8]])
-    return (
-        pos,
-        np.zeros(4),
-        np.full(4, 0.25),
-        np.ones(4, dtype=np.bool_),
-        0.05,
-        0.02,
-        0.02,
-        0.04,
-        True,
-        1.0,
-        1.0,
-        edges,
-        starts,
-        boxes,
-    )
-
-
-@kernel(warm=_warm_step)
-def motion_step(
-    pos: np.ndarray,
-    heading: np.ndarray,
-    speed: np.ndarray,
-    active: np.ndarray,
-    dt: float,
-    radius: float,
-    sense: float,
-    diameter: float,
-    disc: bool,
-    width: float,
-    height: float,
-    edges: np.ndarray,
-    starts: np.ndarray,
-    boxes: np.ndarray,
-) -> float:
-    """Advance every moving body by one step of ``dt`` (in place); return the largest step length.
-
-    Parameters
-    ----------
-    pos, heading, speed, active : ndarray
-        Positions (n, 2), headings α, speeds and presence of the bodies;
-        ``pos`` and ``heading`` are updated.
-    dt : float
-        The step [s].
-    radius, sense, diameter : float
-        Body radius (0 for points), sensing gap and disc diameter [m].
-    disc : bool
-        Disc bodies (avoid each other and never overlap) or points.
-    width, height, edges, starts, boxes
-        The arena (see :mod:`eventswarm.space.geometry`).
-    """
-    n = pos.shape[0]
-    movers = np.flatnonzero(active & (speed > 0.0))
-    if movers.size == 0:
-        return 0.0
-    nx = np.zeros(n)
-    ny = np.zeros(n)
-    wall_reach = radius + sense
-    longest = 0.0
+@kernel()
+def _wall_normals(s: RunState, movers: np.ndarray, nx: np.ndarray, ny: np.ndarray) -> None:
+    """Add to (nx, ny) the unit normal of the nearest wall or obstacle point of each mover within ``radius + sense``."""
+    pos, width, height = s.pos, s.pf[PF.WIDTH], s.pf[PF.HEIGHT]
+    wall_reach = s.pf[PF.BODY_RADIUS] + s.pf[PF.SENSE]
     for i in movers:
-        longest = max(longest, speed[i] * dt)
-        if not may_be_near(pos[i, 0], pos[i, 1], wall_reach, width, height, boxes):
+        if not may_be_near(pos[i, 0], pos[i, 1], wall_reach, width, height, s.edge_boxes):
             # Most bodies are in the open: no edge to measure.
             continue
-        qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, edges)
+        qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, s.edges)
         if d < wall_reach and d > 0.0:
             nx[i] += (pos[i, 0] - qx) / d
             ny[i] += (pos[i, 1] - qy) / d
-    ids = np.flatnonzero(active)
-    # A hair under the diameter: bodies exactly touching do not overlap, and
-    # this keeps rounding from undoing a touching move forever.
-    limit = diameter * (1.0 - SLACK)
-    pa = pb = np.empty(0, dtype=np.int64)
-    m = 0
-    if disc:
-        # One pair search serves the contacts and the overlaps after the
-        # move: two bodies closer than `limit` after it were closer than
-        # `limit` plus two steps before (1 nm covers rounding).
-        reach = diameter + sense
-        pa, pb, pd = close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + SLACK))
-        m = pa.size
-        for k in range(m):
-            a, b, d = pa[k], pb[k], pd[k]
-            if d > 0.0 and d <= reach:
-                ux, uy = (pos[a, 0] - pos[b, 0]) / d, (pos[a, 1] - pos[b, 1]) / d
-                nx[a] += ux
-                ny[a] += uy
-                nx[b] -= ux
-                ny[b] -= uy
 
-    old = np.empty((n, 2))
-    moved = np.zeros(n, dtype=np.bool_)
+
+@kernel()
+def _disc_normals(
+    s: RunState, limit: float, longest: float, nx: np.ndarray, ny: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Add to (nx, ny) the unit normals of the disc contacts; return every pair that could overlap after the move.
+
+    One pair search serves the contacts and the overlaps after the move: two
+    bodies closer than ``limit`` after it were closer than ``limit`` plus two
+    steps before (1 nm covers rounding).
+    """
+    pos = s.pos
+    reach = s.pf[PF.DIAMETER] + s.pf[PF.SENSE]
+    ids = np.flatnonzero(s.active)
+    pa, pb, pd = close_pairs(pos, ids, reach, max(reach, limit + 2.0 * longest + SLACK))
+    for k in range(pa.size):
+        a, b, d = pa[k], pb[k], pd[k]
+        if d > 0.0 and d <= reach:
+            ux, uy = (pos[a, 0] - pos[b, 0]) / d, (pos[a, 1] - pos[b, 1]) / d
+            nx[a] += ux
+            ny[a] += uy
+            nx[b] -= ux
+            ny[b] -= uy
+    return pa, pb
+
+
+@kernel()
+def _crosses_obstacle(edges: np.ndarray, x: float, y: float, bx: float, by: float) -> bool:
+    """Whether the straight move from (x, y) to (bx, by) touches an obstacle edge."""
+    x0, x1, y0, y1 = min(x, bx), max(x, bx), min(y, by), max(y, by)
+    for k in range(edges.shape[0]):
+        # Segments that touch have overlapping boxes: most edges are
+        # rejected by four comparisons.
+        if (
+            max(edges[k, 0], edges[k, 2]) < x0
+            or min(edges[k, 0], edges[k, 2]) > x1
+            or max(edges[k, 1], edges[k, 3]) < y0
+            or min(edges[k, 1], edges[k, 3]) > y1
+        ):
+            continue
+        if segments_touch(x, y, bx, by, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3]):
+            return True
+    return False
+
+
+@kernel()
+def _move(
+    s: RunState,
+    movers: np.ndarray,
+    dt: float,
+    nx: np.ndarray,
+    ny: np.ndarray,
+    old: np.ndarray,
+    moved: np.ndarray,
+) -> None:
+    """Turn each mover away from its contacts (a reflection about their tangent), then move it if it may."""
+    pos, heading, speed = s.pos, s.heading, s.speed
+    radius, width, height = s.pf[PF.BODY_RADIUS], s.pf[PF.WIDTH], s.pf[PF.HEIGHT]
+    disc = s.pi[PI.DISC] != 0
     for i in movers:
         length = hypot(nx[i], ny[i])
         if length > 0.0:
@@ -182,28 +158,47 @@ def motion_step(
         x, y = pos[i, 0], pos[i, 1]
         bx = x + step * math.cos(heading[i])
         by = y + step * math.sin(heading[i])
-        ok = contains(bx, by, radius, width, height, edges, starts, boxes)
+        ok = contains(bx, by, radius, width, height, s.edges, s.edge_starts, s.edge_boxes)
         if ok and not disc:
             # A point can step over an obstacle thinner than its step; a disc
             # cannot (its step is shorter than its diameter).
-            x0, x1, y0, y1 = min(x, bx), max(x, bx), min(y, by), max(y, by)
-            for k in range(edges.shape[0]):
-                # Segments that touch have overlapping boxes: most edges are
-                # rejected by four comparisons.
-                if (
-                    max(edges[k, 0], edges[k, 2]) < x0
-                    or min(edges[k, 0], edges[k, 2]) > x1
-                    or max(edges[k, 1], edges[k, 3]) < y0
-                    or min(edges[k, 1], edges[k, 3]) > y1
-                ):
-                    continue
-                if segments_touch(x, y, bx, by, edges[k, 0], edges[k, 1], edges[k, 2], edges[k, 3]):
-                    ok = False
-                    break
+            ok = not _crosses_obstacle(s.edges, x, y, bx, by)
         old[i, 0], old[i, 1] = x, y
         if ok:
             pos[i, 0], pos[i, 1] = bx, by
             moved[i] = True
+
+
+@kernel(warm=lambda: (warm_state(), 0.05))
+def motion_step(s: RunState, dt: float) -> float:
+    """Advance every moving body of the state by one step of ``dt`` (in place); return the largest step length.
+
+    Reads the bodies (``pos``, ``heading``, ``speed``, ``active``), the arena
+    (``pf[PF.WIDTH]``, ``pf[PF.HEIGHT]``, ``edges``, ``edge_starts``,
+    ``edge_boxes``: see :mod:`eventswarm.space.geometry`) and the body model
+    (``pf[PF.BODY_RADIUS]``, ``pf[PF.SENSE]``, ``pf[PF.DIAMETER]``,
+    ``pi[PI.DISC]``) from the state; updates ``pos`` and ``heading``.
+    """
+    n = s.pos.shape[0]
+    movers = np.flatnonzero(s.active & (s.speed > 0.0))
+    if movers.size == 0:
+        return 0.0
+    nx = np.zeros(n)
+    ny = np.zeros(n)
+    longest = 0.0
+    for i in movers:
+        longest = max(longest, s.speed[i] * dt)
+    _wall_normals(s, movers, nx, ny)
+    # A hair under the diameter: bodies exactly touching do not overlap, and
+    # this keeps rounding from undoing a touching move forever.
+    limit = s.pf[PF.DIAMETER] * (1.0 - SLACK)
+    disc = s.pi[PI.DISC] != 0
+    pa = pb = np.empty(0, dtype=np.int64)
     if disc:
-        _undo_overlaps(pos, pa, pb, m, moved, old, limit)
+        pa, pb = _disc_normals(s, limit, longest, nx, ny)
+    old = np.empty((n, 2))
+    moved = np.zeros(n, dtype=np.bool_)
+    _move(s, movers, dt, nx, ny, old, moved)
+    if disc:
+        _undo_overlaps(s.pos, pa, pb, pa.size, moved, old, limit)
     return longest

@@ -26,10 +26,32 @@ import numpy as np
 
 from eventswarm.core.jit import kernel
 from eventswarm.core.numeric import SLACK
-from eventswarm.core.state import OLD_STATE_SHIFT, PF, PI, POOL, QF, QI, Outcome, RunState, set_role
+from eventswarm.core.state import (
+    OLD_STATE_SHIFT,
+    PF,
+    PI,
+    POOL,
+    QF,
+    QI,
+    Outcome,
+    RunState,
+    set_role,
+    warm_state,
+)
 from eventswarm.model import equations
 from eventswarm.model.states import BEACON, F1, F2
-from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, scalars
+from eventswarm.radio.packets import (
+    KIND_BEACON,
+    KIND_FORAGER,
+    beacon_u,
+    beacon_w,
+    forager_delta,
+    forager_state,
+    forager_velocity,
+    scalars,
+    write_beacon,
+    write_forager,
+)
 from eventswarm.radio.rules import (
     drain,
     draw,
@@ -37,7 +59,6 @@ from eventswarm.radio.rules import (
     open_listen_window,
     release,
     send,
-    warm_store,
 )
 
 __all__ = ["self_guided_cycle"]
@@ -55,13 +76,7 @@ def _before(times: np.ndarray, j: int, t: float) -> float:
 @kernel(inline=True)
 def _beacon_packet(s: RunState, i: int) -> None:
     """Leave beacon ``i``'s packet in ``s.out``: its kind, then ω^{F₁}, ω^{F₂}, u^{F₁}, u^{F₂}."""
-    s.out[0] = KIND_BEACON
-    s.out[1] = s.w[i, 0]
-    s.out[2] = s.w[i, 1]
-    s.out[3] = s.u[i, 0, 0]
-    s.out[4] = s.u[i, 0, 1]
-    s.out[5] = s.u[i, 1, 0]
-    s.out[6] = s.u[i, 1, 1]
+    write_beacon(s.out, s.w[i], s.u[i])
 
 
 @kernel(inline=True)
@@ -122,12 +137,10 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
             k = 0
             for a in range(m):
                 q = rows[a]
-                if s.qf[q, QF.PAYLOAD] == st:
+                if forager_state(s.qf, q) == st:
                     mu = s.qf[q, QF.MU]
-                    deltas[k] = s.qf[q, QF.PAYLOAD + 1]
-                    vx, vy = equations.noisy_velocity(
-                        (s.qf[q, QF.PAYLOAD + 2], s.qf[q, QF.PAYLOAD + 3]), mu
-                    )
+                    deltas[k] = forager_delta(s.qf, q)
+                    vx, vy = equations.noisy_velocity(forager_velocity(s.qf, q), mu)
                     velocities[k, 0] = vx
                     velocities[k, 1] = vy
                     k += 1
@@ -219,17 +232,16 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
         s.arrived[i] = 1
         code = Outcome.SWITCHED | old
 
-    k_own, k_opp = state - 1, 2 - state  # payload slots of ω^s and ω^{s̄}
+    k_own, k_opp = state - 1, 2 - state  # the indices of s and s̄
     own = np.empty(m)
     opp = np.empty(m)
     guides = np.empty((m, 2))
     for a in range(m):
         q = rows[a]
         mu = s.qf[q, QF.MU]
-        own[a] = equations.noisy_weight(s.qf[q, QF.PAYLOAD + k_own], mu)
-        opp[a] = equations.noisy_weight(s.qf[q, QF.PAYLOAD + k_opp], mu)
-        guides[a, 0] = s.qf[q, QF.PAYLOAD + 2 + 2 * k_opp]
-        guides[a, 1] = s.qf[q, QF.PAYLOAD + 3 + 2 * k_opp]
+        own[a] = equations.noisy_weight(beacon_w(s.qf, q, k_own), mu)
+        opp[a] = equations.noisy_weight(beacon_w(s.qf, q, k_opp), mu)
+        guides[a, 0], guides[a, 1] = beacon_u(s.qf, q, k_opp)
         release(s, q)
     delta = equations.reward(state, in_nest, in_target, own, s.pf[PF.LAM], s.pf[PF.REWARD])
     if s.arrived[i]:
@@ -274,15 +286,11 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
             s.heading[i] = equations.exploration_heading(alpha, alpha_u)
         else:
             s.heading[i] = math.atan2(gy, gx)
-    s.out[0] = KIND_FORAGER
-    s.out[1] = state
-    s.out[2] = delta
-    s.out[3] = vx
-    s.out[4] = vy
+    write_forager(s.out, state, delta, vx, vy)
     return code, -1
 
 
-@kernel(warm=lambda: (warm_store(), 0, 1.0, 2.0))
+@kernel(warm=lambda: (warm_state(), 0, 1.0, 2.0))
 def self_guided_cycle(s: RunState, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
 

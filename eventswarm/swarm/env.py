@@ -20,9 +20,10 @@ from eventswarm.core import jit
 from eventswarm.core.numeric import SLACK
 from eventswarm.core.state import OLD_STATE_SHIFT, PF, PI, POOL, Outcome, new_state, set_role
 from eventswarm.core.streams import PoolStream, Streams
+from eventswarm.core.view import StateView
 from eventswarm.model.states import BEACON, F1, INACTIVE
 from eventswarm.radio.medium import Medium
-from eventswarm.radio.packets import KIND_BEACON, SCALARS
+from eventswarm.radio.packets import KIND_BEACON, SCALARS, beacon_payload
 from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
@@ -61,6 +62,9 @@ class SwarmEnv(simpy.Environment):
     state : RunState
         The run's arrays, owned by the environment and handed to the
         subsystems that read or write them.
+    view : StateView
+        The state as the kernels take it, kept ready (random pools topped
+        up, rows grown, the range-query grid of the motion step).
     spurious : int
         Foragers that became beacons although a beacon was within range δ
         when they decided, because they heard none in their last window
@@ -75,17 +79,17 @@ class SwarmEnv(simpy.Environment):
         self.arena = Arena.from_scenario(scenario)
         #: The run's state: every array the robots' cycles, the radio and the motion work on.
         self.state = new_state(n)
-        self.motion = Motion(self, scenario.motion, self.arena, self.state)
+        self.view = StateView(self.state)
+        self.motion = Motion(self, scenario.motion, self.arena, self.view)
         self.medium = Medium(
             scenario.radio,
-            self.motion,
-            self.state,
+            self.view,
             self.streams.generator("radio"),
             self.streams.generator("noise"),
             scenario.algorithm.sigma2,
             scenario.run.log_links,
         )
-        pools = self.medium.pools
+        pools = self.view.pools
         pools.attach(POOL.UNIFORM, self.streams.generator("policy").random)
         pools.attach(POOL.NORMAL, self.streams.generator("policy/normal").standard_normal)
         self.policy_stream = PoolStream(pools, POOL.UNIFORM, POOL.NORMAL)
@@ -306,7 +310,7 @@ class SwarmEnv(simpy.Environment):
 
     def _cycle_function(self) -> Callable[[Robot, float, float], Packet]:
         """Return :attr:`robot_cycle`, with what it uses bound once (it runs at every cycle of every robot)."""
-        medium, motion, state = self.medium, self.motion, self.state
+        view, motion, state = self.view, self.motion, self.state
         context = self.context
         if not self._compiled:
             law = self._law
@@ -323,18 +327,19 @@ class SwarmEnv(simpy.Environment):
 
             return python_cycle
         after = self._after
-        # One call per robot cycle: skip numba's dispatch (the store's type
+        # One call per robot cycle: skip numba's dispatch (the state's type
         # is fixed).
         event = jit.direct(self_guided_cycle)
+        not_run = int(Outcome.NOT_RUN)
 
         def compiled_cycle(robot: Robot, t: float, nxt: float) -> Packet:
             self.cycles += 1
-            if motion.version != medium.grid_version:
-                medium.ready()
-            code = event(medium.kernel_state, robot.i, t, nxt)
-            if code == Outcome.NOT_RUN:
-                medium.ready()
-                code = event(medium.kernel_state, robot.i, t, nxt)
+            if motion.version != view.grid_version:
+                view.ready()
+            code = event(view.compiled, robot.i, t, nxt)
+            if code == not_run:
+                view.ready()
+                code = event(view.compiled, robot.i, t, nxt)
             return after(robot, code, t) if code else None
 
         return compiled_cycle
@@ -354,7 +359,7 @@ class SwarmEnv(simpy.Environment):
                 # It retired: a forager again, silent in this cycle.
                 self.switch(robot, F1, t)
                 return None
-            return KIND_BEACON, (*s.w[i].tolist(), *s.u[i].ravel().tolist())
+            return KIND_BEACON, beacon_payload(s.w[i], s.u[i])
         if code & Outcome.SEND_DUE:
             kind = int(s.out[0])
             return kind, tuple(s.out[1 : 1 + SCALARS[kind]].tolist())

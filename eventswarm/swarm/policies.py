@@ -33,7 +33,7 @@ from eventswarm.core.streams import PoolStream
 from eventswarm.model import equations
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
 from eventswarm.radio.medium import Medium
-from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER
+from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, beacon_payload
 from eventswarm.space.motion import Motion
 from eventswarm.swarm.robot import Robot
 
@@ -77,8 +77,7 @@ Law = Callable[[PolicyContext, Robot, float], tuple[Packet, int]]
 
 
 def _beacon_payload(robot: Robot) -> tuple[int, tuple[float, ...]]:
-    (u1x, u1y), (u2x, u2y) = robot.u
-    return KIND_BEACON, (robot.w[0], robot.w[1], u1x, u1y, u2x, u2y)
+    return KIND_BEACON, beacon_payload(robot.w, robot.u)
 
 
 def random_walk(ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int]:

@@ -24,7 +24,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Generator
 
+import numpy as np
 import simpy
+from numpy.typing import NDArray
 
 from eventswarm.config.params import ClockParams, RadioParams
 from eventswarm.core.state import RunState
@@ -63,6 +65,11 @@ class Robot:
         self.i = i
         self.t0 = 0.0
         self.alive = False
+
+    @property
+    def next_cycles(self) -> NDArray[np.float64]:
+        """The time of every robot's next cycle (the state's array, which the clocks keep up to date)."""
+        return self._s.next_cycle
 
     @property
     def state(self) -> int:
@@ -175,7 +182,7 @@ def run_clock(
             t += min(bound, max(-bound, clock.jitter * jitter.normal()))
         return t
 
-    next_cycle = medium.next_cycle
+    next_cycle = robot.next_cycles
     timeout = env.timeout
     next_cycle[i] = robot.t0
     yield timeout(robot.t0 - env.now)

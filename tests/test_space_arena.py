@@ -162,6 +162,25 @@ def test_nearest_boundary_hand_values(l_arena: Arena) -> None:
     assert l_arena.nearest_boundary(np.empty((0, 2))).shape == (0, 2)
 
 
+# ------------------------------------------------------------- segment_free
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "free"),
+    [
+        ((0.5, 1.5), (2.5, 1.5), False),  # straight through the upright
+        ((1.3, 1.3), (1.0, 1.0), False),  # vertex to vertex through the interior
+        ((0.5, 0.5), (1.5, 1.5), False),  # touches (1, 1) and then enters
+        ((0.5, 1.5), (1.5, 0.5), True),  # touches the vertex (1, 1) only
+        ((0.5, 1.0), (2.5, 1.0), True),  # runs along the bottom edge
+        ((1.3, 1.3), (1.3, 2.2), True),  # along the notch side of the upright and beyond
+        ((1.5, 1.6), (1.8, 1.4), True),  # inside the convex hull, in the notch
+        ((1.6, 1.6), (1.3, 1.3), True),  # into the notch's concave corner
+        ((2.5, 1.0), (3.5, 1.0), False),  # leaves the rectangle
+        ((0.0, 0.0), (3.0, 0.0), True),  # along a wall
+        ((1.1, 1.5), (1.1, 1.5), False),  # a degenerate segment inside the obstacle
+    ],
+)
 def test_segment_free(l_arena: Arena, a: tuple, b: tuple, free: bool) -> None:
     assert segment_free(l_arena, a, b) is free
     assert segment_free(l_arena, b, a) is free

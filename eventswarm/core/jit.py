@@ -167,7 +167,7 @@ def kernel(
         place and 1 in another would be compiled twice.
     internal : bool
         The kernel is only called by other kernels: no wrapper for calls from
-        Python is compiled (it would unbox every array of the store).
+        Python is compiled (it would unbox every array of the state).
     """
 
     def wrap(fn: F) -> F:
@@ -330,7 +330,7 @@ def direct(dispatcher: F) -> F:
     """Return the compiled function of a kernel that has one signature, to call it from Python without numba's dispatch.
 
     A call through the dispatcher types its arguments to choose among the
-    compiled versions (about half a microsecond with a store); the one
+    compiled versions (about half a microsecond with the run's state); the one
     version's entry point only converts them. For a kernel called once per
     robot cycle. Call it after :func:`warm_up`; the arguments must then have
     the types of that signature (the kernel's own or those of its warm-up

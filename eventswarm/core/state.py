@@ -31,7 +31,7 @@ import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from enum import IntEnum
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -52,10 +52,12 @@ __all__ = [
     "Field",
     "LossModel",
     "OLD_STATE_SHIFT",
+    "EventOutcome",
     "Outcome",
     "RunState",
     "compiled",
     "new_state",
+    "outcome_of",
     "set_role",
     "warm_state",
 ]
@@ -196,6 +198,41 @@ class Outcome(IntEnum):
 
 #: The bits of a code from this one on carry the state before the event, plus one.
 OLD_STATE_SHIFT = 8
+
+
+class EventOutcome(NamedTuple):
+    """What a compiled event left Python to do: its code (:class:`Outcome` bits), by name."""
+
+    old_state: int  #: the robot's state before the event
+    switched: bool  #: it changed foraging state (F₁ ↔ F₂)
+    became_beacon: bool  #: a forager became a beacon
+    hook_due: bool  #: a beacon stopped before its broadcast: run the extensions
+    updated: bool  #: (with hook_due) a forager's packet updated the beacon's weights
+    send_due: bool  #: the packet in RunState.out is to be sent from Python
+
+
+_SWITCHED, _BECAME, _HOOK, _UPDATED, _SEND = (
+    int(b)
+    for b in (
+        Outcome.SWITCHED,
+        Outcome.BECAME_BEACON,
+        Outcome.BEACON_HOOK_DUE,
+        Outcome.UPDATED,
+        Outcome.SEND_DUE,
+    )
+)
+
+
+def outcome_of(code: int) -> EventOutcome:
+    """Return the outcome of a compiled event from its code (the one decoding of the bits)."""
+    return EventOutcome(
+        (code >> OLD_STATE_SHIFT) - 1,
+        bool(code & _SWITCHED),
+        bool(code & _BECAME),
+        bool(code & _HOOK),
+        bool(code & _UPDATED),
+        bool(code & _SEND),
+    )
 
 
 #: Random numbers per pool, at least.
@@ -473,7 +510,13 @@ def _constructor_source(names: list[str], line: int) -> str:
 
 
 _frame = inspect.currentframe()
-_namespace: dict[str, Any] = {"structref": structref, "STATE_TYPE": STATE_TYPE}
+# The kernel's globals are this module's: numba, loading it from the cache, looks
+# its environment up by the module's name (`__name__`) and reads those globals there.
+_namespace: dict[str, Any] = {
+    "__name__": __name__,
+    "structref": structref,
+    "STATE_TYPE": STATE_TYPE,
+}
 exec(  # noqa: S102 - the source is generated above from the field table, not read from outside
     compile(_constructor_source(list(FIELDS), _frame.f_lineno if _frame else 1), __file__, "exec"),
     _namespace,

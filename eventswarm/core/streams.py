@@ -104,7 +104,7 @@ class Pools:
     rand : ndarray, shape (pools, width)
         The pools.
     at : ndarray of int64
-        Read position of each pool (a view of the store's counters).
+        Read position of each pool (a view of the run's counters, ``RunState.pi``).
     """
 
     def __init__(self, rand: np.ndarray, at: np.ndarray) -> None:

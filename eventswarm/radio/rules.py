@@ -7,7 +7,7 @@ collisions with capture, loss, the cap, one packet per sender and window);
 :class:`~eventswarm.radio.medium.Medium` is their Python face, and the compiled
 robot event (:mod:`eventswarm.swarm.cycle`) calls them directly.
 
-Receptions are rows of the store's pool, linked into one list per receiver
+Receptions are rows of the state's pool, linked into one list per receiver
 in the order they arrived. A reception's ``flags`` collect what went wrong
 with it; it is *settled* (counted under one outcome) when its receiver
 drains it, or at once when nothing later can change it and its receiver

@@ -295,7 +295,7 @@ def self_guided_cycle(s: RunState, i: int, t: float, nxt: float) -> int:
     """Run the cycle of robot ``i`` at time ``t``; its next cycle is at ``nxt``. Returns the event's code.
 
     An event that could run out of pre-drawn numbers or of rows does not run
-    and returns ``Outcome.NOT_RUN``: Python tops the store up (``Medium.ready``) and
+    and returns ``Outcome.NOT_RUN``: Python tops the state up (``StateView.ready``) and
     runs it again.
     """
     if _short(s):

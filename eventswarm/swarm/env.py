@@ -18,7 +18,7 @@ import simpy
 from eventswarm.config.params import Scenario
 from eventswarm.core import jit
 from eventswarm.core.numeric import SLACK
-from eventswarm.core.state import OLD_STATE_SHIFT, PF, PI, POOL, Outcome, new_state, set_role
+from eventswarm.core.state import PF, PI, POOL, Outcome, new_state, outcome_of, set_role
 from eventswarm.core.streams import PoolStream, Streams
 from eventswarm.core.view import StateView
 from eventswarm.model.states import BEACON, F1, INACTIVE
@@ -345,22 +345,22 @@ class SwarmEnv(simpy.Environment):
         return compiled_cycle
 
     def _after(self, robot: Robot, code: int, t: float) -> Packet:
-        """Do, in Python, what a compiled event left to do (its ``code``)."""
+        """Do, in Python, what a compiled event left to do (its ``code``, see :func:`~eventswarm.core.state.outcome_of`)."""
         i = robot.i
         s = self.state
-        old = (code >> OLD_STATE_SHIFT) - 1
-        if code & Outcome.BECAME_BEACON:
-            self._log_switch(t, i, old, BEACON)
-        elif code & Outcome.SWITCHED:
-            self._log_switch(t, i, old, robot.state)
-        if code & Outcome.BEACON_HOOK_DUE:
+        done = outcome_of(code)
+        if done.became_beacon:
+            self._log_switch(t, i, done.old_state, BEACON)
+        elif done.switched:
+            self._log_switch(t, i, done.old_state, robot.state)
+        if done.hook_due:
             assert self.extensions is not None
-            if self.extensions.beacon_cycle(robot, t, bool(code & Outcome.UPDATED)):
+            if self.extensions.beacon_cycle(robot, t, done.updated):
                 # It retired: a forager again, silent in this cycle.
                 self.switch(robot, F1, t)
                 return None
             return KIND_BEACON, beacon_payload(s.w[i], s.u[i])
-        if code & Outcome.SEND_DUE:
+        if done.send_due:
             kind = int(s.out[0])
             return kind, tuple(s.out[1 : 1 + SCALARS[kind]].tolist())
         return None

@@ -76,13 +76,16 @@ def _undo_overlaps(
 @kernel()
 def _wall_normals(s: RunState, movers: np.ndarray, nx: np.ndarray, ny: np.ndarray) -> None:
     """Add to (nx, ny) the unit normal of the nearest wall or obstacle point of each mover within ``radius + sense``."""
-    pos, width, height = s.pos, s.pf[PF.WIDTH], s.pf[PF.HEIGHT]
+    # The state's arrays read once: a field read in the loop would count a
+    # reference up and down for every body.
+    pos, edges, boxes = s.pos, s.edges, s.edge_boxes
+    width, height = s.pf[PF.WIDTH], s.pf[PF.HEIGHT]
     wall_reach = s.pf[PF.BODY_RADIUS] + s.pf[PF.SENSE]
     for i in movers:
-        if not may_be_near(pos[i, 0], pos[i, 1], wall_reach, width, height, s.edge_boxes):
+        if not may_be_near(pos[i, 0], pos[i, 1], wall_reach, width, height, boxes):
             # Most bodies are in the open: no edge to measure.
             continue
-        qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, s.edges)
+        qx, qy, d = nearest_boundary(pos[i, 0], pos[i, 1], width, height, edges)
         if d < wall_reach and d > 0.0:
             nx[i] += (pos[i, 0] - qx) / d
             ny[i] += (pos[i, 1] - qy) / d
@@ -144,6 +147,7 @@ def _move(
 ) -> None:
     """Turn each mover away from its contacts (a reflection about their tangent), then move it if it may."""
     pos, heading, speed = s.pos, s.heading, s.speed
+    edges, starts, boxes = s.edges, s.edge_starts, s.edge_boxes
     radius, width, height = s.pf[PF.BODY_RADIUS], s.pf[PF.WIDTH], s.pf[PF.HEIGHT]
     disc = s.pi[PI.DISC] != 0
     for i in movers:
@@ -158,11 +162,11 @@ def _move(
         x, y = pos[i, 0], pos[i, 1]
         bx = x + step * math.cos(heading[i])
         by = y + step * math.sin(heading[i])
-        ok = contains(bx, by, radius, width, height, s.edges, s.edge_starts, s.edge_boxes)
+        ok = contains(bx, by, radius, width, height, edges, starts, boxes)
         if ok and not disc:
             # A point can step over an obstacle thinner than its step; a disc
             # cannot (its step is shorter than its diameter).
-            ok = not _crosses_obstacle(s.edges, x, y, bx, by)
+            ok = not _crosses_obstacle(edges, x, y, bx, by)
         old[i, 0], old[i, 1] = x, y
         if ok:
             pos[i, 0], pos[i, 1] = bx, by
@@ -180,14 +184,15 @@ def motion_step(s: RunState, dt: float) -> float:
     ``pi[PI.DISC]``) from the state; updates ``pos`` and ``heading``.
     """
     n = s.pos.shape[0]
-    movers = np.flatnonzero(s.active & (s.speed > 0.0))
+    speed = s.speed
+    movers = np.flatnonzero(s.active & (speed > 0.0))
     if movers.size == 0:
         return 0.0
     nx = np.zeros(n)
     ny = np.zeros(n)
     longest = 0.0
     for i in movers:
-        longest = max(longest, s.speed[i] * dt)
+        longest = max(longest, speed[i] * dt)
     _wall_normals(s, movers, nx, ny)
     # A hair under the diameter: bodies exactly touching do not overlap, and
     # this keeps rounding from undoing a touching move forever.

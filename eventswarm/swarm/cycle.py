@@ -236,12 +236,13 @@ def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     own = np.empty(m)
     opp = np.empty(m)
     guides = np.empty((m, 2))
+    qf = s.qf  # read once (giving rows back does not replace it)
     for a in range(m):
         q = rows[a]
-        mu = s.qf[q, QF.MU]
-        own[a] = equations.noisy_weight(beacon_w(s.qf, q, k_own), mu)
-        opp[a] = equations.noisy_weight(beacon_w(s.qf, q, k_opp), mu)
-        guides[a, 0], guides[a, 1] = beacon_u(s.qf, q, k_opp)
+        mu = qf[q, QF.MU]
+        own[a] = equations.noisy_weight(beacon_w(qf, q, k_own), mu)
+        opp[a] = equations.noisy_weight(beacon_w(qf, q, k_opp), mu)
+        guides[a, 0], guides[a, 1] = beacon_u(qf, q, k_opp)
         release(s, q)
     delta = equations.reward(state, in_nest, in_target, own, s.pf[PF.LAM], s.pf[PF.REWARD])
     if s.arrived[i]:

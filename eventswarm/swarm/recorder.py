@@ -23,7 +23,7 @@ from eventswarm.config.params import Scenario
 from eventswarm.core.numeric import SLACK
 from eventswarm.core.state import RunState
 from eventswarm.core.streams import Streams
-from eventswarm.metrics.entropy import entropy_normaliser, social_entropy
+from eventswarm.metrics import entropy
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import Medium
 from eventswarm.space.arena import Arena
@@ -233,7 +233,7 @@ class Recorder:
             # One stream per n: the value for n does not depend on which
             # counts were sampled before it.
             arena, rng = self.arena, self.streams.generator(f"entropy/{n}")
-            self._norm[n] = entropy_normaliser(
+            self._norm[n] = entropy.entropy_normaliser(
                 lambda m: arena.sample_free(rng, m),
                 n,
                 self.scenario.run.entropy_samples,
@@ -246,7 +246,7 @@ class Recorder:
         states = self.state.states()
         foragers = (states == F1) | (states == F2)
         pts = self.motion.pos[foragers]
-        entropy = social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
+        h = entropy.social_entropy(pts, self.h_min) if pts.shape[0] > 1 else 0.0
         norm = self.normaliser(pts.shape[0]) if pts.shape[0] > 1 else 0.0
         channel, motion, other = self.state.spurious()
         row: dict[str, Any] = {
@@ -256,8 +256,8 @@ class Recorder:
             "foragers_f1": int(np.count_nonzero(states == F1)),
             "foragers_f2": int(np.count_nonzero(states == F2)),
             "round_trips": self.forager_switches / 2.0,
-            "entropy": entropy,
-            "entropy_normalised": entropy / norm if norm > 0.0 else float("nan"),
+            "entropy": h,
+            "entropy_normalised": h / norm if norm > 0.0 else float("nan"),
             "beacons_spurious": channel + motion + other,
             "beacons_spurious_channel": channel,
             "beacons_spurious_motion": motion,

@@ -4,7 +4,7 @@ The runs: the default run of every shipped scenario file (seed 0), and, from eve
 study, the first and last point of each of its grids at the study's first seed (which covers
 each fault kind, the extensions, the radio's loss, collisions and noise, and disc bodies). Each
 run's metrics, time series, trip log, per-robot table, beacon record and snapshots are hashed
-column by column.
+column by column (all but the run's wall-clock time).
 
     python analysis/bit_identity.py --out before.json            # record
     python analysis/bit_identity.py --compare before.json        # check: exit 1 on any change
@@ -26,6 +26,11 @@ import eventswarm as es
 from eventswarm.studies.study import expand, is_study_file, load_study, scenario_of
 
 ROOT = Path(__file__).resolve().parent.parent
+WALL_CLOCK = {"sim.wall_s"}
+
+
+def _hash_bytes(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()[:16]
 
 
 def _hash_frame(frame: pd.DataFrame | None) -> dict[str, str] | None:
@@ -41,14 +46,14 @@ def _hash_frame(frame: pd.DataFrame | None) -> dict[str, str] | None:
 
 def digest(result: Any) -> dict[str, Any]:
     """Return the digests of one :class:`eventswarm.RunResult`."""
+    # The wall-clock time of the run is the one output that is not a result.
+    metrics = {k: v for k, v in result.metrics.items() if k not in WALL_CLOCK}
     snaps = {
-        k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()[:16]
+        k: _hash_bytes(np.ascontiguousarray(v).tobytes())
         for k, v in sorted(result.snapshots.items())
     }
     return {
-        "metrics": hashlib.sha256(json.dumps(result.metrics, sort_keys=True).encode()).hexdigest()[
-            :16
-        ],
+        "metrics": _hash_bytes(json.dumps(metrics, sort_keys=True).encode()),
         "timeseries": _hash_frame(result.timeseries),
         "trips": _hash_frame(result.trips),
         "robots": _hash_frame(result.robots),

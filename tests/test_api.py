@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import ROOT
+from helpers import ROOT
 
 import eventswarm as es
 from eventswarm.config.scenario import ScenarioError

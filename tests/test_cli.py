@@ -6,21 +6,12 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, SCENARIOS
-
-from eventswarm.cli import main
-
-
-def _call(capsys, *argv: str) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main(list(argv))
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
+from helpers import ROOT, SCENARIOS, cli
 
 
 def test_run_writes_a_run_directory(capsys, tmp_path):
     out_dir = tmp_path / "r"
-    code, out, err = _call(
+    code, out, err = cli(
         capsys,
         "run",
         str(SCENARIOS / "paper-obstacle.toml"),
@@ -51,12 +42,12 @@ def test_run_writes_a_run_directory(capsys, tmp_path):
 
 
 def test_validate_ok(capsys):
-    code, out, _ = _call(capsys, "validate", str(SCENARIOS / "paper-open.toml"))
+    code, out, _ = cli(capsys, "validate", str(SCENARIOS / "paper-open.toml"))
     assert code == 0 and "ok" in out
 
 
 def test_validate_prints_warnings_for_the_papers_own_step(capsys):
-    code, _, err = _call(capsys, "validate", str(SCENARIOS / "paper-open.toml"))
+    code, _, err = cli(capsys, "validate", str(SCENARIOS / "paper-open.toml"))
     assert code == 0
     assert "warning" in err and "Assumption 2.2" in err
 
@@ -81,7 +72,7 @@ def test_validate_prints_warnings_for_the_papers_own_step(capsys):
 )
 def test_bad_input_is_one_line_and_exit_2(capsys, args, needle):
     args = [a.replace("{paper}", str(SCENARIOS / "paper-obstacle.toml")) for a in args]
-    code, _, err = _call(capsys, *args)
+    code, _, err = cli(capsys, *args)
     assert code == 2
     errors = [line for line in err.splitlines() if "error" in line]
     assert len(errors) == 1, err
@@ -93,7 +84,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys, args, needle):
 def test_bad_toml_file(capsys, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[run\nduration = 3\n")
-    code, _, err = _call(capsys, "run", str(bad))
+    code, _, err = cli(capsys, "run", str(bad))
     assert code == 2
     assert err.count("\n") == 1 and "bad.toml" in err and "TOML" in err
 
@@ -101,12 +92,12 @@ def test_bad_toml_file(capsys, tmp_path):
 def test_unknown_key_in_file(capsys, tmp_path):
     bad = tmp_path / "typo.toml"
     bad.write_text("[radio]\nrange = 0.4\nairtme = 0.01\n")
-    code, _, err = _call(capsys, "validate", str(bad))
+    code, _, err = cli(capsys, "validate", str(bad))
     assert code == 2 and "radio.airtme" in err and "radio.airtime" in err
 
 
 def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "run",
         str(SCENARIOS / "real-robots.toml"),
@@ -125,7 +116,7 @@ def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
 
 def test_scenarios_lists_every_shipped_file_with_a_line(capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
-    code, out, _ = _call(capsys, "scenarios")
+    code, out, _ = cli(capsys, "scenarios")
     assert code == 0
     lines = out.splitlines()
     shipped = sorted(p.stem for p in SCENARIOS.glob("*.toml"))
@@ -135,7 +126,7 @@ def test_scenarios_lists_every_shipped_file_with_a_line(capsys, monkeypatch, tmp
 
 def test_a_built_in_scenario_runs_by_name_from_any_directory(capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
-    code, out, err = _call(
+    code, out, err = cli(
         capsys,
         "run",
         "paper-open",
@@ -156,13 +147,13 @@ def test_a_built_in_scenario_runs_by_name_from_any_directory(capsys, monkeypatch
 def test_a_file_of_the_same_name_wins_over_the_built_in_one(capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "paper-open").write_text('name = "mine"\n[swarm]\nn = 7\n')
-    code, out, _ = _call(capsys, "validate", "paper-open")
+    code, out, _ = cli(capsys, "validate", "paper-open")
     assert code == 0 and "mine" in out and "7 robots" in out
 
 
 def test_an_unknown_name_is_a_one_line_error(capsys, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
-    code, _, err = _call(capsys, "validate", "paper-obstacles")
+    code, _, err = cli(capsys, "validate", "paper-obstacles")
     assert code == 2
     assert err.count("\n") == 1 and "paper-obstacles" in err and "eventswarm scenarios" in err
 
@@ -187,7 +178,7 @@ def test_a_checkout_that_is_not_installed_finds_its_scenarios_too(monkeypatch):
 
 
 def test_a_grid_with_a_study_file_is_refused_in_one_line(tmp_path, capsys):
-    code, _, err_text = _call(
+    code, _, err_text = cli(
         capsys,
         "sweep",
         str(ROOT / "scenarios" / "faults-study.toml"),

@@ -8,10 +8,9 @@ import shutil
 
 import networkx as nx
 import pytest
-from conftest import ROOT, scenario
+from helpers import ROOT, cli, scenario
 from PIL import Image
 
-from eventswarm.cli import main
 from eventswarm.graph.build import GRAPH_KEYS
 from eventswarm.run import simulate, write_run
 from eventswarm.rundir import read_identity, write_manifest
@@ -25,20 +24,13 @@ def run_dir(tmp_path_factory):
     return out
 
 
-def _call(capsys, *argv: str) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
-
-
 def test_graph_json_has_the_documented_keys(capsys, run_dir):
-    code, out, err = _call(capsys, "graph", run_dir, "--json", "--at", "13")
+    code, out, err = cli(capsys, "graph", run_dir, "--json", "--at", "13")
     assert code == 0, err
     m = json.loads(out)
     assert tuple(m) == GRAPH_KEYS
     assert m["t"] == 13.0 and m["snapshot_t"] == 12.0
-    code, out, _ = _call(capsys, "graph", run_dir)
+    code, out, _ = cli(capsys, "graph", run_dir)
     assert code == 0 and "beacons" in out and "encoded path" in out and "t = 24 s" in out
 
 
@@ -50,7 +42,7 @@ def test_every_graph_key_is_documented():
 
 def test_graph_export_and_picture(capsys, run_dir, tmp_path):
     gml, png = tmp_path / "g.graphml", tmp_path / "g.png"
-    code, out, err = _call(
+    code, out, err = cli(
         capsys, "graph", run_dir, "--reach", "2", "--json", "--export", gml, "--picture", png
     )
     assert code == 0, err
@@ -62,7 +54,7 @@ def test_graph_export_and_picture(capsys, run_dir, tmp_path):
 
 def test_animation_has_one_frame_per_snapshot(capsys, run_dir, tmp_path):
     gif = tmp_path / "a.gif"
-    code, out, err = _call(capsys, "animate", run_dir, "--out", gif, "--edges", "--no-progress")
+    code, out, err = cli(capsys, "animate", run_dir, "--out", gif, "--edges", "--no-progress")
     assert code == 0, err
     with Image.open(gif) as im:
         assert im.n_frames == 13  # snapshots at 0, 2, …, 24 s
@@ -104,7 +96,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     }
     for k, v in subs.items():
         args = [a.replace(k, v) for a in args]
-    code, _, err = _call(capsys, *args)
+    code, _, err = cli(capsys, *args)
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
     assert needle in err
@@ -124,7 +116,7 @@ def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatc
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{bin_dir}:{os.environ['PATH']}")
     mp4 = tmp_path / "a.mp4"
-    code, _, err = _call(capsys, "animate", run_dir, "--out", mp4, "--no-progress")
+    code, _, err = cli(capsys, "animate", run_dir, "--out", mp4, "--no-progress")
     assert code == 0, err
     args = (tmp_path / "args").read_text().split()
     width, height = map(int, args[args.index("-s") + 1].split("x"))
@@ -132,6 +124,6 @@ def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatc
     assert (tmp_path / "frames").stat().st_size == 13 * width * height * 3
     # The same frames as the GIF's, so the same size.
     gif = tmp_path / "a.gif"
-    assert _call(capsys, "animate", run_dir, "--out", gif, "--no-progress")[0] == 0
+    assert cli(capsys, "animate", run_dir, "--out", gif, "--no-progress")[0] == 0
     with Image.open(gif) as im:
         assert im.size == (width, height)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import shutil
 
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS
 
 from eventswarm.cli import main
 

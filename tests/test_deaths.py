@@ -14,8 +14,8 @@ import sys
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
-from procs import EVENTSWARM, stop_all, wait_for, workers
+from helpers import SCENARIOS
+from helpers.procs import EVENTSWARM, stop_all, wait_for, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 ARGS = [

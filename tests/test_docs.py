@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import ROOT
+from helpers import ROOT
 
 from eventswarm.config.params import FaultParams
 from eventswarm.config.scenario import flat_keys

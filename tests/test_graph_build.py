@@ -7,7 +7,7 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.graph import measures as ga
 from eventswarm.graph.build import (

@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pandas as pd
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.graph.communication import communication_graph
 from eventswarm.run import simulate

@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS
 
 RUN = [
     sys.executable,

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS
 
 from eventswarm.cli import main
 

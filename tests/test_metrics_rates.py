@@ -11,7 +11,7 @@ import json
 import math
 
 import pytest
-from conftest import SCENARIOS, scenario
+from helpers import SCENARIOS, scenario
 
 from eventswarm.cli import _twin_note, main
 from eventswarm.config.params import FaultParams

@@ -6,7 +6,7 @@ import time
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS
 
 from eventswarm.cli import main
 from eventswarm.config.scenario import load_scenario, scenario_to_dict

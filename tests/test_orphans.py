@@ -12,8 +12,8 @@ import subprocess
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
-from procs import EVENTSWARM, in_group, wait_for, workers
+from helpers import SCENARIOS
+from helpers.procs import EVENTSWARM, in_group, wait_for, workers
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 # One run far too long to finish (minutes), two short ones.

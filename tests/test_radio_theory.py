@@ -13,8 +13,8 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 import pytest
-from channel_traffic import bare_channel, channel_scenario, poisson_throughput
-from conftest import scenario
+from helpers import scenario
+from helpers.channel_traffic import bare_channel, channel_scenario, poisson_throughput
 
 from eventswarm.config.params import RadioParams
 from eventswarm.radio.medium import CAUSES

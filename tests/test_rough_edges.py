@@ -8,10 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import ROOT, SCENARIOS, saved_figures
-
-# The real Dask scheduler and worker on 127.0.0.1 of the sweep tests; it writes tmp_path/scheduler.json.
-from test_studies_sweep import dask_cluster  # noqa: F401  (a fixture)
+from helpers import ROOT, SCENARIOS, cli, saved_figures
 
 from eventswarm.cli import main
 
@@ -32,13 +29,6 @@ faults = [[], [{{ kind = "kill-beacons", at = 15.0, share = 0.5 }}]]
 x = "faults"
 y = ["faults.0.recovery_s", "round_trips"]
 """
-
-
-def _call(capsys, *argv: str) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main(list(argv))
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
 
 
 @pytest.fixture(scope="module")
@@ -81,7 +71,7 @@ def test_fault_values_get_short_labels_in_run_ids(fault_sweep):
 def test_fault_study_plot_draws_categories_with_labels_and_units(capsys, fault_sweep, monkeypatch):
 
     figures = saved_figures(monkeypatch)
-    code, out, err = _call(capsys, "plot", str(fault_sweep), "--format", "svg")
+    code, out, err = cli(capsys, "plot", str(fault_sweep), "--format", "svg")
     assert code == 0, err
     figure = fault_sweep / "faults.0.recovery_s+round_trips-vs-faults.svg"
     assert figure.exists() and str(figure) in out
@@ -105,7 +95,7 @@ def test_fault_study_plot_draws_categories_with_labels_and_units(capsys, fault_s
 
 
 def test_points_without_a_value_are_reported(capsys, fault_sweep):
-    code, _, err = _call(capsys, "plot", str(fault_sweep), "--y", "faults.0.recovery_s")
+    code, _, err = cli(capsys, "plot", str(fault_sweep), "--y", "faults.0.recovery_s")
     assert code == 0, err
     notes = [line for line in err.splitlines() if "note:" in line]
     assert len(notes) == 1, err
@@ -118,7 +108,7 @@ def test_points_without_a_value_are_marked_on_a_numeric_axis(capsys, fault_sweep
 
     figures = saved_figures(monkeypatch)
     argv = ["plot", str(fault_sweep), "--x", "round_trips", "--y", "faults.0.recovery_s"]
-    code, _, err = _call(capsys, *argv)
+    code, _, err = cli(capsys, *argv)
     assert code == 0, err
     table = pd.read_parquet(fault_sweep / "results.parquet")
     lost = int(table["faults.0.recovery_s"].isna().sum())
@@ -129,27 +119,25 @@ def test_points_without_a_value_are_marked_on_a_numeric_axis(capsys, fault_sweep
 
 
 def test_a_second_plot_with_other_metrics_keeps_the_first(capsys, fault_sweep):
-    assert _call(capsys, "plot", str(fault_sweep), "--y", "round_trips")[0] == 0
+    assert cli(capsys, "plot", str(fault_sweep), "--y", "round_trips")[0] == 0
     first = fault_sweep / "round_trips-vs-faults.png"
     before = first.read_bytes()
-    assert (
-        _call(capsys, "plot", str(fault_sweep), "--y", "round_trips", "--y", "radio.sent")[0] == 0
-    )
+    assert cli(capsys, "plot", str(fault_sweep), "--y", "round_trips", "--y", "radio.sent")[0] == 0
     assert (fault_sweep / "round_trips+radio.sent-vs-faults.png").exists()
     assert first.read_bytes() == before
 
 
 def test_plot_of_a_run_directory_draws_its_time_series(capsys, run_dir):
-    code, out, err = _call(capsys, "plot", str(run_dir), "--y", "entropy.normalised")
+    code, out, err = cli(capsys, "plot", str(run_dir), "--y", "entropy.normalised")
     assert code == 0, err
     figure = run_dir / "entropy_normalised-vs-t.png"
     assert figure.exists() and figure.stat().st_size > 5000 and str(figure) in out
     drawn = pd.read_csv(figure.with_suffix(".csv"))
     series = pd.read_parquet(run_dir / "timeseries.parquet")
     pd.testing.assert_series_equal(drawn["entropy_normalised"], series["entropy_normalised"])
-    code, _, err = _call(capsys, "plot", str(run_dir), "--y", "no.such")
+    code, _, err = cli(capsys, "plot", str(run_dir), "--y", "no.such")
     assert code == 2 and err.count("\n") == 1 and "no.such" in err and "Traceback" not in err
-    code, _, err = _call(capsys, "plot", str(run_dir), "--x", "swarm.n")
+    code, _, err = cli(capsys, "plot", str(run_dir), "--x", "swarm.n")
     assert code == 2 and err.count("\n") == 1 and "drawn against time only" in err
 
 
@@ -187,19 +175,19 @@ def test_every_label_unit_agrees_with_docs_outputs():
 
 
 def test_grid_suggests_the_key_as_set_does(capsys, tmp_path):
-    code, _, set_err = _call(capsys, "validate", OPEN, "--set", "n_robots=10")
+    code, _, set_err = cli(capsys, "validate", OPEN, "--set", "n_robots=10")
     assert code == 2 and "did you mean 'swarm.n'?" in set_err
-    code, _, err = _call(
+    code, _, err = cli(
         capsys, "sweep", OPEN, "--grid", "n_robots=10,20", "--out", str(tmp_path / "s")
     )
     assert code == 2 and "unknown key 'n_robots' (did you mean 'swarm.n'?)" in err
     assert err.count("\n") == 1 and "Traceback" not in err
-    code, _, err = _call(capsys, "sweep", OPEN, "--grid", "radio.los=0,0.1", "--out", "x")
+    code, _, err = cli(capsys, "sweep", OPEN, "--grid", "radio.los=0,0.1", "--out", "x")
     assert code == 2 and "did you mean 'radio.loss'?" in err
 
 
 def test_run_on_a_study_file_says_to_use_sweep(capsys):
-    code, _, err = _call(capsys, "run", "faults-study", "--no-progress")
+    code, _, err = cli(capsys, "run", "faults-study", "--no-progress")
     assert code == 2 and err.count("\n") == 1
     assert "study file" in err and "eventswarm sweep faults-study --out DIR" in err
 
@@ -208,7 +196,7 @@ def test_config_toml_records_the_seed_and_reproduces_the_run(capsys, run_dir, tm
     config = run_dir / "config.toml"
     assert config.read_text().startswith("seed = 4\n")
     again = tmp_path / "again"
-    code, out, err = _call(capsys, "run", str(config), "--out", str(again), "--no-progress")
+    code, out, err = cli(capsys, "run", str(config), "--out", str(again), "--no-progress")
     assert code == 0, err
     assert "(seed 4," in out
     first = json.loads((run_dir / "metrics.json").read_text())
@@ -216,14 +204,14 @@ def test_config_toml_records_the_seed_and_reproduces_the_run(capsys, run_dir, tm
     first.pop("sim.wall_s"), second.pop("sim.wall_s")
     assert first == second
     # --seed still wins over the recorded seed.
-    code, out, _ = _call(
+    code, out, _ = cli(
         capsys, "run", str(config), "--seed", "1", "--out", str(tmp_path / "s1"), "--no-progress"
     )
     assert code == 0 and "(seed 1," in out
 
 
 def test_run_summary_says_what_faults_and_extensions_did(capsys, tmp_path):
-    code, out, err = _call(
+    code, out, err = cli(
         capsys,
         "run",
         OPEN,
@@ -262,7 +250,7 @@ def test_run_summary_says_what_faults_and_extensions_did(capsys, tmp_path):
 
 
 def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, run_dir):
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "run",
         "paper-obstacle",
@@ -276,7 +264,7 @@ def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, 
     assert len(warnings) == 1, err
     assert "eventswarm validate paper-obstacle" in warnings[0] and "docs/model.md" in warnings[0]
     assert "Assumption" not in warnings[0] and "(2.2)" in warnings[0]
-    code, _, err = _call(capsys, "validate", "paper-obstacle")
+    code, _, err = cli(capsys, "validate", "paper-obstacle")
     full = [line for line in err.splitlines() if "warning" in line]
     assert code == 0 and len(full) == 3 and all("outside paper Assumption" in w for w in full)
 
@@ -284,7 +272,7 @@ def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, 
 def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeypatch, tmp_path):
 
     figures = saved_figures(monkeypatch)
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "run",
         "paper-obstacle",
@@ -322,7 +310,7 @@ def test_omega_colour_bar_is_typeset(capsys, run_dir, monkeypatch, tmp_path):
 
     figures = saved_figures(monkeypatch)
     picture = tmp_path / "g.png"
-    code, _, err = _call(capsys, "graph", str(run_dir), "--picture", str(picture))
+    code, _, err = cli(capsys, "graph", str(run_dir), "--picture", str(picture))
     assert code == 0 and picture.exists(), err
     (fig,) = figures
     labels = [a.get_ylabel() for a in fig.axes]
@@ -331,7 +319,7 @@ def test_omega_colour_bar_is_typeset(capsys, run_dir, monkeypatch, tmp_path):
 
 
 def test_scenarios_describes_every_builtin(capsys):
-    code, out, _ = _call(capsys, "scenarios")
+    code, out, _ = cli(capsys, "scenarios")
     assert code == 0
     rows = dict(line.split(None, 1) for line in out.splitlines())
     assert {"extensions-study", "faults-study", "paper-obstacle"} <= set(rows)
@@ -340,7 +328,7 @@ def test_scenarios_describes_every_builtin(capsys):
 
 
 @pytest.fixture
-def dask_scheduler_file(dask_cluster, tmp_path):  # noqa: F811
+def dask_scheduler_file(dask_cluster, tmp_path):
     """The scheduler file of a real Dask scheduler with one worker, on 127.0.0.1."""
     return tmp_path / "scheduler.json"
 
@@ -348,25 +336,25 @@ def dask_scheduler_file(dask_cluster, tmp_path):  # noqa: F811
 def test_scheduler_file_reaches_the_cluster(capsys, tmp_path, dask_scheduler_file):
     out = tmp_path / "dask"
     argv = ["sweep", OPEN, "--set", "run.duration=5", "--grid", "swarm.n=5,6", "--no-progress"]
-    code, text, err = _call(
+    code, text, err = cli(
         capsys, *argv, "--out", str(out), "--scheduler-file", str(dask_scheduler_file)
     )
     assert code == 0, err
     assert "2 runs" in text and "0 failed" in text
     # The file given where an address goes: a one-line pointer, nothing written.
-    code, _, err = _call(
+    code, _, err = cli(
         capsys, *argv, "--out", str(tmp_path / "x"), "--scheduler", str(dask_scheduler_file)
     )
     errors = [line for line in err.splitlines() if "warning" not in line]
     assert code == 2 and len(errors) == 1 and "--scheduler-file" in errors[0]
     assert not (tmp_path / "x").exists()
-    code, _, err = _call(
+    code, _, err = cli(
         capsys, *argv, "--out", str(tmp_path / "y"), "--scheduler-file", str(tmp_path / "none")
     )
     errors = [line for line in err.splitlines() if "warning" not in line]
     assert code == 2 and len(errors) == 1 and "no such file" in errors[0]
     both = ["--scheduler", "tcp://127.0.0.1:9", "--scheduler-file", str(dask_scheduler_file)]
-    code, _, err = _call(capsys, *argv, "--out", str(tmp_path / "z"), *both)
+    code, _, err = cli(capsys, *argv, "--out", str(tmp_path / "z"), *both)
     assert code == 2 and err.count("\n") == 1 and "not both" in err
 
 

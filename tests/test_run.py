@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.metrics import entropy as entropy_metrics
 from eventswarm.metrics import trips as metrics

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS, results_table
 
 from eventswarm.cli import main
 
@@ -35,16 +35,12 @@ def _call(capsys, *argv: str) -> tuple[int, str, list[str]]:
     return int(exc.value.code), out, [line for line in err.splitlines() if "step" not in line]
 
 
-def _table(out) -> pd.DataFrame:
-    return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
-
-
 @pytest.mark.slow
 def test_damaged_run_directories_are_redone_and_reported(capsys, tmp_path):
     out = tmp_path / "study"
     code, _, err = _call(capsys, *ARGS, "--out", str(out))
     assert code == 0, err
-    whole = _table(out)
+    whole = results_table(out)
     runs = out / "runs"
     metrics = runs / "swarm.n=10_seed=0" / "metrics.json"
     metrics.write_bytes(metrics.read_bytes()[:40])  # truncated
@@ -66,7 +62,7 @@ def test_damaged_run_directories_are_redone_and_reported(capsys, tmp_path):
     assert "(trips.parquet is missing)" in warnings[4]
     assert "(unreadable manifest.json)" in warnings[5]
     assert "(no manifest.json (it is written last))" in warnings[6]
-    pd.testing.assert_frame_equal(_table(out), whole)
+    pd.testing.assert_frame_equal(results_table(out), whole)
     # Every directory is complete again: a further resume has nothing to do.
     code, text, err = _call(capsys, *ARGS, "--out", str(out))
     assert code == 0 and "7 already done, 0 run now" in text

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS, results_table
 
 from eventswarm.cli import main
 
@@ -215,10 +215,6 @@ def test_a_sweep_stopped_by_ctrl_c_leaves_nothing_in_the_temporary_directory(tmp
 SWEEP = ["sweep", OPEN, *TINY, "--workers", "2"]
 
 
-def _table(out: Path) -> pd.DataFrame:
-    return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
-
-
 def _edit_manifest(run_dir: Path, edit) -> None:
     path = run_dir / "manifest.json"
     manifest = json.loads(path.read_text())
@@ -230,7 +226,7 @@ def test_every_damaged_copied_or_replaced_run_directory_is_redone(capsys, tmp_pa
     out = tmp_path / "study"
     code, _, err = _call(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
     assert code == 0, err
-    whole = _table(out)
+    whole = results_table(out)
     runs = out / "runs"
     d = [runs / f"seed={k}" for k in range(12)]
     # Manifest deleted, a Parquet file garbled: no manifest, nothing can be verified.
@@ -270,7 +266,7 @@ def test_every_damaged_copied_or_replaced_run_directory_is_redone(capsys, tmp_pa
     assert sorted(warned) == sorted(f"seed={k}" for k in range(12) if k != 8)
     assert "another run" in warned["seed=7"] and "symbolic link" in warned["seed=9"]
     assert "stray.txt is not in its manifest.json" in warned["seed=6"]
-    pd.testing.assert_frame_equal(_table(out), whole)
+    pd.testing.assert_frame_equal(results_table(out), whole)
     # Every place holds a real run directory of its own run; the link's target is untouched.
     for k, run_dir in enumerate(d):
         assert run_dir.is_dir() and not run_dir.is_symlink()
@@ -291,7 +287,7 @@ def test_a_run_directory_copied_from_another_study_is_redone(capsys, tmp_path):
     code, text, err = _call(capsys, *SWEEP, "--set", "swarm.n=11", "--out", str(b))
     assert code == 0 and "1 run now" in text
     assert any("scenario_digest" in line for line in err)
-    assert list(_table(b)["n"]) == [11]
+    assert list(results_table(b)["n"]) == [11]
 
 
 def test_read_run_refuses_a_directory_that_is_not_a_complete_run(capsys, tmp_path):

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from conftest import SCENARIOS
+from helpers import SCENARIOS, cli
 
-from eventswarm.cli import main
 from eventswarm.studies.study import (
     StudyError,
     expand,
@@ -164,13 +163,6 @@ def test_the_shipped_studies_expand_to_their_documented_size():
     assert all(_cell(r, "radio.collisions") for r in robust if r.grid == "airtime")
 
 
-def _call(capsys, *argv):
-    with pytest.raises(SystemExit) as exc:
-        main(list(argv))
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
-
-
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
@@ -187,7 +179,7 @@ def _call(capsys, *argv):
 )
 def test_bad_sweeps_get_a_one_line_error_and_status_2(capsys, tmp_path, args, needle):
     out_dir = tmp_path / "sweep"
-    code, _, err = _call(capsys, "sweep", str(OPEN), "--out", str(out_dir), "--no-progress", *args)
+    code, _, err = cli(capsys, "sweep", str(OPEN), "--out", str(out_dir), "--no-progress", *args)
     assert code == 2
     lines = [line for line in err.splitlines() if "warning" not in line]
     assert len(lines) == 1 and lines[0].startswith("eventswarm: error: "), err
@@ -197,7 +189,7 @@ def test_bad_sweeps_get_a_one_line_error_and_status_2(capsys, tmp_path, args, ne
 
 
 def test_a_study_file_rejects_grids_on_the_command_line(capsys, tmp_path):
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "sweep",
         str(SCENARIOS / "robustness-study.toml"),
@@ -235,9 +227,9 @@ def test_bad_study_files(tmp_path, body, needle):
 
 
 def test_validate_checks_every_run_of_a_study_file(capsys):
-    code, out, _ = _call(capsys, "validate", str(SCENARIOS / "paper-study.toml"))
+    code, out, _ = cli(capsys, "validate", str(SCENARIOS / "paper-study.toml"))
     assert code == 0 and "ok (study of 480 runs)" in out
-    code, _, err = _call(
+    code, _, err = cli(
         capsys, "validate", str(SCENARIOS / "robustness-study.toml"), "--set", "swarm.n=-3"
     )
     assert code == 2 and "swarm.n" in err

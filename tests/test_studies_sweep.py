@@ -12,10 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import SCENARIOS
-from procs import stop_all
-
-from eventswarm.cli import main
+from helpers import SCENARIOS, cli, results_table
 
 OPEN = str(SCENARIOS / "paper-open.toml")
 #: Small runs that make round trips (random walk) and that do not (self-guided, too short).
@@ -30,24 +27,13 @@ SMALL = [
 EVENTSWARM = [sys.executable, "-c", "from eventswarm.cli import main; main()"]
 
 
-def _call(capsys, *argv: str) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main(list(argv))
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
-
-
-def _table(path: Path) -> pd.DataFrame:
-    return pd.read_parquet(path / "results.parquet").drop(columns=["sim.wall_s"])
-
-
 def _runs(path: Path) -> list[str]:
     return sorted(p.name for p in (path / "runs").iterdir())
 
 
 def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
     out = tmp_path / "sweep"
-    code, text, err = _call(
+    code, text, err = cli(
         capsys,
         "sweep",
         OPEN,
@@ -68,7 +54,7 @@ def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
     assert table["t_conv"].notna().any(), "the test needs some runs with a round trip"
     for n, policy, seed in ((12, "random-walk", 5), (8, "self-guided", 2)):
         single = tmp_path / f"single-{n}-{policy}-{seed}"
-        code, _, err = _call(
+        code, _, err = cli(
             capsys,
             "run",
             OPEN,
@@ -108,7 +94,7 @@ def test_a_run_in_a_sweep_equals_the_single_run(capsys, tmp_path):
 
 def test_pictures_and_snapshots_on_request(capsys, tmp_path):
     out = tmp_path / "sweep"
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "sweep",
         OPEN,
@@ -146,7 +132,7 @@ def test_a_failing_run_becomes_a_failed_row_and_the_rest_finish(capsys, tmp_path
         "--grid",
         "swarm.n=5,200,7",
     ]
-    code, text, err = _call(
+    code, text, err = cli(
         capsys,
         "sweep",
         OPEN,
@@ -174,11 +160,11 @@ def test_a_failing_run_becomes_a_failed_row_and_the_rest_finish(capsys, tmp_path
     # A failed run keeps its configuration, to be run again by hand.
     assert (out / "runs" / "swarm.n=200_seed=0" / "config.toml").exists()
     # Resuming does not run failed runs again unless asked.
-    code, text, _ = _call(
+    code, text, _ = cli(
         capsys, "sweep", OPEN, *args, "--seeds", "2", "--out", str(out), "--no-progress"
     )
     assert code == 1 and "6 already done, 0 run now" in text
-    code, text, _ = _call(
+    code, text, _ = cli(
         capsys,
         "sweep",
         OPEN,
@@ -208,10 +194,10 @@ def test_a_different_study_into_the_same_directory_is_refused(capsys, tmp_path):
         str(out),
         "--no-progress",
     ]
-    assert _call(capsys, *args, "--workers", "1")[0] == 0
+    assert cli(capsys, *args, "--workers", "1")[0] == 0
     before = {p: p.stat().st_mtime_ns for p in out.rglob("*")}
     for change in (["--seeds", "2"], ["--set", "radio.loss=0.1"], ["--grid", "policy=random-walk"]):
-        code, _, err = _call(capsys, *args, *change)
+        code, _, err = cli(capsys, *args, *change)
         assert code == 2, change
         assert (
             "different study" in err
@@ -219,13 +205,13 @@ def test_a_different_study_into_the_same_directory_is_refused(capsys, tmp_path):
         )
     assert {p: p.stat().st_mtime_ns for p in out.rglob("*")} == before
     # The same study again is a resume with nothing to do.
-    code, text, _ = _call(capsys, *args)
+    code, text, _ = cli(capsys, *args)
     assert code == 0 and "2 already done, 0 run now" in text
     # A directory that is not a sweep is not written into either.
     other = tmp_path / "other"
     other.mkdir()
     (other / "keep.txt").write_text("x")
-    code, _, err = _call(capsys, "sweep", OPEN, "--out", str(other), "--no-progress")
+    code, _, err = cli(capsys, "sweep", OPEN, "--out", str(other), "--no-progress")
     assert code == 2 and "not empty" in err and _runs_or_none(other) is None
 
 
@@ -246,16 +232,16 @@ def test_the_table_is_rebuilt_from_the_run_directories(capsys, tmp_path):
         str(out),
         "--no-progress",
     ]
-    assert _call(capsys, *args, "--workers", "1")[0] == 0
-    first = _table(out)
+    assert cli(capsys, *args, "--workers", "1")[0] == 0
+    first = results_table(out)
     (out / "results.parquet").unlink()
     victim = out / "runs" / "swarm.n=6_seed=0"
     for f in victim.iterdir():
         f.unlink()
     victim.rmdir()
-    code, text, _ = _call(capsys, *args, "--workers", "1")
+    code, text, _ = cli(capsys, *args, "--workers", "1")
     assert code == 0 and "2 already done, 1 run now" in text
-    pd.testing.assert_frame_equal(_table(out), first)
+    pd.testing.assert_frame_equal(results_table(out), first)
 
 
 @pytest.mark.slow
@@ -274,7 +260,7 @@ def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path)
         "--no-progress",
     ]
     whole = tmp_path / "whole"
-    assert _call(capsys, *args, "--out", str(whole), "--workers", "2")[0] == 0
+    assert cli(capsys, *args, "--out", str(whole), "--workers", "2")[0] == 0
     expected = _runs(whole)
     assert len(expected) == 10
 
@@ -304,11 +290,11 @@ def test_resume_after_sigkill_ends_with_every_run_exactly_once(capsys, tmp_path)
     assert 2 <= len(finished) < 10, "the kill must land in the middle of the sweep"
     assert not (out / "results.parquet").exists()
 
-    code, text, err = _call(capsys, *args, "--out", str(out), "--workers", "2")
+    code, text, err = cli(capsys, *args, "--out", str(out), "--workers", "2")
     assert code == 0, err
     assert f"{len(finished)} already done, {10 - len(finished)} run now" in text
     assert _runs(out) == expected  # every run once, no temporary directory left
-    pd.testing.assert_frame_equal(_table(out), _table(whole))
+    pd.testing.assert_frame_equal(results_table(out), results_table(whole))
 
 
 def test_plot_draws_means_over_seeds(capsys, tmp_path):
@@ -325,8 +311,8 @@ def test_plot_draws_means_over_seeds(capsys, tmp_path):
         "2",
         "--no-progress",
     ]
-    assert _call(capsys, *args)[0] == 0
-    code, text, err = _call(
+    assert cli(capsys, *args)[0] == 0
+    code, text, err = cli(
         capsys,
         "plot",
         str(out),
@@ -359,16 +345,16 @@ def test_plot_draws_means_over_seeds(capsys, tmp_path):
         ]
         assert row["radio.sent.mean"] == pytest.approx(sum(sent) / 3)
         assert row["radio.sent.count"] == 3
-    code, _, err = _call(capsys, "plot", str(out), "--y", "no.such.metric")
+    code, _, err = cli(capsys, "plot", str(out), "--y", "no.such.metric")
     assert code == 2 and "no.such.metric" in err
-    code, _, err = _call(capsys, "plot", str(tmp_path))
+    code, _, err = cli(capsys, "plot", str(tmp_path))
     assert code == 2 and "results.parquet" in err
 
 
 def test_an_unreachable_scheduler_fails_quickly_with_status_2(capsys, tmp_path):
     pytest.importorskip("distributed")
     start = time.monotonic()
-    code, _, err = _call(
+    code, _, err = cli(
         capsys,
         "sweep",
         OPEN,
@@ -388,75 +374,18 @@ def test_an_unreachable_scheduler_fails_quickly_with_status_2(capsys, tmp_path):
     assert not (tmp_path / "d").exists()
 
 
-@pytest.fixture
-def dask_cluster(tmp_path):
-    """A real Dask scheduler and one worker on 127.0.0.1, torn down after the test."""
-    pytest.importorskip("distributed")
-    scheduler_file = tmp_path / "scheduler.json"
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    procs = [
-        subprocess.Popen(
-            [
-                *dask,
-                "--host",
-                "127.0.0.1",
-                "--port",
-                "0",
-                "--no-dashboard",
-                "--scheduler-file",
-                str(scheduler_file),
-            ],
-            start_new_session=True,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            cwd=tmp_path,
-        )
-    ]
-    try:
-        deadline = time.monotonic() + 60
-        while not scheduler_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(scheduler_file.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:")
-        procs.append(
-            subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "distributed.cli.dask_worker",
-                    address,
-                    "--host",
-                    "127.0.0.1",
-                    "--nworkers",
-                    "1",
-                    "--nthreads",
-                    "1",
-                    "--no-dashboard",
-                    "--no-nanny",
-                ],
-                start_new_session=True,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-                cwd=tmp_path,
-            )
-        )
-        yield address
-    finally:
-        stop_all(procs)
-
-
 def test_a_dask_cluster_gives_the_local_table_row_for_row(capsys, tmp_path, dask_cluster):
     args = ["sweep", OPEN, *SMALL, "--seeds", "2", "--no-progress"]
     local = tmp_path / "local"
-    assert _call(capsys, *args, "--out", str(local), "--workers", "2")[0] == 0
+    assert cli(capsys, *args, "--out", str(local), "--workers", "2")[0] == 0
     remote = tmp_path / "dask"
-    code, text, err = _call(
+    code, text, err = cli(
         capsys, *args, "--out", str(remote), "--scheduler", dask_cluster, "--timeout", "30"
     )
     assert code == 0, err
     assert "8 runs" in text
     assert _runs(remote) == _runs(local)
-    pd.testing.assert_frame_equal(_table(remote), _table(local))
+    pd.testing.assert_frame_equal(results_table(remote), results_table(local))
 
 
 def test_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
@@ -473,9 +402,9 @@ def test_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
         "1",
     ]
     # Under pytest standard error is not a terminal: quiet by default.
-    code, _, err = _call(capsys, *args, "--out", str(tmp_path / "quiet"))
+    code, _, err = cli(capsys, *args, "--out", str(tmp_path / "quiet"))
     assert code == 0 and "run/s" not in err and "/2 [" not in err
-    code, _, err = _call(capsys, *args, "--out", str(tmp_path / "bar"), "--progress")
+    code, _, err = cli(capsys, *args, "--out", str(tmp_path / "bar"), "--progress")
     assert code == 0 and "/2 [" in err and "failed=0" in err
 
 
@@ -487,7 +416,7 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
         '[study.plot]\nx = "radio.loss"\ny = ["radio.sent"]\n'
     )
     out = tmp_path / "sweep"
-    code, text, err = _call(
+    code, text, err = cli(
         capsys,
         "sweep",
         str(study),
@@ -513,7 +442,7 @@ def test_seeds_and_set_on_the_command_line_apply_to_a_study_file(capsys, tmp_pat
         (table["n"] == 6).all() and (table["duration"] == 5.0).all() and set(table["grid"]) == {"g"}
     )
     # `eventswarm plot DIR` takes the study file's [study.plot] defaults.
-    code, text, err = _call(capsys, "plot", str(out))
+    code, text, err = cli(capsys, "plot", str(out))
     assert code == 0, err
     assert (out / "radio.sent-vs-radio.loss.png").exists()
     summary = pd.read_csv(out / "radio.sent-vs-radio.loss.csv")

@@ -15,7 +15,7 @@ import itertools
 import math
 
 import pytest
-from cycle_harness import BEACON, F1, F2, Cycle
+from helpers.cycle_harness import BEACON, F1, F2, Cycle
 
 LAM, R, RHO, TURN, EPS = 0.7, 2.0, 0.1, 0.3, 0.05
 PARAMS = (

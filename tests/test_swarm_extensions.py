@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ROOT, scenario
+from helpers import ROOT, scenario
 
 from eventswarm.model.equations import beacon_velocity
 from eventswarm.model.states import BEACON, F1

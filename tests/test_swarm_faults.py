@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import SCENARIOS, scenario
+from helpers import SCENARIOS, scenario
 
 from eventswarm import run as run_module
 from eventswarm.cli import main

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ROOT, scenario
+from helpers import ROOT, scenario
 
 from eventswarm.metrics.beacons import idle_share, path_distance
 from eventswarm.model.equations import (

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import simulate

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import scenario
+from helpers import cli, scenario
 
-from eventswarm.cli import main
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.run import simulate, write_run
 from eventswarm.rundir import read_identity, write_manifest
@@ -36,13 +35,6 @@ ROBOT_TRACES = {
     TRACES.index("foragers_f1"): F1,
     TRACES.index("foragers_f2"): F2,
 }
-
-
-def _call(capsys, *argv: object) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +69,7 @@ def test_frame_indices_keep_the_ends_and_at_most_max_frames(count, most):
 
 def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
     out = tmp_path / "v.html"
-    code, stdout, err = _call(capsys, "view", run_dir, "--out", out)
+    code, stdout, err = cli(capsys, "view", run_dir, "--out", out)
     assert code == 0, err
     assert stdout.startswith(f"wrote {out} (81 frames of the run's 81 snapshots, one every 1 s;")
     html = out.read_text(encoding="utf-8")
@@ -85,7 +77,7 @@ def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
     assert re.search(r"<script[^>]*\bsrc=", html) is None
     assert re.search(r"<link[^>]*\bhref=", html) is None
     assert "Plotly.newPlot" in html and len(html) > 3_000_000  # plotly.js is embedded
-    code, stdout, _ = _call(capsys, "view", run_dir)
+    code, stdout, _ = cli(capsys, "view", run_dir)
     assert code == 0 and (run_dir / "view.html").is_file()
 
 
@@ -96,7 +88,7 @@ def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monke
         "eventswarm.view.command.webbrowser.open", lambda uri: opened.append(uri) or found
     )
     out = tmp_path / "v.html"
-    code, _, err = _call(capsys, "view", run_dir, "--out", out, "--open")
+    code, _, err = cli(capsys, "view", run_dir, "--out", out, "--open")
     assert code == 0 and opened == [out.resolve().as_uri()]
     assert ("no web browser found" in err) is not found
 
@@ -208,7 +200,7 @@ def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needl
     subs = {"{run}": run_dir, "{tmp}": tmp_path, "{nosnap}": nosnap, "{norecord}": norecord}
     for k, v in subs.items():
         args = [a.replace(k, str(v)) for a in args]
-    code, _, err = _call(capsys, *args)
+    code, _, err = cli(capsys, *args)
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
     assert needle in err

@@ -16,19 +16,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import ROOT, SCENARIOS, saved_figures, scenario
+from helpers import ROOT, SCENARIOS, cli, saved_figures, scenario
 
 from eventswarm.cli import main
 from eventswarm.run import simulate, write_run
 
 OPEN = str(SCENARIOS / "paper-open.toml")
-
-
-def _call(capsys, *argv: object) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return int(exc.value.code), out, err
 
 
 def _one_line_error(code: int, err: str) -> str:
@@ -94,7 +87,7 @@ def _garble(path: Path) -> None:
 def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(capsys, run_dir, tmp_path, manifest):
     bad = _copy(run_dir, tmp_path / "bad", manifest)
     _garble(bad / "timeseries.parquet")
-    err = _one_line_error(*_call(capsys, "plot", bad)[::2])
+    err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     # The manifest is read first; without one, the directory is not eventswarm's run.
     assert ("damaged: timeseries.parquet" if manifest else "not a run directory written by") in err
 
@@ -103,7 +96,7 @@ def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(capsys, run_dir, t
 def test_plot_of_a_run_whose_metrics_are_a_list_is_one_line(capsys, run_dir, tmp_path, manifest):
     bad = _copy(run_dir, tmp_path / "bad", manifest)
     (bad / "metrics.json").write_text("[]")
-    err = _one_line_error(*_call(capsys, "plot", bad)[::2])
+    err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     assert ("metrics.json" if manifest else "not a run directory written by") in err
     assert not list(bad.glob("*.png"))
 
@@ -112,10 +105,10 @@ def test_plot_of_a_sweep_with_a_garbled_table_is_one_line(capsys, sweep_dir, tmp
     bad = tmp_path / "sweep"
     shutil.copytree(sweep_dir, bad)
     _garble(bad / "results.parquet")
-    err = _one_line_error(*_call(capsys, "plot", bad)[::2])
+    err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     assert "results.parquet: cannot read it" in err
     pd.DataFrame({"a": [1]}).to_parquet(bad / "results.parquet")
-    err = _one_line_error(*_call(capsys, "plot", bad)[::2])
+    err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     assert "not a sweep's results table" in err
 
 
@@ -125,7 +118,7 @@ def test_a_foreign_beacon_record_is_named(capsys, run_dir, tmp_path, command):
     pd.DataFrame({"a": [1, 2]}).to_parquet(bad / "beacons.parquet")
     _reseal(bad)
     extra = ["--out", tmp_path / "a.gif"] if command == "animate" else []
-    err = _one_line_error(*_call(capsys, command, bad, *extra)[::2])
+    err = _one_line_error(*cli(capsys, command, bad, *extra)[::2])
     assert "beacons.parquet is not a beacon record (no column t" in err
 
 
@@ -139,7 +132,7 @@ def test_nan_snapshots_are_named_not_an_at_option(capsys, run_dir, tmp_path, com
     np.savez_compressed(bad / "snapshots.npz", **snaps)
     _reseal(bad)
     extra = ["--out", tmp_path / "a.gif"] if command == "animate" else []
-    err = _one_line_error(*_call(capsys, command, bad, *extra)[::2])
+    err = _one_line_error(*cli(capsys, command, bad, *extra)[::2])
     assert "snapshots.npz is damaged" in err and "--at" not in err
 
 
@@ -147,13 +140,13 @@ def test_a_damaged_run_is_named_by_its_manifest_before_it_is_read(capsys, run_di
     bad = _copy(run_dir, tmp_path / "bad")
     pd.DataFrame({"a": [1, 2]}).to_parquet(bad / "beacons.parquet")
     for command in ("view", "graph"):
-        err = _one_line_error(*_call(capsys, command, bad)[::2])
+        err = _one_line_error(*cli(capsys, command, bad)[::2])
         assert "is damaged: beacons.parquet" in err
 
 
 def test_animate_with_a_huge_dpi_is_one_line(capsys, run_dir, tmp_path):
     gif = tmp_path / "a.gif"
-    err = _one_line_error(*_call(capsys, "animate", run_dir, "--out", gif, "--dpi", 100000)[::2])
+    err = _one_line_error(*cli(capsys, "animate", run_dir, "--out", gif, "--dpi", 100000)[::2])
     assert "--dpi" in err and not gif.exists()
 
 
@@ -169,7 +162,7 @@ def test_animate_with_a_huge_dpi_is_one_line(capsys, run_dir, tmp_path):
 @pytest.mark.parametrize("command", ["run", "sweep", "validate"])
 def test_a_misspelt_built_in_scenario_gets_a_did_you_mean(capsys, tmp_path, name, meant, command):
     extra = ["--out", tmp_path / "out"] if command == "sweep" else []
-    err = _one_line_error(*_call(capsys, command, name, *extra)[::2])
+    err = _one_line_error(*cli(capsys, command, name, *extra)[::2])
     assert not (tmp_path / "out").exists()
     assert "no such scenario file or built-in scenario" in err
     if meant:
@@ -182,14 +175,14 @@ def test_graph_of_a_sweep_run_without_snapshots_points_to_the_option(capsys, swe
     run = next(p for p in (sweep_dir / "runs").iterdir() if not p.name.startswith("."))
     assert not (run / "snapshots.npz").exists()
     for command in ("graph", "view"):
-        err = _one_line_error(*_call(capsys, command, run)[::2])
+        err = _one_line_error(*cli(capsys, command, run)[::2])
         assert "eventswarm sweep --snapshots" in err
 
 
 @pytest.mark.parametrize("where", ["nowhere", "file"])
 def test_plot_of_a_missing_directory_speaks_the_package_words(capsys, run_dir, tmp_path, where):
     target = tmp_path / "nowhere" if where == "nowhere" else run_dir / "config.toml"
-    err = _one_line_error(*_call(capsys, "plot", target)[::2])
+    err = _one_line_error(*cli(capsys, "plot", target)[::2])
     assert f"{target}: no such directory" in err
     assert "Invalid value" not in err and "'DIR'" not in err
 
@@ -204,7 +197,7 @@ def test_a_study_point_of_fewer_runs_is_marked_and_its_note_prints_integers(
     assert counts == {8: 1, 12: 2}, counts
     few_value = float(table.loc[(table["swarm.n"] == 8) & table[y].notna(), y].iloc[0])
     figures = saved_figures(monkeypatch)
-    code, _, err = _call(capsys, "plot", sweep_dir, "--x", "swarm.n", "--y", y)
+    code, _, err = cli(capsys, "plot", sweep_dir, "--x", "swarm.n", "--y", y)
     assert code == 0, err
     assert f"{y}: no value in 1 of 4 runs, not drawn: swarm.n=8 (1 of 2)" in err
     assert ".0" not in err.split("not drawn:")[1]
@@ -225,14 +218,14 @@ def test_a_study_point_of_fewer_runs_is_marked_and_its_note_prints_integers(
 
 def test_sweep_takes_picture_and_the_old_pictures_with_a_note(capsys, tmp_path):
     # The help shows one spelling; the old one still works, and says so.
-    code, text, _ = _call(capsys, "sweep", "--help")
+    code, text, _ = cli(capsys, "sweep", "--help")
     assert code == 0 and "--picture / --no-picture" in text and "--pictures" not in text
     base = ["sweep", OPEN, "--set", "run.duration=3", "--set", "swarm.n=4", "--seeds", "1"]
-    code, _, err = _call(capsys, *base, "--out", tmp_path / "old", "--pictures", "--workers", 1)
+    code, _, err = cli(capsys, *base, "--out", tmp_path / "old", "--pictures", "--workers", 1)
     assert code == 0, err
     assert "eventswarm: note: --pictures is now --picture" in err
     assert len(list((tmp_path / "old").glob("runs/*/final.png"))) == 1
-    code, _, err = _call(capsys, *base, "--out", tmp_path / "off", "--no-pictures", "--workers", 1)
+    code, _, err = cli(capsys, *base, "--out", tmp_path / "off", "--no-pictures", "--workers", 1)
     assert code == 0 and "--no-pictures is now --no-picture" in err
     assert not list((tmp_path / "off").glob("runs/*/final.png"))
 
@@ -242,7 +235,7 @@ def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> di
 
     figures = saved_figures(monkeypatch)
     png = tmp_path / "g.png"
-    code, out, err = _call(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
+    code, out, err = cli(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
     assert code == 0, err
     (fig,) = figures
     ax = fig.axes[0]
@@ -317,7 +310,7 @@ def test_studies_md_counts_the_runs_of_every_shipped_study(capsys):
     shipped = sorted(p.name for p in SCENARIOS.glob("*.toml") if is_study_file(p))
     assert sorted(rows) == shipped
     for name, runs in rows.items():
-        code, out, err = _call(capsys, "validate", SCENARIOS / name)
+        code, out, err = cli(capsys, "validate", SCENARIOS / name)
         assert code == 0, err
         assert f"(study of {runs} runs)" in out, (name, out)
 

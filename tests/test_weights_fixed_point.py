@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.metrics.beacons import weights_against_fixed_point
 from eventswarm.model.equations import (

@@ -17,7 +17,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from conftest import scenario
 
 from eventswarm.core import state as st
 from eventswarm.core.state import POOL_NORMAL, POOL_UNIFORM
@@ -25,6 +24,7 @@ from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio import rules
 from eventswarm.radio.packets import KIND_BEACON, KIND_FORAGER, SCALARS
 from eventswarm.swarm.env import SwarmEnv
+from helpers import scenario
 
 __all__ = ["BEACON", "F1", "F2", "Cycle", "Outcome"]
 

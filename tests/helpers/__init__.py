@@ -1,0 +1,56 @@
+"""What the tests share that is not a fixture: paths, shipped scenarios, the CLI in-process.
+
+The fixtures are in ``tests/conftest.py``; the set-ups of whole test subjects are modules here
+(:mod:`helpers.procs` for real processes, :mod:`helpers.channel_traffic` for the channel,
+:mod:`helpers.cycle_harness` for one robot's compiled cycle). ``tests/`` is on the test run's
+``sys.path`` (``pythonpath`` in ``pyproject.toml``), so a test file imports ``from helpers import ...``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from eventswarm.config.params import Scenario
+from eventswarm.config.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIOS = ROOT / "scenarios"
+
+
+def scenario(name: str, *overrides: str) -> Scenario:
+    """Load a shipped scenario with overrides."""
+    sc, _ = load_scenario(SCENARIOS / f"{name}.toml", overrides)
+    return sc
+
+
+def cli(capsys: pytest.CaptureFixture[str], *argv: object) -> tuple[int, str, str]:
+    """Run ``eventswarm *argv`` in this process: its exit status, standard output and error."""
+    from eventswarm.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return int(exc.value.code), out, err
+
+
+def results_table(out: Path) -> pd.DataFrame:
+    """The results table of the sweep directory ``out``, without its one varying column."""
+    return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
+
+
+def saved_figures(monkeypatch: pytest.MonkeyPatch) -> list:
+    """Record every matplotlib Figure that is saved (the figures draw without pyplot)."""
+    from matplotlib.figure import Figure
+
+    figures: list = []
+    real = Figure.savefig
+
+    def spy(self, *args, **kwargs):
+        figures.append(self)
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    return figures

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from helpers import ROOT
+import re
+
+from helpers import ROOT, SCENARIOS, cli
 
 from eventswarm.config.params import FaultParams
 from eventswarm.config.scenario import flat_keys
@@ -45,3 +47,16 @@ def test_every_generated_block_is_closed_once_and_named_by_a_script():
             assert f'"{name}"' in scripts, (doc.name, name)
             seen += 1
     assert seen >= 10
+
+
+def test_studies_md_counts_the_runs_of_every_shipped_study(capsys):
+    doc = (ROOT / "docs" / "studies.md").read_text(encoding="utf-8")
+    rows = dict(re.findall(r"^\| `scenarios/([^`]+)` \| (\d+) \|", doc, flags=re.M))
+    from eventswarm.studies.study import is_study_file
+
+    shipped = sorted(p.name for p in SCENARIOS.glob("*.toml") if is_study_file(p))
+    assert sorted(rows) == shipped
+    for name, runs in rows.items():
+        code, out, err = cli(capsys, "validate", SCENARIOS / name)
+        assert code == 0, err
+        assert f"(study of {runs} runs)" in out, (name, out)

@@ -18,6 +18,8 @@ from eventswarm.config.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
+#: The shipped open-arena scenario, as a command-line argument.
+OPEN = str(SCENARIOS / "paper-open.toml")
 
 
 def scenario(name: str, *overrides: str) -> Scenario:
@@ -36,7 +38,7 @@ def cli(capsys: pytest.CaptureFixture[str], *argv: object) -> tuple[int, str, st
     return int(exc.value.code), out, err
 
 
-def results_table(out: Path) -> pd.DataFrame:
+def read_results(out: Path) -> pd.DataFrame:
     """The results table of the sweep directory ``out``, without its one varying column."""
     return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
 

@@ -1,0 +1,67 @@
+"""Tests of ``eventswarm/config/palette.py``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from helpers import cli, saved_figures, scenario
+
+from eventswarm.run import simulate, write_run
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
+    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
+    out = tmp_path_factory.mktemp("viewers") / "run"
+    write_run(simulate(sc, 1), out, picture=False)
+    return out
+
+
+def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
+    from matplotlib.colors import to_hex
+
+    figures = saved_figures(monkeypatch)
+    png = tmp_path / "g.png"
+    code, out, err = cli(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
+    assert code == 0, err
+    (fig,) = figures
+    ax = fig.axes[0]
+    return (
+        {
+            str(line.get_label()).split(" (")[0]: to_hex(line.get_color())
+            for line in ax.get_lines()
+            if str(line.get_label()).startswith("encoded path")
+        }
+        | {"legend": "\n".join(t.get_text() for t in ax.get_legend().get_texts())}
+        | json.loads(out)
+    )
+
+
+def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_path, monkeypatch):
+    from matplotlib.colors import to_hex
+
+    from eventswarm.graph.build import load_run
+    from eventswarm.view.page import build_figure
+
+    graph = _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch)
+    fig, _ = build_figure(load_run(run_dir))
+    view = {
+        t.name: to_hex(t.line.color) for t in fig.data if str(t.name).startswith("encoded path")
+    }
+    assert set(view) == {"encoded path S→T", "encoded path T→S"}
+    for name, colour in view.items():
+        assert graph[name] == colour, name
+    # And the foragers of the view are those of final.png and the animation.
+    foragers = {
+        t.name: to_hex(t.marker.color)
+        for t in fig.data
+        if "foragers" in str(t.name) and t.mode == "markers"
+    }
+    from eventswarm.figures.animation import _COLOURS
+    from eventswarm.model.states import F1, F2
+
+    assert foragers["foragers F₁"] == to_hex(_COLOURS[F1])
+    assert foragers["foragers F₂"] == to_hex(_COLOURS[F2])

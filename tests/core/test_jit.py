@@ -1,0 +1,269 @@
+"""Tests of the compile policy: where kernels are cached, and that they also run as plain Python."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from helpers import OPEN, ROOT, SCENARIOS
+
+from eventswarm.core.jit import cache_dir
+
+RUN = """
+import json, sys
+from eventswarm.run import simulate
+from eventswarm.config.scenario import load_scenario
+sc, _ = load_scenario(sys.argv[1], ["swarm.n=12", "run.duration=12", "motion.body=" + sys.argv[2]])
+m = simulate(sc, 3).metrics
+m.pop("sim.wall_s")
+print(json.dumps(m, sort_keys=True))
+"""
+
+
+def test_cache_goes_next_to_a_writable_package(tmp_path: Path) -> None:
+    got = cache_dir(tmp_path, env={}, writable=lambda p: True, digest="abc")
+    assert got == str(tmp_path / "__pycache__" / "numba" / "abc")
+
+
+def test_cache_falls_back_to_the_user_cache_for_a_read_only_package(tmp_path: Path) -> None:
+    env = {"XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    package = tmp_path / "site-packages" / "eventswarm"
+    got = cache_dir(package, env=env, writable=lambda p: False, digest="abc")
+    assert got == str(tmp_path / "xdg" / "eventswarm" / "numba" / "abc")
+    home = cache_dir(tmp_path, env={}, writable=lambda p: False, digest="abc")
+    assert home == str(Path.home() / ".cache" / "eventswarm" / "numba" / "abc")
+
+
+def test_a_change_to_any_module_starts_a_new_cache(tmp_path: Path) -> None:
+    # Kernels compile in the equations of another module: numba alone would
+    # not see a change there.
+    (tmp_path / "algorithm.py").write_text("x = 1\n")
+    (tmp_path / "event.py").write_text("y = 2\n")
+    before = cache_dir(tmp_path, env={}, writable=lambda p: True)
+    (tmp_path / "algorithm.py").write_text("x = 2\n")
+    after = cache_dir(tmp_path, env={}, writable=lambda p: True)
+    assert before != after
+    assert cache_dir(tmp_path, env={}, writable=lambda p: True) == after
+    # Modules in the subsystem folders count too.
+    (tmp_path / "model").mkdir()
+    (tmp_path / "model" / "equations.py").write_text("z = 3\n")
+    assert cache_dir(tmp_path, env={}, writable=lambda p: True) != after
+
+
+def test_kernels_cache_by_version_even_when_numba_was_imported_first() -> None:
+    # numba reads its configuration when first imported: an earlier import must
+    # not send the kernels to a cache that does not know the sources' version.
+    code = (
+        "import numba\n"
+        "import eventswarm.swarm.env\n"
+        "from eventswarm.core import jit\n"
+        "from eventswarm.radio import rules as radio\n"
+        "print(radio.send._cache._cache_file._index_path)\n"
+        "print(jit.source_digest())\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    ).stdout.split()
+    index, digest = out
+    assert f"{os.sep}{digest}{os.sep}" in index
+
+
+def test_numba_cache_dir_set_by_the_user_wins(tmp_path: Path) -> None:
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "mine"), "XDG_CACHE_HOME": str(tmp_path)}
+    assert cache_dir(tmp_path, env=env, writable=lambda p: False) == str(tmp_path / "mine")
+    assert cache_dir(tmp_path, env=env, writable=lambda p: True) == str(tmp_path / "mine")
+
+
+def _run(body: str, **env: str) -> tuple[dict, str]:
+    proc = subprocess.run(
+        [sys.executable, "-c", RUN, str(ROOT / "scenarios" / "paper-obstacle.toml"), body],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, **env},
+        timeout=600,
+    )
+    return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr
+
+
+@pytest.mark.parametrize("body", ["particle", pytest.param("disc", marks=pytest.mark.slow)])
+def test_kernels_run_unchanged_as_python(body: str) -> None:
+    """NUMBA_DISABLE_JIT=1 runs the same source as plain Python: the same run, the same metrics."""
+    compiled, _ = _run(body)
+    python, _ = _run(body, NUMBA_DISABLE_JIT="1")
+    assert python == compiled
+    assert compiled["sim.cycles"] > 0
+
+
+@pytest.mark.slow
+def test_first_run_compiles_once_and_says_so(tmp_path: Path) -> None:
+    cache = str(tmp_path / "cache")
+    first, err1 = _run("disc", NUMBA_CACHE_DIR=cache)
+    assert "eventswarm: compiling" in err1
+    second, err2 = _run("disc", NUMBA_CACHE_DIR=cache)
+    assert "compiling" not in err2
+    assert first == second
+
+
+def test_direct_calls_the_one_compiled_version_and_gives_the_same_result() -> None:
+    import numba
+
+    from eventswarm.core.jit import direct
+
+    @numba.njit("float64(float64, int64)")
+    def scaled(x: float, k: int) -> float:
+        return x * k + 0.5
+
+    fast = direct(scaled)
+    assert fast is not scaled
+    assert fast(1.25, 3) == scaled(1.25, 3) == 4.25
+
+    @numba.njit
+    def twice(x: float) -> float:
+        return 2 * x
+
+    twice(1.0)
+    twice(1)
+    # Two compiled versions: which one a call needs is the dispatcher's choice.
+    assert direct(twice) is twice
+
+    def plain(x: float) -> float:
+        return x
+
+    assert direct(plain) is plain
+
+
+def test_robot_events_skip_numba_dispatch() -> None:
+    from eventswarm.core.jit import direct, warm_up
+    from eventswarm.swarm.cycle import self_guided_cycle
+
+    warm_up()
+    if not getattr(self_guided_cycle, "signatures", None):
+        pytest.skip("kernels run as Python")
+    assert direct(self_guided_cycle) is not self_guided_cycle
+
+
+def test_kernels_of_modules_imported_after_a_warm_up_are_warmed_by_the_next() -> None:
+    import eventswarm.space.motion  # noqa: F401  (its kernels, warmed first)
+    from eventswarm.core import jit
+
+    jit.warm_up()
+
+    @jit.kernel(warm=lambda: (2.0,))
+    def later(x: float) -> float:
+        return x + 1.0
+
+    if not hasattr(later, "signatures"):
+        pytest.skip("kernels run as Python")
+    assert later.signatures == []
+    jit.warm_up()
+    assert len(later.signatures) == 1
+
+
+RUN_jit_cache = [
+    sys.executable,
+    "-c",
+    "from eventswarm.cli import main; main()",
+    "run",
+    str(SCENARIOS / "paper-open.toml"),
+    "--set",
+    "swarm.n=10",
+    "--set",
+    "run.duration=5",
+    "--no-picture",
+    "--no-progress",
+]
+
+
+@pytest.mark.slow
+def test_a_corrupt_cache_file_is_compiled_again(tmp_path):
+    # A cache of its own: compiling it twice takes a minute or two, hence slow.
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first = subprocess.run(
+        [*RUN_jit_cache, "--out", str(tmp_path / "a")], env=env, capture_output=True, text=True
+    )
+    assert first.returncode == 0, first.stderr
+    files = sorted((tmp_path / "cache").rglob("*.nbi"))
+    assert files
+    for path in files[:3]:
+        path.write_bytes(b"garbage")
+    second = subprocess.run(
+        [*RUN_jit_cache, "--out", str(tmp_path / "b")], env=env, capture_output=True, text=True
+    )
+    assert second.returncode == 0, second.stderr
+    assert "Traceback" not in second.stderr
+    notes = [line for line in second.stderr.splitlines() if "note:" in line]
+    assert len(notes) == 1 and "cache could not be read" in notes[0]
+    third = subprocess.run(
+        [*RUN_jit_cache, "--out", str(tmp_path / "c")], env=env, capture_output=True, text=True
+    )
+    assert third.returncode == 0 and "note:" not in third.stderr
+
+
+@pytest.mark.slow
+def test_first_compile_says_how_long_and_counts_kernels_on_a_terminal(tmp_path):
+    """A cold compile (an empty kernel cache), with standard error on a terminal as a user has."""
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    from eventswarm.core.jit import COMPILE_NOTE
+
+    master, slave = pty.openpty()
+    argv = ["run", OPEN, "--set", "swarm.n=5", "--set", "run.duration=2", "--no-picture"]
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "from eventswarm.cli import main; main()", *argv],
+        stdout=subprocess.DEVNULL,
+        stderr=slave,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")},
+        cwd=tmp_path,
+    )
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed: the process ended
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    assert proc.wait(timeout=600) == 0
+    err = b"".join(chunks).decode()
+    assert "15 s to a minute" in COMPILE_NOTE
+    assert f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}" in err
+    # Kernels compiled on import are counted as they come, then those of the warm-up out of all.
+    on_import = re.findall(r"compiled (\d+) kernels? \(\d+ s\)", err)
+    counts = re.findall(r"compiled (\d+)/(\d+) kernels \(\d+ s\)", err)
+    assert on_import and counts, err
+    assert counts[-1][0] == counts[-1][1] == str(int(on_import[-1]) + len(counts)), err
+    # Other lines (the warning) start on a line of their own, not after an open progress line.
+    assert not re.search(r"s\)eventswarm:", err), err
+
+
+@pytest.mark.slow
+def test_a_cold_sweep_says_once_that_it_compiles(tmp_path):
+    """The sweep's process says it; its worker processes, which compile too, do not repeat it."""
+    import os
+    import subprocess
+    import sys
+
+    argv = ["sweep", OPEN, "--grid", "swarm.n=5,6", "--set", "run.duration=3", "--workers", "2"]
+    proc = subprocess.run(
+        [sys.executable, "-c", "from eventswarm.cli import main; main()", *argv, "--out", "s"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")},
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.count("eventswarm: compiling the simulation kernels") == 1, proc.stderr

@@ -1,0 +1,137 @@
+"""Tests of ``eventswarm/view/command.py``."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+from helpers import cli, scenario
+
+from eventswarm.run import simulate, write_run
+from eventswarm.rundir import read_identity, write_manifest
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+CHROMEDRIVER = Path("/usr/bin/chromedriver")
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    """A short paper-obstacle run with a snapshot every second."""
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
+    out = tmp_path_factory.mktemp("view") / "run"
+    write_run(simulate(sc, 0), out, picture=False)
+    return out
+
+
+def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
+    out = tmp_path / "v.html"
+    code, stdout, err = cli(capsys, "view", run_dir, "--out", out)
+    assert code == 0, err
+    assert stdout.startswith(f"wrote {out} (81 frames of the run's 81 snapshots, one every 1 s;")
+    html = out.read_text(encoding="utf-8")
+    # Every script is inline: nothing is fetched when the page opens.
+    assert re.search(r"<script[^>]*\bsrc=", html) is None
+    assert re.search(r"<link[^>]*\bhref=", html) is None
+    assert "Plotly.newPlot" in html and len(html) > 3_000_000  # plotly.js is embedded
+    code, stdout, _ = cli(capsys, "view", run_dir)
+    assert code == 0 and (run_dir / "view.html").is_file()
+
+
+@pytest.mark.parametrize("found", [True, False])
+def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monkeypatch, found):
+    opened: list[str] = []
+    monkeypatch.setattr(
+        "eventswarm.view.command.webbrowser.open", lambda uri: opened.append(uri) or found
+    )
+    out = tmp_path / "v.html"
+    code, _, err = cli(capsys, "view", run_dir, "--out", out, "--open")
+    assert code == 0 and opened == [out.resolve().as_uri()]
+    assert ("no web browser found" in err) is not found
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["view", "{tmp}"], "not a run directory"),
+        (["view", "{tmp}/nowhere"], "not a run directory"),
+        (["view", "{nosnap}"], "sweep --snapshots"),
+        (["view", "{nosnap}"], "run.snapshot_every"),
+        (["view", "{norecord}"], "no beacon record"),
+        (["view", "{run}", "--out", "{tmp}/v.png"], ".html"),
+        (["view", "{run}", "--out", "{tmp}/no/such/dir/v.html"], "does not exist"),
+        (["view", "{run}", "--max-frames", "1"], "--max-frames"),
+        (["view", "{run}", "--reach", "0"], "--reach"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needle):
+    nosnap = tmp_path / "nosnap"
+    shutil.copytree(run_dir, nosnap)
+    (nosnap / "snapshots.npz").unlink()
+    norecord = tmp_path / "norecord"
+    shutil.copytree(run_dir, norecord)
+    (norecord / "beacons.parquet").unlink()
+    # As a sweep without --snapshots, and a run of an older version, write them: the
+    # manifest lists the files there are (the manifest is checked first).
+    write_manifest(nosnap, read_identity(run_dir))
+    write_manifest(norecord, read_identity(run_dir))
+    subs = {"{run}": run_dir, "{tmp}": tmp_path, "{nosnap}": nosnap, "{norecord}": norecord}
+    for k, v in subs.items():
+        args = [a.replace(k, str(v)) for a in args]
+    code, _, err = cli(capsys, *args)
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
+    assert needle in err
+
+
+def _browser_missing() -> str | None:
+    if not CHROMIUM.exists() or not CHROMEDRIVER.exists():
+        return (
+            f"no browser: the browser tests need Debian's chromium and chromium-driver "
+            f"({CHROMIUM}, {CHROMEDRIVER}): apt-get install -y chromium chromium-driver"
+        )
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        return 'no selenium: pip install ".[test]"'
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = _browser_missing()
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"CI installs the browser (.ci/run), yet {missing}")
+        pytest.skip(missing)
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    profile = tempfile.mkdtemp(prefix="eventswarm-chromium-")
+    for flag in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--window-size=1450,1000",
+        f"--user-data-dir={profile}",
+    ):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    # An explicit driver path: Selenium Manager never looks for (or downloads) one.
+    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
+    try:
+        yield driver
+    finally:
+        driver.quit()
+        shutil.rmtree(profile, ignore_errors=True)

@@ -7,13 +7,16 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
-from helpers import scenario
+from helpers import OPEN, scenario
 from helpers.procs import stop_all
 from hypothesis import settings
 
+from eventswarm.cli import main
 from eventswarm.config.params import Scenario
+from eventswarm.run import simulate, write_run
 
 # The same examples on every run, so that a test run is reproducible; run
 # with HYPOTHESIS_PROFILE=explore to search for new cases.
@@ -83,3 +86,32 @@ def dask_cluster(tmp_path):
         yield address
     finally:
         stop_all(procs)
+
+
+@pytest.fixture(scope="module")
+def obstacle_run(tmp_path_factory) -> Path:
+    """A short paper-obstacle run directory with a snapshot every 2 s, as ``eventswarm run`` writes."""
+    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
+    out = tmp_path_factory.mktemp("obstacle") / "run"
+    write_run(simulate(sc, 1), out, picture=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def dense_obstacle_run(tmp_path_factory) -> Path:
+    """A longer paper-obstacle run directory with a snapshot every second (the page's frames)."""
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
+    out = tmp_path_factory.mktemp("dense") / "run"
+    write_run(simulate(sc, 0), out, picture=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def open_run(tmp_path_factory) -> Path:
+    """A short paper-open run directory of seed 4, written by ``eventswarm run`` with its picture."""
+    out = tmp_path_factory.mktemp("open") / "run"
+    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(out), "--no-progress"])
+    assert exc.value.code == 0
+    return out

@@ -143,10 +143,10 @@ def test_a_directory_that_is_not_a_run_is_refused_before_simulating(capsys, tmp_
 TINY = ["--set", "swarm.n=10", "--set", "run.duration=10", "--no-progress"]
 
 
-RUN_store = ["run", OPEN, *TINY, "--no-picture"]
+RUN_TINY = ["run", OPEN, *TINY, "--no-picture"]
 
 
-def _call_store(capsys, *argv: str) -> tuple[int, str, list[str]]:
+def _call_without_out_warning(capsys, *argv: str) -> tuple[int, str, list[str]]:
     with pytest.raises(SystemExit) as exc:
         main(list(argv))
     out, err = capsys.readouterr()
@@ -177,7 +177,7 @@ def test_run_out_never_replaces_a_directory_it_did_not_write(capsys, tmp_path, f
     for name, text in files.items():
         (target / name).write_text(text)
     before = _listing(target)
-    code, out, err = _call_store(capsys, *RUN_store, "--out", str(target))
+    code, out, err = _call_without_out_warning(capsys, *RUN_TINY, "--out", str(target))
     # Refused before simulating: no summary, one line, exit 2, nothing touched.
     assert code == 2 and out == "" and len(err) == 1, err
     assert "not a run directory written by eventswarm" in err[0]
@@ -187,17 +187,17 @@ def test_run_out_never_replaces_a_directory_it_did_not_write(capsys, tmp_path, f
 
 def test_run_out_replaces_its_own_run_but_not_once_a_user_file_is_added(capsys, tmp_path):
     target = tmp_path / "run"
-    assert _call_store(capsys, *RUN_store, "--out", str(target))[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--out", str(target))[0] == 0
     manifest = json.loads((target / "manifest.json").read_text())
     assert manifest["written_by"] == "eventswarm" and manifest["kind"] == "run"
     assert manifest["identity"]["seed"] == 0 and manifest["identity"]["scenario"] == "paper-open"
     # What view and plot write into a run directory is the run's own: replaced with it.
     (target / "view.html").write_text("<html>")
-    assert _call_store(capsys, *RUN_store, "--seed", "1", "--out", str(target))[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--seed", "1", "--out", str(target))[0] == 0
     assert not (target / "view.html").exists()
     assert json.loads((target / "manifest.json").read_text())["identity"]["seed"] == 1
     (target / "notes.txt").write_text("mine")
-    code, out, err = _call_store(capsys, *RUN_store, "--out", str(target))
+    code, out, err = _call_without_out_warning(capsys, *RUN_TINY, "--out", str(target))
     assert code == 2 and out == "" and "not a run directory written by eventswarm" in err[0]
     assert (target / "notes.txt").read_text() == "mine"
 
@@ -207,7 +207,7 @@ def test_run_out_dot_is_one_line_before_simulating_and_leaves_nothing(
     capsys, tmp_path, monkeypatch, out
 ):
     monkeypatch.chdir(tmp_path)
-    code, text, err = _call_store(capsys, *RUN_store, "--out", out)
+    code, text, err = _call_without_out_warning(capsys, *RUN_TINY, "--out", out)
     assert code == 2 and text == "" and len(err) == 1, err
     assert "name the run directory itself, not . or .." in err[0]
     assert list(tmp_path.iterdir()) == []
@@ -216,9 +216,9 @@ def test_run_out_dot_is_one_line_before_simulating_and_leaves_nothing(
 def test_run_out_creates_missing_parents_only_when_it_writes(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     # a/../b is b: no directory a is left behind.
-    assert _call_store(capsys, *RUN_store, "--out", "a/../b")[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--out", "a/../b")[0] == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
-    assert _call_store(capsys, *RUN_store, "--out", "c/d/run")[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--out", "c/d/run")[0] == 0
     assert (tmp_path / "c" / "d" / "run" / "manifest.json").is_file()
 
 
@@ -284,7 +284,7 @@ def test_leftovers_of_killed_writers_are_removed_and_live_ones_kept(capsys, tmp_
     foreign.mkdir()
     legacy = tmp_path / f".tmp-run-{os.getpid()}"  # not provably anyone's: kept
     legacy.mkdir()
-    assert _call_store(capsys, *RUN_store, "--out", str(final))[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--out", str(final))[0] == 0
     assert not any(p.exists() for p in dead)
     assert live.is_dir() and foreign.is_dir() and legacy.is_dir()
 
@@ -301,7 +301,7 @@ def _edit_manifest(run_dir: Path, edit) -> None:
 
 def test_every_damaged_copied_or_replaced_run_directory_is_redone(capsys, tmp_path):
     out = tmp_path / "study"
-    code, _, err = _call_store(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
+    code, _, err = _call_without_out_warning(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
     assert code == 0, err
     whole = read_results(out)
     runs = out / "runs"
@@ -336,7 +336,7 @@ def test_every_damaged_copied_or_replaced_run_directory_is_redone(capsys, tmp_pa
     shutil.rmtree(d[11])
     d[11].symlink_to(elsewhere)
 
-    code, text, err = _call_store(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
+    code, text, err = _call_without_out_warning(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
     assert code == 0, err
     assert "12 runs (1 already done, 11 run now), 0 failed" in text
     warned = {line.split("/runs/")[1].split(" ")[0]: line for line in err if "incomplete" in line}
@@ -350,18 +350,20 @@ def test_every_damaged_copied_or_replaced_run_directory_is_redone(capsys, tmp_pa
         assert json.loads((run_dir / "sweep.json").read_text())["seed"] == k
     assert _listing(elsewhere) == {"keep.txt": b"keep"}
     # Complete again: a further resume has nothing to do.
-    code, text, err = _call_store(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
+    code, text, err = _call_without_out_warning(capsys, *SWEEP, "--seeds", "12", "--out", str(out))
     assert code == 0 and "12 already done, 0 run now" in text
     assert not [line for line in err if "incomplete" in line]
 
 
 def test_a_run_directory_copied_from_another_study_is_redone(capsys, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    assert _call_store(capsys, *SWEEP, "--out", str(a))[0] == 0
-    assert _call_store(capsys, *SWEEP, "--set", "swarm.n=11", "--out", str(b))[0] == 0
+    assert _call_without_out_warning(capsys, *SWEEP, "--out", str(a))[0] == 0
+    assert _call_without_out_warning(capsys, *SWEEP, "--set", "swarm.n=11", "--out", str(b))[0] == 0
     shutil.rmtree(b / "runs" / "seed=0")
     shutil.copytree(a / "runs" / "seed=0", b / "runs" / "seed=0")  # same run id, other scenario
-    code, text, err = _call_store(capsys, *SWEEP, "--set", "swarm.n=11", "--out", str(b))
+    code, text, err = _call_without_out_warning(
+        capsys, *SWEEP, "--set", "swarm.n=11", "--out", str(b)
+    )
     assert code == 0 and "1 run now" in text
     assert any("scenario_digest" in line for line in err)
     assert list(read_results(b)["n"]) == [11]
@@ -372,7 +374,7 @@ def test_read_run_refuses_a_directory_that_is_not_a_complete_run(capsys, tmp_pat
     from eventswarm.rundir import RunDirError
 
     out = tmp_path / "run"
-    assert _call_store(capsys, *RUN_store, "--out", str(out))[0] == 0
+    assert _call_without_out_warning(capsys, *RUN_TINY, "--out", str(out))[0] == 0
     assert read_run(out).seed == 0
     (out / "extra.parquet").write_bytes((out / "trips.parquet").read_bytes())
     with pytest.raises(RunDirError, match="extra.parquet is not in its manifest.json"):
@@ -401,17 +403,17 @@ def test_a_scenario_named_like_a_temporary_keeps_its_run(capsys, tmp_path):
     study = _two_scenarios(tmp_path, ".tmp-x", "x")
     out = tmp_path / "o"
     argv = ["sweep", str(study), "--out", str(out), "--no-progress", "--workers", "1"]
-    code, text, err = _call_store(capsys, *argv)
+    code, text, err = _call_without_out_warning(capsys, *argv)
     assert code == 0, err
     assert "2 runs (0 already done, 2 run now), 0 failed" in text
     table = pd.read_parquet(out / "results.parquet")
     assert sorted(table["scenario"]) == [".tmp-x", "x"] and set(table["status"]) == {"ok"}
     assert not any(p.name.startswith(".") for p in (out / "runs").iterdir())
-    code, text, err = _call_store(capsys, *argv)
+    code, text, err = _call_without_out_warning(capsys, *argv)
     assert code == 0 and "2 already done, 0 run now" in text
 
 
-def _call_names(capsys, *argv: str) -> tuple[int, str, str]:
+def _call_without_warnings(capsys, *argv: str) -> tuple[int, str, str]:
     with pytest.raises(SystemExit) as exc:
         main(list(argv))
     out, err = capsys.readouterr()
@@ -422,7 +424,7 @@ def _call_names(capsys, *argv: str) -> tuple[int, str, str]:
 @pytest.mark.parametrize("name", ["../../x", "/abs/x", "a\\nb", "a\\u0000b"])
 def test_a_scenario_name_never_leads_outside_runs(capsys, tmp_path, monkeypatch, name):
     monkeypatch.chdir(tmp_path)
-    code, text, err = _call_names(
+    code, text, err = _call_without_warnings(
         capsys, "run", OPEN, *TINY, "--no-picture", "--set", f'name="{name}"'
     )
     assert code == 0, err
@@ -437,31 +439,22 @@ def test_an_unusable_out_is_refused_before_simulating(capsys, tmp_path):
     start = time.monotonic()
     # A run of about a minute if it were simulated.
     long = ["--set", "swarm.n=10", "--set", "run.duration=400000", "--no-progress"]
-    code, text, err = _call_names(capsys, "run", OPEN, *long, "--out", str(tmp_path / ("x" * 300)))
+    code, text, err = _call_without_warnings(
+        capsys, "run", OPEN, *long, "--out", str(tmp_path / ("x" * 300))
+    )
     assert code == 2 and text == "" and "run directory names take at most 200" in err
     assert err.count("\n") == 1 and time.monotonic() - start < 20
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short run directory of paper-open."""
-    out = tmp_path_factory.mktemp("run") / "r"
-    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out), "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
-def test_config_toml_records_the_seed_and_reproduces_the_run(capsys, run_dir, tmp_path):
-    config = run_dir / "config.toml"
+def test_config_toml_records_the_seed_and_reproduces_the_run(capsys, open_run, tmp_path):
+    config = open_run / "config.toml"
     assert config.read_text().startswith("seed = 4\n")
     again = tmp_path / "again"
     code, out, err = cli(capsys, "run", str(config), "--out", str(again), "--no-progress")
     assert code == 0, err
     assert "(seed 4," in out
-    first = json.loads((run_dir / "metrics.json").read_text())
+    first = json.loads((open_run / "metrics.json").read_text())
     second = json.loads((again / "metrics.json").read_text())
     first.pop("sim.wall_s"), second.pop("sim.wall_s")
     assert first == second

@@ -5,7 +5,7 @@ Mazo, "A Self-Guided Approach for Navigation in a Minimalistic Foraging
 Robotic Swarm", and is named after it; the LaTeX label of the equation is
 given in its docstring. Nothing here knows about SimPy, the radio or
 geometry: arguments are plain numbers and sequences, so every equation can
-be checked against the paper's formula in isolation (``tests/test_model_equations.py``).
+be checked against the paper's formula in isolation (``tests/model/test_equations.py``).
 
 The same functions are compiled into the robot's event (:mod:`eventswarm.swarm.cycle`):
 their bodies use only what numba compiles (loops, indexing, ``math``), and a

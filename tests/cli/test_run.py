@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
-from helpers import OPEN, SCENARIOS, cli
-
-from eventswarm.cli import main
+from helpers import SCENARIOS, cli
 
 
 def test_run_writes_a_run_directory(capsys, tmp_path):
@@ -116,24 +113,13 @@ def test_too_many_static_robots_is_a_one_line_error(capsys, tmp_path):
     assert "error: no room for robot" in err and "Traceback" not in err
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short run directory of paper-open."""
-    out = tmp_path_factory.mktemp("run") / "r"
-    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out), "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
 def test_run_on_a_study_file_says_to_use_sweep(capsys):
     code, _, err = cli(capsys, "run", "faults-study", "--no-progress")
     assert code == 2 and err.count("\n") == 1
     assert "study file" in err and "eventswarm sweep faults-study --out DIR" in err
 
 
-def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, run_dir):
+def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, open_run):
     code, _, err = cli(
         capsys,
         "run",
@@ -141,7 +127,7 @@ def test_table_one_warnings_are_one_line_on_run_and_in_full_in_validate(capsys, 
         "--set",
         "run.duration=2",
         "--out",
-        str(run_dir.parent / "w"),
+        str(open_run.parent / "w"),
     )
     assert code == 0
     warnings = [line for line in err.splitlines() if "warning" in line]

@@ -7,10 +7,9 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from helpers import OPEN, ROOT, cli, scenario
+from helpers import OPEN, ROOT, cli
 
 from eventswarm.cli import main
-from eventswarm.run import simulate, write_run
 
 
 def test_a_grid_with_a_study_file_is_refused_in_one_line(tmp_path, capsys):
@@ -38,15 +37,6 @@ def _one_line_error(code: int, err: str) -> str:
     assert err.startswith("eventswarm: error: ") and err.count("\n") == 1, err
     assert "Traceback" not in err
     return err
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -79,8 +69,10 @@ def _garble(path: Path) -> None:
 
 
 @pytest.mark.parametrize("manifest", [True, False], ids=["manifest", "no-manifest"])
-def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(capsys, run_dir, tmp_path, manifest):
-    bad = _copy(run_dir, tmp_path / "bad", manifest)
+def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(
+    capsys, obstacle_run, tmp_path, manifest
+):
+    bad = _copy(obstacle_run, tmp_path / "bad", manifest)
     _garble(bad / "timeseries.parquet")
     err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     # The manifest is read first; without one, the directory is not eventswarm's run.
@@ -88,8 +80,10 @@ def test_plot_of_a_run_with_a_garbled_time_series_is_one_line(capsys, run_dir, t
 
 
 @pytest.mark.parametrize("manifest", [True, False], ids=["manifest", "no-manifest"])
-def test_plot_of_a_run_whose_metrics_are_a_list_is_one_line(capsys, run_dir, tmp_path, manifest):
-    bad = _copy(run_dir, tmp_path / "bad", manifest)
+def test_plot_of_a_run_whose_metrics_are_a_list_is_one_line(
+    capsys, obstacle_run, tmp_path, manifest
+):
+    bad = _copy(obstacle_run, tmp_path / "bad", manifest)
     (bad / "metrics.json").write_text("[]")
     err = _one_line_error(*cli(capsys, "plot", bad)[::2])
     assert ("metrics.json" if manifest else "not a run directory written by") in err
@@ -108,8 +102,10 @@ def test_plot_of_a_sweep_with_a_garbled_table_is_one_line(capsys, sweep_dir, tmp
 
 
 @pytest.mark.parametrize("where", ["nowhere", "file"])
-def test_plot_of_a_missing_directory_speaks_the_package_words(capsys, run_dir, tmp_path, where):
-    target = tmp_path / "nowhere" if where == "nowhere" else run_dir / "config.toml"
+def test_plot_of_a_missing_directory_speaks_the_package_words(
+    capsys, obstacle_run, tmp_path, where
+):
+    target = tmp_path / "nowhere" if where == "nowhere" else obstacle_run / "config.toml"
     err = _one_line_error(*cli(capsys, "plot", target)[::2])
     assert f"{target}: no such directory" in err
     assert "Invalid value" not in err and "'DIR'" not in err
@@ -129,26 +125,15 @@ def test_sweep_takes_picture_and_the_old_pictures_with_a_note(capsys, tmp_path):
     assert not list((tmp_path / "off").glob("runs/*/final.png"))
 
 
-@pytest.fixture(scope="module")
-def run_dir_rough_edges(tmp_path_factory) -> Path:
-    """A short run directory of paper-open."""
-    out = tmp_path_factory.mktemp("run") / "r"
-    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out), "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
-def test_plot_of_a_run_directory_draws_its_time_series(capsys, run_dir_rough_edges):
-    code, out, err = cli(capsys, "plot", str(run_dir_rough_edges), "--y", "entropy.normalised")
+def test_plot_of_a_run_directory_draws_its_time_series(capsys, open_run):
+    code, out, err = cli(capsys, "plot", str(open_run), "--y", "entropy.normalised")
     assert code == 0, err
-    figure = run_dir_rough_edges / "entropy_normalised-vs-t.png"
+    figure = open_run / "entropy_normalised-vs-t.png"
     assert figure.exists() and figure.stat().st_size > 5000 and str(figure) in out
     drawn = pd.read_csv(figure.with_suffix(".csv"))
-    series = pd.read_parquet(run_dir_rough_edges / "timeseries.parquet")
+    series = pd.read_parquet(open_run / "timeseries.parquet")
     pd.testing.assert_series_equal(drawn["entropy_normalised"], series["entropy_normalised"])
-    code, _, err = cli(capsys, "plot", str(run_dir_rough_edges), "--y", "no.such")
+    code, _, err = cli(capsys, "plot", str(open_run), "--y", "no.such")
     assert code == 2 and err.count("\n") == 1 and "no.such" in err and "Traceback" not in err
-    code, _, err = cli(capsys, "plot", str(run_dir_rough_edges), "--x", "swarm.n")
+    code, _, err = cli(capsys, "plot", str(open_run), "--x", "swarm.n")
     assert code == 2 and err.count("\n") == 1 and "drawn against time only" in err

@@ -8,29 +8,20 @@ from pathlib import Path
 
 import networkx as nx
 import pytest
-from helpers import OPEN, ROOT, cli, scenario
+from helpers import OPEN, ROOT, cli
 
 from eventswarm.cli import main
 from eventswarm.graph.build import GRAPH_KEYS
-from eventswarm.run import simulate, write_run
 from eventswarm.rundir import read_identity, write_manifest
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("cli") / "r"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
-
-
-def test_graph_json_has_the_documented_keys(capsys, run_dir):
-    code, out, err = cli(capsys, "graph", run_dir, "--json", "--at", "13")
+def test_graph_json_has_the_documented_keys(capsys, obstacle_run):
+    code, out, err = cli(capsys, "graph", obstacle_run, "--json", "--at", "13")
     assert code == 0, err
     m = json.loads(out)
     assert tuple(m) == GRAPH_KEYS
     assert m["t"] == 13.0 and m["snapshot_t"] == 12.0
-    code, out, _ = cli(capsys, "graph", run_dir)
+    code, out, _ = cli(capsys, "graph", obstacle_run)
     assert code == 0 and "beacons" in out and "encoded path" in out and "t = 24 s" in out
 
 
@@ -40,10 +31,10 @@ def test_every_graph_key_is_documented():
         assert f"`{key}`" in text, key
 
 
-def test_graph_export_and_picture(capsys, run_dir, tmp_path):
+def test_graph_export_and_picture(capsys, obstacle_run, tmp_path):
     gml, png = tmp_path / "g.graphml", tmp_path / "g.png"
     code, out, err = cli(
-        capsys, "graph", run_dir, "--reach", "2", "--json", "--export", gml, "--picture", png
+        capsys, "graph", obstacle_run, "--reach", "2", "--json", "--export", gml, "--picture", png
     )
     assert code == 0, err
     g = nx.read_graphml(gml, node_type=int)
@@ -68,19 +59,19 @@ def test_graph_export_and_picture(capsys, run_dir, tmp_path):
         (["animate", "{run}"], "--out"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needle):
+def test_bad_input_is_one_line_and_exit_2(capsys, obstacle_run, tmp_path, args, needle):
     nosnap = tmp_path / "nosnap"
-    shutil.copytree(run_dir, nosnap)
+    shutil.copytree(obstacle_run, nosnap)
     (nosnap / "snapshots.npz").unlink()
     norecord = tmp_path / "norecord"
-    shutil.copytree(run_dir, norecord)
+    shutil.copytree(obstacle_run, norecord)
     (norecord / "beacons.parquet").unlink()
     # As a sweep without --snapshots, and a run of an older version, write them: the
     # manifest lists the files there are (the manifest is checked first).
-    write_manifest(nosnap, read_identity(run_dir))
-    write_manifest(norecord, read_identity(run_dir))
+    write_manifest(nosnap, read_identity(obstacle_run))
+    write_manifest(norecord, read_identity(obstacle_run))
     subs = {
-        "{run}": str(run_dir),
+        "{run}": str(obstacle_run),
         "{tmp}": str(tmp_path),
         "{nosnap}": str(nosnap),
         "{norecord}": str(norecord),

@@ -3,21 +3,8 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
-import pytest
-from helpers import cli, saved_figures, scenario
-
-from eventswarm.run import simulate, write_run
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
+from helpers import cli, saved_figures
 
 
 def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
@@ -40,14 +27,16 @@ def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> di
     )
 
 
-def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_path, monkeypatch):
+def test_encoded_paths_have_one_colour_in_view_and_graph(
+    capsys, obstacle_run, tmp_path, monkeypatch
+):
     from matplotlib.colors import to_hex
 
     from eventswarm.graph.build import load_run
     from eventswarm.view.page import build_figure
 
-    graph = _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch)
-    fig, _ = build_figure(load_run(run_dir))
+    graph = _encoded_path_colours_of_graph(capsys, obstacle_run, tmp_path, monkeypatch)
+    fig, _ = build_figure(load_run(obstacle_run))
     view = {
         t.name: to_hex(t.line.color) for t in fig.data if str(t.name).startswith("encoded path")
     }

@@ -166,7 +166,7 @@ def test_kernels_of_modules_imported_after_a_warm_up_are_warmed_by_the_next() ->
     assert len(later.signatures) == 1
 
 
-RUN_jit_cache = [
+RUN_IN_A_CHILD = [
     sys.executable,
     "-c",
     "from eventswarm.cli import main; main()",
@@ -186,7 +186,7 @@ def test_a_corrupt_cache_file_is_compiled_again(tmp_path):
     # A cache of its own: compiling it twice takes a minute or two, hence slow.
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     first = subprocess.run(
-        [*RUN_jit_cache, "--out", str(tmp_path / "a")], env=env, capture_output=True, text=True
+        [*RUN_IN_A_CHILD, "--out", str(tmp_path / "a")], env=env, capture_output=True, text=True
     )
     assert first.returncode == 0, first.stderr
     files = sorted((tmp_path / "cache").rglob("*.nbi"))
@@ -194,14 +194,14 @@ def test_a_corrupt_cache_file_is_compiled_again(tmp_path):
     for path in files[:3]:
         path.write_bytes(b"garbage")
     second = subprocess.run(
-        [*RUN_jit_cache, "--out", str(tmp_path / "b")], env=env, capture_output=True, text=True
+        [*RUN_IN_A_CHILD, "--out", str(tmp_path / "b")], env=env, capture_output=True, text=True
     )
     assert second.returncode == 0, second.stderr
     assert "Traceback" not in second.stderr
     notes = [line for line in second.stderr.splitlines() if "note:" in line]
     assert len(notes) == 1 and "cache could not be read" in notes[0]
     third = subprocess.run(
-        [*RUN_jit_cache, "--out", str(tmp_path / "c")], env=env, capture_output=True, text=True
+        [*RUN_IN_A_CHILD, "--out", str(tmp_path / "c")], env=env, capture_output=True, text=True
     )
     assert third.returncode == 0 and "note:" not in third.stderr
 

@@ -3,33 +3,21 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-import pytest
-from helpers import cli, scenario
+from helpers import cli
 from PIL import Image
 
-from eventswarm.run import simulate, write_run
 
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("cli") / "r"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
-
-
-def test_animation_has_one_frame_per_snapshot(capsys, run_dir, tmp_path):
+def test_animation_has_one_frame_per_snapshot(capsys, obstacle_run, tmp_path):
     gif = tmp_path / "a.gif"
-    code, out, err = cli(capsys, "animate", run_dir, "--out", gif, "--edges", "--no-progress")
+    code, out, err = cli(capsys, "animate", obstacle_run, "--out", gif, "--edges", "--no-progress")
     assert code == 0, err
     with Image.open(gif) as im:
         assert im.n_frames == 13  # snapshots at 0, 2, …, 24 s
         assert im.size[0] > 300
 
 
-def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatch):
+def test_mp4_streams_every_frame_to_ffmpeg(capsys, obstacle_run, tmp_path, monkeypatch):
     # A stand-in ffmpeg on PATH that keeps its arguments and the raw frames it is sent.
     bin_dir = tmp_path / "bin"
     bin_dir.mkdir()
@@ -43,7 +31,7 @@ def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatc
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{bin_dir}:{os.environ['PATH']}")
     mp4 = tmp_path / "a.mp4"
-    code, _, err = cli(capsys, "animate", run_dir, "--out", mp4, "--no-progress")
+    code, _, err = cli(capsys, "animate", obstacle_run, "--out", mp4, "--no-progress")
     assert code == 0, err
     args = (tmp_path / "args").read_text().split()
     width, height = map(int, args[args.index("-s") + 1].split("x"))
@@ -51,7 +39,7 @@ def test_mp4_streams_every_frame_to_ffmpeg(capsys, run_dir, tmp_path, monkeypatc
     assert (tmp_path / "frames").stat().st_size == 13 * width * height * 3
     # The same frames as the GIF's, so the same size.
     gif = tmp_path / "a.gif"
-    assert cli(capsys, "animate", run_dir, "--out", gif, "--no-progress")[0] == 0
+    assert cli(capsys, "animate", obstacle_run, "--out", gif, "--no-progress")[0] == 0
     with Image.open(gif) as im:
         assert im.size == (width, height)
 
@@ -64,18 +52,7 @@ def _one_line_error(code: int, err: str) -> str:
     return err
 
 
-@pytest.fixture(scope="module")
-def run_dir_viewers(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
-
-
-def test_animate_with_a_huge_dpi_is_one_line(capsys, run_dir_viewers, tmp_path):
+def test_animate_with_a_huge_dpi_is_one_line(capsys, obstacle_run, tmp_path):
     gif = tmp_path / "a.gif"
-    err = _one_line_error(
-        *cli(capsys, "animate", run_dir_viewers, "--out", gif, "--dpi", 100000)[::2]
-    )
+    err = _one_line_error(*cli(capsys, "animate", obstacle_run, "--out", gif, "--dpi", 100000)[::2])
     assert "--dpi" in err and not gif.exists()

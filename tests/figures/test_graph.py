@@ -4,22 +4,8 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 
-import pytest
-from helpers import OPEN, ROOT, cli, saved_figures, scenario
-
-from eventswarm.cli import main
-from eventswarm.run import simulate, write_run
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
+from helpers import ROOT, cli, saved_figures
 
 
 def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
@@ -42,14 +28,14 @@ def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> di
     )
 
 
-def test_graph_picture_has_blocked_edges_in_its_legend(capsys, run_dir, tmp_path, monkeypatch):
-    got = _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch)
+def test_graph_picture_has_blocked_edges_in_its_legend(capsys, obstacle_run, tmp_path, monkeypatch):
+    got = _encoded_path_colours_of_graph(capsys, obstacle_run, tmp_path, monkeypatch)
     # Which pairs are blocked is the graph's own count; the picture must show and name them.
     assert got["edges_blocked"] > 0
     assert "through an obstacle" in got["legend"] and "edges" in got["legend"]
 
 
-def test_beacon_graph_figure_labels_are_rendered_not_literal(run_dir, tmp_path, monkeypatch):
+def test_beacon_graph_figure_labels_are_rendered_not_literal(obstacle_run, tmp_path, monkeypatch):
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
@@ -60,7 +46,7 @@ def test_beacon_graph_figure_labels_are_rendered_not_literal(run_dir, tmp_path, 
     spec.loader.exec_module(module)
     monkeypatch.setattr(module, "TIMES", (4.0, 12.0, 24.0))  # the short run of the fixture
     figures = saved_figures(monkeypatch)
-    module.graph_panels(str(run_dir), tmp_path / "panels.png")
+    module.graph_panels(str(obstacle_run), tmp_path / "panels.png")
     (fig,) = figures
     from matplotlib.text import Text
 
@@ -72,22 +58,11 @@ def test_beacon_graph_figure_labels_are_rendered_not_literal(run_dir, tmp_path, 
     assert any(r"\omega^{F_1}" in t for t in texts)
 
 
-@pytest.fixture(scope="module")
-def run_dir_rough_edges(tmp_path_factory) -> Path:
-    """A short run directory of paper-open."""
-    out = tmp_path_factory.mktemp("run") / "r"
-    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out), "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
-def test_omega_colour_bar_is_typeset(capsys, run_dir_rough_edges, monkeypatch, tmp_path):
+def test_omega_colour_bar_is_typeset(capsys, open_run, monkeypatch, tmp_path):
 
     figures = saved_figures(monkeypatch)
     picture = tmp_path / "g.png"
-    code, _, err = cli(capsys, "graph", str(run_dir_rough_edges), "--picture", str(picture))
+    code, _, err = cli(capsys, "graph", str(open_run), "--picture", str(picture))
     assert code == 0 and picture.exists(), err
     (fig,) = figures
     labels = [a.get_ylabel() for a in fig.axes]

@@ -2,26 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import pytest
-from helpers import OPEN, cli, saved_figures
-
-from eventswarm.cli import main
+from helpers import cli, saved_figures
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short run directory of paper-open."""
-    out = tmp_path_factory.mktemp("run") / "r"
-    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out), "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
-def test_final_png_and_frames_have_a_legend_and_a_title(capsys, run_dir, monkeypatch, tmp_path):
+def test_final_png_and_frames_have_a_legend_and_a_title(capsys, open_run, monkeypatch, tmp_path):
 
     figures = saved_figures(monkeypatch)
     code, _, err = cli(

@@ -459,7 +459,7 @@ def _call(capsys, *argv: str) -> tuple[int, str, list[str]]:
 
 
 @pytest.fixture(scope="module")
-def run_dir_damaged_runs(tmp_path_factory):
+def open_run_without_picture(tmp_path_factory):
     out = tmp_path_factory.mktemp("run") / "run"
     with pytest.raises(SystemExit) as exc:
         main(
@@ -482,9 +482,9 @@ def run_dir_damaged_runs(tmp_path_factory):
 
 @pytest.mark.parametrize("name", ["snapshots.npz", "beacons.parquet", "metrics.json"])
 @pytest.mark.parametrize("manifest", [True, False])
-def test_a_truncated_file_is_one_line(capsys, tmp_path, run_dir_damaged_runs, name, manifest):
+def test_a_truncated_file_is_one_line(capsys, tmp_path, open_run_without_picture, name, manifest):
     damaged = tmp_path / "damaged"
-    shutil.copytree(run_dir_damaged_runs, damaged)
+    shutil.copytree(open_run_without_picture, damaged)
     data = (damaged / name).read_bytes()
     (damaged / name).write_bytes(data[: len(data) // 2])
     if not manifest:  # a run directory from before manifests: the readers' own errors
@@ -507,15 +507,6 @@ def _one_line_error(code: int, err: str) -> str:
     return err
 
 
-@pytest.fixture(scope="module")
-def run_dir_viewers(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
-
-
 def _copy(src: Path, dst: Path, manifest: bool = True) -> Path:
     shutil.copytree(src, dst)
     if not manifest:
@@ -532,8 +523,8 @@ def _reseal(directory: Path) -> None:
 
 
 @pytest.mark.parametrize("command", ["view", "graph", "animate"])
-def test_a_foreign_beacon_record_is_named(capsys, run_dir_viewers, tmp_path, command):
-    bad = _copy(run_dir_viewers, tmp_path / "bad")
+def test_a_foreign_beacon_record_is_named(capsys, obstacle_run, tmp_path, command):
+    bad = _copy(obstacle_run, tmp_path / "bad")
     pd.DataFrame({"a": [1, 2]}).to_parquet(bad / "beacons.parquet")
     _reseal(bad)
     extra = ["--out", tmp_path / "a.gif"] if command == "animate" else []
@@ -543,8 +534,8 @@ def test_a_foreign_beacon_record_is_named(capsys, run_dir_viewers, tmp_path, com
 
 @pytest.mark.parametrize("command", ["view", "graph", "animate"])
 @pytest.mark.parametrize("key", ["t", "pos"])
-def test_nan_snapshots_are_named_not_an_at_option(capsys, run_dir_viewers, tmp_path, command, key):
-    bad = _copy(run_dir_viewers, tmp_path / "bad")
+def test_nan_snapshots_are_named_not_an_at_option(capsys, obstacle_run, tmp_path, command, key):
+    bad = _copy(obstacle_run, tmp_path / "bad")
     with np.load(bad / "snapshots.npz") as npz:
         snaps = {k: npz[k] for k in npz.files}
     snaps[key] = np.full_like(snaps[key], np.nan)
@@ -555,10 +546,8 @@ def test_nan_snapshots_are_named_not_an_at_option(capsys, run_dir_viewers, tmp_p
     assert "snapshots.npz is damaged" in err and "--at" not in err
 
 
-def test_a_damaged_run_is_named_by_its_manifest_before_it_is_read(
-    capsys, run_dir_viewers, tmp_path
-):
-    bad = _copy(run_dir_viewers, tmp_path / "bad")
+def test_a_damaged_run_is_named_by_its_manifest_before_it_is_read(capsys, obstacle_run, tmp_path):
+    bad = _copy(obstacle_run, tmp_path / "bad")
     pd.DataFrame({"a": [1, 2]}).to_parquet(bad / "beacons.parquet")
     for command in ("view", "graph"):
         err = _one_line_error(*cli(capsys, command, bad)[::2])

@@ -1,6 +1,6 @@
 """Channel set-ups for validating the medium against theory.
 
-Shared by the channel tests (``tests/test_radio_theory.py``) and by
+Shared by the channel tests (``tests/radio/test_rules.py``) and by
 ``analysis/channel_validation.py``, so that the figures of
 docs/communication.md come from the very set-ups the tests check.
 :func:`channel_scenario` is a whole run of static robots; :func:`bare_channel`

@@ -1,6 +1,6 @@
 """One robot event in, state and packet out: the adapter the cycle tests use.
 
-The tests of one control-law cycle (``tests/test_swarm_cycle.py``) talk only to
+The tests of one control-law cycle (``tests/swarm/test_cycle.py``) talk only to
 this module. It is the single place that knows how a run is built inside
 (the world, the motion arrays, the medium's buffers, the policy stream), so
 that a rewrite of those internals changes this file and not the tests.

@@ -2,7 +2,7 @@
 
 Each statistical test runs several seeds and states its tolerance. The
 figures of docs/communication.md come from the same set-ups
-(analysis/channel_validation.py imports them from tests/channel_traffic.py).
+(analysis/channel_validation.py imports them from tests/helpers/channel_traffic.py).
 """
 
 from __future__ import annotations

@@ -371,7 +371,7 @@ def test_two_scenarios_of_one_name_are_refused_in_one_line(capsys, tmp_path):
 TINY = ["--set", "swarm.n=10", "--set", "run.duration=10", "--no-progress"]
 
 
-def _call_names(capsys, *argv: str) -> tuple[int, str, str]:
+def _call_without_warnings(capsys, *argv: str) -> tuple[int, str, str]:
     with pytest.raises(SystemExit) as exc:
         main(list(argv))
     out, err = capsys.readouterr()
@@ -390,12 +390,12 @@ def test_a_run_id_of_many_grid_keys_fits_a_file_name(capsys, tmp_path):
     assert len("_".join(f"{k}={v!r}" for k, v in point.items())) > 255, "the test needs a long id"
     out = tmp_path / "study"
     args = ["sweep", str(OPEN), *TINY, *grid, "--out", str(out), "--workers", "1"]
-    code, text, err = _call_names(capsys, *args)
+    code, text, err = _call_without_warnings(capsys, *args)
     assert code == 0, err
     (run_dir,) = (out / "runs").iterdir()
     assert run_dir.name.endswith("_seed=0") and len(run_dir.name.encode()) <= 200
     assert pd.read_parquet(out / "results.parquet")["status"].tolist() == ["ok"]
-    code, text, err = _call_names(capsys, *args)
+    code, text, err = _call_without_warnings(capsys, *args)
     assert code == 0 and "1 already done, 0 run now" in text
 
 

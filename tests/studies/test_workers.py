@@ -182,7 +182,7 @@ def _children(pid: int) -> list[int]:
 
 
 # One run far too long to finish (minutes), two short ones.
-ARGS_orphans = [
+ARGS_ONE_TOO_LONG = [
     "sweep",
     OPEN,
     "--set",
@@ -197,7 +197,7 @@ ARGS_orphans = [
 
 def _start(out) -> subprocess.Popen[str]:
     return subprocess.Popen(
-        [*EVENTSWARM, *ARGS_orphans, "--out", str(out)],
+        [*EVENTSWARM, *ARGS_ONE_TOO_LONG, "--out", str(out)],
         # A killed worker leaves its temporary directory: keep it under the test's.
         env={**os.environ, "TMPDIR": str(out.parent)},
         start_new_session=True,

@@ -9,9 +9,8 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from helpers import cli, scenario
+from helpers import cli
 
-from eventswarm.run import simulate, write_run
 from eventswarm.rundir import read_identity, write_manifest
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -20,18 +19,9 @@ CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    """A short paper-obstacle run with a snapshot every second."""
-    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
-    out = tmp_path_factory.mktemp("view") / "run"
-    write_run(simulate(sc, 0), out, picture=False)
-    return out
-
-
-def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
+def test_cli_writes_one_self_contained_page(capsys, dense_obstacle_run, tmp_path):
     out = tmp_path / "v.html"
-    code, stdout, err = cli(capsys, "view", run_dir, "--out", out)
+    code, stdout, err = cli(capsys, "view", dense_obstacle_run, "--out", out)
     assert code == 0, err
     assert stdout.startswith(f"wrote {out} (81 frames of the run's 81 snapshots, one every 1 s;")
     html = out.read_text(encoding="utf-8")
@@ -39,18 +29,20 @@ def test_cli_writes_one_self_contained_page(capsys, run_dir, tmp_path):
     assert re.search(r"<script[^>]*\bsrc=", html) is None
     assert re.search(r"<link[^>]*\bhref=", html) is None
     assert "Plotly.newPlot" in html and len(html) > 3_000_000  # plotly.js is embedded
-    code, stdout, _ = cli(capsys, "view", run_dir)
-    assert code == 0 and (run_dir / "view.html").is_file()
+    code, stdout, _ = cli(capsys, "view", dense_obstacle_run)
+    assert code == 0 and (dense_obstacle_run / "view.html").is_file()
 
 
 @pytest.mark.parametrize("found", [True, False])
-def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monkeypatch, found):
+def test_open_hands_the_page_to_the_web_browser(
+    capsys, dense_obstacle_run, tmp_path, monkeypatch, found
+):
     opened: list[str] = []
     monkeypatch.setattr(
         "eventswarm.view.command.webbrowser.open", lambda uri: opened.append(uri) or found
     )
     out = tmp_path / "v.html"
-    code, _, err = cli(capsys, "view", run_dir, "--out", out, "--open")
+    code, _, err = cli(capsys, "view", dense_obstacle_run, "--out", out, "--open")
     assert code == 0 and opened == [out.resolve().as_uri()]
     assert ("no web browser found" in err) is not found
 
@@ -69,18 +61,23 @@ def test_open_hands_the_page_to_the_web_browser(capsys, run_dir, tmp_path, monke
         (["view", "{run}", "--reach", "0"], "--reach"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(capsys, run_dir, tmp_path, args, needle):
+def test_bad_input_is_one_line_and_exit_2(capsys, dense_obstacle_run, tmp_path, args, needle):
     nosnap = tmp_path / "nosnap"
-    shutil.copytree(run_dir, nosnap)
+    shutil.copytree(dense_obstacle_run, nosnap)
     (nosnap / "snapshots.npz").unlink()
     norecord = tmp_path / "norecord"
-    shutil.copytree(run_dir, norecord)
+    shutil.copytree(dense_obstacle_run, norecord)
     (norecord / "beacons.parquet").unlink()
     # As a sweep without --snapshots, and a run of an older version, write them: the
     # manifest lists the files there are (the manifest is checked first).
-    write_manifest(nosnap, read_identity(run_dir))
-    write_manifest(norecord, read_identity(run_dir))
-    subs = {"{run}": run_dir, "{tmp}": tmp_path, "{nosnap}": nosnap, "{norecord}": norecord}
+    write_manifest(nosnap, read_identity(dense_obstacle_run))
+    write_manifest(norecord, read_identity(dense_obstacle_run))
+    subs = {
+        "{run}": dense_obstacle_run,
+        "{tmp}": tmp_path,
+        "{nosnap}": nosnap,
+        "{norecord}": norecord,
+    }
     for k, v in subs.items():
         args = [a.replace(k, str(v)) for a in args]
     code, _, err = cli(capsys, *args)

@@ -21,21 +21,12 @@ from eventswarm.view.frames import SIZE_BUDGET, TRACES, ViewReport
 from eventswarm.view.page import build_figure, run_notes, write_view
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    """A short paper-obstacle run directory with snapshots, written as ``eventswarm run`` does."""
-    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
-    out = tmp_path_factory.mktemp("viewers") / "run"
-    write_run(simulate(sc, 1), out, picture=False)
-    return out
-
-
-def test_the_view_hover_numbers_share_one_format(run_dir):
+def test_the_view_hover_numbers_share_one_format(obstacle_run):
     from eventswarm.graph.build import load_run
     from eventswarm.view.frames import COUNT, REAL, TIME
     from eventswarm.view.page import build_figure
 
-    fig, _ = build_figure(load_run(run_dir))
+    fig, _ = build_figure(load_run(obstacle_run))
     formats = [
         f
         for t in fig.data
@@ -63,18 +54,9 @@ ROBOT_TRACES = {
 
 
 @pytest.fixture(scope="module")
-def run_dir_view(tmp_path_factory):
-    """A short paper-obstacle run with a snapshot every second."""
-    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
-    out = tmp_path_factory.mktemp("view") / "run"
-    write_run(simulate(sc, 0), out, picture=False)
-    return out
-
-
-@pytest.fixture(scope="module")
-def page(run_dir_view):
-    out = run_dir_view / "view.html"
-    write_view(run_dir_view, out)
+def page(dense_obstacle_run):
+    out = dense_obstacle_run / "view.html"
+    write_view(dense_obstacle_run, out)
     return out
 
 
@@ -134,8 +116,8 @@ def test_every_policy_body_extension_and_fault_gets_a_page(case, tmp_path):
         assert (fault.kind if fault.kind != "move-target" else "𝒯 moves") in labels
 
 
-def test_page_stays_within_the_budget_and_thins_above_max_frames(run_dir_view, tmp_path):
-    report = write_view(run_dir_view, tmp_path / "v.html", max_frames=10)
+def test_page_stays_within_the_budget_and_thins_above_max_frames(dense_obstacle_run, tmp_path):
+    report = write_view(dense_obstacle_run, tmp_path / "v.html", max_frames=10)
     assert report.frames == 10 and report.snapshots == 81 and report.thinned
     line, warnings = report_lines(report)
     assert "10 frames of the run's 81 snapshots" in line
@@ -281,8 +263,8 @@ def _shown(driver) -> tuple[int, str, str]:
     )
 
 
-def _oracle(run_dir_view: Path) -> dict[str, np.ndarray]:
-    with np.load(run_dir_view / "snapshots.npz") as npz:
+def _oracle(run_dir: Path) -> dict[str, np.ndarray]:
+    with np.load(run_dir / "snapshots.npz") as npz:
         return {k: npz[k] for k in npz.files}
 
 
@@ -296,20 +278,20 @@ def _match(drawn: np.ndarray, expected: np.ndarray, tol: float = 0.01) -> bool:
     return bool(np.all(d.min(axis=1) < tol) and np.all(d.min(axis=0) < tol))
 
 
-def test_page_loads_without_console_errors(browser, page, run_dir_view):
+def test_page_loads_without_console_errors(browser, page, dense_obstacle_run):
     seconds = _open(browser, page)
     logs = browser.get_log("browser")
     assert [e for e in logs if e["level"] in ("SEVERE", "WARNING")] == [], logs
     frames = browser.execute_script(
         "return document.getElementById('view')._transitionData._frames.length;"
     )
-    assert frames == len(_oracle(run_dir_view)["t"])
+    assert frames == len(_oracle(dense_obstacle_run)["t"])
     print(f"{page.name}: {page.stat().st_size / 1e6:.1f} MB, drawn in {seconds:.1f} s")
 
 
 @pytest.mark.parametrize("k", [37, 12])
-def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, run_dir_view, k):
-    snaps = _oracle(run_dir_view)
+def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, dense_obstacle_run, k):
+    snaps = _oracle(dense_obstacle_run)
     _open(browser, page)
     _slider_to(browser, k)
     active, label, clock = _shown(browser)
@@ -326,8 +308,8 @@ def test_the_slider_shows_the_frame_of_the_chosen_time(browser, page, run_dir_vi
 
 
 @pytest.mark.parametrize("k", [0, 25, 80])
-def test_the_robots_drawn_are_the_snapshots(browser, page, run_dir_view, k):
-    snaps = _oracle(run_dir_view)
+def test_the_robots_drawn_are_the_snapshots(browser, page, dense_obstacle_run, k):
+    snaps = _oracle(dense_obstacle_run)
     _open(browser, page)
     if k != len(snaps["t"]) - 1:  # the page opens at the last snapshot
         _slider_to(browser, k)
@@ -400,8 +382,8 @@ def _numbers(text: str) -> list[float]:
 
 
 @pytest.mark.parametrize(("k", "state"), [(70, BEACON), (80, BEACON), (45, F1), (75, F2)])
-def test_hovering_a_robot_shows_its_values(browser, page, run_dir_view, k, state):
-    snaps = _oracle(run_dir_view)
+def test_hovering_a_robot_shows_its_values(browser, page, dense_obstacle_run, k, state):
+    snaps = _oracle(dense_obstacle_run)
     # The snapshot nearest k (later first) with a robot in that state standing alone.
     order = sorted(range(len(snaps["t"])), key=lambda j: (abs(j - k), j < k))
     k = next(j for j in order if _isolated(snaps, j, state, must=False) >= 0)
@@ -423,10 +405,10 @@ def test_hovering_a_robot_shows_its_values(browser, page, run_dir_view, k, state
     np.testing.assert_allclose(_numbers(lines[-1]), snaps["pos"][k][i], atol=0.006)
 
 
-def test_the_switch_colours_beacons_by_the_other_weight(browser, page, run_dir_view):
+def test_the_switch_colours_beacons_by_the_other_weight(browser, page, dense_obstacle_run):
     from selenium.webdriver.common.by import By
 
-    snaps = _oracle(run_dir_view)
+    snaps = _oracle(dense_obstacle_run)
     k = 50
     _open(browser, page)
     _slider_to(browser, k)
@@ -497,9 +479,11 @@ def _opens_at_the_last_snapshot(driver, snaps: dict[str, np.ndarray]) -> None:
         assert _match(xy, snaps["pos"][last][snaps["state"][last] == state]), state
 
 
-def test_the_page_opens_at_the_last_snapshot_with_labelled_panels(browser, page, run_dir_view):
+def test_the_page_opens_at_the_last_snapshot_with_labelled_panels(
+    browser, page, dense_obstacle_run
+):
     _open(browser, page)
-    _opens_at_the_last_snapshot(browser, _oracle(run_dir_view))
+    _opens_at_the_last_snapshot(browser, _oracle(dense_obstacle_run))
     assert _y_titles(browser) == Y_LABELS
 
 
@@ -536,7 +520,7 @@ def _overlap(a: dict[str, float], b: dict[str, float]) -> bool:
 
 
 @pytest.mark.slow
-def test_no_hover_label_covers_the_weight_switch(browser, run_dir_view, tmp_path):
+def test_no_hover_label_covers_the_weight_switch(browser, dense_obstacle_run, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
 
@@ -544,7 +528,7 @@ def test_no_hover_label_covers_the_weight_switch(browser, run_dir_view, tmp_path
 
     # Foragers along the arena's top and bottom edges and at its corners, where a hover
     # label reaches furthest beyond the arena, in every snapshot (whichever the page shows).
-    run = load_run(run_dir_view)
+    run = load_run(dense_obstacle_run)
     sc = run.scenario
     snaps = run.snapshots
     xs = np.linspace(0.03, sc.arena.width - 0.03, 6)

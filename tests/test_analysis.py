@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/analysis.py``."""
+"""The analysis scripts (``analysis/``): they write into ``docs/`` only when asked to."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The documented contract: every scenario key and every metrics key is documented."""
+"""The documented contract: every scenario key and every metrics key is documented, the generated
+blocks are closed, and docs/studies.md counts the runs of every shipped study."""
 
 from __future__ import annotations
 

@@ -1,7 +1,10 @@
-"""Resumes check what is on disk: damaged run directories are redone and said so, never a crash.
+"""The run directory (``eventswarm/rundir.py``), on real files and processes.
 
-Real files: a sweep's run directories are truncated, corrupted and deleted from,
-then the sweep is started again.
+``--out`` replaces only a run directory this package wrote; a run directory is the run its
+manifest names; leftovers of killed writers are removed once their writer is provably dead;
+names from user input become safe file names; resumes check what is on disk, and damaged run
+directories are redone and said so (a sweep's run directories are truncated, corrupted and
+deleted from, then the sweep is started again).
 """
 
 from __future__ import annotations

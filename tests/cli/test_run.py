@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/cli/run.py``."""
+"""``eventswarm run``, ``validate`` and ``scenarios`` (``eventswarm/cli/run.py``): what they write and print, and one-line errors."""
 
 from __future__ import annotations
 

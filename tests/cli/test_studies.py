@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/cli/studies.py``."""
+"""``eventswarm sweep`` and ``plot`` (``eventswarm/cli/studies.py``): a run directory's time series, damaged or missing directories in one line, the picture flags."""
 
 from __future__ import annotations
 

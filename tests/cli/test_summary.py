@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/cli/summary.py``."""
+"""What ``eventswarm run`` prints after a run (``eventswarm/cli/summary.py``): faults, extensions, trip rates, stalled foragers and the twin."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``eventswarm graph`` and ``eventswarm animate``: outputs, files, and one-line errors."""
+"""``eventswarm graph`` and ``eventswarm animate`` (``eventswarm/cli/viewers.py``): outputs, files, and one-line errors."""
 
 from __future__ import annotations
 

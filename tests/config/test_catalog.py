@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/config/catalog.py``."""
+"""The built-in scenarios and studies found by name (``eventswarm/config/catalog.py``): from any directory, a file of the same name first, did-you-mean, one line on each."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/config/labels.py``."""
+"""The label and unit of every metric (``eventswarm/config/labels.py``) agree with ``docs/outputs.md``."""
 
 from __future__ import annotations
 

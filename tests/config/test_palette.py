@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/config/palette.py``."""
+"""One palette (``eventswarm/config/palette.py``): an encoded path has one colour in the page and in the graph picture."""
 
 from __future__ import annotations
 

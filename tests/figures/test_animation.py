@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/figures/animation.py``."""
+"""The animation of a run (``eventswarm/figures/animation.py``): one frame per snapshot, mp4 through ffmpeg, a huge dpi refused."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/figures/graph.py``."""
+"""The picture of the beacon graph (``eventswarm/figures/graph.py``): its legend, colour bar and labels typeset."""
 
 from __future__ import annotations
 

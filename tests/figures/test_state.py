@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/figures/state.py``."""
+"""The picture of a run's state (``eventswarm/figures/state.py``): final.png's legend and title, overflowed weights and lost robots."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/figures/study.py``."""
+"""Study plots (``eventswarm/figures/study.py``): categories with labels and units, points without a value, several plots of one study."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The beacon record, the beacon graph and its analyses, on hand-built graphs with known answers."""
+"""The beacon record, the beacon graph and its analyses on hand-built graphs with known answers, and
+run directories that are damaged, foreign or truncated, read in one line (``eventswarm/graph/build.py``)."""
 
 from __future__ import annotations
 

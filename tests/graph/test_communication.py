@@ -1,3 +1,5 @@
+"""The communication and range graphs of a run (``eventswarm/graph/communication.py``)."""
+
 from __future__ import annotations
 
 from dataclasses import replace

@@ -1,4 +1,4 @@
-"""Tests of eventswarm.metrics.trips: hand-computed cases, invariances and a brute-force oracle."""
+"""Tests of eventswarm.metrics.entropy: hand-computed cases, invariances and brute-force oracles."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Recovery against the fault-free twin, on hand-built leg times with answers worked out by hand."""
+"""Recovery against the fault-free twin, and whether the twin collapsed, on hand-built leg times with
+answers worked out by hand (``eventswarm/metrics/recovery.py``)."""
 
 from __future__ import annotations
 

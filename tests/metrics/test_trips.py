@@ -1,4 +1,9 @@
-"""Tests of ``eventswarm/metrics/trips.py``."""
+"""Measures of the trip log (``eventswarm/metrics/trips.py``): t_conv, round trips, forager time, navigation
+delay, the trip rate per window and the stalled foragers.
+
+The oracles count by hand, entry by entry, from the rules as docs/outputs.md states them,
+without the vectorised code under test.
+"""
 
 from __future__ import annotations
 

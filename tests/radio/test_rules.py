@@ -1,4 +1,5 @@
-"""The channel against theory: ALOHA-style contention, capture, half-duplex, bursts, carrier sense.
+"""The medium's rules (``eventswarm/radio/rules.py``) against theory: ALOHA-style contention,
+capture, half-duplex, bursts, carrier sense.
 
 Each statistical test runs several seeds and states its tolerance. The
 figures of docs/communication.md come from the same set-ups

@@ -1,7 +1,8 @@
-"""A worker that dies is a failed row, the rest finish; on a local pool and on a real Dask cluster.
+"""The worker processes of a sweep (``eventswarm/studies/workers.py``): a worker that dies is a failed row
+and the rest finish, on a local pool and on a real Dask cluster; no process outlives a killed sweep.
 
 Real processes: the sweep runs in a subprocess and its worker is killed with
-SIGKILL, as the OOM killer would.
+SIGKILL, as the OOM killer would; its process group is then scanned in /proc.
 """
 
 from __future__ import annotations

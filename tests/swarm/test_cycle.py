@@ -3,10 +3,15 @@
 Every expected value is worked out here from the paper's equations (Section III
 of Adams, Jarne Ornia & Mazo), with the numbers of the situation, not from
 :mod:`eventswarm.model.equations`. The tests reach the simulator only through
-``cycle_harness``.
+``helpers.cycle_harness``.
 
 Parameters are set away from Table I and from each other (λ = 0.7, r = 2,
 ρ = 0.1, turn std 0.3) so that using one in place of another shows.
+
+Over whole runs, the goal reward γ is paid at the arrivals (Algorithm 2's order), whatever the
+body: a forager that reaches its goal switches state and broadcasts the reward of its new state
+from inside the goal region, so γ = r. ``rewards.arrivals`` counts the switches F₁ → F₂ in 𝒯 and
+F₂ → F₁ in 𝒮; ``rewards.paid`` those whose next forager packet carried γ = r.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Retiring and moving beacons (Section VI of the paper), and default runs unchanged."""
+"""Retiring, moving and reconfiguring beacons (``eventswarm/swarm/extensions.py``; Section VI of the
+paper, and taken further): oracles and behaviour, and default runs unchanged."""
 
 from __future__ import annotations
 

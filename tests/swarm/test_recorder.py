@@ -1,4 +1,5 @@
-"""Tests of the recorder's cost bounds: the entropy normaliser of large forager counts."""
+"""The recorder (``eventswarm/swarm/recorder.py``): the entropy normaliser of large forager counts, and
+spurious beacons by cause, whose causes add up to the total."""
 
 from __future__ import annotations
 

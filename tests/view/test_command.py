@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/view/command.py``."""
+"""``eventswarm view`` (``eventswarm/view/command.py``): one self-contained page, handed to the browser, one-line errors."""
 
 from __future__ import annotations
 

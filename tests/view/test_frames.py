@@ -1,4 +1,4 @@
-"""Tests of ``eventswarm/view/frames.py``."""
+"""Which snapshots become the page's frames (``eventswarm/view/frames.py``)."""
 
 from __future__ import annotations
 

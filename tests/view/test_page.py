@@ -1,4 +1,10 @@
-"""Tests of ``eventswarm/view/page.py``."""
+"""The page of ``eventswarm view`` (``eventswarm/view/page.py``): its content, its size, and the page in a real browser.
+
+The browser tests drive Debian's headless Chromium with Selenium, through
+``/usr/bin/chromedriver`` (never a downloaded driver). Without them they are
+skipped, with the reason, except under CI (``CI=true``), whose ``.ci/run``
+installs the browser: there a missing browser fails the tests.
+"""
 
 from __future__ import annotations
 

@@ -8,8 +8,10 @@ The fixtures are in ``tests/conftest.py``; the set-ups of whole test subjects ar
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -41,6 +43,13 @@ def cli(capsys: pytest.CaptureFixture[str], *argv: object) -> tuple[int, str, st
 def read_results(out: Path) -> pd.DataFrame:
     """The results table of the sweep directory ``out``, without its one varying column."""
     return pd.read_parquet(out / "results.parquet").drop(columns=["sim.wall_s"])
+
+
+def trip_log(rows: Sequence[tuple[float, int, int, int]]) -> dict[str, np.ndarray]:
+    """A trip log in the run's columns (``t``, ``robot``, ``from``, ``to``) from its rows."""
+    arr = np.array(rows, dtype=float).reshape(-1, 4)
+    ints = arr[:, 1:].astype(np.int64)
+    return {"t": arr[:, 0], "robot": ints[:, 0], "from": ints[:, 1], "to": ints[:, 2]}
 
 
 def saved_figures(monkeypatch: pytest.MonkeyPatch) -> list:

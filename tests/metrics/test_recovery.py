@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from helpers import scenario
+from helpers import scenario, trip_log
 
 from eventswarm.config.params import FaultParams
 from eventswarm.metrics.recovery import (
@@ -253,10 +253,6 @@ def test_move_target_recovers_at_the_first_round_trip_begun_after_the_move():
     assert fault_metrics([fault], trips, 100.0, None)["faults.0.deficit"] is None
 
 
-def columns(log):
-    return tuple(list(c) for c in zip(*log, strict=True))
-
-
 def oracle_rates(log, horizon, window):
     """Round trips per second in each whole window (T − kW, T − (k − 1)W], counted one by one."""
     k = int(horizon // window)
@@ -277,7 +273,7 @@ def twin_log(rates_per_window, window):
             new = F2 if state == F1 else F1
             log.append((k * window + (j + 1) * window / (legs + 1), 1, state, new))
             state = new
-    return dict(zip(("t", "robot", "from", "to"), columns(log), strict=True))
+    return trip_log(log)
 
 
 FAULTS = (FaultParams(kind="blackout", at=50.0), FaultParams(kind="failures", at=60.0, rate=0.1))

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import SCENARIOS, scenario
+from helpers import SCENARIOS, scenario, trip_log
 
 from eventswarm.cli import main
 from eventswarm.metrics.trips import (
@@ -30,8 +30,8 @@ from eventswarm.run import simulate
 
 
 def _log(rows: list[tuple[float, int, int, int]]) -> tuple[np.ndarray, ...]:
-    arr = np.array(rows, dtype=float).reshape(-1, 4)
-    return arr[:, 0], arr[:, 1].astype(int), arr[:, 2].astype(int), arr[:, 3].astype(int)
+    """The columns (t, robot, from, to) of a trip log given as rows."""
+    return tuple(trip_log(rows).values())
 
 
 def test_t_conv_multiple_agents() -> None:
@@ -260,10 +260,6 @@ LOG = [
 ]
 
 
-def columns(log):
-    return tuple(list(c) for c in zip(*log, strict=True))
-
-
 def oracle_rates(log, horizon, window):
     """Round trips per second in each whole window (T − kW, T − (k − 1)W], counted one by one."""
     k = int(horizon // window)
@@ -277,7 +273,7 @@ def oracle_rates(log, horizon, window):
 
 @pytest.mark.parametrize(("horizon", "window"), [(60.0, 10.0), (60.0, 20.0), (65.0, 20.0)])
 def test_window_rates_count_the_leg_ends_of_each_window_ending_at_T(horizon, window):
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     ends, rates = window_rates(t, f, s, horizon, window)
     expected = oracle_rates(LOG, horizon, window)
     assert list(rates) == pytest.approx(expected, abs=1e-15)
@@ -286,7 +282,7 @@ def test_window_rates_count_the_leg_ends_of_each_window_ending_at_T(horizon, win
 
 
 def test_rate_summary_is_the_last_window_and_the_largest():
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     # Windows of 20 s ending at 60: (0, 20]: 1 leg; (20, 40]: 5 legs; (40, 60]: 1 leg.
     final, peak = rate_summary(t, f, s, 60.0, 20.0)
     assert final == pytest.approx(0.5 / 20.0)
@@ -294,7 +290,7 @@ def test_rate_summary_is_the_last_window_and_the_largest():
 
 
 def test_a_horizon_shorter_than_the_window_is_one_window_from_zero():
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     final, peak = rate_summary(t, f, s, 30.0, 100.0)
     # (0, 30]: legs at 20, 25 and 30.
     assert final == peak == pytest.approx(1.5 / 30.0)
@@ -309,12 +305,12 @@ def oracle_stalled(log, horizon, window):
 
 @pytest.mark.parametrize("window", [5.0, 10.0, 15.0, 20.0, 30.0, 59.0, 100.0])
 def test_stalled_foragers_are_those_whose_last_entry_is_older_than_the_window(window):
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     assert stalled_foragers(t, r, f, s, 60.0, window) == oracle_stalled(LOG, 60.0, window)
 
 
 def test_stalled_foragers_by_hand():
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     # At T = 60 with W = 15: robot 0 is a beacon; robot 1 arrived at 58, robot 2 retired
     # at 52, robot 4 was released at 45 (all within 15 s); robot 3 last arrived at 39.
     assert stalled_foragers(t, r, f, s, 60.0, 15.0) == 1
@@ -323,7 +319,7 @@ def test_stalled_foragers_by_hand():
 
 
 def test_bad_windows_are_refused():
-    t, r, f, s = columns(LOG)
+    t, r, f, s = _log(LOG)
     with pytest.raises(ValueError, match="must be > 0"):
         window_rates(t, f, s, 60.0, 0.0)
     with pytest.raises(ValueError, match="must be > 0"):

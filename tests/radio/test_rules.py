@@ -22,8 +22,6 @@ from eventswarm.radio.medium import CAUSES
 from eventswarm.radio.packets import KIND_BEACON
 from eventswarm.run import simulate
 
-DELIVERED = CAUSES.index("delivered")
-
 
 # The crowded cases (10 and 20 senders) take most of the time: they run with -m slow.
 @pytest.mark.parametrize(

@@ -2,21 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
-import tempfile
-from pathlib import Path
 
 import pytest
 from helpers import cli
 
 from eventswarm.rundir import read_identity, write_manifest
-
-CHROMIUM = Path("/usr/bin/chromium")
-
-
-CHROMEDRIVER = Path("/usr/bin/chromedriver")
 
 
 def test_cli_writes_one_self_contained_page(capsys, dense_obstacle_run, tmp_path):
@@ -84,51 +76,3 @@ def test_bad_input_is_one_line_and_exit_2(capsys, dense_obstacle_run, tmp_path, 
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("eventswarm: error: "), err
     assert needle in err
-
-
-def _browser_missing() -> str | None:
-    if not CHROMIUM.exists() or not CHROMEDRIVER.exists():
-        return (
-            f"no browser: the browser tests need Debian's chromium and chromium-driver "
-            f"({CHROMIUM}, {CHROMEDRIVER}): apt-get install -y chromium chromium-driver"
-        )
-    try:
-        import selenium  # noqa: F401
-    except ImportError:
-        return 'no selenium: pip install ".[test]"'
-    return None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    missing = _browser_missing()
-    if missing:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"CI installs the browser (.ci/run), yet {missing}")
-        pytest.skip(missing)
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    profile = tempfile.mkdtemp(prefix="eventswarm-chromium-")
-    for flag in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-dev-shm-usage",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--window-size=1450,1000",
-        f"--user-data-dir={profile}",
-    ):
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    # An explicit driver path: Selenium Manager never looks for (or downloads) one.
-    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
-    try:
-        yield driver
-    finally:
-        driver.quit()
-        shutil.rmtree(profile, ignore_errors=True)

@@ -1,28 +1,28 @@
+"""The fixtures every test file may ask for by name (pytest finds them here)."""
+
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
+from helpers import OPEN, scenario
+from helpers.procs import stop_all
 from hypothesis import settings
 
+from eventswarm.api import simulate, write_run
+from eventswarm.cli import main
 from eventswarm.config.params import Scenario
-from eventswarm.config.scenario import load_scenario
 
 # The same examples on every run, so that a test run is reproducible; run
 # with HYPOTHESIS_PROFILE=explore to search for new cases.
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("explore", derandomize=False, max_examples=1000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
-
-ROOT = Path(__file__).resolve().parent.parent
-SCENARIOS = ROOT / "scenarios"
-
-
-def scenario(name: str, *overrides: str) -> Scenario:
-    """Load a shipped scenario with overrides."""
-    sc, _ = load_scenario(SCENARIOS / f"{name}.toml", overrides)
-    return sc
 
 
 @pytest.fixture
@@ -31,16 +31,87 @@ def small_obstacle() -> Scenario:
     return scenario("paper-obstacle", "swarm.n=40", "run.duration=60.0")
 
 
-def saved_figures(monkeypatch) -> list:
-    """Record every matplotlib Figure that is saved (the figures draw without pyplot)."""
-    from matplotlib.figure import Figure
+@pytest.fixture
+def dask_cluster(tmp_path):
+    """A real Dask scheduler and one worker on 127.0.0.1, torn down after the test."""
+    pytest.importorskip("distributed")
+    scheduler_file = tmp_path / "scheduler.json"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [
+        subprocess.Popen(
+            [
+                *dask,
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            start_new_session=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            cwd=tmp_path,
+        )
+    ]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        procs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--host",
+                    "127.0.0.1",
+                    "--nworkers",
+                    "1",
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                    "--no-nanny",
+                ],
+                start_new_session=True,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                cwd=tmp_path,
+            )
+        )
+        yield address
+    finally:
+        stop_all(procs)
 
-    figures: list = []
-    real = Figure.savefig
 
-    def spy(self, *args, **kwargs):
-        figures.append(self)
-        return real(self, *args, **kwargs)
+@pytest.fixture(scope="module")
+def obstacle_run(tmp_path_factory) -> Path:
+    """A short paper-obstacle run directory with a snapshot every 2 s, as ``eventswarm run`` writes."""
+    sc = scenario("paper-obstacle", "swarm.n=30", "run.duration=24.0", "run.snapshot_every=2.0")
+    out = tmp_path_factory.mktemp("obstacle") / "run"
+    write_run(simulate(sc, 1), out, picture=False)
+    return out
 
-    monkeypatch.setattr(Figure, "savefig", spy)
-    return figures
+
+@pytest.fixture(scope="module")
+def dense_obstacle_run(tmp_path_factory) -> Path:
+    """A longer paper-obstacle run directory with a snapshot every second (the page's frames)."""
+    sc = scenario("paper-obstacle", "swarm.n=40", "run.duration=80.0", "run.snapshot_every=1.0")
+    out = tmp_path_factory.mktemp("dense") / "run"
+    write_run(simulate(sc, 0), out, picture=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def open_run(tmp_path_factory) -> Path:
+    """A short paper-open run directory of seed 4, written by ``eventswarm run`` with its picture."""
+    out = tmp_path_factory.mktemp("open") / "run"
+    argv = ["run", OPEN, "--seed", "4", "--set", "swarm.n=12", "--set", "run.duration=30"]
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(out), "--no-progress"])
+    assert exc.value.code == 0
+    return out

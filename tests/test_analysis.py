@@ -12,10 +12,10 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, SCENARIOS
+from helpers import ROOT, SCENARIOS
 
 SCRIPTS = sorted((ROOT / "analysis").glob("*.py"))
-TESTS_MODULES = {p.stem for p in (ROOT / "tests").glob("*.py")} | {"tests"}
+TESTS_MODULES = {p.stem for p in (ROOT / "tests").rglob("*.py")} | {"tests", "helpers"}
 #: Scripts that still swap a function of the package to time its alternatives: the
 #: normaliser's merges (``metrics._merges``), which the package has no parameter for.
 PATCHES_KNOWN = {"normaliser_grid.py"}
@@ -91,3 +91,30 @@ def test_every_study_file_a_script_names_ships() -> None:
     assert len(studies) >= 10, studies
     missing = sorted(n for n in studies if not (SCENARIOS / n).is_file())
     assert not missing, missing
+
+
+def test_analysis_scripts_write_into_docs_only_with_docs(tmp_path):
+    import subprocess
+    import sys
+
+    page = ROOT / "docs" / "scenarios.md"
+    before = page.read_bytes(), page.stat().st_mtime_ns
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "analysis" / "scenario_keys.py")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out_dir = tmp_path / "analysis-out" / "scenario-keys"
+    assert f"writing into {out_dir}/ (--docs writes into docs/)" in proc.stdout
+    written = out_dir / "docs" / "scenarios.md"
+    assert "| `swarm.n` |" in written.read_text(encoding="utf-8")
+    assert (page.read_bytes(), page.stat().st_mtime_ns) == before
+    # Every script that writes figures, tables or blocks takes --docs, and none defaults to docs/.
+    for script in sorted((ROOT / "analysis").glob("*.py")):
+        text = script.read_text(encoding="utf-8")
+        assert 'default=ROOT / "docs"' not in text, script.name
+        if 'ROOT / "docs"' in text or 'ROOT / "README.md"' in text or "doc(" in text:
+            assert "add_output_options(" in text, script.name

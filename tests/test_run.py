@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import scenario
+from helpers import scenario
 
 from eventswarm.api import read_run, simulate, write_run
 from eventswarm.config.metric_keys import METRIC_KEYS

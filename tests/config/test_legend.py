@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import saved_figures, scenario
+from helpers import saved_figures, scenario
 
 from eventswarm.api import simulate, write_run
 from eventswarm.config import legend

@@ -1,4 +1,5 @@
-"""Tests of the run's state as one table (eventswarm.core.state) and of its keeper (eventswarm.core.view)."""
+"""Tests of the run's state as one table (eventswarm.core.state), its pre-drawn random pools, and its keeper
+(eventswarm.core.view)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
+from helpers import scenario
 
+from eventswarm.core import state as state_module
 from eventswarm.core.state import (
     FIELDS,
     OLD_STATE_SHIFT,
@@ -24,6 +28,7 @@ from eventswarm.core.state import (
 from eventswarm.core.view import StateView
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio import rules
+from eventswarm.run import simulate
 
 
 def test_the_kernels_structure_has_every_field_of_the_table_in_its_order_and_type() -> None:
@@ -119,3 +124,20 @@ def test_a_second_process_loads_the_generated_constructor_from_the_cache(tmp_pat
     assert [r.returncode for r in runs] == [0, 0], runs[1].stderr[-2000:]
     # The first compiles it, the second loads it.
     assert [r.stdout.split() for r in runs] == [["0"], ["1"]]
+
+
+@pytest.mark.parametrize("extra", [(), ("extensions.retire_after=10.0",), ("radio.loss=0.2",)])
+def test_results_do_not_depend_on_how_much_is_drawn_ahead(monkeypatch, extra):
+    """Pools a few dozen numbers wide are topped up many times per second: the same run."""
+    # Half a second between motion steps: a dozen robot events, each drawing a
+    # μ for each of up to 29 receivers, between two top-ups by the motion's clock.
+    sc = scenario("paper-open", "swarm.n=30", "run.duration=60.0", "motion.dt=0.5", *extra)
+    wide = simulate(sc, 4).metrics
+    monkeypatch.setattr(state_module, "BLOCK", 16)
+    # 4 n = 120 numbers per pool: every few events a pool could run out.
+    assert state_module.pool_width(30) == 120
+    narrow = simulate(sc, 4).metrics
+    wide.pop("sim.wall_s")
+    narrow.pop("sim.wall_s")
+    assert narrow == wide
+    assert wide["radio.capped"] + wide["radio.lost"] > 0

@@ -139,3 +139,23 @@ def test_each_folder_says_what_it_holds() -> None:
             if not (path.with_suffix(".py").exists() or (path / "__init__.py").exists()):
                 missing.append(f"{init.relative_to(PACKAGE)}: {name}")
     assert silent == [] and missing == []
+
+
+#: What one person reads in a sitting (docs/architecture.md, "Size").
+MODULE_LINES = 600
+FUNCTION_LINES = 100
+
+
+def test_no_module_or_function_outgrows_a_sitting() -> None:
+    too_long = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        name = path.relative_to(PACKAGE.parent)
+        if (lines := len(text.splitlines())) > MODULE_LINES:
+            too_long.append(f"{name}: {lines} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                assert node.end_lineno is not None
+                if (lines := node.end_lineno - node.lineno + 1) > FUNCTION_LINES:
+                    too_long.append(f"{name}: {node.name} is {lines} lines")
+    assert too_long == []

@@ -29,14 +29,16 @@ def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> di
     )
 
 
-def test_encoded_paths_have_one_colour_in_view_and_graph(capsys, run_dir, tmp_path, monkeypatch):
+def test_encoded_paths_have_one_colour_in_view_and_graph(
+    capsys, obstacle_run, tmp_path, monkeypatch
+):
     from matplotlib.colors import to_hex
 
     from eventswarm.rundir.files import load_run
     from eventswarm.view.page import build_figure
 
-    graph = _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch)
-    fig, _ = build_figure(load_run(run_dir))
+    graph = _encoded_path_colours_of_graph(capsys, obstacle_run, tmp_path, monkeypatch)
+    fig, _ = build_figure(load_run(obstacle_run))
     view = {
         t.name: to_hex(t.line.color) for t in fig.data if str(t.name).startswith("encoded path")
     }

@@ -159,3 +159,18 @@ def test_no_module_or_function_outgrows_a_sitting() -> None:
                 if (lines := node.end_lineno - node.lineno + 1) > FUNCTION_LINES:
                     too_long.append(f"{name}: {node.name} is {lines} lines")
     assert too_long == []
+
+
+def test_every_folder_of_the_package_is_installed() -> None:
+    # pyproject.toml lists the packages a wheel holds: a folder left out installs without it.
+    import tomllib
+
+    listed = set(
+        tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"][
+            "packages"
+        ]
+    )
+    folders = {
+        ".".join(p.parent.relative_to(PACKAGE.parent).parts) for p in PACKAGE.rglob("__init__.py")
+    }
+    assert folders - listed == set()

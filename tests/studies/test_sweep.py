@@ -502,7 +502,7 @@ def test_a_directory_with_anything_else_is_still_refused(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_a_sweep_stopped_by_ctrl_c_leaves_nothing_in_the_temporary_directory(tmp_path):
-    from procs import EVENTSWARM, wait_for
+    from helpers.procs import EVENTSWARM, wait_for
 
     tmp = tmp_path / "tmp"
     tmp.mkdir()

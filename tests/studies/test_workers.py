@@ -175,7 +175,7 @@ def _wait_processing(address: str) -> None:
 
 
 def _children(pid: int) -> list[int]:
-    from procs import table
+    from helpers.procs import table
 
     return [
         p for p, (ppid, _, cmd) in table().items() if ppid == pid and "resource_tracker" not in cmd

@@ -115,3 +115,33 @@ def open_run(tmp_path_factory) -> Path:
         main([*argv, "--out", str(out), "--no-progress"])
     assert exc.value.code == 0
     return out
+
+
+#: A tiny fault study: no fault, and half the beacons killed at 15 s.
+FAULT_STUDY = f"""
+[study]
+scenario = "{OPEN}"
+seeds = 2
+set = {{ "swarm.n" = 10, "run.duration" = 40.0, "policy" = "random-walk" }}
+
+[[study.grid]]
+label = "kinds"
+faults = [[], [{{ kind = "kill-beacons", at = 15.0, share = 0.5 }}]]
+
+[study.plot]
+x = "faults"
+y = ["faults.0.recovery_s", "round_trips"]
+"""
+
+
+@pytest.fixture(scope="module")
+def fault_sweep(tmp_path_factory) -> Path:
+    """A sweep directory of :data:`FAULT_STUDY` (4 short runs)."""
+    base = tmp_path_factory.mktemp("faults")
+    study = base / "faults.toml"
+    study.write_text(FAULT_STUDY, encoding="utf-8")
+    out = base / "sweep"
+    with pytest.raises(SystemExit) as exc:
+        main(["sweep", str(study), "--out", str(out), "--workers", "2", "--no-progress"])
+    assert exc.value.code == 0
+    return out

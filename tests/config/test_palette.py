@@ -2,31 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
-from helpers import cli, saved_figures
+from helpers import graph_picture_colours
 
 from eventswarm.config import legend
-
-
-def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
-    from matplotlib.colors import to_hex
-
-    figures = saved_figures(monkeypatch)
-    png = tmp_path / "g.png"
-    code, out, err = cli(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
-    assert code == 0, err
-    (fig,) = figures
-    ax = fig.axes[0]
-    return (
-        {
-            str(line.get_label()).split(" (")[0]: to_hex(line.get_color())
-            for line in ax.get_lines()
-            if str(line.get_label()).startswith("encoded path")
-        }
-        | {"legend": "\n".join(t.get_text() for t in ax.get_legend().get_texts())}
-        | json.loads(out)
-    )
 
 
 def test_encoded_paths_have_one_colour_in_view_and_graph(
@@ -37,7 +15,7 @@ def test_encoded_paths_have_one_colour_in_view_and_graph(
     from eventswarm.rundir.files import load_run
     from eventswarm.view.page import build_figure
 
-    graph = _encoded_path_colours_of_graph(capsys, obstacle_run, tmp_path, monkeypatch)
+    graph = graph_picture_colours(capsys, obstacle_run, tmp_path, monkeypatch)
     fig, _ = build_figure(load_run(obstacle_run))
     view = {
         t.name: to_hex(t.line.color) for t in fig.data if str(t.name).startswith("encoded path")

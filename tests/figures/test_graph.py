@@ -2,38 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import pytest
-from helpers import ROOT, cli, saved_figures, scenario
+from helpers import ROOT, cli, graph_picture_colours, saved_figures, scenario
 
 from eventswarm.api import simulate, write_run
 
 
-def _encoded_path_colours_of_graph(capsys, run_dir, tmp_path, monkeypatch) -> dict[str, str]:
-    from matplotlib.colors import to_hex
-
-    figures = saved_figures(monkeypatch)
-    png = tmp_path / "g.png"
-    code, out, err = cli(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
-    assert code == 0, err
-    (fig,) = figures
-    ax = fig.axes[0]
-    return (
-        {
-            str(line.get_label()).split(" (")[0]: to_hex(line.get_color())
-            for line in ax.get_lines()
-            if str(line.get_label()).startswith("encoded path")
-        }
-        | {"legend": "\n".join(t.get_text() for t in ax.get_legend().get_texts())}
-        | json.loads(out)
-    )
-
-
 def test_graph_picture_has_blocked_edges_in_its_legend(capsys, obstacle_run, tmp_path, monkeypatch):
-    got = _encoded_path_colours_of_graph(capsys, obstacle_run, tmp_path, monkeypatch)
+    got = graph_picture_colours(capsys, obstacle_run, tmp_path, monkeypatch)
     # Which pairs are blocked is the graph's own count; the picture must show and name them.
     assert got["edges_blocked"] > 0
     assert "through an obstacle" in got["legend"] and "edges" in got["legend"]

@@ -8,8 +8,10 @@ The fixtures are in ``tests/conftest.py``; the set-ups of whole test subjects ar
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -65,3 +67,26 @@ def saved_figures(monkeypatch: pytest.MonkeyPatch) -> list:
 
     monkeypatch.setattr(Figure, "savefig", spy)
     return figures
+
+
+def graph_picture_colours(
+    capsys: Any, run_dir: Any, tmp_path: Path, monkeypatch: Any
+) -> dict[str, Any]:
+    """Draw ``eventswarm graph RUN_DIR --picture``: its encoded paths' colours, legend and JSON."""
+    from matplotlib.colors import to_hex
+
+    figures = saved_figures(monkeypatch)
+    png = tmp_path / "g.png"
+    code, out, err = cli(capsys, "graph", run_dir, "--reach", "4", "--json", "--picture", png)
+    assert code == 0, err
+    (fig,) = figures
+    ax = fig.axes[0]
+    return (
+        {
+            str(line.get_label()).split(" (")[0]: to_hex(line.get_color())
+            for line in ax.get_lines()
+            if str(line.get_label()).startswith("encoded path")
+        }
+        | {"legend": "\n".join(t.get_text() for t in ax.get_legend().get_texts())}
+        | json.loads(out)
+    )

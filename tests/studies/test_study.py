@@ -400,36 +400,6 @@ def test_a_run_id_of_many_grid_keys_fits_a_file_name(capsys, tmp_path):
     assert code == 0 and "1 already done, 0 run now" in text
 
 
-#: A tiny fault study: no fault, and half the beacons killed at 15 s.
-FAULT_STUDY = f"""
-[study]
-scenario = "{OPEN}"
-seeds = 2
-set = {{ "swarm.n" = 10, "run.duration" = 40.0, "policy" = "random-walk" }}
-
-[[study.grid]]
-label = "kinds"
-faults = [[], [{{ kind = "kill-beacons", at = 15.0, share = 0.5 }}]]
-
-[study.plot]
-x = "faults"
-y = ["faults.0.recovery_s", "round_trips"]
-"""
-
-
-@pytest.fixture(scope="module")
-def fault_sweep(tmp_path_factory) -> Path:
-    """A sweep directory of :data:`FAULT_STUDY` (4 short runs)."""
-    base = tmp_path_factory.mktemp("faults")
-    study = base / "faults.toml"
-    study.write_text(FAULT_STUDY, encoding="utf-8")
-    out = base / "sweep"
-    with pytest.raises(SystemExit) as exc:
-        main(["sweep", str(study), "--out", str(out), "--workers", "2", "--no-progress"])
-    assert exc.value.code == 0
-    return out
-
-
 def test_fault_values_get_short_labels_in_run_ids(fault_sweep):
     runs = sorted(p.name for p in (fault_sweep / "runs").iterdir())
     assert len(runs) == 4

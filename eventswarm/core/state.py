@@ -27,6 +27,7 @@ scenario's parameters and the run's counters are two small vectors (``pf``,
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
@@ -223,8 +224,12 @@ _SWITCHED, _BECAME, _HOOK, _UPDATED, _SEND = (
 )
 
 
+@functools.cache
 def outcome_of(code: int) -> EventOutcome:
-    """Return the outcome of a compiled event from its code (the one decoding of the bits)."""
+    """Return the outcome of a compiled event from its code (the one decoding of the bits).
+
+    Cached: a run returns few distinct codes, and the outcome is immutable.
+    """
     return EventOutcome(
         (code >> OLD_STATE_SHIFT) - 1,
         bool(code & _SWITCHED),

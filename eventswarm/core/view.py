@@ -19,6 +19,11 @@ import numpy as np
 from eventswarm.core.state import PF, PI, POOLS, QF_COLUMNS, QI, QI_COLUMNS, RunState, compiled
 from eventswarm.core.streams import Pools
 
+# Plain ints: numpy indexes with an IntEnum member about three times slower
+# than with an int, and ready() runs at every motion step.
+_RECEPTIONS, _LOG_LINKS, _LINKS_USED = int(PI.RECEPTIONS), int(PI.LOG_LINKS), int(PI.LINKS_USED)
+_RANGE = int(PF.RANGE)
+
 __all__ = ["GridSource", "StateView"]
 
 
@@ -81,11 +86,11 @@ class StateView:
             self.pools.top_up(need)
         replaced = self.compiled is None
         rows = s.qf.shape[0]
-        used = int(s.pi[PI.RECEPTIONS])
+        used = int(s.pi[_RECEPTIONS])
         if rows - used < need:
             self._grow_receptions(max(2 * rows, used + 2 * need))
             replaced = True
-        if s.pi[PI.LOG_LINKS] and s.links.shape[0] - s.pi[PI.LINKS_USED] < used + need:
+        if s.pi[_LOG_LINKS] and s.links.shape[0] - s.pi[_LINKS_USED] < used + need:
             links = np.zeros((2 * s.links.shape[0] + used + 4 * need, 4))
             links[: s.links.shape[0]] = s.links
             s.links = links
@@ -93,7 +98,7 @@ class StateView:
         source = self._grid
         if source is not None and source.version != self.grid_version:
             self.grid_version = source.version
-            grid = source.grid(float(s.pf[PF.RANGE]))
+            grid = source.grid(float(s.pf[_RANGE]))
             if grid is not None:
                 s.grid_start, s.grid_order, s.grid_frame = grid
                 replaced = True

@@ -30,7 +30,7 @@ once per motion step and shared by every query until the next step.
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -38,6 +38,7 @@ import simpy
 from numpy.typing import NDArray
 
 from eventswarm.config.params import MotionParams
+from eventswarm.core.jit import direct
 from eventswarm.core.state import PF, PI
 from eventswarm.space.cellgrid import NO_GRID, build_grid, neighbours
 from eventswarm.space.motion_step import motion_step
@@ -110,6 +111,7 @@ class Motion:
         # The range-query grid, and the (version, radius) it was built for.
         self._grid: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None
         self._grid_key: tuple[int, float] | None = None
+        self._kernel: Callable[[object, float], float] | None = None
         view.track(self)
         env.process(self._run())
 
@@ -146,10 +148,6 @@ class Motion:
         self.active[i] = False
         self.speed[i] = 0.0
         self.version += 1
-
-    def fits(self, xy: NDArray[np.float64]) -> bool:
-        """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
-        return bool(self.arena.contains(xy[None, :], self.radius)[0]) and self.clear_of_bodies(xy)
 
     def clear_of_bodies(self, xy: NDArray[np.float64]) -> bool:
         """Whether a new body at ``xy`` would overlap no body in the arena (always, for particles)."""
@@ -206,5 +204,10 @@ class Motion:
         # of the compiled structure will do (and the positions it would take
         # a grid of are still those of the last version).
         compiled = self.view.compiled
-        motion_step(self.view.ready() if compiled is None else compiled, float(dt))
+        kernel = self._kernel
+        if kernel is None:
+            # Bound at the first step, after the warm-up compiled the kernel:
+            # a call past numba's dispatch (the state's type is fixed).
+            kernel = self._kernel = direct(motion_step)
+        kernel(self.view.ready() if compiled is None else compiled, float(dt))
         self.version += 1

@@ -85,12 +85,17 @@ def make_motion(
     return env, Motion(env, params, arena, StateView(new_state(n)))
 
 
+def fits(motion: Motion, xy: np.ndarray) -> bool:
+    """Whether a new body at ``xy`` respects walls, obstacles and other bodies."""
+    return bool(motion.arena.contains(xy[None, :], motion.radius)[0]) and motion.clear_of_bodies(xy)
+
+
 def random_spot(motion: Motion, rng: np.random.Generator, tries: int = 5000) -> np.ndarray | None:
     """A uniformly drawn position where a new body fits, or None."""
     a = motion.arena
     for _ in range(tries):
         xy = rng.uniform((0.0, 0.0), (a.width, a.height))
-        if motion.fits(xy):
+        if fits(motion, xy):
             return xy
     return None
 
@@ -183,7 +188,7 @@ def run_crowd(
             motion.remove(victim)
             removed = True
             assert not motion.active[victim]
-            assert motion.fits(spot), "a removed body still blocks its spot"
+            assert fits(motion, spot), "a removed body still blocks its spot"
             motion.place(n, spot, float(rng.uniform(-math.pi, math.pi)), v0)
         if churn and k == steps // 2:
             spot = random_spot(motion, rng)

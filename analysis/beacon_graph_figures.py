@@ -37,12 +37,6 @@ from docblock import add_output_options, doc, output_root, replace_block
 from study_runs import sweep_shipped
 
 import eventswarm as es
-from eventswarm.figures.animation import animate_run
-from eventswarm.figures.graph import draw_beacon_graph
-from eventswarm.graph import measures
-from eventswarm.graph.build import beacon_graph, graph_history, summary
-from eventswarm.rundir.files import load_run
-from eventswarm.space.arena import Arena
 
 Region = Literal["nest", "target"]
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,10 +73,10 @@ def extra_run(runs: Path, which: str) -> str:
 def seed_rows(paths: list[str]) -> pd.DataFrame:
     rows = []
     for path in paths:
-        run = load_run(path)
+        run = es.load_run(path)
         row = {"scenario": run.scenario.name, "seed": run.seed}
         for reach in (1.0, 2.0):
-            s = summary(run, reach=reach)
+            s = es.graph_summary(run, reach=reach)
             tag = "" if reach == 1.0 else "_2delta"
             row.update(
                 {
@@ -113,22 +107,22 @@ def seed_rows(paths: list[str]) -> pd.DataFrame:
             }
         )
         # The gradient had the edges through obstacles been kept (as before they were left out).
-        through = beacon_graph(run, reach=2.0, blocked=True)
+        through = es.beacon_graph(run, reach=2.0, blocked=True)
         row["edges_blocked_2delta"] = through.graph["blocked_edges"]
         for a, b in through.edges():
             through.edges[a, b]["kind"] = "clear"
-        kept = measures.gradient(through)
+        kept = es.measures.gradient(through)
         row["gradient.spearman_f1_2delta_through"] = kept["spearman_f1"]
         row["gradient.spearman_f2_2delta_through"] = kept["spearman_f2"]
         # Where a failed walk stopped: how far from a wall or the obstacle.
-        arena = Arena.from_scenario(run.scenario)
-        g = beacon_graph(run)
+        arena = es.Arena.from_scenario(run.scenario)
+        g = es.beacon_graph(run)
         ends: tuple[tuple[Region, str], ...] = (
             ("nest", "path.end_clearance"),
             ("target", "path.return_end_clearance"),
         )
         for start, col in ends:
-            walk = measures.encoded_path(g, arena, start)
+            walk = es.measures.encoded_path(g, arena, start)
             row[col] = None if walk.reached else float(arena.clearance(walk.points[-1:])[0])
         rows.append(row)
     return pd.DataFrame(rows)
@@ -207,14 +201,14 @@ def seed_table(df: pd.DataFrame) -> str:
 
 
 def graph_panels(path: str, out: Path) -> None:
-    run = load_run(path)
+    run = es.load_run(path)
     sc = run.scenario
     fig, axes = plt.subplots(1, len(TIMES), figsize=(15.0, 4.6))
-    top = max(beacon_graph(run, t).graph["t"] for t in TIMES)
-    vmax = max((d["w1"] for _, d in beacon_graph(run, top).nodes(data=True)), default=1.0)
+    top = max(es.beacon_graph(run, t).graph["t"] for t in TIMES)
+    vmax = max((d["w1"] for _, d in es.beacon_graph(run, top).nodes(data=True)), default=1.0)
     for ax, t in zip(axes, TIMES, strict=True):
-        g = beacon_graph(run, t, reach=2.0)
-        dots = draw_beacon_graph(ax, g, sc, "w1", vmax=vmax)
+        g = es.beacon_graph(run, t, reach=2.0)
+        dots = es.draw_beacon_graph(ax, g, sc, "w1", vmax=vmax)
         ax.set_title(
             f"t = {t:g} s: {g.number_of_nodes()} beacons, {g.number_of_edges()} edges", fontsize=10
         )
@@ -232,12 +226,12 @@ def omega_hops(paths: dict[str, str], out: Path) -> None:
     )
     for ax, (region, key, label) in zip(axes, panels, strict=True):
         for (name, path), marker in zip(paths.items(), ("o", "s"), strict=True):
-            g = beacon_graph(path, reach=2.0)
-            hops = measures.hop_distances(g, region)
+            g = es.beacon_graph(path, reach=2.0)
+            hops = es.measures.hop_distances(g, region)
             h = np.array(sorted(hops.values()), dtype=float)
             nodes = sorted(hops, key=lambda n: hops[n])
             w = np.array([g.nodes[n][key] for n in nodes])
-            rho = measures.spearman_gradient(g, region)
+            rho = es.measures.spearman_gradient(g, region)
             ax.scatter(
                 h + (0.1 if marker == "s" else -0.1),
                 np.maximum(w, 1e-7),
@@ -260,9 +254,9 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.0), sharex=True)
     long_level = (float("nan"), float("nan"))
     for name, path in paths.items():
-        run = load_run(path)
+        run = es.load_run(path)
         s = run.snapshots
-        conv = measures.convergence(s["t"], s["state"] == es.BEACON, s["weights"], s["guides"])
+        conv = es.measures.convergence(s["t"], s["state"] == es.BEACON, s["weights"], s["guides"])
         label = f"{name}, seed {run.seed}" + (
             f", settled at {conv.time:g} s" if conv.settled else ", not settled by T"
         )
@@ -278,13 +272,14 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
                 float(np.nanmedian(conv.smooth_w[late])),
                 float(np.nanmedian(conv.smooth_u[late])),
             )
-    for ax, tol, what in ((axes[0], measures.TOL_W, "ω"), (axes[1], measures.TOL_U, "u")):
+    for ax, tol, what in ((axes[0], es.measures.TOL_W, "ω"), (axes[1], es.measures.TOL_U, "u")):
         ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
         ax.set_yscale("log")
         ax.set_xscale("log")
         ax.set_xlabel("t [s]")
         ax.set_title(
-            f"largest relative change of {what} per second, {measures.SMOOTH:g}-s mean", fontsize=10
+            f"largest relative change of {what} per second, {es.measures.SMOOTH:g}-s mean",
+            fontsize=10,
         )
     axes[0].legend(fontsize=7)
     fig.tight_layout()
@@ -296,10 +291,10 @@ def convergence_curves(paths: dict[str, str], out: Path) -> tuple[float, float]:
 def evolution_figure(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(13.0, 3.6))
     for name, path in paths.items():
-        run = load_run(path)
-        arena = Arena.from_scenario(run.scenario)
-        near = measures.evolution(graph_history(run), arena)
-        far = measures.evolution(graph_history(run, reach=2.0), arena)
+        run = es.load_run(path)
+        arena = es.Arena.from_scenario(run.scenario)
+        near = es.measures.evolution(es.graph_history(run), arena)
+        far = es.measures.evolution(es.graph_history(run, reach=2.0), arena)
         (line,) = axes[0].plot(near["t"], near["beacons"], label=name)
         axes[1].plot(
             near["t"], near["components"], color=line.get_color(), label=f"{name}, edges ≤ δ"
@@ -328,14 +323,14 @@ def evolution_figure(paths: dict[str, str], out: Path) -> None:
 def path_figure(paths: dict[str, str], out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.8))
     for ax, path in zip(axes, paths.values(), strict=True):
-        run = load_run(path)
-        arena = Arena.from_scenario(run.scenario)
-        g = beacon_graph(run, reach=2.0)
+        run = es.load_run(path)
+        arena = es.Arena.from_scenario(run.scenario)
+        g = es.beacon_graph(run, reach=2.0)
         walks = [
-            (measures.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
-            (measures.encoded_path(g, arena, "target"), "tab:orange", "T→S"),
+            (es.measures.encoded_path(g, arena, "nest"), "tab:blue", "S→T"),
+            (es.measures.encoded_path(g, arena, "target"), "tab:orange", "T→S"),
         ]
-        draw_beacon_graph(ax, g, run.scenario, "w2", walks, arena.shortest_path()[1])
+        es.draw_beacon_graph(ax, g, run.scenario, "w2", walks, arena.shortest_path()[1])
         ratios = ", ".join(
             f"{lab} {w.length_ratio:.2f}" if w.reached else f"{lab} {w.end}" for w, _, lab in walks
         )
@@ -398,13 +393,15 @@ def main() -> None:
     level = convergence_curves(
         {**first, "paper-obstacle, 2000 s": long_run}, IMG / "beacon-graph-convergence.png"
     )
-    animate_run(load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0)
+    es.animate_run(
+        es.load_run(dense), IMG / "paper-obstacle-run.gif", edges=True, fps=10.0, dpi=64.0
+    )
 
     table = seed_table(df)
     table += (
-        f"\n\nIn the 2000-s run, the median {measures.SMOOTH:g}-s trailing means of the relative rates "
-        f"of change after t = 1000 s are {level[0]:.4f}/s for ω (tolerance {measures.TOL_W:g}/s) and "
-        f"{level[1]:.4f}/s for u (tolerance {measures.TOL_U:g}/s)." + blocked_text(df)
+        f"\n\nIn the 2000-s run, the median {es.measures.SMOOTH:g}-s trailing means of the relative rates "
+        f"of change after t = 1000 s are {level[0]:.4f}/s for ω (tolerance {es.measures.TOL_W:g}/s) and "
+        f"{level[1]:.4f}/s for u (tolerance {es.measures.TOL_U:g}/s)." + blocked_text(df)
     )
     replace_block(doc(out, "docs/beacon-graph.md"), "seeds", table)
     print(table)

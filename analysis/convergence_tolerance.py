@@ -36,7 +36,6 @@ from matplotlib.figure import Figure
 from study_runs import sweep_shipped
 
 import eventswarm as es
-from eventswarm.graph import measures
 
 STUDY = "convergence-study.toml"
 HORIZONS = (200.0, 400.0, 600.0, 800.0, 1200.0, 1600.0, 2000.0)
@@ -82,7 +81,7 @@ def main() -> None:
     late_from = args.duration / 2
     for r in runs:
         t = r["t"]
-        conv = measures.convergence(t, r["present"], r["weights"], r["guides"])
+        conv = es.measures.convergence(t, r["present"], r["weights"], r["guides"])
         late = conv.t > late_from
         row = {
             "arena": r["arena"],
@@ -96,7 +95,7 @@ def main() -> None:
             if horizon > args.duration:
                 continue
             upto = t <= horizon + 1e-9
-            c = measures.convergence(
+            c = es.measures.convergence(
                 t[upto], r["present"][upto], r["weights"][upto], r["guides"][upto]
             )
             row[f"time_{horizon:g}"] = c.time
@@ -106,12 +105,12 @@ def main() -> None:
         style = "-" if r["body"] == "disc" else ":"
         axes[0].plot(conv.t, conv.smooth_w, color=colour, ls=style, lw=0.8)
         axes[1].plot(conv.t, conv.smooth_u, color=colour, ls=style, lw=0.8)
-    for ax, tol, what in ((axes[0], measures.TOL_W, "ω"), (axes[1], measures.TOL_U, "u")):
+    for ax, tol, what in ((axes[0], es.measures.TOL_W, "ω"), (axes[1], es.measures.TOL_U, "u")):
         ax.axhline(tol, color="black", ls="--", lw=1.0, label=f"tolerance {tol:g}/s")
         ax.set_yscale("log")
         ax.set_xlabel("t [s]")
         ax.set_title(
-            f"relative rate of change of {what}, {measures.SMOOTH:g}-s trailing mean [1/s]",
+            f"relative rate of change of {what}, {es.measures.SMOOTH:g}-s trailing mean [1/s]",
             fontsize=10,
         )
     axes[0].plot([], [], color="tab:blue", label="paper-obstacle")
@@ -133,7 +132,7 @@ def block(df: pd.DataFrame, args: argparse.Namespace) -> str:
     level = df.groupby(["arena", "body"], sort=False)[["late_max_w", "late_max_u", "max_w_at_end"]]
     lines = [
         f"{len(df)} runs of {args.duration:g} s (N = 100; seeds 0–{args.seeds - 1}), "
-        f"largest {measures.SMOOTH:g}-s trailing mean of the relative rates after "
+        f"largest {es.measures.SMOOTH:g}-s trailing mean of the relative rates after "
         f"t = {args.duration / 2:g} s:",
         "",
         "| arena | body | ω: largest late rate [1/s] | u: largest late rate [1/s] | largest ω at T |",
@@ -146,17 +145,17 @@ def block(df: pd.DataFrame, args: argparse.Namespace) -> str:
         )
     rule_w, rule_u = MARGIN * df["late_max_w"].max(), MARGIN * df["late_max_u"].max()
     follows = (
-        abs(rule_w - measures.TOL_W) <= 0.1 * measures.TOL_W
-        and abs(rule_u - measures.TOL_U) <= 0.1 * measures.TOL_U
+        abs(rule_w - es.measures.TOL_W) <= 0.1 * es.measures.TOL_W
+        and abs(rule_u - es.measures.TOL_U) <= 0.1 * es.measures.TOL_U
     )
     lines += [
         "",
         f"{MARGIN:g} × the largest: {rule_w:.4f}/s for ω and {rule_u:.4f}/s for u; the code's "
-        f"tolerances are `TOL_W` = {measures.TOL_W:g}/s and `TOL_U` = {measures.TOL_U:g}/s"
+        f"tolerances are `TOL_W` = {es.measures.TOL_W:g}/s and `TOL_U` = {es.measures.TOL_U:g}/s"
         + (" (within 10 % of the rule)." if follows else " (**more than 10 % off the rule**)."),
         "",
         f"`convergence.time` of the same runs seen up to T (settled / runs, and the median "
-        f"time of those settled; hold {measures.HOLD:g} s):",
+        f"time of those settled; hold {es.measures.HOLD:g} s):",
         "",
         "| arena | body | "
         + " | ".join(f"T = {h:g} s" for h in HORIZONS if h <= args.duration)

@@ -35,8 +35,7 @@ import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 from study_runs import spread, sweep_shipped  # noqa: E402
 
-from eventswarm.graph.build import summary  # noqa: E402
-from eventswarm.metrics.recovery import leg_times  # noqa: E402
+import eventswarm as es  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "extensions.md"
@@ -59,7 +58,7 @@ def run_study(name: str, out: Path, workers: int, snapshots: bool) -> pd.DataFra
     legs = []
     for run_dir in df.run_dir:
         trips = pd.read_parquet(out / run_dir / "trips.parquet")
-        legs.append(leg_times(trips.t, trips["from"], trips.to).tolist())
+        legs.append(es.recovery.leg_times(trips.t, trips["from"], trips.to).tolist())
     df["legs"] = legs
     return df
 
@@ -94,7 +93,7 @@ def comparison(df: pd.DataFrame, out: Path) -> tuple[pd.DataFrame, str]:
     """Rows of the comparison study (with the beacon graph at T of each run) and its markdown table."""
     rows = []
     for m in df.to_dict("records"):
-        g = summary(out / m["run_dir"], reach=REACH)
+        g = es.graph_summary(out / m["run_dir"], reach=REACH)
         rows.append(
             {
                 "scenario": m["scenario"],

@@ -33,8 +33,6 @@ from stuck_foragers import groups, hearing, table  # noqa: E402
 from study_runs import spread, sweep_shipped  # noqa: E402
 
 import eventswarm as es
-from eventswarm.metrics import trips as tm  # noqa: E402
-from eventswarm.metrics.recovery import COLLAPSE_SHARE  # noqa: E402
 
 #: Window of the rates [s], the default of run.rate_window.
 WINDOW = 100.0
@@ -60,7 +58,7 @@ def load(out: Path, study: str, workers: int) -> pd.DataFrame:
         d = out / r["run_dir"]
         trips = pd.read_parquet(d / "trips.parquet")
         horizon = float(r["duration"])
-        ends, rates = tm.window_rates(trips.t, trips["from"], trips["to"], horizon, WINDOW)
+        ends, rates = es.trips.window_rates(trips.t, trips["from"], trips["to"], horizon, WINDOW)
         rows.append(
             {
                 "scenario": r["scenario"],
@@ -83,12 +81,14 @@ def delay_until(trips: pd.DataFrame, n: int, horizon: float) -> float:
     """navigation_delay.foragers over [t_conv, horizon] from the log up to ``horizon``."""
     log = trips[trips.t <= horizon]
     cols = (log.t, log.robot, log["from"], log["to"])
-    tc = tm.t_conv(*cols)
+    tc = es.trips.t_conv(*cols)
     if tc is None:
         return math.nan
-    k = tm.round_trips(log.t, log["from"], log["to"], tc, horizon)
-    starts, ends = tm.forager_stints(*cols, n)
-    d = tm.navigation_delay(n, tc, horizon, k, tm.forager_time(starts, ends, tc, horizon))
+    k = es.trips.round_trips(log.t, log["from"], log["to"], tc, horizon)
+    starts, ends = es.trips.forager_stints(*cols, n)
+    d = es.trips.navigation_delay(
+        n, tc, horizon, k, es.trips.forager_time(starts, ends, tc, horizon)
+    )
     return math.nan if d["foragers"] is None else float(d["foragers"])
 
 
@@ -156,7 +156,9 @@ def lockstep(scenario_file: str, overrides: tuple[str, ...]) -> list[dict[str, o
         res = simulate_lockstep(sc, seed)
         legs = res.switch_times
         zeros = np.zeros(legs.size, dtype=int)
-        ends, rates = tm.window_rates(legs, zeros + es.F1, zeros + es.F2, sc.run.duration, WINDOW)
+        ends, rates = es.trips.window_rates(
+            legs, zeros + es.F1, zeros + es.F2, sc.run.duration, WINDOW
+        )
         out.append({"seed": seed, "ends": ends, "rates": 100.0 * rates, "final": res.final})
     return out
 
@@ -189,14 +191,14 @@ def lockstep_table(runs: dict[str, list[dict[str, object]]], sc_file: str) -> st
 
 def collapsed(rates: np.ndarray) -> bool:
     """The rule of ``faults.<i>.twin_collapsed``: the last window below a share of the peak."""
-    return bool(rates[-1] < COLLAPSE_SHARE * rates.max())
+    return bool(rates[-1] < es.recovery.COLLAPSE_SHARE * rates.max())
 
 
 def reading(
     long: pd.DataFrame, both: pd.DataFrame, runs: dict[str, list[dict[str, object]]]
 ) -> str:
     """How many runs of each setting lost their path (final window < half the peak)."""
-    share = f"{COLLAPSE_SHARE:g}"
+    share = f"{es.recovery.COLLAPSE_SHARE:g}"
     out = [
         f"Runs whose last 100-s window is below {share} of their peak (the rule of `twin_collapsed`):",
         "",

@@ -38,8 +38,6 @@ import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 import eventswarm as es  # noqa: E402
-from eventswarm.figures.state import plot_state  # noqa: E402
-from eventswarm.figures.study import summarise  # noqa: E402
 
 ARENAS = {"paper-open": "without obstacle", "paper-obstacle": "with the central obstacle"}
 METRICS = [
@@ -156,7 +154,7 @@ def state_figure(table: pd.DataFrame, sweep: Path, path: Path) -> str:
         m.pop("sim.wall_s")
     if again != recorded:
         raise SystemExit(f"{run_dir}: simulating it again did not give its metrics")
-    plot_state(scenario, result.snapshots, -1, path)
+    es.plot_state(scenario, result.snapshots, -1, path)
     return str(row["run_dir"])
 
 
@@ -326,7 +324,7 @@ def main() -> None:
     docs, markdown = root / "docs", doc(root, "docs/studies.md")
     table = pd.read_parquet(args.sweep / "results.parquet")
 
-    summary = summarise(table, ["scenario", "policy", "swarm.n"], METRICS)
+    summary = es.study_summary(table, ["scenario", "policy", "swarm.n"], METRICS)
     summary.to_csv(docs / "data" / "paper-study.csv", index=False, float_format="%.4g")
     navigation_delay_figure(summary, docs / "img" / "paper-navigation-delay.png")
     entropy = entropy_figure(table, args.sweep, docs / "img" / "paper-entropy.png")

@@ -18,7 +18,6 @@ import numpy as np
 from docblock import add_output_options, output_root
 
 import eventswarm as es
-from eventswarm.figures.state import plot_state
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -33,7 +32,9 @@ def main() -> None:
         times = result.snapshots["t"]
         for t in (50.0, 400.0):
             k = int(np.argmin(np.abs(times - t)))
-            path = plot_state(sc, result.snapshots, k, out / f"{name}-t{int(times[k])}.png", seed=0)
+            path = es.plot_state(
+                sc, result.snapshots, k, out / f"{name}-t{int(times[k])}.png", seed=0
+            )
             print(f"wrote {path}")
 
 

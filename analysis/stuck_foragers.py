@@ -26,7 +26,6 @@ import numpy as np
 import pandas as pd
 
 import eventswarm as es
-from eventswarm.model import equations
 
 TINY = 0.01
 
@@ -57,7 +56,7 @@ def hearing(
     opp = 3 - int(state[f])  # s̄, whose weights and guides steer a forager in state s
     w = snap["weights"][near, opp - 1]
     u = snap["guides"][near, opp - 1]
-    g = equations.guidance(list(w), [tuple(v) for v in u], 1.0, w_min) if near.size else None
+    g = es.equations.guidance(list(w), [tuple(v) for v in u], 1.0, w_min) if near.size else None
     raw = (w[:, None] * u).sum(axis=0) if near.size else np.zeros(2)
     return {
         "beacons": float(near.size),

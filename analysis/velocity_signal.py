@@ -22,7 +22,6 @@ from docblock import add_output_options, doc, output_root, replace_block
 from study_runs import sweep_shipped
 
 import eventswarm as es
-from eventswarm.space.arena import Arena
 
 STUDY = "velocity-signal-study.toml"
 
@@ -38,7 +37,7 @@ def near_wall(run_dir: Path) -> float:
     snaps = result.snapshots
     state, pos = snaps["state"][-1], snaps["pos"][-1]
     foragers = pos[(state == es.F1) | (state == es.F2)]
-    return float((Arena.from_scenario(result.scenario).clearance(foragers) < 0.1).mean())
+    return float((es.Arena.from_scenario(result.scenario).clearance(foragers) < 0.1).mean())
 
 
 def main() -> None:

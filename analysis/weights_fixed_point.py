@@ -29,8 +29,6 @@ import numpy as np  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 
 import eventswarm as es
-from eventswarm.graph import measures  # noqa: E402
-from eventswarm.model import equations  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper-obstacle", "paper-open")
@@ -83,8 +81,8 @@ def table(runs: list[tuple[str, int, es.RunResult]], duration: float) -> str:
     ]
     for name, seed, res in runs:
         a, tau = res.scenario.algorithm, res.scenario.clock.tau
-        w_star = equations.weight_fixed_point(a.r, a.lam)
-        t_c = equations.weight_time_constant(a.rho, a.lam)
+        w_star = es.equations.weight_fixed_point(a.r, a.lam)
+        t_c = es.equations.weight_time_constant(a.rho, a.lam)
         assert w_star is not None and t_c is not None
         t_c *= tau
         t, nest, target = goal_weights(res)
@@ -92,9 +90,9 @@ def table(runs: list[tuple[str, int, es.RunResult]], duration: float) -> str:
         for when in (T_PAPER, duration):
             k = int(np.argmin(np.abs(t - when)))
             goal = np.nanmean([nest[k, 0], target[k, 0]])
-            ratios.append(goal / equations.weight_linear_response(t[k], w_star, t_c))
+            ratios.append(goal / es.equations.weight_linear_response(t[k], w_star, t_c))
         snap = res.snapshots
-        conv = measures.convergence(
+        conv = es.measures.convergence(
             snap["t"], snap["state"] == es.BEACON, snap["weights"], snap["guides"]
         )
         settled = f"{conv.time:.0f}" if conv.settled else "not settled"
@@ -112,8 +110,8 @@ def figure(runs: list[tuple[str, int, es.RunResult]], path: Path) -> None:
     for ax, name in zip(np.atleast_1d(axes), SCENARIOS, strict=True):
         for seed, res in ((s, r) for n, s, r in runs if n == name):
             a, tau = res.scenario.algorithm, res.scenario.clock.tau
-            w_star = equations.weight_fixed_point(a.r, a.lam)
-            t_c = equations.weight_time_constant(a.rho, a.lam)
+            w_star = es.equations.weight_fixed_point(a.r, a.lam)
+            t_c = es.equations.weight_time_constant(a.rho, a.lam)
             assert w_star is not None and t_c is not None
             t, nest, target = goal_weights(res)
             for k, (label, series) in enumerate((("ω^F1 in S", nest), ("ω^F2 in T", target))):
@@ -123,7 +121,7 @@ def figure(runs: list[tuple[str, int, es.RunResult]], path: Path) -> None:
         grid = np.linspace(0.0, t[-1], 200)
         ax.plot(
             grid,
-            [equations.weight_linear_response(x, w_star, t_c * tau) for x in grid],
+            [es.equations.weight_linear_response(x, w_star, t_c * tau) for x in grid],
             "k--",
             lw=1.2,
             label="ω*(1 − e^(−t/T_c))",

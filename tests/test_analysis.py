@@ -2,7 +2,9 @@
 
 They run as ``python analysis/<script>.py`` (their own folder is then first on the path), sweep
 the study files of ``scenarios/`` through ``eventswarm.sweep`` rather than a process pool of
-their own, and import nothing from ``tests/``.
+their own, and import nothing from ``tests/``. The studies use only the public API
+(``import eventswarm as es``); the tools that measure or document the package's own
+internals (:data:`TOOLS`) may import its modules, but no private name.
 """
 
 from __future__ import annotations
@@ -19,6 +21,26 @@ TESTS_MODULES = {p.stem for p in (ROOT / "tests").rglob("*.py")} | {"tests", "he
 #: Scripts that still swap a function of the package to time its alternatives: the
 #: normaliser's merges (``metrics._merges``), which the package has no parameter for.
 PATCHES_KNOWN = {"normaliser_grid.py"}
+
+
+#: Scripts that measure or document the package's internals (speed, compile time, the
+#: channel against theory, range queries, bit identity, the tables of keys and metrics):
+#: they import the modules they measure. Every other script is a study of the swarm.
+TOOLS = {
+    "benchmark.py",
+    "bit_identity.py",
+    "channel_aloha.py",
+    "compile_profile.py",
+    "docblock.py",
+    "floor.py",
+    "lockstep.py",
+    "metric_keys.py",
+    "normaliser_grid.py",
+    "range_queries.py",
+    "scenario_keys.py",
+    "time_shares.py",
+    "view_screenshots.py",
+}
 
 
 def _tree(path: Path) -> ast.Module:
@@ -79,6 +101,38 @@ def test_a_script_patches_no_name_of_the_package(path: Path) -> None:
         assert patched, f"{path.name} patches nothing any more: drop it from PATCHES_KNOWN"
     else:
         assert not patched, f"{path.name} assigns to the package's {patched}"
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=lambda p: p.name)
+def test_a_study_uses_only_the_public_api(path: Path) -> None:
+    tree = _tree(path)
+    inner = [
+        f"{node.module} (line {node.lineno})"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("eventswarm")
+    ] + [
+        f"{a.name} (line {node.lineno})"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import)
+        for a in node.names
+        if a.name.startswith("eventswarm.")
+    ]
+    private = [
+        f"{node.value.id}.{node.attr} (line {node.lineno})"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute)
+        and isinstance(node.value, ast.Name)
+        and node.value.id == "es"
+        and node.attr.startswith("_")
+    ]
+    assert not private, f"{path.name} uses private names of the API: {private}"
+    if path.name in TOOLS:
+        return
+    assert not inner, f"{path.name} imports the package's modules, not `eventswarm as es`: {inner}"
+
+
+def test_every_tool_is_a_script() -> None:
+    assert TOOLS <= {p.name for p in SCRIPTS} | {"compile_profile.py", "floor.py", "time_shares.py"}
 
 
 def test_every_study_file_a_script_names_ships() -> None:

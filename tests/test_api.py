@@ -39,8 +39,27 @@ def test_the_api_names_are_the_documented_ones() -> None:
             "simulate",
             "sweep",
             "write_run",
+            # The analysis of runs.
+            "Arena",
+            "animate_run",
+            "beacon_graph",
+            "draw_beacon_graph",
+            "equations",
+            "graph_history",
+            "graph_summary",
+            "load_run",
+            "measures",
+            "plot_state",
+            "recovery",
+            "study_summary",
+            "trips",
         ]
     )
+    page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+    # The names in the first column of docs/api.md's tables.
+    cells = re.findall(r"^\| (`.*?) \|", page, flags=re.M)
+    listed = {name for cell in cells for name in re.findall(r"`(\w+)", cell)}
+    assert set(es.__all__) <= listed, sorted(set(es.__all__) - listed)
     for name in es.__all__:
         assert getattr(es, name).__doc__
 

@@ -45,8 +45,9 @@ ALLOWED = {
         "api",
     },
     "view": {"core", "model", "config", "space", "metrics", "graph", "rundir"},
-    # eventswarm.write_run draws final.png with figures.state (imported when it draws).
-    "api": {"config", "model", "run", "rundir", "studies", "figures"},
+    # eventswarm.write_run draws final.png with figures.state (imported when it draws);
+    # the names for the analysis of runs come from graph, metrics, space and figures.
+    "api": {"config", "model", "run", "rundir", "studies", "figures", "graph", "metrics", "space"},
     "scenarios": set(),
 }
 

@@ -20,12 +20,15 @@ The cache directory must be chosen before any kernel is declared:
 numba was imported first, as numba reads its environment only then), once,
 when the first kernel is declared. Importing this module changes nothing.
 
-:func:`warm_up` runs every registered kernel once on tiny inputs, so that
-compilation (or loading from the cache) happens before a run's clock starts;
-when something has to be compiled it says so in one line on stderr, with how
-long that takes (:data:`COMPILE_NOTE`), and on a terminal counts the kernels
-as they compile, on import and in the warm-up (not in a sweep's worker
-processes, whose lines would cross the sweep's progress bar).
+:func:`warm_up` runs every registered kernel once on tiny inputs (or
+compiles it for its signature), so that compilation (or loading from the
+cache) happens before a run's clock starts; importing a module compiles
+nothing. When something has to be compiled it says so in one line on stderr,
+with how long that takes (:data:`COMPILE_NOTE`), and on a terminal counts the
+kernels as they compile (not in a sweep's worker processes, whose lines would
+cross the sweep's progress bar). On a machine with two cores or more the
+kernels outside the robot event then compile at the same time in a second
+process, which writes them to the cache for the first to load.
 
 With ``NUMBA_DISABLE_JIT=1`` numba leaves the functions as plain Python: the
 same code then runs, slowly, under a Python debugger.
@@ -37,6 +40,7 @@ import atexit
 import hashlib
 import multiprocessing
 import os
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -139,8 +143,11 @@ def configure() -> str:
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-#: Every kernel, with the arguments of its warm-up call (a function returning them).
-_KERNELS: list[tuple[Any, Callable[[], tuple[Any, ...]]]] = []
+#: Every kernel :func:`warm_up` compiles or loads, with the arguments of its warm-up call
+#: (a function returning them), or None for a kernel with a signature (compiled for it).
+_KERNELS: list[tuple[Any, Callable[[], tuple[Any, ...]] | None]] = []
+#: The signature of each kernel declared with one, until it is compiled for it.
+_SIGNATURES: dict[Any, Any] = {}
 
 
 def kernel(
@@ -150,6 +157,11 @@ def kernel(
     internal: bool = False,
 ) -> Callable[[F], F]:
     """Declare a compiled kernel: ``numba.njit(cache=True)``, registered for :func:`warm_up`.
+
+    Each kernel compiles one version per types of its arguments: a kernel
+    calling another with a constant (a packet kind of 0 in one place and 1 in
+    another) passes its type, not its value, so that numba does not compile
+    the callee once per constant.
 
     Parameters
     ----------
@@ -161,10 +173,10 @@ def kernel(
         for the small helpers of a hot loop, whose call would cost more than
         their work.
     signature : numba signature, optional
-        The one signature of the kernel, compiled (or loaded) when it is
-        declared. Without it numba compiles one version per distinct call,
-        constants included: a kernel called with a packet kind of 0 in one
-        place and 1 in another would be compiled twice.
+        The one signature of the kernel, and the only one it is compiled for:
+        when :func:`warm_up` runs, or before, when a kernel that calls it
+        compiles or Python calls it (not when it is declared, so that
+        importing a module compiles nothing).
     internal : bool
         The kernel is only called by other kernels: no wrapper for calls from
         Python is compiled (it would unbox every array of the state).
@@ -175,25 +187,60 @@ def kernel(
         options: dict[str, Any] = {"cache": True, "inline": "always" if inline else "never"}
         if internal:
             options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
-        if signature is not None:
-            _announce()
-            try:
-                compiled = numba.njit(signature, **options)(fn)
-            except Exception as exc:  # a damaged cache file: recompile (see _forget)
-                if isinstance(exc, numba.core.errors.NumbaError) or not _forget(fn, exc):
-                    raise
-                compiled = numba.njit(signature, **options)(fn)
-            if _announced:
-                global _compiled
-                _compiled += 1
-                _progress(f"compiled {_compiled} kernel{'s' if _compiled > 1 else ''}")
-        else:
-            compiled = numba.njit(**options)(fn)
+        compiled = numba.njit(**options)(fn)
+        if isinstance(compiled, numba.core.dispatcher.Dispatcher):
+            _one_version(compiled, signature)
+            if signature is not None:
+                _KERNELS.append((compiled, None))
         if warm is not None:
             _KERNELS.append((compiled, warm))
         return cast(F, compiled)
 
     return wrap
+
+
+def _one_version(dispatcher: Any, signature: Any) -> None:
+    """Let ``dispatcher`` compile one version per argument types, or only ``signature``.
+
+    Calls from other kernels reach the dispatcher's ``get_call_template``
+    with the types of their arguments, constants as literal types (numba
+    would compile one version per value); calls from Python that no
+    compiled version takes reach its ``_compile_for_args``. Both are
+    replaced on the dispatcher itself.
+    """
+    typed = dispatcher.get_call_template
+    from_python = dispatcher._compile_for_args
+    unliteral = numba.core.types.unliteral
+
+    def get_call_template(args: tuple[Any, ...], kws: dict[str, Any]) -> Any:
+        _compile_signature(dispatcher)
+        return typed(tuple(unliteral(a) for a in args), {k: unliteral(v) for k, v in kws.items()})
+
+    def compile_for_args(*args: Any, **kws: Any) -> Any:
+        if dispatcher in _SIGNATURES:
+            _compile_signature(dispatcher)
+            return dispatcher(*args, **kws)  # the one version, or numba's error
+        return from_python(*args, **kws)
+
+    if signature is not None:
+        _SIGNATURES[dispatcher] = signature
+    dispatcher.get_call_template = get_call_template
+    dispatcher._compile_for_args = compile_for_args
+
+
+def _compile_signature(dispatcher: Any) -> None:
+    """Compile (or load) a kernel declared with a signature for it, once; then no other."""
+    signature = _SIGNATURES.pop(dispatcher, None)
+    if signature is None:
+        return
+    _announce()
+    try:
+        dispatcher.compile(signature)
+    except Exception as exc:  # a damaged cache file: recompile (see _forget)
+        if isinstance(exc, numba.core.errors.NumbaError) or not _forget(dispatcher.py_func, exc):
+            raise
+        dispatcher.compile(signature)
+    dispatcher.disable_compile()
 
 
 def jitable(fn: F) -> F:
@@ -245,9 +292,10 @@ def _announce(force: bool = False) -> None:
     global _announced
     if _announced or getattr(numba.config, "DISABLE_JIT", False) or not (force or _FRESH):
         return
-    if multiprocessing.parent_process() is not None:
-        # A worker of a local sweep: the sweep's own process has said it (once, not once
-        # per worker, whose lines would run into each other).
+    if multiprocessing.parent_process() is not None or os.environ.get(_HELPER_ENV):
+        # A worker of a local sweep, or the helper of a first compile: the process
+        # that started it has said it (once, not once per worker, whose lines
+        # would run into each other).
         return
     _announced = True
     global _started
@@ -255,8 +303,7 @@ def _announce(force: bool = False) -> None:
     print(f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}", file=sys.stderr)
 
 
-#: Kernels compiled so far by this process (after the note), and when the note was printed.
-_compiled = 0
+#: When the note was printed.
 _started = 0.0
 #: Whether a progress line is on the terminal without its newline yet.
 _pending = False
@@ -279,8 +326,7 @@ def _progress(text: str, final: bool = False) -> None:
 def end_progress_line() -> None:
     """End the compile's progress line, if one is open, before other output on stderr.
 
-    Also called at exit: a command that compiled kernels on import and never
-    warmed up (one that only reads results) ends the line before the shell prompt.
+    Also called at exit, should a warm-up have been interrupted with its line open.
     """
     global _pending
     if _pending:
@@ -298,7 +344,9 @@ def warm_up() -> float:
     """Compile (or load from the cache) every kernel; return the seconds it took.
 
     Called before a run's clock starts. Says so on stderr when kernels must be
-    compiled, which happens once per install.
+    compiled, which happens once per install; with two cores or more, the
+    kernels outside the robot event are then compiled in a second process
+    at the same time (see :func:`_compile_elsewhere`).
     """
     global _warmed
     # Kernels of modules imported after an earlier warm-up are warmed now.
@@ -309,21 +357,103 @@ def warm_up() -> float:
     compiling = not all(_cached(k) for k, _ in todo)
     if compiling:
         _announce(force=True)
-    # Compiling takes long enough to show how far it got, on a terminal: the kernels
-    # compiled on import, then those of the warm-up.
+    helper, theirs = _compile_elsewhere(todo) if compiling else (None, set())
+    # The kernels of this process first, then (once the helper is done) those of the
+    # helper, which load from the cache it wrote.
+    order = [e for e in todo if _name(e[0]) not in theirs] + [
+        e for e in todo if _name(e[0]) in theirs
+    ]
+    # Compiling takes long enough to show how far it got, on a terminal.
     show = compiling and not getattr(numba.config, "DISABLE_JIT", False)
-    total = _compiled + len(todo)
-    for done, (k, args) in enumerate(todo, 1):
-        try:
-            k(*args())
-        except Exception as exc:  # a damaged cache file: recompile (see _forget)
-            if isinstance(exc, numba.core.errors.NumbaError) or not _forget(k.py_func, exc):
-                raise
-            k(*args())
-        if show:
-            _progress(f"compiled {_compiled + done}/{total} kernels", final=done == len(todo))
+    try:
+        for done, (k, args) in enumerate(order, 1):
+            if helper is not None and _name(k) in theirs:
+                helper.wait()
+                helper = None
+            _warm_one(k, args)
+            if show:
+                _progress(f"compiled {done}/{len(order)} kernels", final=done == len(order))
+    finally:
+        if helper is not None and helper.poll() is None:
+            helper.kill()  # interrupted: the kernels it did not finish compile on a later run
     _warmed += len(todo)
     return time.perf_counter() - t
+
+
+def _warm_one(k: Any, args: Callable[[], tuple[Any, ...]] | None) -> None:
+    """Compile or load kernel ``k``: for its signature, or by its warm-up call."""
+    if args is None:
+        _compile_signature(k)
+        return
+    try:
+        k(*args())
+    except Exception as exc:  # a damaged cache file: recompile (see _forget)
+        if isinstance(exc, numba.core.errors.NumbaError) or not _forget(k.py_func, exc):
+            raise
+        k(*args())
+
+
+def _name(k: Any) -> str:
+    """Where kernel ``k`` is declared: ``module:qualified name``."""
+    fn = getattr(k, "py_func", k)
+    return f"{fn.__module__}:{fn.__qualname__}"
+
+
+#: The modules whose kernels the process that runs compiles itself, on a cold cache:
+#: the robot event's (the longest chain, as each kernel calls those before it). The
+#: package's other kernels (motion, range grid, entropy, state) compile in a helper.
+_HERE = ("eventswarm.radio.", "eventswarm.swarm.")
+#: Set in the environment of the helper process.
+_HELPER_ENV = "EVENTSWARM_COMPILE_HELPER"
+_HELPER_CODE = (
+    "import importlib, sys\n"
+    "for name in sys.argv[1:]:\n"
+    "    importlib.import_module(name.split(':')[0])\n"
+    "from eventswarm.core import jit\n"
+    "jit._warm_named(set(sys.argv[1:]))\n"
+)
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _compile_elsewhere(todo: list[Any]) -> tuple[subprocess.Popen[bytes] | None, set[str]]:
+    """Start a process compiling the package's kernels of ``todo`` outside the robot event; return it and their names.
+
+    Each kernel's compile writes its cache files, which this process then
+    loads. Only with two cores or more, in the process that runs (not in a
+    sweep's worker process or in the helper itself). Should the helper fail,
+    this process compiles what it left.
+    """
+    if _cores() < 2 or multiprocessing.parent_process() is not None or os.environ.get(_HELPER_ENV):
+        return None, set()
+    names = [
+        _name(k)
+        for k, _ in todo
+        if _name(k).startswith("eventswarm.") and not _name(k).startswith(_HERE) and not _cached(k)
+    ]
+    if not names:
+        return None, set()
+    env = {**os.environ, "NUMBA_CACHE_DIR": configure(), _HELPER_ENV: "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _HELPER_CODE, *names],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    return proc, set(names)
+
+
+def _warm_named(names: set[str]) -> None:
+    """Compile (or load) the registered kernels named ``names`` (the helper's work)."""
+    for k, args in _KERNELS:
+        if _name(k) in names:
+            _warm_one(k, args)
 
 
 def direct(dispatcher: F) -> F:

@@ -145,8 +145,9 @@ def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
     """Sort ``found[:m]`` (distinct ids) and ``dist[:m]`` with it, using ``found[m:2m]`` and ``dist[m:2m]`` as scratch."""
     if m > 256:
         # Crowds: a Shell sort, its gaps growing by 9/4 (1, 3, 7, 16, 37, ...).
-        found[m : 2 * m] = found[:m]
-        dist[m : 2 * m] = dist[:m]
+        for a in range(m):
+            found[m + a] = found[a]
+            dist[m + a] = dist[a]
         gap = 1
         while gap * 9 // 4 + 1 < m:
             gap = gap * 9 // 4 + 1
@@ -172,8 +173,12 @@ def _sort_by_id(found: np.ndarray, dist: np.ndarray, m: int) -> None:
                 rank += found[b] < j
             found[m + rank] = j
             dist[m + rank] = dist[a]
-    found[:m] = found[m : 2 * m]
-    dist[:m] = dist[m : 2 * m]
+    # Element loops, not slice assignments: the shape check of an array assigned
+    # to a slice compiles numba's formatting of its error message, a tenth of
+    # the first compile.
+    for a in range(m):
+        found[a] = found[m + a]
+        dist[a] = dist[m + a]
 
 
 @kernel(inline=True)

@@ -238,13 +238,13 @@ def test_first_compile_says_how_long_and_counts_kernels_on_a_terminal(tmp_path):
     os.close(master)
     assert proc.wait(timeout=600) == 0
     err = b"".join(chunks).decode()
-    assert "15 s to a minute" in COMPILE_NOTE
+    assert "10 s to a minute" in COMPILE_NOTE
     assert f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}" in err
-    # Kernels compiled on import are counted as they come, then those of the warm-up out of all.
-    on_import = re.findall(r"compiled (\d+) kernels? \(\d+ s\)", err)
+    # Nothing compiles on import; the warm-up counts the kernels out of all, up to all.
+    assert not re.findall(r"compiled (\d+) kernels? \(\d+ s\)", err), err
     counts = re.findall(r"compiled (\d+)/(\d+) kernels \(\d+ s\)", err)
-    assert on_import and counts, err
-    assert counts[-1][0] == counts[-1][1] == str(int(on_import[-1]) + len(counts)), err
+    assert counts, err
+    assert counts[-1][0] == counts[-1][1] == str(len(counts)), err
     # Other lines (the warning) start on a line of their own, not after an open progress line.
     assert not re.search(r"s\)eventswarm:", err), err
 
@@ -267,3 +267,91 @@ def test_a_cold_sweep_says_once_that_it_compiles(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.count("eventswarm: compiling the simulation kernels") == 1, proc.stderr
+
+
+def test_a_kernel_compiles_one_version_whatever_constants_its_callers_pass() -> None:
+    from eventswarm.core import jit
+
+    @jit.kernel()
+    def scaled(x: float, k: int) -> float:
+        return x * k
+
+    @jit.kernel()
+    def twice_scaled(x: float) -> float:
+        # Two constants: numba alone would compile `scaled` for Literal[int](2) and (3).
+        return scaled(x, 2) + scaled(x, 3)
+
+    if not hasattr(scaled, "signatures"):
+        pytest.skip("kernels run as Python")
+    assert twice_scaled(1.5) == 7.5
+    assert len(scaled.signatures) == 1
+    scaled(1.5, 4)  # from Python: the same argument types, no new version
+    assert len(scaled.signatures) == 1
+
+
+def test_a_kernel_with_a_signature_compiles_when_first_needed_not_when_declared() -> None:
+    from numba import types as nt
+
+    from eventswarm.core import jit
+
+    @jit.kernel(signature=nt.float64(nt.float64, nt.int64))
+    def shifted(x: float, k: int) -> float:
+        return x + k
+
+    if not hasattr(shifted, "signatures"):
+        pytest.skip("kernels run as Python")
+    assert shifted.signatures == []  # declaring it compiled nothing
+
+    @jit.kernel()
+    def caller(x: float) -> float:
+        return shifted(x, 1)
+
+    assert caller(0.5) == 1.5
+    assert [tuple(str(t) for t in sig) for sig in shifted.signatures] == [("float64", "int64")]
+    assert shifted(2.0, 2) == 4.0
+    with pytest.raises(TypeError):
+        shifted("a", 1)  # only its signature
+    assert len(shifted.signatures) == 1
+
+
+WARM_AND_COUNT = """
+import json
+from eventswarm import run  # noqa: F401
+from eventswarm.core import jit
+jit.warm_up()
+here = [k for k, _ in jit._KERNELS if jit._name(k).startswith(jit._HERE)]
+there = [k for k, _ in jit._KERNELS if not jit._name(k).startswith(jit._HERE)]
+count = lambda ks, what: sum(sum(getattr(k, what).values()) for k in ks)
+print(json.dumps({"here_compiled": count(here, "_cache_misses"), "there_loaded": count(there, "_cache_hits"),
+                  "there_compiled": count(there, "_cache_misses"), "here_loaded": count(here, "_cache_hits"),
+                  "there": len(there), "cores": jit._cores()}))
+"""
+
+
+@pytest.mark.slow
+def test_a_first_compile_shares_the_kernels_with_a_helper_and_fills_the_cache(tmp_path: Path) -> None:
+    """On two cores, a second process compiles the kernels outside the robot event; a later run compiles nothing."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def warm() -> tuple[dict, str]:
+        proc = subprocess.run(
+            [sys.executable, "-c", WARM_AND_COUNT],
+            capture_output=True,
+            text=True,
+            env=env,
+            check=True,
+            timeout=600,
+        )
+        return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr
+
+    first, err = warm()
+    if first["cores"] < 2:
+        pytest.skip("one core: no helper")
+    assert err.count("eventswarm: compiling the simulation kernels") == 1, err
+    assert first["here_compiled"] > 0
+    # This process loaded every kernel of the helper's share from the cache it wrote.
+    assert first["there"] > 0 and first["there_loaded"] == first["there"], first
+    assert first["there_compiled"] == 0, first
+    second, err = warm()
+    assert "compiling" not in err
+    assert second["here_compiled"] == second["there_compiled"] == 0, second

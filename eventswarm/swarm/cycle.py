@@ -121,7 +121,7 @@ def _count_processed_reward(s: RunState, q: int) -> None:
         s.reward_sent[j] = math.nan  # one count per arrival, however many beacons process it
 
 
-@kernel(inline=True)
+@kernel(internal=True)
 def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     """Algorithm 1: update ω^s and u^s from the foragers heard; leave them in ``s.out``.
 
@@ -160,7 +160,7 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     return Outcome.DONE, -1
 
 
-@kernel(inline=True)
+@kernel(internal=True)
 def _become_beacon(s: RunState, i: int, t: float) -> int:
     """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
 
@@ -195,7 +195,7 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
     return m
 
 
-@kernel(inline=True)
+@kernel(internal=True)
 def _forager_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     """Algorithm 2: transition, then reward and packet in the state now, then velocity.
 

@@ -3,6 +3,7 @@
 Usage::
 
     python analysis/compile_profile.py [--top 12] [--runs 1] [--docs | --out-dir DIR]
+    python analysis/compile_profile.py --before DIR [--runs 2]
 
 writes ``docs/data/compile-profile.json`` and the block ``compile-profile`` of
 ``docs/performance.md`` (with ``--docs``; otherwise the same files under
@@ -20,7 +21,11 @@ inclusive one minus those of the compiles it started. The table lists the
 kernels by exclusive time, with how many signatures each one compiled.
 
 Also printed: the wall time of the whole process (interpreter start
-included), of the import, and of ``jit.warm_up()``.
+included), of the import, and of ``jit.warm_up()``. With ``--before DIR`` (a
+copy of older sources, as ``git archive COMMIT | tar -x -C DIR`` makes), the
+first and later run of those and of these take turns instead, with their wall
+and CPU times (of the process, and of it and its helper): on a busy machine
+the CPU times say more.
 """
 
 from __future__ import annotations
@@ -29,9 +34,11 @@ import argparse
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
+import time
 from collections import defaultdict
 
 from docblock import add_output_options, doc, output_root, replace_block
@@ -81,22 +88,51 @@ t_import = time.perf_counter() - t
 t = time.perf_counter()
 jit.warm_up()
 t_warm = time.perf_counter() - t
-print(json.dumps({"import": t_import, "warm_up": t_warm,
+print(json.dumps({"import": t_import, "warm_up": t_warm, "cpu": time.process_time(),
                   "llvm": llvm.duration if llvm.done else 0.0, "total": time.perf_counter() - t_start,
                   "compiles": records, "heavy": sorted(m for m in sys.modules if m.split(".")[0]
                   in ("matplotlib", "pyarrow", "pandas", "networkx", "shapely", "scipy", "tqdm"))}))
 """
 
 
-def measure(cache: str) -> dict:
-    """One fresh process importing eventswarm and warming its kernels up with ``cache``."""
+def measure(cache: str, tree: str | None = None) -> dict:
+    """One fresh process importing eventswarm (from ``tree`` if given) and warming its kernels up with ``cache``.
+
+    Adds its wall time (``wall``) and the CPU time of it and the processes it
+    waited for (``cpu_all``: a compile helper's included).
+    """
     env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    if tree:
+        env["PYTHONPATH"] = tree
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, "-c", CHILD], capture_output=True, text=True, env=env, check=True
+        [sys.executable, "-c", CHILD],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+        cwd=tempfile.gettempdir(),  # not the repository, whose package would shadow ``tree``
     )
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["wall"] = time.perf_counter() - t
+    out["cpu_all"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     out["compile_note"] = "compiling" in proc.stderr
     return out
+
+
+def compare(tree: str, rounds: int) -> None:
+    """First and later run of the sources in ``tree`` and of these, in turns; one line each."""
+    for _ in range(rounds):
+        for label, where in (("before", tree), ("after", None)):
+            load = os.getloadavg()[0]
+            with tempfile.TemporaryDirectory() as cache:
+                runs = [measure(cache, where) for _ in range(2)]
+            row = {"version": label, "load": round(load, 1)}
+            for name, r in zip(("first", "later"), runs, strict=True):
+                row[name] = {k: round(r[k], 2) for k in ("wall", "cpu", "cpu_all")}
+            print(json.dumps(row), flush=True)
 
 
 def per_kernel(compiles: list[list]) -> list[dict]:
@@ -158,8 +194,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--runs", type=int, default=1, help="cold/warm pairs measured (the last is written)"
     )
+    ap.add_argument(
+        "--before",
+        metavar="DIR",
+        help="a copy of other sources of the package (DIR/eventswarm): measure the first and "
+        "later run of both in turns, --runs times, and write nothing",
+    )
     add_output_options(ap, "compile-profile")
     args = ap.parse_args(argv)
+    if args.before:
+        compare(args.before, args.runs)
+        return 0
     root = output_root(args)
     results = []
     for _ in range(args.runs):

@@ -334,10 +334,12 @@ def end_progress_line() -> None:
         _pending = False
 
 
-#: How long the first compile takes, as the note on stderr says: 16 s on an idle 2-core
-#: machine (docs/performance.md), 34 s and 55 s measured from an empty cache with other jobs
-#: keeping both cores busy (load 4 and 5).
-COMPILE_NOTE = "(once per install: 15 s to a minute, by how busy the machine is)"
+#: How long the first compile takes, as the note on stderr says: the process that runs
+#: spent 22.7 s of CPU on it (its helper 16.6 s at the same time), which is its wall time on
+#: an idle 2-core machine; 126 s and 174 s of wall time with other jobs keeping both cores
+#: busy (load 8 and 10), where the code before took 40.8 s of CPU and 182 s (load 8.5)
+#: (docs/performance.md, "Compile and start").
+COMPILE_NOTE = "(once per install: 25 s to 3 minutes, by how busy the machine is)"
 
 
 def warm_up() -> float:

@@ -329,7 +329,9 @@ print(json.dumps({"here_compiled": count(here, "_cache_misses"), "there_loaded":
 
 
 @pytest.mark.slow
-def test_a_first_compile_shares_the_kernels_with_a_helper_and_fills_the_cache(tmp_path: Path) -> None:
+def test_a_first_compile_shares_the_kernels_with_a_helper_and_fills_the_cache(
+    tmp_path: Path,
+) -> None:
     """On two cores, a second process compiles the kernels outside the robot event; a later run compiles nothing."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
 

@@ -440,9 +440,11 @@ def _compile_elsewhere(todo: list[Any]) -> tuple[subprocess.Popen[bytes] | None,
     ]
     if not names:
         return None, set()
-    env = {**os.environ, "NUMBA_CACHE_DIR": configure(), _HELPER_ENV: "1"}
+    # The helper imports this very package (-P: not one in its working directory).
+    path = os.pathsep.join(p for p in (str(_PACKAGE.parent), os.environ.get("PYTHONPATH")) if p)
+    env = {**os.environ, "NUMBA_CACHE_DIR": configure(), _HELPER_ENV: "1", "PYTHONPATH": path}
     proc = subprocess.Popen(
-        [sys.executable, "-c", _HELPER_CODE, *names],
+        [sys.executable, "-P", "-c", _HELPER_CODE, *names],
         env=env,
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,

@@ -55,6 +55,7 @@ __all__ = [
     "end_progress_line",
     "jitable",
     "kernel",
+    "must_compile",
     "source_digest",
     "warm_up",
 ]
@@ -340,6 +341,11 @@ def end_progress_line() -> None:
 #: busy (load 8 and 10), where the code before took 40.8 s of CPU and 182 s (load 8.5)
 #: (docs/performance.md, "Compile and start").
 COMPILE_NOTE = "(once per install: 25 s to 3 minutes, by how busy the machine is)"
+
+
+def must_compile() -> bool:
+    """Whether :func:`warm_up` would compile kernels (some are not in the cache)."""
+    return not all(_cached(k) for k, _ in _KERNELS[_warmed:])
 
 
 def warm_up() -> float:

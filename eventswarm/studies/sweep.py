@@ -37,6 +37,7 @@ from typing import Any
 
 import pandas as pd
 
+from eventswarm.core import jit
 from eventswarm.rundir.files import Drawer
 from eventswarm.rundir.manifest import write_files
 from eventswarm.rundir.swap import TMP_PREFIX, discard, remove_leftovers, swap_in, temp_path
@@ -226,6 +227,9 @@ def local_executor(workers: int | None = None) -> Executor:
     ) -> Iterator[TaskResult]:
         k = chosen or os.cpu_count() or 1
         tasks = [(r, pictures, snapshots) for r in runs]
+        if jit.must_compile():
+            # Once, here (and its helper), rather than in every worker at the same time.
+            jit.warm_up()
         for item in run_pool(run_task, tasks, k):
             if isinstance(item, Death):
                 yield failed_task(runs[item.index], f"WorkerDied: its worker process {item.reason}")

@@ -366,11 +366,12 @@ def warm_up() -> float:
     if compiling:
         _announce(force=True)
     helper, theirs = _compile_elsewhere(todo) if compiling else (None, set())
-    # The kernels of this process first, then (once the helper is done) those of the
-    # helper, which load from the cache it wrote.
-    order = [e for e in todo if _name(e[0]) not in theirs] + [
-        e for e in todo if _name(e[0]) in theirs
-    ]
+    # The kernels of this process first, those with a signature before those whose warm-up
+    # call needs the state (the helper compiles its constructor meanwhile), then, once the
+    # helper is done, those of the helper, which load from the cache it wrote.
+    mine = [e for e in todo if _name(e[0]) not in theirs]
+    order = [e for e in mine if e[1] is None] + [e for e in mine if e[1] is not None]
+    order += [e for e in todo if _name(e[0]) in theirs]
     # Compiling takes long enough to show how far it got, on a terminal.
     show = compiling and not getattr(numba.config, "DISABLE_JIT", False)
     try:

@@ -44,6 +44,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 
 from docblock import replace_block  # noqa: E402
@@ -54,10 +56,21 @@ from eventswarm.config.scenario import load_scenario  # noqa: E402
 BASE_N = 157
 COLLISIONS = ["radio.airtime=0.005", "radio.collisions=true", "radio.half_duplex=true"]
 SCALED_N = (1000, 3000, 10000)
+#: The 100,000-robot world: its N, duration [s] and sampling periods [s].
+BIG_N, BIG_T, BIG_SAMPLE_EVERY, BIG_SNAPSHOT_EVERY = 100_000, 600.0, 20.0, 100.0
 
 
-def scaled_world(n: int, duration: float) -> Scenario:
-    """The point-body paper arena scaled to ``n`` robots at the density of N = 157."""
+def scaled_world(n: int, duration: float, snapshot_every: float | None = None) -> Scenario:
+    """The point-body paper arena scaled to ``n`` robots at the densities of N = 157.
+
+    Every length of the world scales by f = √(n/157): the arena, the obstacle,
+    the centres of nest and target and their radii; the release batch grows
+    with the nest's area (f²), so that robots per m² of arena and of nest, and
+    the rate of release per m² of nest, are those of N = 157. What belongs to
+    a robot (δ, v₀, its sensing gap and clock) is not a length of the world
+    and is kept. ``snapshot_every`` sets ``run.snapshot_every`` (None: the
+    scenario's).
+    """
     sc, _ = load_scenario(
         ROOT / "scenarios" / "paper-obstacle.toml",
         [f"swarm.n={n}", f"run.duration={duration}", "motion.body=particle"],
@@ -71,10 +84,19 @@ def scaled_world(n: int, duration: float) -> Scenario:
             Obstacle(tuple((x * f, y * f) for x, y in ob.polygon)) for ob in sc.arena.obstacles
         ),
     )
-    nest = replace(sc.nest, center=(sc.nest.center[0] * f, sc.nest.center[1] * f))
-    target = replace(sc.target, center=(sc.target.center[0] * f, sc.target.center[1] * f))
-    swarm = replace(sc.swarm, release_batch=max(1, round(sc.swarm.release_batch * n / BASE_N)))
-    return replace(sc, name=f"scaled-{n}", arena=arena, nest=nest, target=target, swarm=swarm)
+    nest = replace(
+        sc.nest, center=(sc.nest.center[0] * f, sc.nest.center[1] * f), radius=sc.nest.radius * f
+    )
+    target = replace(
+        sc.target,
+        center=(sc.target.center[0] * f, sc.target.center[1] * f),
+        radius=sc.target.radius * f,
+    )
+    swarm = replace(sc.swarm, release_batch=max(1, round(sc.swarm.release_batch * f * f)))
+    run = sc.run if snapshot_every is None else replace(sc.run, snapshot_every=snapshot_every)
+    return replace(
+        sc, name=f"scaled-{n}", arena=arena, nest=nest, target=target, swarm=swarm, run=run
+    )
 
 
 def case_scenario(case: str) -> Scenario:
@@ -92,15 +114,23 @@ def case_scenario(case: str) -> Scenario:
         return load_scenario(base, [*n157, "motion.body=particle", *COLLISIONS])[0]
     if case == "disc+collisions":
         return load_scenario(base, [*n157, *COLLISIONS])[0]
+    if case == f"scaled-{BIG_N}":
+        # Long enough for trips between 𝒮 and 𝒯, 53 m apart at this size;
+        # the time series and snapshots sampled so that what the run keeps
+        # stays a few hundred MB (see docs/performance.md).
+        sc = scaled_world(BIG_N, BIG_T, snapshot_every=BIG_SNAPSHOT_EVERY)
+        return replace(sc, run=replace(sc.run, sample_every=BIG_SAMPLE_EVERY))
     if case.startswith("scaled-"):
         return scaled_world(int(case.split("-")[1]), 100.0)
     raise ValueError(case)
 
 
-def _child(case: str, repeats: int, lockstep: bool) -> None:
+def _child(case: str, repeats: int, lockstep: bool, write_dir: bool) -> None:
     """Time one case in this process and print one JSON line."""
+    from floor import release_times, simulate_floor
     from lockstep import simulate_lockstep
 
+    from eventswarm.api import write_run
     from eventswarm.run import simulate
 
     warm, _ = load_scenario(
@@ -111,28 +141,42 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
     simulate(replace(warm, motion=replace(warm.motion, body="particle")), 0)
     warm_s = time.perf_counter() - t
     sc = case_scenario(case)
-    walls, events = [], 0
+    walls: list[float] = []
+    floor_walls: list[float] = []
     ls_walls: list[float] = []
     rss_sim = 0.0
-    # The two implementations take turns, so that a slow spell of the
-    # machine falls on both.
+    extra: dict[str, object] = {}
+    # eventswarm, the floor and the peer take turns, so that a slow spell of
+    # the machine falls on all three.
     for _ in range(repeats):
         t = time.perf_counter()
         res = simulate(sc, 0)
         walls.append(time.perf_counter() - t)
-        events = int(res.metrics["sim.cycles"]) + int(round(sc.run.duration / sc.motion.dt))
+        cycles = int(res.metrics["sim.cycles"])
         per_packet = res.metrics["radio.in_range"] / max(1, res.metrics["radio.sent"])
-        del res
-        if not ls_walls:
+        released = release_times(res.trips, sc.swarm.n)
+        if not floor_walls:
             # Peak memory of the process after the first run, before the
-            # lock-step implementation allocates its own.
+            # floor and the peer allocate their own.
             rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+            extra.update(_trips_over_time(res))
+            if write_dir:
+                with tempfile.TemporaryDirectory() as out:
+                    t = time.perf_counter()
+                    write_run(res, Path(out) / "run")
+                    extra["write_run_s"] = time.perf_counter() - t
+                    extra["run_dir_mb"] = _size_mb(Path(out) / "run")
+        del res
+        t = time.perf_counter()
+        fl = simulate_floor(sc, 0, released)
+        floor_walls.append(time.perf_counter() - t)
+        if fl.cycles != cycles:
+            raise SystemExit(f"{case}: the floor made {fl.cycles} cycles, eventswarm {cycles}")
         if lockstep:
             t = time.perf_counter()
             simulate_lockstep(sc, 0)
             ls_walls.append(time.perf_counter() - t)
-    if not lockstep:
-        rss_sim = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    events = cycles + fl.motion_steps
     out = {
         "case": case,
         "n": sc.swarm.n,
@@ -140,16 +184,43 @@ def _child(case: str, repeats: int, lockstep: bool) -> None:
         "body": sc.motion.body,
         "walls": walls,
         "best": min(walls),
+        "cycles": cycles,
+        "motion_steps": fl.motion_steps,
         "events": events,
+        "floor_events": fl.cycles + fl.motion_steps,
+        "floor_simpy_events": fl.events,
         "events_per_s": events / min(walls),
         "peak_mb": rss_sim,
+        "floor_walls": floor_walls,
+        "floor_best": min(floor_walls),
         "lockstep_walls": ls_walls,
         "lockstep_best": min(ls_walls) if ls_walls else None,
         "warmup_s": warm_s,
         "receivers_per_packet": per_packet,
         "cost_us_per_robot_s": min(walls) / (sc.swarm.n * sc.run.duration) * 1e6,
+        **extra,
     }
     print(json.dumps(out))
+
+
+def _trips_over_time(res: object) -> dict[str, object]:
+    """When the swarm forages: the first arrival at 𝒯 and back at 𝒮, and round trips per 100 s."""
+    trips = res.trips  # type: ignore[attr-defined]
+    out_t = trips.t[(trips["from"] == 1) & (trips["to"] == 2)].to_numpy()
+    back_t = trips.t[(trips["from"] == 2) & (trips["to"] == 1)].to_numpy()
+    duration = res.scenario.run.duration  # type: ignore[attr-defined]
+    edges = np.arange(0.0, duration + 100.0, 100.0)
+    legs = np.sort(np.concatenate((out_t, back_t)))
+    return {
+        "round_trips": float(res.metrics["round_trips"]),  # type: ignore[attr-defined]
+        "first_at_target_s": float(out_t.min()) if out_t.size else None,
+        "first_back_at_nest_s": float(back_t.min()) if back_t.size else None,
+        "round_trips_per_100s": (np.histogram(legs, edges)[0] / 2.0).tolist(),
+    }
+
+
+def _size_mb(path: Path) -> float:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file()) / 2**20
 
 
 def compile_times() -> tuple[float, float, bool]:
@@ -228,9 +299,10 @@ def main() -> None:
     )
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--write-dir", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        _child(args.child, args.repeats, not args.no_lockstep)
+        _child(args.child, args.repeats, not args.no_lockstep, args.write_dir)
         return
     cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
     if not args.quick:

@@ -245,12 +245,19 @@ def compile_times() -> tuple[float, float, bool]:
     return float(out[0].stdout), float(out[1].stdout), "compiling" in out[0].stderr
 
 
-def run_case(case: str, repeats: int, lockstep: bool) -> dict:
+def run_case(case: str, repeats: int, lockstep: bool, write_dir: bool = False) -> dict:
     cmd = [sys.executable, __file__, "--child", case, "--repeats", str(repeats)]
     if not lockstep:
         cmd.append("--no-lockstep")
+    if write_dir:
+        cmd.append("--write-dir")
     proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _cost(r: dict, key: str) -> float | None:
+    """Wall time per robot-second [µs] of the run ``key`` (best, floor_best, lockstep_best) of a row."""
+    return None if r.get(key) is None else r[key] / (r["n"] * r["duration"]) * 1e6
 
 
 def plot(rows: list[dict], path: Path) -> None:
@@ -264,18 +271,15 @@ def plot(rows: list[dict], path: Path) -> None:
         key=lambda r: r["n"],
     )
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.plot(
-        [r["n"] for r in pts], [r["cost_us_per_robot_s"] for r in pts], "o-", label="eventswarm"
-    )
-    ls = [r for r in pts if r["lockstep_best"]]
-    ax.plot(
-        [r["n"] for r in ls],
-        [r["lockstep_best"] / (r["n"] * r["duration"]) * 1e6 for r in ls],
-        "s--",
-        label="lock-step numpy",
-    )
+    for key, style, label in (
+        ("best", "o-", "eventswarm"),
+        ("floor_best", "^:", "bare SimPy floor"),
+        ("lockstep_best", "s--", "lock-step numpy"),
+    ):
+        have = [r for r in pts if r.get(key) is not None]
+        ax.plot([r["n"] for r in have], [_cost(r, key) for r in have], style, label=label)
     ax.set_xscale("log")
-    ax.set_xlabel("robots N (density kept)")
+    ax.set_xlabel("robots N (densities of N = 157 kept)")
     ax.set_ylabel("wall time per robot-second [µs]")
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
@@ -285,10 +289,93 @@ def plot(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=120)
 
 
+def _ratio(x: float | None, y: float | None) -> str:
+    return "" if x is None or y is None else f"{x / y:.2f}×"
+
+
+def table(rows: list[dict]) -> list[str]:
+    """The benchmark table: one row per case, eventswarm beside its floor and its peer."""
+    lines = [
+        "| case | N | T [s] | eventswarm [s] | floor [s] | lock-step [s] | eventswarm / floor "
+        "| eventswarm / lock-step | events (eventswarm = floor) | peak [MB] "
+        "| receivers per packet | cost [µs/robot·s] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        ls = r["lockstep_best"]
+        same = "=" if r["events"] == r["floor_events"] else "≠"
+        lines.append(
+            f"| {r['case']} | {r['n']} | {r['duration']:g} | {r['best']:.2f} | "
+            f"{r['floor_best']:.2f} | {'' if ls is None else f'{ls:.2f}'} | "
+            f"{_ratio(r['best'], r['floor_best'])} | {_ratio(r['best'], ls)} | "
+            f"{r['events']:,} {same} {r['floor_events']:,} | {r['peak_mb']:.0f} | "
+            f"{r['receivers_per_packet']:.1f} | {r['cost_us_per_robot_s']:.2f} |"
+        )
+    return lines
+
+
+def verdicts(by: dict[str, dict]) -> dict[str, tuple[float, float]]:
+    """Each figure of the issue's "done when" that this benchmark measures, with its limit."""
+    point = by["point"]
+    ratios = {
+        "point, N = 157: eventswarm / floor": (point["best"] / point["floor_best"], 1.5),
+        "point, N = 157: eventswarm / lock-step": (point["best"] / point["lockstep_best"], 1.5),
+        "collisions and half-duplex / ideal channel (point)": (
+            by["point+collisions"]["best"] / point["best"],
+            1.5,
+        ),
+        "disc bodies / point bodies": (by["paper-obstacle"]["best"] / point["best"], 1.5),
+        "disc: collisions and half-duplex / ideal channel": (
+            by["disc+collisions"]["best"] / by["paper-obstacle"]["best"],
+            1.5,
+        ),
+    }
+    if "scaled-10000" in by:
+        big = by["scaled-10000"]
+        ratios["N = 10,000: eventswarm / floor"] = (big["best"] / big["floor_best"], 1.5)
+        ratios["N = 10,000: eventswarm / lock-step"] = (big["best"] / big["lockstep_best"], 1.5)
+        ratios["N = 10,000: peak memory [GB]"] = (big["peak_mb"] / 1024.0, 2.0)
+        ratios["cost per robot-second, N = 10,000 / N = 157"] = (
+            big["cost_us_per_robot_s"] / point["cost_us_per_robot_s"],
+            1.5,
+        )
+    huge = by.get(f"scaled-{BIG_N}")
+    if huge is not None:
+        ratios["N = 100,000: peak memory [GB]"] = (huge["peak_mb"] / 1024.0, 4.0)
+        ratios["cost per robot-second, N = 100,000 / N = 157"] = (
+            huge["cost_us_per_robot_s"] / point["cost_us_per_robot_s"],
+            1.5,
+        )
+    return ratios
+
+
+def big_lines(r: dict) -> list[str]:
+    """What the 100,000-robot run did: its trips over time and the writing of its run directory."""
+    per = ", ".join(f"{x:g}" for x in r["round_trips_per_100s"])
+    first = r["first_at_target_s"]
+    back = r["first_back_at_nest_s"]
+    return [
+        f"- {r['case']}, T = {r['duration']:g} s: first forager in 𝒯 at "
+        f"{'never' if first is None else f'{first:.0f} s'}, first back in 𝒮 at "
+        f"{'never' if back is None else f'{back:.0f} s'}; round trips per 100 s: {per} "
+        f"({r['round_trips']:g} in all); its run directory ({r['run_dir_mb']:.0f} MB, with "
+        f"final.png and snapshots.npz) written in {r['write_run_s']:.1f} s",
+    ]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="N = 157 cases only")
+    ap.add_argument(
+        "--big", action="store_true", help=f"add the scaled-{BIG_N} case (long: see the docstring)"
+    )
+    ap.add_argument(
+        "--big-row",
+        type=Path,
+        default=None,
+        help=f"take the scaled-{BIG_N} row from this file (the JSON line of an earlier --big run)",
+    )
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--plot", type=Path, default=None)
     ap.add_argument(
@@ -307,56 +394,32 @@ def main() -> None:
     cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
     if not args.quick:
         cases += [f"scaled-{n}" for n in SCALED_N]
+    if args.big and args.big_row is None:
+        cases.append(f"scaled-{BIG_N}")
     print(
         f"Python {platform.python_version()} on {platform.machine()}, best of {args.repeats}, one core per case"
     )
+    load_start = os.getloadavg()[0]
+    started = time.perf_counter()
     rows = []
     for case in cases:
+        big = case == f"scaled-{BIG_N}"
         rows.append(
-            run_case(case, args.repeats, lockstep=case not in ("paper-obstacle", "disc+collisions"))
+            run_case(
+                case,
+                1 if big else args.repeats,
+                lockstep=case not in ("paper-obstacle", "disc+collisions"),
+                write_dir=big,
+            )
         )
         r = rows[-1]
         print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
+    if args.big_row is not None:
+        rows.append(json.loads(args.big_row.read_text().strip().splitlines()[-1]))
     by = {r["case"]: r for r in rows}
-    point = by["point"]["best"]
-    header = (
-        "| case | N | T [s] | wall [s] | events/s | peak [MB] | receivers per packet "
-        "| lock-step [s] | ratio | cost [µs/robot·s] |"
-    )
-    lines = [header, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        ls = r["lockstep_best"]
-        lines.append(
-            f"| {r['case']} | {r['n']} | {r['duration']:g} | {r['best']:.2f} | {r['events_per_s']:,.0f} | "
-            f"{r['peak_mb']:.0f} | {r['receivers_per_packet']:.1f} | {'' if ls is None else f'{ls:.2f}'} | "
-            f"{'' if ls is None else format(r['best'] / ls, '.2f') + '×'} | {r['cost_us_per_robot_s']:.2f} |"
-        )
+    lines = table(rows)
     print("\n".join(lines))
-    # Each figure of the issue's "done means", with its limit.
-    ratios = {
-        "point, N = 157: eventswarm / lock-step": (point / by["point"]["lockstep_best"], 3.0),
-        "point-open, N = 157: eventswarm / lock-step": (
-            by["point-open"]["best"] / by["point-open"]["lockstep_best"],
-            3.0,
-        ),
-        "collisions and half-duplex / ideal channel (point)": (
-            by["point+collisions"]["best"] / point,
-            1.5,
-        ),
-        "disc bodies / point bodies": (by["paper-obstacle"]["best"] / point, 1.5),
-        "disc: collisions and half-duplex / ideal channel": (
-            by["disc+collisions"]["best"] / by["paper-obstacle"]["best"],
-            1.5,
-        ),
-    }
-    if "scaled-10000" in by:
-        big = by["scaled-10000"]
-        ratios["N = 10,000: eventswarm / lock-step"] = (big["best"] / big["lockstep_best"], 3.0)
-        ratios["N = 10,000: peak memory [GB]"] = (big["peak_mb"] / 1024.0, 2.0)
-        ratios["cost per robot-second, N = 10,000 / N = 157"] = (
-            big["cost_us_per_robot_s"] / by["point"]["cost_us_per_robot_s"],
-            1.5,
-        )
+    ratios = verdicts(by)
     first, again, said = compile_times()
     lines.append("")
     lines += [
@@ -368,8 +431,14 @@ def main() -> None:
         f" compile its kernels{', announced on stderr' if said else ''}; every later run imports"
         f" it and loads the kernels in {again:.2f} s"
     )
-    lines.append(f"- Python {platform.python_version()}, best of {args.repeats}")
-    print("\n".join(lines[-len(ratios) - 2 :]))
+    if f"scaled-{BIG_N}" in by:
+        lines += big_lines(by[f"scaled-{BIG_N}"])
+    lines.append(
+        f"- Python {platform.python_version()}, best of {args.repeats} (the scaled-{BIG_N} case: one"
+        f" run); load average {load_start:.1f} at the start and {os.getloadavg()[0]:.1f} at the end"
+        f" ({os.cpu_count()} cores); {time.perf_counter() - started:.0f} s for the cases"
+    )
+    print("\n".join(lines[len(rows) + 2 :]))
     if args.markdown:
         replace_block(args.markdown, "benchmark", "\n".join(lines))
     if args.json:

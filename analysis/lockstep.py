@@ -197,9 +197,7 @@ def _one_step(
     return np.where(ok, bx, px), np.where(ok, by, py), h
 
 
-def _free_steps(
-    p: np.ndarray, e: np.ndarray, g: _Geometry, left: np.ndarray
-) -> np.ndarray:
+def _free_steps(p: np.ndarray, e: np.ndarray, g: _Geometry, left: np.ndarray) -> np.ndarray:
     """Steps each body can go straight on without any wall or edge within reach (at most ``left``).
 
     ``p`` and ``e`` are the bodies' positions and unit headings, (k, 2). A

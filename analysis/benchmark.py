@@ -1,9 +1,20 @@
-"""Speed and scale of eventswarm next to a plain vectorised lock-step numpy swarm.
+"""Speed and scale of eventswarm next to its bare-SimPy floor and a plain vectorised lock-step numpy swarm.
 
 Usage::
 
-    python analysis/benchmark.py [--repeats 3] [--quick] [--json docs/data/benchmark.json]
-                                 [--plot docs/img/cost-per-robot-second.png] [--markdown docs/performance.md]
+    python analysis/benchmark.py [--repeats 3] [--quick] [--big | --big-row FILE]
+                                 [--json docs/data/benchmark.json]
+                                 [--plot docs/img/cost-per-robot-second.png]
+                                 [--markdown docs/performance.md]
+
+Everything of ``docs/performance.md``'s benchmark (its table and verdicts, the figure,
+``docs/data/benchmark.json``) comes from one run of
+``python analysis/benchmark.py --big --json docs/data/benchmark.json --plot
+docs/img/cost-per-robot-second.png --markdown docs/performance.md``. Without ``--big``
+the 100,000-robot case is left out: the other cases take a few minutes on an idle
+2-core machine, the 100,000-robot case about half an hour more (one eventswarm run,
+its floor, its peer). ``--big-row FILE`` takes that case's row from the JSON line a
+``--child scaled-100000 --repeats 1 --write-dir`` run printed instead of running it.
 
 Cases (seed 0, ideal channel unless said):
 
@@ -12,21 +23,25 @@ Cases (seed 0, ideal channel unless said):
 - ``point-open``: ``paper-open`` with point bodies;
 - ``point+collisions``: ``point`` with airtime 5 ms, collisions and half-duplex on;
 - ``disc+collisions``: ``paper-obstacle`` with the same channel;
-- ``scaled N``: the point-body world scaled to keep its density (robots per m²)
-  at N = 1,000, 3,000 and 10,000 over 100 s: the arena, the obstacle and the
-  positions of nest and target scale by √(N/157), the nest and target keep their
-  radius, and the release batch grows with N so that the swarm is released at
-  the same pace per m².
+- ``scaled-N``: the point-body world at the densities of N = 157, at N = 1,000, 3,000
+  and 10,000 over 100 s, and (``--big``) N = 100,000 over 600 s, long enough for
+  trips between 𝒮 and 𝒯: every length of the world (arena, obstacle, nest and
+  target, centres and radii) scales by √(N/157), and the release batch with the
+  nest's area (:func:`scaled_world`). The 100,000-robot run samples its time series
+  every 20 s and its snapshots every 100 s.
 
 Every case runs in a fresh process (one core), so that its peak memory is the
 whole process's (``ru_maxrss``) and compiled kernels are loaded from their
 cache, not compiled in the timed run: one untimed warm-up run of a small
 scenario comes first in each process; its peak memory is taken after the first
-eventswarm run. After each eventswarm run the same world runs in
-``analysis/lockstep.py`` in the same process (the two take turns, so that a
-slow spell of the shared machine falls on both), and the table gives the ratio
-of the two best wall times. Events are robot cycles plus motion
-steps. The cost per robot-second is the wall time over N·T.
+eventswarm run. After each eventswarm run, in the same process, the same world
+runs as its floor (``analysis/floor.py``: the same SimPy processes and timeouts,
+no work; its robot cycles must equal the run's) and, with point bodies, in
+``analysis/lockstep.py``: the three take turns, so that a slow spell of the
+shared machine falls on all three, and the table gives the ratios of the best
+wall times. Events are robot cycles plus motion steps. The cost per
+robot-second is the wall time over N·T. The last line gives the load average
+at the start and the end: on a busy machine, compare ratios, not times.
 """
 
 from __future__ import annotations
@@ -167,11 +182,16 @@ def _child(case: str, repeats: int, lockstep: bool, write_dir: bool) -> None:
                     extra["write_run_s"] = time.perf_counter() - t
                     extra["run_dir_mb"] = _size_mb(Path(out) / "run")
         del res
+        # What is known so far, in case a long run is cut short.
+        print(
+            json.dumps({"case": case, "walls": walls, "peak_mb": rss_sim, **extra}), file=sys.stderr
+        )
         t = time.perf_counter()
         fl = simulate_floor(sc, 0, released)
         floor_walls.append(time.perf_counter() - t)
         if fl.cycles != cycles:
             raise SystemExit(f"{case}: the floor made {fl.cycles} cycles, eventswarm {cycles}")
+        print(json.dumps({"case": case, "floor_walls": floor_walls}), file=sys.stderr)
         if lockstep:
             t = time.perf_counter()
             simulate_lockstep(sc, 0)

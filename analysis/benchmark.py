@@ -114,7 +114,7 @@ def scaled_world(n: int, duration: float, snapshot_every: float | None = None) -
     )
 
 
-def case_scenario(case: str) -> Scenario:
+def case_scenario(case: str, big_duration: float = BIG_T) -> Scenario:
     base = ROOT / "scenarios" / "paper-obstacle.toml"
     n157 = [f"swarm.n={BASE_N}", "run.duration=400"]
     if case == "paper-obstacle":
@@ -133,14 +133,14 @@ def case_scenario(case: str) -> Scenario:
         # Long enough for trips between 𝒮 and 𝒯, 53 m apart at this size;
         # the time series and snapshots sampled so that what the run keeps
         # stays a few hundred MB (see docs/performance.md).
-        sc = scaled_world(BIG_N, BIG_T, snapshot_every=BIG_SNAPSHOT_EVERY)
+        sc = scaled_world(BIG_N, big_duration, snapshot_every=BIG_SNAPSHOT_EVERY)
         return replace(sc, run=replace(sc.run, sample_every=BIG_SAMPLE_EVERY))
     if case.startswith("scaled-"):
         return scaled_world(int(case.split("-")[1]), 100.0)
     raise ValueError(case)
 
 
-def _child(case: str, repeats: int, lockstep: bool, write_dir: bool) -> None:
+def _child(case: str, repeats: int, lockstep: bool, write_dir: bool, big_duration: float) -> None:
     """Time one case in this process and print one JSON line."""
     from floor import release_times, simulate_floor
     from lockstep import simulate_lockstep
@@ -155,7 +155,7 @@ def _child(case: str, repeats: int, lockstep: bool, write_dir: bool) -> None:
     simulate(warm, 0)
     simulate(replace(warm, motion=replace(warm.motion, body="particle")), 0)
     warm_s = time.perf_counter() - t
-    sc = case_scenario(case)
+    sc = case_scenario(case, big_duration)
     walls: list[float] = []
     floor_walls: list[float] = []
     ls_walls: list[float] = []
@@ -265,8 +265,11 @@ def compile_times() -> tuple[float, float, bool]:
     return float(out[0].stdout), float(out[1].stdout), "compiling" in out[0].stderr
 
 
-def run_case(case: str, repeats: int, lockstep: bool, write_dir: bool = False) -> dict:
+def run_case(
+    case: str, repeats: int, lockstep: bool, write_dir: bool = False, big_duration: float = BIG_T
+) -> dict:
     cmd = [sys.executable, __file__, "--child", case, "--repeats", str(repeats)]
+    cmd += ["--big-duration", str(big_duration)]
     if not lockstep:
         cmd.append("--no-lockstep")
     if write_dir:
@@ -407,9 +410,15 @@ def main() -> None:
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--write-dir", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--big-duration",
+        type=float,
+        default=BIG_T,
+        help=f"T of the scaled-{BIG_N} case [s] (default {BIG_T:g})",
+    )
     args = ap.parse_args()
     if args.child:
-        _child(args.child, args.repeats, not args.no_lockstep, args.write_dir)
+        _child(args.child, args.repeats, not args.no_lockstep, args.write_dir, args.big_duration)
         return
     cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
     if not args.quick:
@@ -430,6 +439,7 @@ def main() -> None:
                 1 if big else args.repeats,
                 lockstep=case not in ("paper-obstacle", "disc+collisions"),
                 write_dir=big,
+                big_duration=args.big_duration,
             )
         )
         r = rows[-1]

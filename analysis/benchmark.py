@@ -2,7 +2,8 @@
 
 Usage::
 
-    python analysis/benchmark.py [--repeats 3] [--quick] [--big | --big-row FILE]
+    python analysis/benchmark.py [--repeats 3] [--quick] [--big [--big-duration 600]]
+                                 [--big-row FILE] [--rows FILE]
                                  [--json docs/data/benchmark.json]
                                  [--plot docs/img/cost-per-robot-second.png]
                                  [--markdown docs/performance.md]
@@ -14,7 +15,9 @@ docs/img/cost-per-robot-second.png --markdown docs/performance.md``. Without ``-
 the 100,000-robot case is left out: the other cases take a few minutes on an idle
 2-core machine, the 100,000-robot case about half an hour more (one eventswarm run,
 its floor, its peer). ``--big-row FILE`` takes that case's row from the JSON line a
-``--child scaled-100000 --repeats 1 --write-dir`` run printed instead of running it.
+``--child scaled-100000 --repeats 1 --write-dir`` run printed instead of running it;
+``--rows FILE`` runs nothing and writes the block, figure and JSON again from the
+JSON file of an earlier run.
 
 Cases (seed 0, ideal channel unless said):
 
@@ -386,7 +389,7 @@ def big_lines(r: dict) -> list[str]:
     ]
 
 
-def main() -> None:
+def _arguments() -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="N = 157 cases only")
@@ -394,10 +397,22 @@ def main() -> None:
         "--big", action="store_true", help=f"add the scaled-{BIG_N} case (long: see the docstring)"
     )
     ap.add_argument(
+        "--big-duration",
+        type=float,
+        default=BIG_T,
+        help=f"T of the scaled-{BIG_N} case [s] (default {BIG_T:g})",
+    )
+    ap.add_argument(
         "--big-row",
         type=Path,
         default=None,
         help=f"take the scaled-{BIG_N} row from this file (the JSON line of an earlier --big run)",
+    )
+    ap.add_argument(
+        "--rows",
+        type=Path,
+        default=None,
+        help="run nothing: write the table, figure and JSON from the file an earlier --json wrote",
     )
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--plot", type=Path, default=None)
@@ -410,16 +425,11 @@ def main() -> None:
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--write-dir", action="store_true", help=argparse.SUPPRESS)
-    ap.add_argument(
-        "--big-duration",
-        type=float,
-        default=BIG_T,
-        help=f"T of the scaled-{BIG_N} case [s] (default {BIG_T:g})",
-    )
-    args = ap.parse_args()
-    if args.child:
-        _child(args.child, args.repeats, not args.no_lockstep, args.write_dir, args.big_duration)
-        return
+    return ap.parse_args()
+
+
+def measure(args: argparse.Namespace) -> dict:
+    """Run every case, each in its own process, and the compile times: the benchmark's record."""
     cases = ["point", "point-open", "point+collisions", "paper-obstacle", "disc+collisions"]
     if not args.quick:
         cases += [f"scaled-{n}" for n in SCALED_N]
@@ -442,52 +452,72 @@ def main() -> None:
                 big_duration=args.big_duration,
             )
         )
-        r = rows[-1]
-        print(f"  {case:18s} done: {r['best']:.2f} s", file=sys.stderr)
-    if args.big_row is not None:
-        rows.append(json.loads(args.big_row.read_text().strip().splitlines()[-1]))
+        print(f"  {case:18s} done: {rows[-1]['best']:.2f} s", file=sys.stderr)
+    cases_s = time.perf_counter() - started
+    first, again, said = compile_times()
+    return {
+        "python": platform.python_version(),
+        "repeats": args.repeats,
+        "rows": rows,
+        "compile_first_s": first,
+        "compile_cached_s": again,
+        "compile_said": said,
+        "load_average": [load_start, os.getloadavg()[0]],
+        "cases_s": cases_s,
+    }
+
+
+def report(saved: dict) -> list[str]:
+    """The benchmark block: the table, each verdict, the compile times, the 100,000-robot run."""
+    rows = saved["rows"]
     by = {r["case"]: r for r in rows}
     lines = table(rows)
-    print("\n".join(lines))
     ratios = verdicts(by)
-    first, again, said = compile_times()
+    saved["ratios"] = ratios
     lines.append("")
     lines += [
         f"- {k}: {v:.2f} (at most {lim:g}: {'met' if v <= lim else 'not met'})"
         for k, (v, lim) in ratios.items()
     ]
+    said = saved.get("compile_said", True)
     lines.append(
-        f"- first run after an install (empty kernel cache): {first:.1f} s to import eventswarm and"
-        f" compile its kernels{', announced on stderr' if said else ''}; every later run imports"
-        f" it and loads the kernels in {again:.2f} s"
+        f"- first run after an install (empty kernel cache): {saved['compile_first_s']:.1f} s to"
+        f" import eventswarm and compile its kernels{', announced on stderr' if said else ''};"
+        f" every later run imports it and loads the kernels in {saved['compile_cached_s']:.2f} s"
     )
     if f"scaled-{BIG_N}" in by:
         lines += big_lines(by[f"scaled-{BIG_N}"])
-    lines.append(
-        f"- Python {platform.python_version()}, best of {args.repeats} (the scaled-{BIG_N} case: one"
-        f" run); load average {load_start:.1f} at the start and {os.getloadavg()[0]:.1f} at the end"
-        f" ({os.cpu_count()} cores); {time.perf_counter() - started:.0f} s for the cases"
-    )
-    print("\n".join(lines[len(rows) + 2 :]))
+    tail = f"- Python {saved['python']}, best of {saved.get('repeats', 3)}"
+    if f"scaled-{BIG_N}" in by:
+        tail += f" (scaled-{BIG_N}: one run)"
+    if "load_average" in saved:
+        start, end = saved["load_average"]
+        tail += (
+            f"; load average {start:.1f} at the start and {end:.1f} at the end ({os.cpu_count()}"
+            f" cores); {saved['cases_s']:.0f} s for the cases"
+        )
+    lines.append(tail)
+    return lines
+
+
+def main() -> None:
+    args = _arguments()
+    if args.child:
+        _child(args.child, args.repeats, not args.no_lockstep, args.write_dir, args.big_duration)
+        return
+    saved = json.loads(args.rows.read_text()) if args.rows is not None else measure(args)
+    if args.big_row is not None:
+        big = json.loads(args.big_row.read_text().strip().splitlines()[-1])
+        saved["rows"] = [r for r in saved["rows"] if r["case"] != big["case"]] + [big]
+    lines = report(saved)
+    print("\n".join(lines))
     if args.markdown:
         replace_block(args.markdown, "benchmark", "\n".join(lines))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps(
-                {
-                    "python": platform.python_version(),
-                    "rows": rows,
-                    "ratios": ratios,
-                    "compile_first_s": first,
-                    "compile_cached_s": again,
-                },
-                indent=2,
-            )
-            + "\n"
-        )
+        args.json.write_text(json.dumps(saved, indent=2) + "\n")
     if args.plot:
-        plot(rows, args.plot)
+        plot(saved["rows"], args.plot)
 
 
 if __name__ == "__main__":

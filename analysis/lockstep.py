@@ -320,20 +320,20 @@ class _Swarm:
         # simulator's drain, not per state.
         keep = _groupwise_rank(bj, self.rng.random(bi.size)) < a.max_signals
         bi, bj, bmu = bi[keep], bj[keep], bmu[keep]
-        for s in (F1, F2):
-            sel = sent_s[bi] == s
-            cnt = np.bincount(bj[sel], minlength=n)
-            got = cnt > 0
-            vx, vy = eq.noisy_velocity((self.sent_v[bi[sel], 0], self.sent_v[bi[sel], 1]), bmu[sel])
-            mean_d = np.bincount(bj[sel], self.sent_delta[bi[sel]], n)[got] / cnt[got]
-            mvx = np.bincount(bj[sel], vx, n)[got] / cnt[got]
-            mvy = np.bincount(bj[sel], vy, n)[got] / cnt[got]
-            # The package's updates, on the mean of what each beacon heard.
-            self.w[got, s - 1] = eq.weight_update(self.w[got, s - 1], [mean_d], a.rho)
-            ux, uy = eq.guide_update(
-                (self.u[got, s - 1, 0], self.u[got, s - 1, 1]), [(mvx, mvy)], a.rho
-            )
-            self.u[got, s - 1, 0], self.u[got, s - 1, 1] = ux, uy
+        # Both states at once: bin 2b + s − 1 holds what beacon b heard of state s,
+        # in the order heard (as a bincount per state would sum it).
+        k = 2 * bj + (sent_s[bi] - 1)
+        cnt = np.bincount(k, minlength=2 * n).reshape(n, 2)
+        got = cnt > 0
+        vx, vy = eq.noisy_velocity((self.sent_v[bi, 0], self.sent_v[bi, 1]), bmu)
+        c = cnt[got]
+        mean_d = np.bincount(k, self.sent_delta[bi], 2 * n).reshape(n, 2)[got] / c
+        mvx = np.bincount(k, vx, 2 * n).reshape(n, 2)[got] / c
+        mvy = np.bincount(k, vy, 2 * n).reshape(n, 2)[got] / c
+        # The package's updates, on the mean of what each beacon heard.
+        self.w[got] = eq.weight_update(self.w[got], [mean_d], a.rho)
+        ux, uy = eq.guide_update((self.u[..., 0][got], self.u[..., 1][got]), [(mvx, mvy)], a.rho)
+        self.u[..., 0][got], self.u[..., 1][got] = ux, uy
 
     def choose(self, i: np.ndarray, j: np.ndarray, mu: np.ndarray, t: float) -> int:
         """Foragers: read the beacons in range, switch, reward, steer; return the switches made."""

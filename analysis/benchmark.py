@@ -328,13 +328,16 @@ def table(rows: list[dict]) -> list[str]:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
-        ls = r["lockstep_best"]
-        same = "=" if r["events"] == r["floor_events"] else "≠"
+        ls, fl = r.get("lockstep_best"), r.get("floor_best")
+        events = f"{r['events']:,}"
+        if r.get("floor_events") is not None:
+            same = "=" if r["events"] == r["floor_events"] else "≠"
+            events += f" {same} {r['floor_events']:,}"
         lines.append(
             f"| {r['case']} | {r['n']} | {r['duration']:g} | {r['best']:.2f} | "
-            f"{r['floor_best']:.2f} | {'' if ls is None else f'{ls:.2f}'} | "
-            f"{_ratio(r['best'], r['floor_best'])} | {_ratio(r['best'], ls)} | "
-            f"{r['events']:,} {same} {r['floor_events']:,} | {r['peak_mb']:.0f} | "
+            f"{'' if fl is None else f'{fl:.2f}'} | {'' if ls is None else f'{ls:.2f}'} | "
+            f"{_ratio(r['best'], fl)} | {_ratio(r['best'], ls)} | "
+            f"{events} | {r['peak_mb']:.0f} | "
             f"{r['receivers_per_packet']:.1f} | {r['cost_us_per_robot_s']:.2f} |"
         )
     return lines

@@ -378,18 +378,31 @@ def verdicts(by: dict[str, dict]) -> dict[str, tuple[float, float]]:
     return ratios
 
 
-def big_lines(r: dict) -> list[str]:
-    """What the 100,000-robot run did: its trips over time and the writing of its run directory."""
+def big_block(r: dict, base: dict) -> str:
+    """The 100,000-robot run: what it cost beside N = 157, its trips over time, its run directory."""
     per = ", ".join(f"{x:g}" for x in r["round_trips_per_100s"])
-    first = r["first_at_target_s"]
-    back = r["first_back_at_nest_s"]
-    return [
-        f"- {r['case']}, T = {r['duration']:g} s: first forager in 𝒯 at "
-        f"{'never' if first is None else f'{first:.0f} s'}, first back in 𝒮 at "
-        f"{'never' if back is None else f'{back:.0f} s'}; round trips per 100 s: {per} "
-        f"({r['round_trips']:g} in all); its run directory ({r['run_dir_mb']:.0f} MB, with "
-        f"final.png and snapshots.npz) written in {r['write_run_s']:.1f} s",
+    first, back = r["first_at_target_s"], r["first_back_at_nest_s"]
+    lines = [
+        "| quantity | value |",
+        "| --- | --- |",
+        f"| N, T | {r['n']:,}, {r['duration']:g} s |",
+        f"| wall time of the run | {r['best']:.0f} s |",
+        f"| peak memory (ru_maxrss) | {r['peak_mb'] / 1024.0:.2f} GB |",
+        f"| cost per robot-second | {r['cost_us_per_robot_s']:.2f} µs, "
+        f"{r['cost_us_per_robot_s'] / base['cost_us_per_robot_s']:.2f}× that of N = 157 "
+        f"({base['cost_us_per_robot_s']:.2f} µs, the `point` row of the table) |",
+        f"| first forager in 𝒯, first back in 𝒮 | "
+        f"{'never' if first is None else f'{first:.0f} s'}, "
+        f"{'never' if back is None else f'{back:.0f} s'} |",
+        f"| round trips per 100 s | {per} ({r['round_trips']:g} in all) |",
+        f"| writing the run directory (`eventswarm.api.write_run`, with final.png and "
+        f"snapshots.npz) | {r['write_run_s']:.1f} s, {r['run_dir_mb']:.0f} MB |",
     ]
+    if r.get("floor_best") is not None:
+        lines.append(f"| its floor | {r['floor_best']:.0f} s |")
+    if r.get("lockstep_best") is not None:
+        lines.append(f"| its lock-step peer | {r['lockstep_best']:.0f} s |")
+    return "\n".join(lines)
 
 
 def _arguments() -> argparse.Namespace:
@@ -488,8 +501,6 @@ def report(saved: dict) -> list[str]:
         f" import eventswarm and compile its kernels{', announced on stderr' if said else ''};"
         f" every later run imports it and loads the kernels in {saved['compile_cached_s']:.2f} s"
     )
-    if f"scaled-{BIG_N}" in by:
-        lines += big_lines(by[f"scaled-{BIG_N}"])
     tail = f"- Python {saved['python']}, best of {saved.get('repeats', 3)}"
     if f"scaled-{BIG_N}" in by:
         tail += f" (scaled-{BIG_N}: one run)"
@@ -516,6 +527,9 @@ def main() -> None:
     print("\n".join(lines))
     if args.markdown:
         replace_block(args.markdown, "benchmark", "\n".join(lines))
+        by = {r["case"]: r for r in saved["rows"]}
+        if f"scaled-{BIG_N}" in by and "point" in by:
+            replace_block(args.markdown, "big-world", big_block(by[f"scaled-{BIG_N}"], by["point"]))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(saved, indent=2) + "\n")

@@ -100,15 +100,18 @@ def simulate_floor(sc: Scenario, seed: int, released: np.ndarray) -> FloorResult
             k += 1
             nxt = origin + (first + k) * p if jitter is None else instant(k)
 
-    def release(first_cycles: list[tuple[float, int]]) -> Generator[simpy.Event, None, None]:
-        # Each robot's process starts when it is released, as in the run.
-        at = 0.0
-        for t, i in first_cycles:
-            if t > at:
-                yield env.timeout(t - env.now)
+    def release(order: list[tuple[float, int]]) -> Generator[simpy.Event, None, None]:
+        # As the run's release: a round at t = 0, then one every release_every
+        # while robots are left; each robot's process starts in its round.
+        k = 0
+        while k < len(order):
+            while k < len(order) and order[k][0] <= env.now:
+                t, i = order[k]
+                env.process(robot(_first_cycle(sc, t, i == 0, period[i], phase[i]), period[i]))
+                k += 1
+            if k < len(order):
+                yield env.timeout(sc.swarm.release_every)
                 count[2] += 1
-                at = t
-            env.process(robot(_first_cycle(sc, t, i == 0, period[i], phase[i]), period[i]))
 
     def motion() -> Generator[simpy.Event, None, None]:
         k = 0

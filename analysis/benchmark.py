@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/benchmark.py [--repeats 3] [--quick] [--big [--big-duration 600]]
+    python analysis/benchmark.py [--repeats 3] [--quick] [--big [--big-duration 1000]]
                                  [--big-row FILE] [--rows FILE]
                                  [--json docs/data/benchmark.json]
                                  [--plot docs/img/cost-per-robot-second.png]
@@ -17,7 +17,9 @@ the 100,000-robot case is left out: the other cases take a few minutes on an idl
 its floor, its peer). ``--big-row FILE`` takes that case's row from the JSON line a
 ``--child scaled-100000 --repeats 1 --write-dir`` run printed instead of running it;
 ``--rows FILE`` runs nothing and writes the block, figure and JSON again from the
-JSON file of an earlier run.
+JSON file of an earlier run. ``--onset N T`` prints when the ``scaled-N`` world first
+forages in T seconds (the first forager in 𝒯, the first back in 𝒮): the times
+``docs/performance.md`` extrapolates to N = 100,000 from N = 10,000 over 300 s.
 
 Cases (seed 0, ideal channel unless said):
 
@@ -27,8 +29,8 @@ Cases (seed 0, ideal channel unless said):
 - ``point+collisions``: ``point`` with airtime 5 ms, collisions and half-duplex on;
 - ``disc+collisions``: ``paper-obstacle`` with the same channel;
 - ``scaled-N``: the point-body world at the densities of N = 157, at N = 1,000, 3,000
-  and 10,000 over 100 s, and (``--big``) N = 100,000 over 600 s, long enough for
-  trips between 𝒮 and 𝒯: every length of the world (arena, obstacle, nest and
+  and 10,000 over 100 s, and (``--big``) N = 100,000 over 1,000 s, for trips
+  between 𝒮 and 𝒯: every length of the world (arena, obstacle, nest and
   target, centres and radii) scales by √(N/157), and the release batch with the
   nest's area (:func:`scaled_world`). The 100,000-robot run samples its time series
   every 20 s and its snapshots every 100 s.
@@ -75,7 +77,7 @@ BASE_N = 157
 COLLISIONS = ["radio.airtime=0.005", "radio.collisions=true", "radio.half_duplex=true"]
 SCALED_N = (1000, 3000, 10000)
 #: The 100,000-robot world: its N, duration [s] and sampling periods [s].
-BIG_N, BIG_T, BIG_SAMPLE_EVERY, BIG_SNAPSHOT_EVERY = 100_000, 600.0, 20.0, 100.0
+BIG_N, BIG_T, BIG_SAMPLE_EVERY, BIG_SNAPSHOT_EVERY = 100_000, 1000.0, 20.0, 100.0
 
 
 def scaled_world(n: int, duration: float, snapshot_every: float | None = None) -> Scenario:
@@ -438,6 +440,14 @@ def _arguments() -> argparse.Namespace:
         default=None,
         help="write the table into this file's benchmark block",
     )
+    ap.add_argument(
+        "--onset",
+        nargs=2,
+        type=float,
+        metavar=("N", "T"),
+        default=None,
+        help="run nothing else: print when the scaled-N world first forages in T seconds",
+    )
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--no-lockstep", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--write-dir", action="store_true", help=argparse.SUPPRESS)
@@ -518,6 +528,13 @@ def main() -> None:
     args = _arguments()
     if args.child:
         _child(args.child, args.repeats, not args.no_lockstep, args.write_dir, args.big_duration)
+        return
+    if args.onset is not None:
+        from eventswarm.run import simulate
+
+        n, duration = int(args.onset[0]), args.onset[1]
+        res = simulate(scaled_world(n, duration, snapshot_every=BIG_SNAPSHOT_EVERY), 0)
+        print(json.dumps({"n": n, "duration": duration, **_trips_over_time(res)}))
         return
     saved = json.loads(args.rows.read_text()) if args.rows is not None else measure(args)
     if args.big_row is not None:

@@ -317,6 +317,10 @@ def plot(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=120)
 
 
+def _fmt(x: float | None, spec: str) -> str:
+    return "" if x is None else format(x, spec)
+
+
 def _ratio(x: float | None, y: float | None) -> str:
     return "" if x is None or y is None else f"{x / y:.2f}×"
 
@@ -331,7 +335,7 @@ def table(rows: list[dict]) -> list[str]:
     ]
     for r in rows:
         ls, fl = r.get("lockstep_best"), r.get("floor_best")
-        events = f"{r['events']:,}"
+        events = "" if r.get("events") is None else f"{r['events']:,}"
         if r.get("floor_events") is not None:
             same = "=" if r["events"] == r["floor_events"] else "≠"
             events += f" {same} {r['floor_events']:,}"
@@ -340,7 +344,7 @@ def table(rows: list[dict]) -> list[str]:
             f"{'' if fl is None else f'{fl:.2f}'} | {'' if ls is None else f'{ls:.2f}'} | "
             f"{_ratio(r['best'], fl)} | {_ratio(r['best'], ls)} | "
             f"{events} | {r['peak_mb']:.0f} | "
-            f"{r['receivers_per_packet']:.1f} | {r['cost_us_per_robot_s']:.2f} |"
+            f"{_fmt(r.get('receivers_per_packet'), '.1f')} | {r['cost_us_per_robot_s']:.2f} |"
         )
     return lines
 
@@ -405,6 +409,22 @@ def big_block(r: dict, base: dict) -> str:
     if r.get("lockstep_best") is not None:
         lines.append(f"| its lock-step peer | {r['lockstep_best']:.0f} s |")
     return "\n".join(lines)
+
+
+def _big_row(path: Path, duration: float) -> dict:
+    """The row of the 100,000-robot case from the output of its child (or, cut short, its stderr).
+
+    A child cut short before its floor and peer were done left only what it had printed to
+    stderr: eventswarm's wall time, memory, trips and run directory.
+    """
+    last = json.loads(path.read_text().strip().splitlines()[-1])
+    if "best" in last:
+        return last
+    sc = case_scenario(last["case"], duration)
+    best = min(last["walls"])
+    out = {"n": sc.swarm.n, "duration": sc.run.duration, "best": best, "lockstep_best": None}
+    out["cost_us_per_robot_s"] = best / (sc.swarm.n * sc.run.duration) * 1e6
+    return {**out, **last}
 
 
 def _arguments() -> argparse.Namespace:
@@ -538,7 +558,7 @@ def main() -> None:
         return
     saved = json.loads(args.rows.read_text()) if args.rows is not None else measure(args)
     if args.big_row is not None:
-        big = json.loads(args.big_row.read_text().strip().splitlines()[-1])
+        big = _big_row(args.big_row, args.big_duration)
         saved["rows"] = [r for r in saved["rows"] if r["case"] != big["case"]] + [big]
     lines = report(saved)
     print("\n".join(lines))

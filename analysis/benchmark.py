@@ -417,9 +417,12 @@ def _big_row(path: Path, duration: float) -> dict:
     A child cut short before its floor and peer were done left only what it had printed to
     stderr: eventswarm's wall time, memory, trips and run directory.
     """
-    last = json.loads(path.read_text().strip().splitlines()[-1])
-    if "best" in last:
-        return last
+    lines = [json.loads(x) for x in path.read_text().strip().splitlines()]
+    if "best" in lines[-1]:
+        return lines[-1]
+    last = {k: v for line in lines for k, v in line.items()}
+    if "floor_walls" in last:
+        last["floor_best"] = min(last["floor_walls"])
     sc = case_scenario(last["case"], duration)
     best = min(last["walls"])
     out = {"n": sc.swarm.n, "duration": sc.run.duration, "best": best, "lockstep_best": None}

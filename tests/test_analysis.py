@@ -132,7 +132,7 @@ def test_a_study_uses_only_the_public_api(path: Path) -> None:
 
 
 def test_every_tool_is_a_script() -> None:
-    assert TOOLS <= {p.name for p in SCRIPTS} | {"compile_profile.py", "floor.py", "time_shares.py"}
+    assert TOOLS <= {p.name for p in SCRIPTS}, sorted(TOOLS - {p.name for p in SCRIPTS})
 
 
 def test_every_study_file_a_script_names_ships() -> None:

@@ -66,12 +66,19 @@ def table() -> str:
     notes = comments()
     rows = ["| key | default | meaning |", "| --- | --- | --- |"]
     for f in dataclasses.fields(params.Scenario):
-        if f.name in ("name", "description", "policy"):
-            default = repr(f.default).replace("'", '"')
+        if f.name in ("name", "description", "policy", "policy_params"):
+            default = "{}" if f.name == "policy_params" else repr(f.default).replace("'", '"')
             meaning = {
                 "name": "name of the scenario (default: the file name)",
                 "description": "free text",
-                "policy": '"self-guided" (the paper) \\| "random-walk" (baseline) \\| "static" (channel studies)',
+                "policy": '"self-guided" (the paper) \\| "random-walk" (baseline) \\| "static" (channel studies) '
+                "\\| a controller's import path `\"module:Class\"` \\| the name of an installed "
+                "package's entry point (group `eventswarm.controllers`); see "
+                "[controllers.md](controllers.md)",
+                "policy_params": "the controller's own parameters, a table `[policy_params]` of "
+                "the names it declares (`policy_params.<name>` in `--set` and `--grid`), each "
+                "checked against its declared type and bounds ([controllers.md](controllers.md)); "
+                "the built-in policies declare none",
             }[f.name]
             rows.append(f"| `{f.name}` | `{default}` | {meaning} |")
     for f in dataclasses.fields(params.Scenario):

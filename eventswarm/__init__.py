@@ -17,6 +17,9 @@ The public API (see ``docs/api.md``):
     What :func:`sweep` raises when runs failed; it holds the results table.
 :data:`INACTIVE`, :data:`BEACON`, :data:`F1`, :data:`F2`
     The state codes of a run's trip log and snapshots.
+:class:`Controller`, :class:`PacketKind`, :class:`Param`, :class:`Inputs`, :class:`Heard`, :class:`Action`, :func:`one_cycle`
+    A robot controller of one's own (:mod:`eventswarm.controllers`,
+    ``docs/controllers.md``).
 
 The names are loaded when first used, so that ``import eventswarm`` stays
 cheap (the simulator's kernels load with :func:`simulate`).
@@ -32,16 +35,28 @@ __all__ = [
     "F1",
     "F2",
     "INACTIVE",
+    "Action",
+    "Controller",
+    "Heard",
+    "Inputs",
+    "PacketKind",
+    "Param",
     "RunResult",
     "RunsFailedError",
     "Scenario",
     "load_scenario",
+    "one_cycle",
     "read_run",
     "simulate",
     "sweep",
     "write_run",
 ]
 __version__ = "0.1.0"
+
+#: The controller API's names, loaded from eventswarm.controllers (without the simulator).
+_CONTROLLERS = frozenset(
+    {"Action", "Controller", "Heard", "Inputs", "PacketKind", "Param", "one_cycle"}
+)
 
 if TYPE_CHECKING:
     from eventswarm.api import (
@@ -58,9 +73,20 @@ if TYPE_CHECKING:
         sweep,
         write_run,
     )
+    from eventswarm.controllers import (
+        Action,
+        Controller,
+        Heard,
+        Inputs,
+        PacketKind,
+        Param,
+        one_cycle,
+    )
 
 
 def __getattr__(name: str) -> Any:
+    if name in _CONTROLLERS:
+        return getattr(importlib.import_module("eventswarm.controllers"), name)
     if name in __all__:
         return getattr(importlib.import_module("eventswarm.api"), name)
     raise AttributeError(f"module 'eventswarm' has no attribute {name!r}")

@@ -41,7 +41,6 @@ from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
 from eventswarm.rundir.files import RunResult
 from eventswarm.swarm.env import SwarmEnv
-from eventswarm.swarm.policies import COMPILED
 
 __all__ = ["fault_free", "simulate"]
 
@@ -175,11 +174,11 @@ def _run_world(
     return world
 
 
-def _weight_keys(sc: Scenario, weights: np.ndarray, rewarded: bool) -> dict[str, Any]:
-    """Return the ``weights.*`` keys from the beacons' weights at T (``None`` without weights)."""
+def _weight_keys(sc: Scenario, weights: np.ndarray, shown: bool) -> dict[str, Any]:
+    """Return the ``weights.*`` keys from the beacons' weights at T (``None`` for a controller whose beacons show none)."""
     a = sc.algorithm
     keys = weights_against_fixed_point(weights, a.rho, a.lam, a.r, sc.clock.tau)
-    return keys if rewarded else dict.fromkeys(keys)
+    return keys if shown else dict.fromkeys(keys)
 
 
 def _result(world: SwarmEnv, seed: int) -> RunResult:
@@ -249,8 +248,8 @@ def _values(world: SwarmEnv, seed: int) -> dict[str, Any]:
     spurious = world.state.spurious()
     arrivals, paid, processed = world.state.rewards()
     ext = world.extensions
-    # Only the self-guided swarm rewards arrivals; other policies have none to count.
-    rewarded = sc.policy in COMPILED
+    # The compiled self-guided swarm counts its rewards; other controllers have none to count.
+    rewarded = world.controller.compiled is not None
     return {
         "seed": int(seed),
         "seed_entropy": world.streams.entropy,
@@ -279,7 +278,7 @@ def _values(world: SwarmEnv, seed: int) -> dict[str, Any]:
         "rewards.arrivals": arrivals if rewarded else None,
         "rewards.paid": paid if rewarded else None,
         "rewards.processed": processed if rewarded else None,
-        **_weight_keys(sc, world.state.weights()[at_end], rewarded),
+        **_weight_keys(sc, world.state.weights()[at_end], world.controller.shows_weights),
         "foragers.final": int(np.count_nonzero((states == F1) | (states == F2))),
         "entropy.final": final["entropy"],
         "entropy.final_normalised": _finite_or_none(final["entropy_normalised"]),

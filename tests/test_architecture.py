@@ -20,13 +20,25 @@ ALLOWED = {
     "core": set(),
     "model": {"core"},
     "config": {"core"},
+    # The public controller API: what a user's controller imports.
+    "controllers": {"core", "model", "config"},
     "space": {"core", "model", "config"},
     "radio": {"core", "model", "config", "space"},
     "metrics": {"core", "model", "config"},
-    "swarm": {"core", "model", "config", "space", "radio", "metrics"},
+    "swarm": {"core", "model", "config", "space", "radio", "metrics", "controllers"},
     # The run directory: a run's files written whole and read back, its manifest, the swap.
     "rundir": {"core", "config"},
-    "run": {"core", "model", "config", "space", "radio", "metrics", "swarm", "rundir"},
+    "run": {
+        "core",
+        "model",
+        "config",
+        "space",
+        "radio",
+        "metrics",
+        "controllers",
+        "swarm",
+        "rundir",
+    },
     "graph": {"core", "model", "config", "space", "metrics", "rundir"},
     "figures": {"core", "model", "config", "space", "metrics", "graph", "rundir", "studies"},
     "studies": {"core", "model", "config", "metrics", "run", "rundir"},
@@ -46,7 +58,7 @@ ALLOWED = {
     },
     "view": {"core", "model", "config", "space", "metrics", "graph", "rundir"},
     # eventswarm.write_run draws final.png with figures.state (imported when it draws).
-    "api": {"config", "model", "run", "rundir", "studies", "figures"},
+    "api": {"config", "model", "controllers", "run", "rundir", "studies", "figures"},
     "scenarios": set(),
 }
 

@@ -33,6 +33,7 @@ __all__ = [
     "build",
     "check_nesting",
     "flat_keys",
+    "is_free_key",
     "key_types",
     "parse_value",
     "scenario_to_dict",
@@ -324,7 +325,34 @@ def _convert(value: Any, hint: Any, key: str, base: Any = None) -> Any:
         if not isinstance(value, Mapping):
             raise wrong()
         return build(hint, value, f"{key}.", base)
+    if typing.get_origin(hint) is dict:
+        return _free_table(value, key)
     raise TypeError(f"{key}: unsupported annotation {hint!r}")  # pragma: no cover
+
+
+def _free_table(value: Any, key: str) -> dict[str, Any]:
+    """Check a table whose keys the scenario does not know (``policy_params``): names to scalars.
+
+    Its keys and types are checked later, against what the controller declares
+    (:func:`eventswarm.config.policy.policy_values`).
+    """
+    if not isinstance(value, Mapping):
+        raise ScenarioError(f"{key}: expected a table, got {show(value)}", key=key)
+    out: dict[str, Any] = {}
+    for name, v in value.items():
+        if not isinstance(v, bool | int | float | str):
+            raise ScenarioError(
+                f"{key}.{name}: expected a boolean, a number or a string, got {show(v)}",
+                key=f"{key}.{name}",
+            )
+        out[str(name)] = v
+    return out
+
+
+def is_free_key(key: str) -> bool:
+    """Whether ``key`` is one of a free table's (``policy_params.<name>``), valid in ``--set`` and ``--grid``."""
+    head, dot, name = key.partition(".")
+    return bool(dot) and name.isidentifier() and typing.get_origin(key_types().get(head)) is dict
 
 
 def build(cls: type, data: Mapping[str, Any], prefix: str, base: Any = None) -> Any:
@@ -397,4 +425,7 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
 
     """
     plain: dict[str, Any] = _plain(dataclasses.asdict(scenario))
+    if not plain["policy_params"]:
+        # A scenario without them writes no empty table (its config.toml is as it was).
+        del plain["policy_params"]
     return plain

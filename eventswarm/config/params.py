@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 __all__ = [
     "AlgorithmParams",
@@ -29,7 +30,8 @@ __all__ = [
     "SwarmParams",
 ]
 
-#: Control policies a robot can run (scenario key ``policy``).
+#: The built-in policies (scenario key ``policy``); a policy may also be a
+#: controller's import path (see :mod:`eventswarm.config.policy`).
 POLICIES = ("self-guided", "random-walk", "static")
 
 #: What a fault can do (key ``kind`` of a ``[[faults]]`` table).
@@ -193,6 +195,9 @@ class Scenario:
     name: str = "scenario"
     description: str = ""
     policy: str = "self-guided"
+    #: The controller's own parameters (``[policy_params]``), checked against
+    #: what it declares (:func:`eventswarm.config.policy.policy_values`).
+    policy_params: dict[str, Any] = field(default_factory=dict)
     run: RunParams = field(default_factory=RunParams)
     swarm: SwarmParams = field(default_factory=SwarmParams)
     algorithm: AlgorithmParams = field(default_factory=AlgorithmParams)

@@ -17,7 +17,8 @@ from shapely.validation import explain_validity
 
 from eventswarm.config.bounds import check_bounds, crowding
 from eventswarm.config.convert import ScenarioError, key_types, suggest
-from eventswarm.config.params import FAULT_KINDS, POLICIES, FaultParams, Scenario
+from eventswarm.config.params import FAULT_KINDS, FaultParams, Scenario
+from eventswarm.config.policy import check_policy
 
 __all__ = ["validate_scenario"]
 
@@ -115,7 +116,6 @@ _INFINITE_OK = frozenset(
 
 #: ``dotted key -> allowed strings``.
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "policy": tuple(POLICIES),
     "clock.mode": ("sync", "async"),
     "motion.body": ("disc", "particle"),
     "radio.loss_model": ("bernoulli", "distance", "gilbert-elliott"),
@@ -436,6 +436,7 @@ def validate_scenario(scenario: Scenario) -> list[str]:
 
     """
     _check_values(scenario)
+    check_policy(scenario)  # the controller, and its own [policy_params]
     _check_geometry(scenario)
     for i, fault in enumerate(scenario.faults):
         _check_fault(scenario, fault, f"faults[{i}]")

@@ -43,6 +43,7 @@ from eventswarm.config.convert import (
     build,
     check_nesting,
     flat_keys,
+    is_free_key,
     key_types,
     parse_value,
     scenario_to_dict,
@@ -197,7 +198,7 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
         key = key.strip()
         if not key:
             raise ScenarioError(f"malformed override {item!r}: empty key")
-        if key not in keys:
+        if key not in keys and not is_free_key(key):
             raise unknown_key(key, list(keys), where=f" in override {item!r}")
         *parents, leaf = key.split(".")
         table = out

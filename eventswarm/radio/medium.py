@@ -38,7 +38,7 @@ arrays (:mod:`eventswarm.core.state`); :class:`Medium` is their Python face.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -191,18 +191,31 @@ class Medium:
 
     # -- physics ------------------------------------------------------------------
 
-    def airtime(self, kind: int) -> float:
+    def airtime(self, kind: int, payload_bits: int | None = None) -> float:
         """Time a packet of ``kind`` occupies the air [s].
 
         ``radio.preamble + bits / radio.bitrate`` when a bitrate is given, with
-        ``bits = radio.header_bits + scalars · radio.scalar_bits``; otherwise
-        ``radio.airtime``.
+        ``bits = radio.header_bits + payload_bits``; otherwise ``radio.airtime``.
+        Without ``payload_bits``, the payload of the paper's kind:
+        ``scalars · radio.scalar_bits``.
         """
         p = self.params
         if p.bitrate > 0.0:
-            bits = p.header_bits + SCALARS[kind] * p.scalar_bits
-            return p.preamble + bits / p.bitrate
+            if payload_bits is None:
+                payload_bits = SCALARS[kind] * p.scalar_bits
+            return p.preamble + (p.header_bits + payload_bits) / p.bitrate
         return p.airtime
+
+    def declare_payloads(self, bits: Sequence[int | None]) -> None:
+        """Give each packet kind the payload size of a controller's packets [bits] (None: keep it).
+
+        The airtime of kind k is then :meth:`airtime` of ``bits[k]``, for every
+        packet sent from now on.
+        """
+        for kind, payload in enumerate(bits):
+            if payload is not None:
+                self._airtime[kind] = air = self.airtime(kind, payload)
+                self.state.pf[PF.AIRTIME + kind] = air
 
     def channel_busy(self, i: int, t: float) -> bool:
         """Carrier sense: whether robot ``i`` hears a transmission on the air at ``t``."""

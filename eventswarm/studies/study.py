@@ -43,7 +43,7 @@ from typing import Any
 import tomli_w
 
 from eventswarm.config.catalog import find_builtin
-from eventswarm.config.convert import MAX_FILE_BYTES, check_nesting, parse_value
+from eventswarm.config.convert import MAX_FILE_BYTES, check_nesting, is_free_key, parse_value
 from eventswarm.config.scenario import (
     ScenarioError,
     check_seed,
@@ -249,7 +249,7 @@ def _check_key(key: str, where: str) -> None:
         raise StudyError(
             f"{where}: 'scenario' is not a grid key; list several scenario files instead"
         )
-    if key not in keys:
+    if key not in keys and not is_free_key(key):
         # The same suggestion as an unknown key of --set gets.
         raise StudyError(f"{where}: unknown key '{key}'{suggest_key(key, list(keys))}")
 

@@ -61,7 +61,7 @@ from eventswarm.radio.rules import (
     send,
 )
 
-__all__ = ["self_guided_cycle"]
+__all__ = ["count_spurious", "self_guided_cycle"]
 
 
 @kernel(inline=True)
@@ -160,15 +160,15 @@ def _beacon_cycle(s: RunState, i: int, t: float) -> tuple[int, int]:
     return Outcome.DONE, -1
 
 
-@kernel(internal=True)
-def _become_beacon(s: RunState, i: int, t: float) -> int:
-    """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
+@kernel(warm=lambda: (warm_state(), 0, 1.0))
+def count_spurious(s: RunState, i: int, t: float) -> int:
+    """Count forager ``i``, becoming a beacon at ``t``, as spurious if a beacon is within range δ.
 
-    Counts it as spurious if a beacon is within range δ although none was
-    heard in the last window, under its cause: ``channel`` (it was within
-    range of a beacon packet sent in the window, and lost it), ``motion`` (a
-    beacon in range now sent in the window while the forager was out of its
-    range) or ``other`` (no beacon in range now sent in the window).
+    Under its cause: ``channel`` (it was within range of a beacon packet sent
+    in the window, and lost it), ``motion`` (a beacon in range now sent in the
+    window while the forager was out of its range) or ``other`` (no beacon in
+    range now sent in the window). What the simulator measures, whatever
+    controller made the robot a beacon (:mod:`eventswarm.swarm.controlled`).
     Returns how many robots are within range (they are in ``s.found``).
     """
     m = neighbours(s, i)
@@ -188,6 +188,18 @@ def _become_beacon(s: RunState, i: int, t: float) -> int:
             s.pi[PI.SPURIOUS + 1] += 1
         else:
             s.pi[PI.SPURIOUS + 2] += 1
+    return m
+
+
+@kernel(internal=True)
+def _become_beacon(s: RunState, i: int, t: float) -> int:
+    """Turn forager ``i`` into a static beacon with ω = 0 and u = 0 (``eq:statetrans``, ``eq:dynbeac``).
+
+    Counted as spurious if a beacon is within range δ although none was heard
+    in the last window (:func:`count_spurious`). Returns how many robots are
+    within range (they are in ``s.found``).
+    """
+    m = count_spurious(s, i, t)
     s.speed[i] = 0.0
     s.w[i] = 0.0
     s.u[i] = 0.0

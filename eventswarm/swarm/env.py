@@ -28,10 +28,17 @@ from eventswarm.radio.rules import open_listen_window
 from eventswarm.space.arena import Arena
 from eventswarm.space.motion import Motion
 from eventswarm.space.placement import NestSpots, PlacementError
+from eventswarm.swarm.controlled import (
+    ControllerLaw,
+    make_controller,
+    mutable_roles,
+    packet_bits,
+    reads_table,
+)
 from eventswarm.swarm.cycle import self_guided_cycle
 from eventswarm.swarm.extensions import Extensions
 from eventswarm.swarm.faults import Faults
-from eventswarm.swarm.policies import COMPILED, LAWS, MUTABLE, READS, Packet, PolicyContext
+from eventswarm.swarm.policies import Packet, PolicyContext
 from eventswarm.swarm.recorder import Recorder
 from eventswarm.swarm.robot import Robot, run_clock
 
@@ -95,11 +102,13 @@ class SwarmEnv(simpy.Environment):
         self.policy_stream = PoolStream(pools, POOL.UNIFORM, POOL.NORMAL)
         self._jitter_stream = self.streams.buffered("jitter")
         self._csma_stream = self.streams.buffered("csma")
-        self._law = LAWS.get(scenario.policy)
-        self._compiled = scenario.policy in COMPILED
+        #: The run's controller (eventswarm.controllers), from the scenario's policy.
+        self.controller = make_controller(scenario)
+        self.medium.declare_payloads(packet_bits(self.controller, scenario.radio.scalar_bits))
+        self._compiled = self.controller.compiled == "self-guided"
         #: The packet kind a robot reads in each state, under this policy.
-        self._reads = READS[scenario.policy]
-        self._mutable = MUTABLE[scenario.policy]
+        self._reads = reads_table(self.controller)
+        self._mutable = mutable_roles(self.controller)
         self.robots = [Robot(i, self.state) for i in range(n)]
         self._draw_clocks()
         self.recorder = Recorder(
@@ -123,6 +132,7 @@ class SwarmEnv(simpy.Environment):
         self.context = PolicyContext(
             scenario.algorithm, self.motion, self.medium, self.state, self.policy_stream
         )
+        self._law = None if self._compiled else ControllerLaw(self.controller, self.context)
         #: Run the cycle of a robot at time t (its next one at nxt): robot_cycle(robot, t, nxt).
         #: Returns the packet still to be sent from Python, or None: under the
         #: ``self-guided`` policy the compiled cycle (:mod:`eventswarm.swarm.cycle`)
@@ -206,13 +216,16 @@ class SwarmEnv(simpy.Environment):
         sc = self.scenario
         rng = self.streams.generator("placement")
         n = sc.swarm.n
-        if sc.policy == "static":
+        ctl = self.controller
+        first = ctl.initial_role
+        speed = 0.0 if first == BEACON else sc.motion.v0
+        if ctl.placement == "scattered":
             pts = self._scatter(rng, n)
             for i in range(n):
-                self._activate(i, pts[i], float(rng.uniform(-math.pi, math.pi)), BEACON, speed=0.0)
+                self._activate(i, pts[i], float(rng.uniform(-math.pi, math.pi)), first, speed)
             return
         pending = list(range(n))
-        if sc.policy == "self-guided":
+        if ctl.initial_beacon:
             # The first robot is the initial beacon, as close to the centre
             # of the nest as it fits (|𝓑(0)| = 1).
             self._activate(0, self.arena.nest_center.copy(), 0.0, BEACON, speed=0.0)
@@ -225,7 +238,7 @@ class SwarmEnv(simpy.Environment):
                 drawn = spots.draw(min(batch, len(pending)) - placed)
                 if drawn is None:
                     break
-                self._activate(i, drawn[0], drawn[1], F1, speed=sc.motion.v0)
+                self._activate(i, drawn[0], drawn[1], first, speed)
                 placed += 1
             pending = pending[placed:]
             if pending:

@@ -509,7 +509,7 @@ def test_flat_keys_cover_all_fields() -> None:
     assert keys["policy"] is str
     assert keys["nest.center"] == tuple[float, float]
     assert keys["arena.obstacles"] == tuple[Obstacle, ...]
-    expected = {"name", "description", "policy", "faults"}
+    expected = {"name", "description", "policy", "policy_params", "faults"}
     scenario = Scenario()
     for f in dataclasses.fields(Scenario):
         if dataclasses.is_dataclass(getattr(scenario, f.name)):
@@ -567,7 +567,10 @@ def test_scenario_to_dict_is_plain() -> None:
     assert data["nest"]["center"] == [0.5, 1.25]
     assert data["arena"]["obstacles"] == [{"polygon": [[1, 1], [2, 1], [2, 2]]}]
     assert data["radio"]["capture"] == math.inf
-    assert set(data) == {f.name for f in dataclasses.fields(Scenario)}
+    # An empty [policy_params] is not written: a scenario without one reads as it did.
+    assert set(data) == {f.name for f in dataclasses.fields(Scenario)} - {"policy_params"}
+    given = scenario_to_dict(dataclasses.replace(scenario, policy_params={"hops": 3}))
+    assert given["policy_params"] == {"hops": 3}
 
     def no_tuples(value: Any) -> bool:
         if isinstance(value, dict):

@@ -476,15 +476,16 @@ def test_a_random_walker_never_becomes_a_beacon():
 # -- static robots ---------------------------------------------------------------------------
 
 
-def test_a_static_robot_broadcasts_what_it_holds_and_does_not_learn():
+def test_a_static_robot_broadcasts_a_packet_of_zeros_and_does_not_learn():
     c = world("static")
     c.place(0, MIDDLE, BEACON, 0.7)
-    c.set_beacon(0, W0, U0)
     c.hear_beacon(0, sender=1, w=(0.9, 0.9), u=((1, 0), (0, 1)))
     c.hear_forager(0, sender=2, state=F1, delta=3.0, v=(0.2, 0.0))
     out = c.step(0)
     assert out.state == BEACON and out.speed == 0.0 and out.heading == 0.7
-    assert out.kind == "beacon" and out.payload == (0.3, 0.6, 0.1, -0.2, -0.05, 0.15)
+    # A static robot holds no weights (it never learns): its beacon packet is zeros.
+    assert out.kind == "beacon" and out.payload == (0.0,) * 6
+    assert out.w == (0.0, 0.0) and out.u == ((0.0, 0.0), (0.0, 0.0))
 
 
 # -- spurious beacons by cause ---------------------------------------------------------------

@@ -72,7 +72,7 @@ def table() -> str:
                 "name": "name of the scenario (default: the file name)",
                 "description": "free text",
                 "policy": '"self-guided" (the paper) \\| "random-walk" (baseline) \\| "static" (channel studies) '
-                "\\| a controller's import path `\"module:Class\"` \\| the name of an installed "
+                '\\| a controller\'s import path `"module:Class"` \\| the name of an installed '
                 "package's entry point (group `eventswarm.controllers`); see "
                 "[controllers.md](controllers.md)",
                 "policy_params": "the controller's own parameters, a table `[policy_params]` of "

@@ -40,6 +40,7 @@ from eventswarm.metrics.trips import (
 from eventswarm.model.states import BEACON, F1, F2
 from eventswarm.radio.medium import CAUSES
 from eventswarm.rundir.files import RunResult
+from eventswarm.swarm.controlled import own_metrics
 from eventswarm.swarm.env import SwarmEnv
 
 __all__ = ["fault_free", "simulate"]
@@ -187,6 +188,8 @@ def _result(world: SwarmEnv, seed: int) -> RunResult:
     metrics = {key: values.pop(key) for key in METRIC_KEYS}
     if values:  # a value given without its row in the table
         raise RuntimeError(f"metrics without a row in config.metric_keys.METRICS: {sorted(values)}")
+    # The controller's own measures, after the table's keys, each named policy.<name>.
+    metrics.update(own_metrics(world.controller))
     robots, links = _tables(world)
     return RunResult(
         scenario=world.scenario,

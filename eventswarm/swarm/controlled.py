@@ -34,6 +34,8 @@ __all__ = [
     "ControllerLaw",
     "make_controller",
     "mutable_roles",
+    "own_metrics",
+    "own_series",
     "packet_bits",
     "reads_table",
 ]
@@ -43,6 +45,45 @@ _NONE = object()  # a robot whose memory is not made yet
 
 class ControllerError(RuntimeError):
     """A controller returned what a robot cannot do (an unknown role, a packet of no declared kind)."""
+
+
+#: The prefix of a controller's own keys in metrics.json and columns of the time series.
+PREFIX = "policy."
+
+
+def _own(values: Any, what: str, controller: Controller) -> dict[str, Any]:
+    """Return a controller's own values keyed ``policy.<name>``; ControllerError for what cannot be stored."""
+    out: dict[str, Any] = {}
+    for name, value in dict(values).items():
+        if not isinstance(name, str) or not name.replace(".", "_").isidentifier():
+            raise ControllerError(
+                f"{type(controller).__qualname__}.{what}: {name!r} is not a name (letters, "
+                "digits, _ and .)"
+            )
+        if value is not None and not isinstance(value, bool | int | float):
+            raise ControllerError(
+                f"{type(controller).__qualname__}.{what}: {name} is a "
+                f"{type(value).__name__}, not a number"
+            )
+        if isinstance(value, float) and not math.isfinite(value):
+            value = None  # metrics.json holds null where a measure is undefined
+        out[PREFIX + name] = value
+    return out
+
+
+def own_metrics(controller: Controller) -> dict[str, Any]:
+    """Return the controller's own measures at the end of a run, as ``policy.<name>`` keys."""
+    values = controller.metrics()
+    return _own(values, "metrics", controller) if values else {}
+
+
+def own_series(controller: Controller) -> dict[str, float]:
+    """Return the controller's own values at a sample time, as ``policy.<name>`` columns."""
+    values = controller.series()
+    if not values:
+        return {}
+    out = _own(values, "series", controller)
+    return {k: math.nan if v is None else float(v) for k, v in out.items()}
 
 
 def make_controller(scenario: Scenario) -> Controller:

@@ -32,6 +32,7 @@ from eventswarm.swarm.controlled import (
     ControllerLaw,
     make_controller,
     mutable_roles,
+    own_series,
     packet_bits,
     reads_table,
 )
@@ -114,6 +115,7 @@ class SwarmEnv(simpy.Environment):
         self.recorder = Recorder(
             self, scenario, self.arena, self.streams, self.state, self.motion, self.medium
         )
+        self.recorder.series = lambda: own_series(self.controller)
         self.cycles = 0
         self.extensions = (
             Extensions(

@@ -11,7 +11,7 @@ range δ of each beacon. Metrics are computed from these by
 from __future__ import annotations
 
 import math
-from collections.abc import Generator
+from collections.abc import Callable, Generator, Mapping
 from typing import Any
 
 import numpy as np
@@ -90,6 +90,8 @@ class Recorder:
         self.beacon_kind: list[int] = []
         self.beacon_xy: list[tuple[float, float]] = []
         self.rows: list[dict[str, Any]] = []
+        #: The controller's own columns of a sample (``policy.<name>``), or None.
+        self.series: Callable[[], Mapping[str, float]] | None = None
         self.snapshots: list[dict[str, np.ndarray]] = []
         self.snapshot_t: list[float] = []
         self._norm: dict[int, float] = {}
@@ -264,6 +266,8 @@ class Recorder:
             "beacons_spurious_other": other,
         }
         row.update(self.medium.counters())
+        if self.series is not None:
+            row.update(self.series())
         self.rows.append(row)
 
     def snapshot(self) -> None:

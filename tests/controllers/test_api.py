@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 from helpers import scenario
+from helpers.user_controller import write_user_controller
 
 import eventswarm as es
 from eventswarm.controllers import F1, Action, Controller, Heard, PacketKind
@@ -17,31 +17,14 @@ from eventswarm.controllers.examples.wall_walker import PING, WallWalker
 from eventswarm.core.state import PF
 from eventswarm.swarm.env import SwarmEnv
 
-#: A user's controller module, as a file of its own (not part of the package).
-USER_MODULE = textwrap.dedent(
-    """
-    from eventswarm.controllers import F1, F2, Action, Controller, PacketKind, Param
-
-    HELLO = PacketKind("hello", ("hops",), size_bytes=3)
-
-    class Hello(Controller):
-        packets = (HELLO,)
-        reads = {F1: "hello", F2: "hello"}
-        params = (Param("gain", float, 1.0, low=0.0, high=2.0), Param("label", str, "a"))
-
-        def cycle(self, inputs):
-            return Action(turn=0.1 * self.policy_params["gain"], send=HELLO(hops=len(inputs.heard)))
-    """
-)
-
 
 @pytest.fixture
 def user_module(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> str:
     """A controller module in a folder on sys.path (as PYTHONPATH would put it); its import path."""
     name = f"user_ctl_{tmp_path.name.replace('-', '_')}"
-    (tmp_path / f"{name}.py").write_text(USER_MODULE, encoding="utf-8")
+    path = write_user_controller(tmp_path, name)
     monkeypatch.syspath_prepend(str(tmp_path))
-    yield f"{name}:Hello"
+    yield path
     sys.modules.pop(name, None)
 
 
@@ -92,6 +75,14 @@ def test_a_user_controller_runs_by_import_path(user_module: str) -> None:
     assert m["radio.delivered"] > 0
     # No beacon ever: the controller keeps its foragers.
     assert m["beacons.final"] == 0 and m["foragers.final"] == 12
+    # Its own measures: after the table's keys, named policy.<name>.
+    assert list(m)[-2:] == ["policy.gain", "policy.heard"]
+    assert m["policy.gain"] == 1.0
+    assert 0 < m["policy.heard"] <= m["radio.delivered"]
+    series = result.timeseries["policy.heard"]
+    assert series.is_monotonic_increasing and series.iloc[-1] <= m["policy.heard"]
+    # The weights of a controller whose beacons show none are null.
+    assert m["weights.fixed_point"] is None
 
 
 def test_user_packets_last_what_their_declared_size_takes_on_the_air(user_module: str) -> None:

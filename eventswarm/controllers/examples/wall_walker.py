@@ -38,5 +38,9 @@ class WallWalker(Controller):
         return Action(turn=turn, send=PING(count=mem["heard"]))
 
     def metrics(self) -> dict[str, float]:
-        """``policy.heard_mean``: pings heard per robot over the run."""
+        """``policy.heard_mean`` of ``metrics.json``: pings heard per robot over the run."""
         return {"heard_mean": sum(m["heard"] for m in self.heard) / max(1, len(self.heard))}
+
+    def series(self) -> dict[str, float]:
+        """``policy.heard_mean`` of the time series: the same, so far."""
+        return self.metrics()

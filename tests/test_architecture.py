@@ -44,6 +44,7 @@ ALLOWED = {
     "studies": {"core", "model", "config", "metrics", "run", "rundir"},
     "cli": {
         "core",
+        "controllers",
         "model",
         "config",
         "space",

@@ -18,6 +18,7 @@ from eventswarm.cli.run import run, scenarios, validate
 from eventswarm.cli.studies import plot, sweep
 from eventswarm.cli.viewers import animate, graph, view
 from eventswarm.config.scenario import ScenarioError
+from eventswarm.controllers import ControllerError
 from eventswarm.space.placement import PlacementError
 from eventswarm.studies.lock import LockError
 from eventswarm.studies.study import StudyError
@@ -46,6 +47,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         )
     except (ScenarioError, PlacementError, StudyError, SweepError, LockError) as exc:
         fail(str(exc))
+    except ControllerError as exc:  # a user's controller failed in the run (its own code)
+        fail(" ".join(str(exc).split()))
     except click.exceptions.Abort:
         fail("interrupted", status=130)
     except click.ClickException as exc:

@@ -57,7 +57,13 @@ METRICS: tuple[Metric, ...] = (
         "entropy of the root `numpy.random.SeedSequence`: every random stream derives from it",
     ),
     Metric("scenario", "", "scenario", "scenario name"),
-    Metric("policy", "", "policy", "`self-guided`, `random-walk` or `static`"),
+    Metric(
+        "policy",
+        "",
+        "policy",
+        "`self-guided`, `random-walk`, `static`, or the controller's import path or entry-point "
+        "name (`docs/controllers.md`)",
+    ),
     Metric("n", "", None, "N, robots in the swarm"),
     Metric("duration", "s", None, "T, simulated horizon [s]"),
     Metric(
@@ -200,8 +206,8 @@ METRICS: tuple[Metric, ...] = (
         "",
         "arrivals at 𝒮 or 𝒯",
         "foragers' arrivals: state switches F₁→F₂ in 𝒯 and F₂→F₁ in 𝒮 over the whole run "
-        "(`round_trips` counts those after t_conv, halved); `null` for policies without "
-        "rewards (`random-walk`, `static`)",
+        "(`round_trips` counts those after t_conv, halved); counted by the compiled "
+        "`self-guided` policy from the packets it prepares: `null` for every other controller",
     ),
     Metric(
         "rewards.paid",
@@ -246,7 +252,8 @@ METRICS: tuple[Metric, ...] = (
         "fixed point ω* = r/(1 − λ)",
         "ω* = r/(1 − λ), the fixed point of the weight update `eq:wupdate` linearised in a "
         "goal region (Δ = r + λω; `eventswarm.model.equations.weight_fixed_point`); 5 for "
-        "Table I's r = 1, λ = 0.8; `null` for λ = 1 or for policies without weights",
+        "Table I's r = 1, λ = 0.8; `null` for λ = 1 or for a controller whose beacons show no "
+        "weights (`Controller.shows_weights`)",
     ),
     Metric(
         "weights.time_constant_s",

@@ -16,6 +16,7 @@ from __future__ import annotations
 from eventswarm.controllers.api import (
     Action,
     Controller,
+    ControllerError,
     Draws,
     Heard,
     Inputs,
@@ -31,6 +32,7 @@ __all__ = [
     "F2",
     "Action",
     "Controller",
+    "ControllerError",
     "Draws",
     "Heard",
     "Inputs",

@@ -22,8 +22,7 @@ from __future__ import annotations
 import collections
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, NamedTuple, Protocol
 
 import numpy as np
 
@@ -38,6 +37,7 @@ __all__ = [
     "ROLES",
     "Action",
     "Controller",
+    "ControllerError",
     "Draws",
     "Heard",
     "Inputs",
@@ -55,6 +55,10 @@ MAX_KINDS = 2
 MAX_FIELDS = 6
 #: Where robots start: released from the nest in batches, or scattered over the free space.
 PLACEMENTS = ("nest", "scattered")
+
+
+class ControllerError(RuntimeError):
+    """A controller failed in a run: it raised, or returned what a robot cannot do (one line)."""
 
 
 class Draws(Protocol):
@@ -125,9 +129,10 @@ class PacketKind:
         return f"PacketKind({self.name!r}, {self.fields!r}, size_bytes={self.size_bytes!r})"
 
 
-@dataclass(frozen=True, slots=True)
-class Heard:
+class Heard(NamedTuple):
     """One packet a robot received in its last window, and what the radio attaches to it.
+
+    A named tuple (made once per packet heard: it must be cheap).
 
     Attributes
     ----------
@@ -154,11 +159,11 @@ class Heard:
         return str(self.payload._packet_kind.name)
 
 
-@dataclass(frozen=True, slots=True)
-class Inputs:
+class Inputs(NamedTuple):
     """What a robot knows at one cycle: what it heard, its own state, its sensors, its draws.
 
-    No position: a robot knows whether it is in 𝒮 or 𝒯, whether it touches a
+    A named tuple, made once per cycle. No position: a robot knows whether it is in 𝒮 or 𝒯,
+    whether it touches a
     wall or an obstacle, its heading and speed, and its average velocity since
     its previous cycle (odometry), as the paper's robots do.
 
@@ -204,9 +209,10 @@ class Inputs:
     draws: Draws
 
 
-@dataclass(frozen=True, slots=True)
-class Action:
+class Action(NamedTuple):
     """What a robot does after a cycle; every field left None keeps what it was.
+
+    A named tuple, made once per cycle (``Action(turn=0.1, send=packet)``).
 
     Attributes
     ----------

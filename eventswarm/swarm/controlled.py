@@ -19,7 +19,16 @@ from typing import Any
 
 from eventswarm.config.params import Scenario
 from eventswarm.config.policy import policy_values, resolve_policy
-from eventswarm.controllers.api import MAX_KINDS, ROLES, Action, Controller, Heard, Inputs
+from eventswarm.controllers.api import (
+    MAX_KINDS,
+    ROLES,
+    Action,
+    Controller,
+    ControllerError,
+    Heard,
+    Inputs,
+)
+from eventswarm.core import jit
 from eventswarm.core.state import PF, QF, QI
 from eventswarm.model import equations
 from eventswarm.model.states import BEACON, F1, F2, INACTIVE
@@ -30,7 +39,6 @@ from eventswarm.swarm.policies import Packet, PolicyContext
 from eventswarm.swarm.robot import Robot
 
 __all__ = [
-    "ControllerError",
     "ControllerLaw",
     "make_controller",
     "mutable_roles",
@@ -41,10 +49,6 @@ __all__ = [
 ]
 
 _NONE = object()  # a robot whose memory is not made yet
-
-
-class ControllerError(RuntimeError):
-    """A controller returned what a robot cannot do (an unknown role, a packet of no declared kind)."""
 
 
 #: The prefix of a controller's own keys in metrics.json and columns of the time series.
@@ -71,15 +75,27 @@ def _own(values: Any, what: str, controller: Controller) -> dict[str, Any]:
     return out
 
 
+def _call(controller: Controller, what: str, *args: Any, where: str = "") -> Any:
+    """Call the controller's method ``what``; what it raises becomes one ControllerError line."""
+    try:
+        return getattr(controller, what)(*args)
+    except ControllerError:
+        raise
+    except Exception as exc:  # the user's code: whatever it raises, said in one line
+        raise ControllerError(
+            f"{type(controller).__qualname__}.{what} raised {type(exc).__name__}: {exc}{where}"
+        ) from exc
+
+
 def own_metrics(controller: Controller) -> dict[str, Any]:
     """Return the controller's own measures at the end of a run, as ``policy.<name>`` keys."""
-    values = controller.metrics()
+    values = _call(controller, "metrics")
     return _own(values, "metrics", controller) if values else {}
 
 
 def own_series(controller: Controller) -> dict[str, float]:
     """Return the controller's own values at a sample time, as ``policy.<name>`` columns."""
-    values = controller.series()
+    values = _call(controller, "series")
     if not values:
         return {}
     out = _own(values, "series", controller)
@@ -133,6 +149,10 @@ class ControllerLaw:
         self._reads = reads_table(controller)
         self._types = {k.type: n for n, k in enumerate(controller.packets)}
         self._kinds = [k.type for k in controller.packets]
+        self._sizes = [len(k.fields) for k in controller.packets]
+        # Called at every cycle: numba's entry points, without its dispatch (jit.direct).
+        self._drain = jit.direct(rules.drain)
+        self._release = jit.direct(rules.release)
         a = ctx.algorithm
         self._cap = {role: a.max_signals if role in controller.capped else 0 for role in ROLES}
         self._cap_first = a.cap_policy == "first"
@@ -141,24 +161,25 @@ class ControllerLaw:
 
     def _heard(self, i: int, t: float, role: int) -> tuple[Heard, ...]:
         """Drain robot ``i``'s buffer (every reception that ended is settled); return what it reads."""
-        view = self._ctx.medium.view
-        s = view.ready()
+        s = self._ctx.medium.view.ready()
         kind = self._reads[role]
-        rows = rules.drain(s, i, t, kind, self._cap[role], self._cap_first)
+        rows = self._drain(s, i, t, kind, self._cap[role], self._cap_first)
         if rows.size == 0:
             return ()
         state = self._ctx.state
-        make = self._kinds[kind]
-        out = []
+        make = self._kinds[kind]._make
+        # Read every row at once (a robot may hear dozens of packets a window), then give
+        # the rows back.
+        f = state.qf[rows]
+        payloads = f[:, QF.PAYLOAD : QF.PAYLOAD + self._sizes[kind]].tolist()
+        senders = state.qi[rows, QI.SENDER].tolist()
+        out = tuple(
+            map(Heard, map(make, payloads), senders, f[:, QF.T0].tolist(), f[:, QF.MU].tolist())
+        )
+        release = self._release
         for q in rows.tolist():
-            f = state.qf[q]
-            size = int(state.qi[q, QI.LEN])
-            payload = make(*f[QF.PAYLOAD : QF.PAYLOAD + size].tolist())
-            out.append(
-                Heard(payload, int(state.qi[q, QI.SENDER]), float(f[QF.T0]), float(f[QF.MU]))
-            )
-            rules.release(s, q)
-        return tuple(out)
+            release(s, q)
+        return out
 
     def __call__(self, ctx: PolicyContext, robot: Robot, t: float) -> tuple[Packet, int]:
         """Run one cycle of ``robot`` at ``t``."""
@@ -168,7 +189,7 @@ class ControllerLaw:
         heard = self._heard(i, t, role) if s.head[i] >= 0 else ()
         memory = self._memory[i]
         if memory is _NONE:
-            memory = self._memory[i] = self.controller.memory(i)
+            memory = self._memory[i] = _call(self.controller, "memory", i)
         x, y = s.pos[i].tolist()
         pf = s.pf
         now = float(s.motion_time[0])
@@ -198,7 +219,13 @@ class ControllerLaw:
             memory=memory,
             draws=ctx.rng,
         )
-        action = self.controller.cycle(inputs)
+        try:
+            action = self.controller.cycle(inputs)
+        except Exception as exc:  # the user's code: said in one line, the traceback chained
+            raise ControllerError(
+                f"{type(self.controller).__qualname__}.cycle raised {type(exc).__name__}: "
+                f"{exc} (robot {i}, t = {t:g} s)"
+            ) from exc
         return self._apply(action, i, t, role, heading)
 
     def _apply(

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import scenario
+from helpers import ROOT, scenario
 from helpers.user_controller import write_user_controller
 
 import eventswarm as es
@@ -101,3 +102,14 @@ def test_user_packets_last_what_their_declared_size_takes_on_the_air(user_module
     bits = 48 + 6 * paper.radio.scalar_bits
     base = SwarmEnv(paper, seed=0).state.pf[PF.AIRTIME]
     assert base == pytest.approx(paper.radio.preamble + bits / 250000, rel=1e-15)
+
+
+def test_the_docs_minimal_controller_is_the_shipped_example_and_its_test_runs() -> None:
+    doc = (ROOT / "docs" / "controllers.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", doc, flags=re.S)
+    source = (ROOT / "eventswarm" / "controllers" / "examples" / "wall_walker.py").read_text(
+        encoding="utf-8"
+    )
+    assert source in blocks and len(source.splitlines()) <= 40
+    testing = next(b for b in blocks if "one_cycle(WallWalker" in b)
+    exec(testing.replace("mypkg.walker", "eventswarm.controllers.examples.wall_walker"), {})

@@ -31,6 +31,7 @@ from eventswarm.config.policy import Param
 from eventswarm.model.states import BEACON, F1, F2
 
 __all__ = [
+    "COMPILED",
     "MAX_FIELDS",
     "MAX_KINDS",
     "PLACEMENTS",
@@ -55,6 +56,8 @@ MAX_KINDS = 2
 MAX_FIELDS = 6
 #: Where robots start: released from the nest in batches, or scattered over the free space.
 PLACEMENTS = ("nest", "scattered")
+#: The compiled kernels a controller may name (``Controller.compiled``): the one fast path.
+COMPILED = (None, "self-guided")
 
 
 class ControllerError(RuntimeError):
@@ -269,6 +272,8 @@ def _declaration_problem(cls: type) -> str | None:
         return f"placement: must be one of {PLACEMENTS}, got {cls.placement!r}"  # type: ignore[attr-defined]
     if cls.initial_role not in ROLES:  # type: ignore[attr-defined]
         return f"initial_role: must be BEACON, F1 or F2, got {cls.initial_role!r}"  # type: ignore[attr-defined]
+    if cls.compiled not in COMPILED:  # type: ignore[attr-defined]
+        return f"compiled: must be one of {COMPILED}, got {cls.compiled!r}"  # type: ignore[attr-defined]
     params = cls.params  # type: ignore[attr-defined]
     if not all(isinstance(p, Param) for p in params):
         return "params: every one must be a Param"

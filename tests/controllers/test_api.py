@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import ROOT, scenario
+from helpers import ROOT, cli, scenario
 from helpers.user_controller import write_user_controller
 
 import eventswarm as es
@@ -113,3 +113,18 @@ def test_the_docs_minimal_controller_is_the_shipped_example_and_its_test_runs() 
     assert source in blocks and len(source.splitlines()) <= 40
     testing = next(b for b in blocks if "one_cycle(WallWalker" in b)
     exec(testing.replace("mypkg.walker", "eventswarm.controllers.examples.wall_walker"), {})
+
+
+def test_a_user_controller_runs_on_the_command_line_and_in_the_view(
+    user_module: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("plotly")
+    out = tmp_path / "run"
+    args = ["--set", f"policy={user_module}", "--set", "swarm.n=8", "--set", "run.duration=10"]
+    code, text, err = cli(capsys, "run", "paper-open", *args, "--out", out, "--no-picture")
+    assert code == 0, err
+    assert es.read_run(out).metrics["policy"] == user_module
+    code, text, err = cli(capsys, "view", out)
+    assert code == 0, err
+    page = (out / "view.html").read_text(encoding="utf-8")
+    assert user_module in page  # the page's title names the run's policy

@@ -7,11 +7,13 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import cli, scenario
 
 import eventswarm as es
 from eventswarm.controllers import F1, ControllerError
+from eventswarm.swarm.controlled import ControllerLaw
 from eventswarm.swarm.env import SwarmEnv
 
 #: Controllers that do what a robot cannot, each in one class of one module.
@@ -121,3 +123,18 @@ def test_a_robot_is_handed_its_own_state_and_what_it_heard(module: str) -> None:
         assert stopped and all(x.speed == 0.0 and x.velocity == (0.0, 0.0) for x in stopped)
         moving = [x for x in mine if 1.5 < x.t <= 5.0]
         assert all(x.speed == sc.motion.v0 and x.velocity != (0.0, 0.0) for x in moving)
+
+
+def test_bumped_is_within_motion_sense_of_a_wall_or_an_obstacle(module: str) -> None:
+    # paper-obstacle: walls at x = 0 and the obstacle's edges; disc bodies of radius d/2.
+    sc = scenario("paper-obstacle", f"policy={module}:Records", "swarm.n=4")
+    env = SwarmEnv(sc, seed=0)
+    law = ControllerLaw(env.controller, env.context)
+    robot = env.robots[0]
+    gap = sc.motion.sense
+    radius = sc.motion.diameter / 2
+    for x, expect in ((radius + 0.9 * gap, True), (radius + 1.1 * gap, False)):
+        env.motion.place(0, np.array([x, 1.0]), 0.0, 0.0)
+        env.state.role[0] = F1
+        law(env.context, robot, 1.0)
+        assert env.controller.seen[-1].bumped is expect, x

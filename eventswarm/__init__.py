@@ -17,6 +17,9 @@ The public API (see ``docs/api.md``):
     What :func:`sweep` raises when runs failed; it holds the results table.
 :data:`INACTIVE`, :data:`BEACON`, :data:`F1`, :data:`F2`
     The state codes of a run's trip log and snapshots.
+:class:`Controller`, :class:`PacketKind`, :class:`Param`, :class:`Inputs`, :class:`Heard`, :class:`Action`, :func:`one_cycle`
+    A robot controller of one's own (:mod:`eventswarm.controllers`,
+    ``docs/controllers.md``).
 
 For the analysis of recorded runs (as the scripts of ``analysis/`` use it):
 
@@ -47,7 +50,13 @@ __all__ = [
     "F1",
     "F2",
     "INACTIVE",
+    "Action",
     "Arena",
+    "Controller",
+    "Heard",
+    "Inputs",
+    "PacketKind",
+    "Param",
     "RunResult",
     "RunsFailedError",
     "Scenario",
@@ -60,6 +69,7 @@ __all__ = [
     "load_run",
     "load_scenario",
     "measures",
+    "one_cycle",
     "plot_state",
     "read_run",
     "recovery",
@@ -88,6 +98,10 @@ _ANALYSIS: dict[str, tuple[str, str | None]] = {
     "study_summary": ("eventswarm.figures.study", "summarise"),
     "trips": ("eventswarm.metrics.trips", None),
 }
+#: The controller API's names, loaded from eventswarm.controllers (without the simulator).
+_CONTROLLERS = frozenset(
+    {"Action", "Controller", "Heard", "Inputs", "PacketKind", "Param", "one_cycle"}
+)
 
 if TYPE_CHECKING:
     from eventswarm.api import (
@@ -103,6 +117,15 @@ if TYPE_CHECKING:
         simulate,
         sweep,
         write_run,
+    )
+    from eventswarm.controllers import (
+        Action,
+        Controller,
+        Heard,
+        Inputs,
+        PacketKind,
+        Param,
+        one_cycle,
     )
     from eventswarm.figures.animation import animate_run
     from eventswarm.figures.graph import draw_beacon_graph
@@ -122,6 +145,8 @@ def __getattr__(name: str) -> Any:
         module, attribute = _ANALYSIS[name]
         loaded = importlib.import_module(module)
         return loaded if attribute is None else getattr(loaded, attribute)
+    if name in _CONTROLLERS:
+        return getattr(importlib.import_module("eventswarm.controllers"), name)
     if name in __all__:
         return getattr(importlib.import_module("eventswarm.api"), name)
     raise AttributeError(f"module 'eventswarm' has no attribute {name!r}")

@@ -20,18 +20,31 @@ ALLOWED = {
     "core": set(),
     "model": {"core"},
     "config": {"core"},
+    # The public controller API: what a user's controller imports.
+    "controllers": {"core", "model", "config"},
     "space": {"core", "model", "config"},
     "radio": {"core", "model", "config", "space"},
     "metrics": {"core", "model", "config"},
-    "swarm": {"core", "model", "config", "space", "radio", "metrics"},
+    "swarm": {"core", "model", "config", "space", "radio", "metrics", "controllers"},
     # The run directory: a run's files written whole and read back, its manifest, the swap.
     "rundir": {"core", "config"},
-    "run": {"core", "model", "config", "space", "radio", "metrics", "swarm", "rundir"},
+    "run": {
+        "core",
+        "model",
+        "config",
+        "space",
+        "radio",
+        "metrics",
+        "controllers",
+        "swarm",
+        "rundir",
+    },
     "graph": {"core", "model", "config", "space", "metrics", "rundir"},
     "figures": {"core", "model", "config", "space", "metrics", "graph", "rundir", "studies"},
     "studies": {"core", "model", "config", "metrics", "run", "rundir"},
     "cli": {
         "core",
+        "controllers",
         "model",
         "config",
         "space",
@@ -47,7 +60,18 @@ ALLOWED = {
     "view": {"core", "model", "config", "space", "metrics", "graph", "rundir"},
     # eventswarm.write_run draws final.png with figures.state (imported when it draws);
     # the names for the analysis of runs come from graph, metrics, space and figures.
-    "api": {"config", "model", "run", "rundir", "studies", "figures", "graph", "metrics", "space"},
+    "api": {
+        "config",
+        "model",
+        "controllers",
+        "run",
+        "rundir",
+        "studies",
+        "figures",
+        "graph",
+        "metrics",
+        "space",
+    },
     "scenarios": set(),
 }
 

@@ -31,6 +31,7 @@ TOOLS = {
     "bit_identity.py",
     "channel_aloha.py",
     "compile_profile.py",
+    "controller_cost.py",
     "docblock.py",
     "floor.py",
     "lockstep.py",

@@ -1,0 +1,238 @@
+"""The hop-count gradient swarm against the self-guided one under loss and collisions (docs/controllers.md).
+
+Usage::
+
+    python analysis/hop_count_study.py [--out runs/hop-count-study] [--workers 2] [--repeats 3] [--docs]
+
+Sweeps ``scenarios/hop-count-study.toml`` into ``--out`` (resumable: runs already there are
+not run again): ``paper-obstacle`` with N = 157, T = 400 s, Bernoulli loss 0 to 0.4, with no
+airtime and with 10 ms per packet (collisions and half-duplex on), under the compiled
+``self-guided`` policy and the example ``HopCount`` controller. Writes the means per point
+(``docs/data/hop-count-study.csv``), a figure of the forager navigation delay, the beacons
+and the delivery ratio against the loss (``docs/img/hop-count-study.png``), and the
+``hop-count-study`` and ``hop-count-claims`` blocks of ``docs/controllers.md``.
+
+Then times a robot's cycle under each controller (``paper-obstacle``, seed 0, T = 100 s, the
+three alternated ``--repeats`` times after an untimed warm-up): ``time.perf_counter`` around
+the environment's ``robot_cycle`` and the medium's ``broadcast`` (a Python controller's packet
+is sent after its cycle; the compiled cycle sends its own), into the ``hop-count-cost`` block.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
+from study_runs import sweep_shipped  # noqa: E402
+
+import eventswarm as es  # noqa: E402
+from eventswarm.swarm.env import SwarmEnv  # noqa: E402
+
+STUDY = "hop-count-study.toml"
+HOP = "eventswarm.controllers.examples.hop_count:HopCount"
+NAMES = {"self-guided": "self-guided", HOP: "hop-count"}
+COST = (
+    ("`self-guided` (compiled)", "self-guided"),
+    ("`SelfGuidedPython` (the API)", "eventswarm.controllers.self_guided_python:SelfGuidedPython"),
+    ("`HopCount` (the API)", HOP),
+)
+PAGE = "docs/controllers.md"
+
+
+def point_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """Means over the seeds of every point (channel, loss, controller)."""
+    runs = runs.assign(controller=runs["policy"].map(NAMES))
+    return (
+        runs.groupby(["grid", "radio.loss", "controller"])
+        .agg(
+            delivery_ratio=("radio.delivery_ratio", "mean"),
+            collided=("radio.collided", "mean"),
+            in_range=("radio.in_range", "mean"),
+            delay=("navigation_delay.foragers", "mean"),
+            delay_min=("navigation_delay.foragers", "min"),
+            delay_max=("navigation_delay.foragers", "max"),
+            round_trips=("round_trips", "mean"),
+            t_conv=("t_conv", "mean"),
+            beacons=("beacons.final", "mean"),
+            spurious=("beacons.spurious", "mean"),
+            with_round_trip=("t_conv", "count"),
+            runs=("seed", "count"),
+        )
+        .reset_index()
+    )
+
+
+def _num(x: float, digits: int = 1) -> str:
+    return "–" if math.isnan(x) else f"{x:.{digits}f}"
+
+
+def table_text(table: pd.DataFrame) -> str:
+    """The study's table, one row per point."""
+    seeds = sorted(set(table["runs"]))
+    lines = [
+        f"Means over {' or '.join(str(s) for s in seeds)} seeds (`paper-obstacle`, N = 157, "
+        "T = 400 s; delay: `navigation_delay.foragers`, [min, max] over the seeds):",
+        "",
+        "| channel | loss | controller | delivery ratio | navigation delay [s] | round trips "
+        "| t_conv [s] | beacons | spurious |",
+        "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    order = table.sort_values(["grid", "radio.loss", "controller"], ascending=[False, True, False])
+    for _, r in order.iterrows():
+        lines.append(
+            f"| {r['grid']} | {r['radio.loss']:g} | {r['controller']} | {r['delivery_ratio']:.3f} "
+            f"| {_num(r['delay'])} [{_num(r['delay_min'])}, {_num(r['delay_max'])}] "
+            f"| {r['round_trips']:.1f} | {_num(r['t_conv'])} | {r['beacons']:.1f} "
+            f"| {r['spurious']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def claims_text(table: pd.DataFrame) -> str:
+    """The comparisons the page makes, worded from the table."""
+    t = table.set_index(["grid", "radio.loss", "controller"])
+    out = []
+    for grid in sorted(set(table["grid"]), reverse=True):
+        losses = sorted(set(table[table["grid"] == grid]["radio.loss"]))
+        lo, hi = losses[0], losses[-1]
+        parts = []
+        for loss in (lo, hi):
+            sg, hc = t.loc[(grid, loss, "self-guided")], t.loc[(grid, loss, "hop-count")]
+            parts.append(
+                f"at loss {loss:g} the hop-count swarm's delay is {hc['delay'] / sg['delay']:.2f} "
+                f"times the self-guided one's ({_num(hc['delay'])} s against {_num(sg['delay'])} s; "
+                f"round trips {hc['round_trips']:.0f} against {sg['round_trips']:.0f}, first round "
+                f"trip at {_num(hc['t_conv'])} s against {_num(sg['t_conv'])} s)"
+            )
+        growth = {
+            c: t.loc[(grid, hi, c)]["delay"] / t.loc[(grid, lo, c)]["delay"]
+            for c in ("self-guided", "hop-count")
+        }
+        out.append(
+            f"- {grid}: {parts[0]}; {parts[1]}. From loss {lo:g} to {hi:g} the delay grows "
+            f"{growth['self-guided']:.2f}-fold under self-guided and {growth['hop-count']:.2f}-fold "
+            "under hop-count."
+        )
+    return "\n".join(out)
+
+
+def figure(table: pd.DataFrame, path: Path) -> None:
+    """Delay, beacons and delivery ratio against the loss: one line per controller and channel."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    panels = (
+        ("delay", "forager navigation delay [s]"),
+        ("beacons", "beacons at T"),
+        ("delivery_ratio", "delivery ratio"),
+    )
+    colours = {"self-guided": "tab:blue", "hop-count": "tab:orange"}
+    styles = {"no airtime": "-", "airtime 10 ms": "--"}
+    for ax, (col, label) in zip(axes, panels, strict=True):
+        for (grid, ctl), g in table.groupby(["grid", "controller"]):
+            g = g.sort_values("radio.loss")
+            ax.plot(
+                g["radio.loss"],
+                g[col],
+                styles.get(str(grid), ":"),
+                marker="o",
+                color=colours[str(ctl)],
+                label=f"{ctl}, {grid}",
+            )
+        ax.set_xlabel("radio.loss")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("paper-obstacle, N = 157, T = 400 s: self-guided against hop-count")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _timed(fn: Any, total: list[float]) -> Any:
+    def timed(*args: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            total[0] += time.perf_counter() - t0
+
+    return timed
+
+
+def measure(policy: str, duration: float) -> tuple[int, float, float]:
+    """Return the cycles of one run, its µs per cycle in the cycle (and its send), and in all."""
+    sc, _ = es.load_scenario("paper-obstacle", [f"policy={policy}", f"run.duration={duration}"])
+    wall = time.perf_counter()
+    env = SwarmEnv(sc, seed=0)
+    spent = [0.0]
+    # The clocks pick robot_cycle and the medium up when the robots are released.
+    env.robot_cycle = _timed(env.robot_cycle, spent)
+    env.medium.broadcast = _timed(env.medium.broadcast, spent)  # type: ignore[method-assign]
+    env.run(until=duration)
+    wall = time.perf_counter() - wall
+    return env.cycles, 1e6 * spent[0] / env.cycles, 1e6 * wall / env.cycles
+
+
+def cost_text(duration: float, repeats: int) -> str:
+    """The cost table: µs per cycle of each controller, alternated runs, medians."""
+    for _, policy in COST:
+        measure(policy, min(duration, 10.0))  # warm-up: kernels loaded, modules imported
+    runs: dict[str, list[tuple[int, float, float]]] = {p: [] for _, p in COST}
+    for _ in range(repeats):
+        for _, policy in COST:
+            runs[policy].append(measure(policy, duration))
+    base = statistics.median(r[1] for r in runs["self-guided"])
+    rows = [
+        "| controller | cycles | µs per cycle (cycle and its send) | × compiled "
+        "| µs per cycle (whole run) |",
+        "| --- | ---: | ---: | ---: | ---: |",
+    ]
+    for label, policy in COST:
+        cycle = statistics.median(r[1] for r in runs[policy])
+        whole = statistics.median(r[2] for r in runs[policy])
+        rows.append(
+            f"| {label} | {runs[policy][0][0]:,} | {cycle:.1f} | {cycle / base:.1f} | {whole:.1f} |"
+        )
+    return "\n".join(rows) + (
+        f"\n\n`paper-obstacle` (N = 100), seed 0, T = {duration:g} s, median of {repeats} "
+        "alternated runs (`python analysis/hop_count_study.py --docs`); timed on a machine "
+        "shared with other work, so read the ratios rather than the microseconds."
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("runs/hop-count-study"))
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes")
+    ap.add_argument("--repeats", type=int, default=3, help="alternated runs of the cost table")
+    ap.add_argument("--duration", type=float, default=100.0, help="T of the cost runs [s]")
+    add_output_options(ap, "hop-count-study")
+    args = ap.parse_args()
+    root = output_root(args)
+    table = point_table(sweep_shipped(STUDY, args.out, args.workers))
+    table.to_csv(root / "docs" / "data" / "hop-count-study.csv", index=False)
+    figure(table, root / "docs" / "img" / "hop-count-study.png")
+    page = doc(root, PAGE)
+    text = table_text(table)
+    print(text)
+    replace_block(page, "hop-count-study", text)
+    claims = claims_text(table)
+    print(claims)
+    replace_block(page, "hop-count-claims", claims)
+    cost = cost_text(args.duration, args.repeats)
+    print(cost)
+    replace_block(page, "hop-count-cost", cost)
+    print(f"wrote {page}")
+
+
+if __name__ == "__main__":
+    main()

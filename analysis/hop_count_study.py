@@ -8,8 +8,8 @@ Sweeps ``scenarios/hop-count-study.toml`` into ``--out`` (resumable: runs alread
 not run again): ``paper-obstacle`` with N = 157, T = 400 s, Bernoulli loss 0 to 0.4, with no
 airtime and with 10 ms per packet (collisions and half-duplex on), under the compiled
 ``self-guided`` policy and the example ``HopCount`` controller. Writes the means per point
-(``docs/data/hop-count-study.csv``), a figure of the forager navigation delay, the beacons
-and the delivery ratio against the loss (``docs/img/hop-count-study.png``), and the
+(``docs/data/hop-count-study.csv``), a figure of the round trips, the forager navigation
+delay, the beacons and the delivery ratio against the loss (``docs/img/hop-count-study.png``), and the
 ``hop-count-study`` and ``hop-count-claims`` blocks of ``docs/controllers.md``.
 
 Then times a robot's cycle under each controller (``paper-obstacle``, seed 0, T = 100 s, the
@@ -65,6 +65,7 @@ def point_table(runs: pd.DataFrame) -> pd.DataFrame:
             t_conv=("t_conv", "mean"),
             beacons=("beacons.final", "mean"),
             spurious=("beacons.spurious", "mean"),
+            entropy=("entropy.final_normalised", "mean"),
             with_round_trip=("t_conv", "count"),
             runs=("seed", "count"),
         )
@@ -84,8 +85,8 @@ def table_text(table: pd.DataFrame) -> str:
         "T = 400 s; delay: `navigation_delay.foragers`, [min, max] over the seeds):",
         "",
         "| channel | loss | controller | delivery ratio | navigation delay [s] | round trips "
-        "| t_conv [s] | beacons | spurious |",
-        "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| t_conv [s] | beacons | spurious | entropy at T (of random) |",
+        "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     order = table.sort_values(["grid", "radio.loss", "controller"], ascending=[False, True, False])
     for _, r in order.iterrows():
@@ -93,7 +94,7 @@ def table_text(table: pd.DataFrame) -> str:
             f"| {r['grid']} | {r['radio.loss']:g} | {r['controller']} | {r['delivery_ratio']:.3f} "
             f"| {_num(r['delay'])} [{_num(r['delay_min'])}, {_num(r['delay_max'])}] "
             f"| {r['round_trips']:.1f} | {_num(r['t_conv'])} | {r['beacons']:.1f} "
-            f"| {r['spurious']:.1f} |"
+            f"| {r['spurious']:.1f} | {r['entropy']:.2f} |"
         )
     return "\n".join(lines)
 
@@ -118,18 +119,24 @@ def claims_text(table: pd.DataFrame) -> str:
             c: t.loc[(grid, hi, c)]["delay"] / t.loc[(grid, lo, c)]["delay"]
             for c in ("self-guided", "hop-count")
         }
+        trips = {
+            c: t.loc[(grid, hi, c)]["round_trips"] / t.loc[(grid, lo, c)]["round_trips"]
+            for c in ("self-guided", "hop-count")
+        }
         out.append(
-            f"- {grid}: {parts[0]}; {parts[1]}. From loss {lo:g} to {hi:g} the delay grows "
+            f"- {grid}: {parts[0]}; {parts[1]}. From loss {lo:g} to {hi:g} the delay changes "
             f"{growth['self-guided']:.2f}-fold under self-guided and {growth['hop-count']:.2f}-fold "
-            "under hop-count."
+            f"under hop-count, and the round trips keep {trips['self-guided']:.2f} and "
+            f"{trips['hop-count']:.2f} of what they were."
         )
     return "\n".join(out)
 
 
 def figure(table: pd.DataFrame, path: Path) -> None:
-    """Delay, beacons and delivery ratio against the loss: one line per controller and channel."""
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    """Round trips, delay, beacons and delivery ratio against the loss, per controller and channel."""
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.2))
     panels = (
+        ("round_trips", "round trips"),
         ("delay", "forager navigation delay [s]"),
         ("beacons", "beacons at T"),
         ("delivery_ratio", "delivery ratio"),

@@ -111,7 +111,7 @@ class Motion:
         # The range-query grid, and the (version, radius) it was built for.
         self._grid: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]] | None = None
         self._grid_key: tuple[int, float] | None = None
-        self._kernel: Callable[[object, float], float] | None = None
+        self._kernel: Callable[..., float] | None = None
         view.track(self)
         env.process(self._run())
 

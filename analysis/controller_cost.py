@@ -5,8 +5,8 @@ Usage::
     python analysis/controller_cost.py [--duration 100] [--repeats 3] [--docs]
 
 Runs ``paper-obstacle`` (seed 0) under the compiled ``self-guided`` policy, its Python twin
-written through the public API (``SelfGuidedPython``, the same results) and the docs'
-minimal controller (``WallWalker``), alternating them ``--repeats`` times after an untimed
+written through the public API (``SelfGuidedPython``, the same results), the docs'
+minimal controller (``WallWalker``) and the hop-count gradient (``HopCount``), alternating them ``--repeats`` times after an untimed
 warm-up of each. For each it times every robot cycle with ``time.perf_counter`` around the
 environment's ``robot_cycle`` and the medium's ``broadcast`` (a Python controller's packet is
 sent after its cycle; the compiled cycle sends its own), and the whole run. It prints, and
@@ -33,6 +33,7 @@ POLICIES = (
         "`WallWalker` (the minimal example)",
         "eventswarm.controllers.examples.wall_walker:WallWalker",
     ),
+    ("`HopCount` (the hop-count gradient)", "eventswarm.controllers.examples.hop_count:HopCount"),
 )
 
 

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python analysis/hop_count_study.py [--out runs/hop-count-study] [--workers 2] [--repeats 3] [--docs]
+    python analysis/hop_count_study.py [--out runs/hop-count-study] [--workers 2] [--docs]
 
 Sweeps ``scenarios/hop-count-study.toml`` into ``--out`` (resumable: runs already there are
 not run again): ``paper-obstacle`` with N = 157, T = 400 s, Bernoulli loss 0 to 0.4, with no
@@ -10,22 +10,15 @@ airtime and with 10 ms per packet (collisions and half-duplex on), under the com
 ``self-guided`` policy and the example ``HopCount`` controller. Writes the means per point
 (``docs/data/hop-count-study.csv``), a figure of the round trips, the forager navigation
 delay, the beacons and the delivery ratio against the loss (``docs/img/hop-count-study.png``), and the
-``hop-count-study`` and ``hop-count-claims`` blocks of ``docs/controllers.md``.
-
-Then times a robot's cycle under each controller (``paper-obstacle``, seed 0, T = 100 s, the
-three alternated ``--repeats`` times after an untimed warm-up): ``time.perf_counter`` around
-the environment's ``robot_cycle`` and the medium's ``broadcast`` (a Python controller's packet
-is sent after its cycle; the compiled cycle sends its own), into the ``hop-count-cost`` block.
+``hop-count-study`` and ``hop-count-claims`` blocks of ``docs/controllers.md``. What a
+cycle of each controller costs is measured by ``analysis/controller_cost.py``.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import statistics
-import time
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -35,17 +28,9 @@ import pandas as pd  # noqa: E402
 from docblock import add_output_options, doc, output_root, replace_block  # noqa: E402
 from study_runs import sweep_shipped  # noqa: E402
 
-import eventswarm as es  # noqa: E402
-from eventswarm.swarm.env import SwarmEnv  # noqa: E402
-
 STUDY = "hop-count-study.toml"
 HOP = "eventswarm.controllers.examples.hop_count:HopCount"
 NAMES = {"self-guided": "self-guided", HOP: "hop-count"}
-COST = (
-    ("`self-guided` (compiled)", "self-guided"),
-    ("`SelfGuidedPython` (the API)", "eventswarm.controllers.self_guided_python:SelfGuidedPython"),
-    ("`HopCount` (the API)", HOP),
-)
 PAGE = "docs/controllers.md"
 
 
@@ -164,64 +149,10 @@ def figure(table: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def _timed(fn: Any, total: list[float]) -> Any:
-    def timed(*args: Any) -> Any:
-        t0 = time.perf_counter()
-        try:
-            return fn(*args)
-        finally:
-            total[0] += time.perf_counter() - t0
-
-    return timed
-
-
-def measure(policy: str, duration: float) -> tuple[int, float, float]:
-    """Return the cycles of one run, its µs per cycle in the cycle (and its send), and in all."""
-    sc, _ = es.load_scenario("paper-obstacle", [f"policy={policy}", f"run.duration={duration}"])
-    wall = time.perf_counter()
-    env = SwarmEnv(sc, seed=0)
-    spent = [0.0]
-    # The clocks pick robot_cycle and the medium up when the robots are released.
-    env.robot_cycle = _timed(env.robot_cycle, spent)
-    env.medium.broadcast = _timed(env.medium.broadcast, spent)  # type: ignore[method-assign]
-    env.run(until=duration)
-    wall = time.perf_counter() - wall
-    return env.cycles, 1e6 * spent[0] / env.cycles, 1e6 * wall / env.cycles
-
-
-def cost_text(duration: float, repeats: int) -> str:
-    """The cost table: µs per cycle of each controller, alternated runs, medians."""
-    for _, policy in COST:
-        measure(policy, min(duration, 10.0))  # warm-up: kernels loaded, modules imported
-    runs: dict[str, list[tuple[int, float, float]]] = {p: [] for _, p in COST}
-    for _ in range(repeats):
-        for _, policy in COST:
-            runs[policy].append(measure(policy, duration))
-    base = statistics.median(r[1] for r in runs["self-guided"])
-    rows = [
-        "| controller | cycles | µs per cycle (cycle and its send) | × compiled "
-        "| µs per cycle (whole run) |",
-        "| --- | ---: | ---: | ---: | ---: |",
-    ]
-    for label, policy in COST:
-        cycle = statistics.median(r[1] for r in runs[policy])
-        whole = statistics.median(r[2] for r in runs[policy])
-        rows.append(
-            f"| {label} | {runs[policy][0][0]:,} | {cycle:.1f} | {cycle / base:.1f} | {whole:.1f} |"
-        )
-    return "\n".join(rows) + (
-        f"\n\n`paper-obstacle` (N = 100), seed 0, T = {duration:g} s, median of {repeats} "
-        "alternated runs (`python analysis/hop_count_study.py --docs`); timed on a machine "
-        "shared with other work, so read the ratios rather than the microseconds."
-    )
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("runs/hop-count-study"))
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
-    ap.add_argument("--repeats", type=int, default=3, help="alternated runs of the cost table")
-    ap.add_argument("--duration", type=float, default=100.0, help="T of the cost runs [s]")
     add_output_options(ap, "hop-count-study")
     args = ap.parse_args()
     root = output_root(args)
@@ -235,9 +166,6 @@ def main() -> None:
     claims = claims_text(table)
     print(claims)
     replace_block(page, "hop-count-claims", claims)
-    cost = cost_text(args.duration, args.repeats)
-    print(cost)
-    replace_block(page, "hop-count-cost", cost)
     print(f"wrote {page}")
 
 

@@ -96,11 +96,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(found)} runs recorded in {args.out}")
         return 0
     before = json.loads(args.compare.read_text())
-    changed = [n for n in sorted(set(before) | set(found)) if before.get(n) != found.get(n)]
-    for name in changed:
-        print(f"changed: {name}")
-    print(f"{len(found)} runs; {len(changed)} changed")
-    return 1 if changed else 0
+    # A run of a scenario or study added since the record has nothing to equal: it is new,
+    # not changed; one recorded and no longer run is gone.
+    changed = [n for n in sorted(set(before) & set(found)) if before[n] != found[n]]
+    new, gone = sorted(set(found) - set(before)), sorted(set(before) - set(found))
+    for label, names in (("changed", changed), ("new", new), ("gone", gone)):
+        for name in names:
+            print(f"{label}: {name}")
+    print(f"{len(found)} runs; {len(changed)} changed, {len(new)} new, {len(gone)} gone")
+    return 1 if changed or gone else 0
 
 
 if __name__ == "__main__":

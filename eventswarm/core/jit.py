@@ -218,9 +218,10 @@ def _one_version(dispatcher: Any, signature: Any) -> None:
         return typed(tuple(unliteral(a) for a in args), {k: unliteral(v) for k, v in kws.items()})
 
     def compile_for_args(*args: Any, **kws: Any) -> Any:
+        # numba calls what this returns with the arguments: a callable, not a result.
         if dispatcher in _SIGNATURES:
             _compile_signature(dispatcher)
-            return dispatcher(*args, **kws)  # the one version, or numba's error
+            return dispatcher  # its one version, or numba's error for other types
         return from_python(*args, **kws)
 
     if signature is not None:

@@ -314,6 +314,22 @@ def test_a_kernel_with_a_signature_compiles_when_first_needed_not_when_declared(
     assert len(shifted.signatures) == 1
 
 
+def test_a_kernel_with_a_signature_first_called_from_python_returns_its_value() -> None:
+    from numba import types as nt
+
+    from eventswarm.core import jit
+
+    @jit.kernel(signature=nt.int64(nt.int64, nt.int64))
+    def added(a: int, b: int) -> int:
+        return a + b
+
+    if not hasattr(added, "signatures"):
+        pytest.skip("kernels run as Python")
+    assert added(2, 3) == 5  # compiled by this call, which gets its value
+    assert added(4, 5) == 9
+    assert len(added.signatures) == 1
+
+
 WARM_AND_COUNT = """
 import json
 from eventswarm import run  # noqa: F401

@@ -17,6 +17,7 @@ median over the repeats of µs per cycle, and the ratio to the compiled policy's
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 from typing import Any
@@ -83,8 +84,8 @@ def table(duration: float, repeats: int) -> str:
         )
     return "\n".join(rows) + (
         f"\n\n`paper-obstacle`, seed 0, T = {duration:g} s, median of {repeats} alternated runs "
-        "(`python analysis/controller_cost.py --docs`); timed on a machine shared with other "
-        "work, so read the ratios rather than the microseconds."
+        f"(`python analysis/controller_cost.py --docs`); load average {os.getloadavg()[0]:.1f} "
+        "on 2 cores at the end (on a busy machine, read the ratios rather than the microseconds)."
     )
 
 

@@ -341,7 +341,7 @@ def end_progress_line() -> None:
 #: an idle 2-core machine; 126 s and 174 s of wall time with other jobs keeping both cores
 #: busy (load 8 and 10), where the code before took 40.8 s of CPU and 182 s (load 8.5)
 #: (docs/performance.md, "Compile and start").
-COMPILE_NOTE = "(once per install: 25 s to 3 minutes, by how busy the machine is)"
+COMPILE_NOTE = "(once per install: 20 s to 3 minutes, by how busy the machine is)"
 
 
 def must_compile() -> bool:

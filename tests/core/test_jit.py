@@ -238,7 +238,7 @@ def test_first_compile_says_how_long_and_counts_kernels_on_a_terminal(tmp_path):
     os.close(master)
     assert proc.wait(timeout=600) == 0
     err = b"".join(chunks).decode()
-    assert "25 s to 3 minutes" in COMPILE_NOTE
+    assert "20 s to 3 minutes" in COMPILE_NOTE
     assert f"eventswarm: compiling the simulation kernels {COMPILE_NOTE}" in err
     # Nothing compiles on import; the warm-up counts the kernels out of all, up to all.
     assert not re.findall(r"compiled (\d+) kernels? \(\d+ s\)", err), err

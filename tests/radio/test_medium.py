@@ -107,16 +107,19 @@ def test_broadcast_reaches_exactly_the_active_robots_in_range(seed: int, airtime
     radio = RadioParams(range=0.4, airtime=airtime)
     motion, medium = make(pos, radio, active=active)
     t = 0.0
+    # The buffers are read once per broadcast: each read copies every reception.
+    before = [len(b) for b in medium.buffers]
     for s in np.flatnonzero(active).tolist():
-        before = [len(b) for b in medium.buffers]
         in_range = medium.in_range
         medium.broadcast(s, t, KIND_BEACON, (1.0,) * 6)
-        got = {j for j in range(n) if len(medium.buffers[j]) > before[j]}
+        buffers = medium.buffers
+        got = {j for j in range(n) if len(buffers[j]) > before[j]}
         want = oracle(motion, s, radio.range)
         assert got == want, s
         assert medium.in_range - in_range == len(want)
+        before = [len(b) for b in buffers]
         for j in want:
-            rec = medium.buffers[j][-1]
+            rec = buffers[j][-1]
             assert rec.packet.sender == s and rec.receiver == j
             assert rec.dist == pytest.approx(np.hypot(*(pos[j] - pos[s])), rel=1e-12)
         t += 1.0  # no overlaps
